@@ -1,0 +1,199 @@
+#include "cli.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+namespace asperity::cli {
+namespace fs = std::filesystem;
+
+Args::Args(int argc, char** argv, int first, const std::vector<std::string>& valued,
+           const std::vector<std::string>& flags) {
+  auto known = [](const std::vector<std::string>& list, const std::string& name) {
+    for (const auto& x : list)
+      if (x == name) return true;
+    return false;
+  };
+  for (int i = first; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {
+      std::string name = a, val;
+      bool has_inline = false;
+      if (const auto eq = a.find('='); eq != std::string::npos && a.rfind("--", 0) == 0) {
+        name = a.substr(0, eq);
+        val = a.substr(eq + 1);
+        has_inline = true;
+      }
+      if (known(flags, name)) {
+        if (has_inline) throw UsageError("option " + name + " takes no value");
+        flags_[name] = true;
+      } else if (known(valued, name)) {
+        if (!has_inline) {
+          if (i + 1 >= argc) throw UsageError("option " + name + " needs a value");
+          val = argv[++i];
+        }
+        values_[name] = val;
+      } else {
+        throw UsageError("unknown option " + name + " (see --help)");
+      }
+    } else {
+      positional_.push_back(a);
+    }
+  }
+}
+
+std::optional<std::string> Args::value(const std::string& name) const {
+  const auto it = values_.find(name);
+  if (it == values_.end()) return std::nullopt;
+  return it->second;
+}
+
+double Args::number(const std::string& name, double fallback, double lo, double hi) const {
+  const auto v = value(name);
+  if (!v) return fallback;
+  double x = 0;
+  const char* end = v->data() + v->size();
+  const auto [ptr, ec] = std::from_chars(v->data(), end, x);
+  if (ec != std::errc() || ptr != end || !std::isfinite(x))
+    throw UsageError("option " + name + " needs a number, got '" + *v + "'");
+  if (x < lo || x > hi) {
+    std::ostringstream msg;
+    msg << "option " << name << " must be in [" << lo << ", " << hi << "], got " << *v;
+    throw UsageError(msg.str());
+  }
+  return x;
+}
+
+int Args::integer(const std::string& name, int fallback, int lo, int hi) const {
+  const auto v = value(name);
+  if (!v) return fallback;
+  int x = 0;
+  const char* end = v->data() + v->size();
+  const auto [ptr, ec] = std::from_chars(v->data(), end, x);
+  if (ec != std::errc() || ptr != end)
+    throw UsageError("option " + name + " needs a whole number, got '" + *v + "'");
+  if (x < lo || x > hi)
+    throw UsageError("option " + name + " must be in [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "], got " + *v);
+  return x;
+}
+
+namespace {
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+}  // namespace
+
+std::string Outputs::add(const std::string& path) {
+  if (path.empty()) throw UsageError("empty output path");
+  for (const auto& in : inputs_)
+    if (same_file(in, path)) throw UsageError("output '" + path + "' would overwrite an input");
+  for (const auto& [tmp, final_path] : files_)
+    if (same_file(final_path, path)) throw UsageError("output '" + path + "' given twice");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw UsageError("output '" + path + "' is a directory");
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec))
+    throw UsageError("output directory '" + dir.string() + "' does not exist");
+  const std::string tmp = (dir / ("." + p.filename().string() + ".asperity-" +
+                                  std::to_string(getpid()) + ".tmp"))
+                              .string();
+  files_.emplace_back(tmp, path);
+  return tmp;
+}
+
+void Outputs::commit() {
+  for (const auto& [tmp, final_path] : files_) {
+    std::error_code ec;
+    fs::rename(tmp, final_path, ec);
+    if (ec) throw std::runtime_error("cannot rename to '" + final_path + "': " + ec.message());
+  }
+  committed_ = true;
+}
+
+Outputs::~Outputs() {
+  if (committed_) return;
+  for (const auto& [tmp, final_path] : files_) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+  }
+}
+
+void Progress::operator()(const char* stage, double fraction) {
+  if (quiet_ || seconds_since(start_) < 1.0) return;
+  std::fprintf(stderr, "asperity: [%3.0f%%] %s\n", 100 * fraction, stage);
+}
+
+std::string json_quote(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+Json& Json::add(const std::string& key, double value) {
+  char buf[32];
+  if (std::isfinite(value)) std::snprintf(buf, sizeof buf, "%.9g", value);
+  else std::snprintf(buf, sizeof buf, "null");  // JSON has no NaN/Inf
+  items_.push_back({key, buf});
+  return *this;
+}
+Json& Json::add(const std::string& key, int64_t value) {
+  items_.push_back({key, std::to_string(value)});
+  return *this;
+}
+Json& Json::add(const std::string& key, const std::string& value) {
+  items_.push_back({key, json_quote(value)});
+  return *this;
+}
+Json& Json::add(const std::string& key, const Json& object) {
+  objects_.push_back(object);
+  items_.push_back({key, "", static_cast<int>(objects_.size()) - 1});
+  return *this;
+}
+
+std::string Json::str(int indent) const {
+  const std::string pad(indent + 2, ' ');
+  std::string out = "{\n";
+  for (size_t i = 0; i < items_.size(); ++i) {
+    const Item& it = items_[i];
+    out += pad + json_quote(it.key) + ": ";
+    out += it.object < 0 ? it.scalar : objects_[it.object].str(indent + 2);
+    out += i + 1 < items_.size() ? ",\n" : "\n";
+  }
+  return out + std::string(indent, ' ') + "}";
+}
+
+int64_t peak_rss_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<int64_t>(usage.ru_maxrss) * 1024;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace asperity::cli

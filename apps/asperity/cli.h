@@ -1,0 +1,90 @@
+#pragma once
+// Shared pieces of the asperity command-line tool: argument parsing, errors with exit
+// codes, output files committed together, progress and JSON.
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace asperity::cli {
+
+/// Bad usage or bad input: printed as "asperity: error: ...", exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Parsed command line: positional arguments and --name value / --flag options.
+class Args {
+ public:
+  /// `flags` are options without a value; every other --name takes one value.
+  Args(int argc, char** argv, int first, const std::vector<std::string>& valued,
+       const std::vector<std::string>& flags);
+  const std::vector<std::string>& positional() const { return positional_; }
+  bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+  std::optional<std::string> value(const std::string& name) const;
+  /// A number option: absent -> fallback; not a finite number or outside [lo, hi] -> error.
+  double number(const std::string& name, double fallback, double lo, double hi) const;
+  int integer(const std::string& name, int fallback, int lo, int hi) const;
+
+ private:
+  std::vector<std::string> positional_;
+  std::map<std::string, std::string> values_;
+  std::map<std::string, bool> flags_;
+};
+
+/// Output files of one run: each is written to a temporary name, and all are renamed into
+/// place together by commit(); anything not committed is removed, so a failed run leaves
+/// nothing behind. Refuses an output that is an input or another output.
+class Outputs {
+ public:
+  explicit Outputs(std::vector<std::string> inputs) : inputs_(std::move(inputs)) {}
+  ~Outputs();
+  /// Registers `path` and returns the temporary path to write it to.
+  std::string add(const std::string& path);
+  void commit();
+
+ private:
+  std::vector<std::string> inputs_;
+  std::vector<std::pair<std::string, std::string>> files_;  // (temporary, final)
+  bool committed_ = false;
+};
+
+/// Stage progress on stderr, shown only once a run has lasted about a second.
+class Progress {
+ public:
+  explicit Progress(bool quiet) : quiet_(quiet) {}
+  void operator()(const char* stage, double fraction);
+
+ private:
+  bool quiet_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+/// Minimal JSON object writer (keys in insertion order).
+class Json {
+ public:
+  Json& add(const std::string& key, double value);
+  Json& add(const std::string& key, int64_t value);
+  Json& add(const std::string& key, const std::string& value);
+  Json& add(const std::string& key, const Json& object);
+  std::string str(int indent = 0) const;
+
+ private:
+  struct Item {
+    std::string key;
+    std::string scalar;  // serialised value, when object < 0
+    int object = -1;     // index into objects_
+  };
+  std::vector<Item> items_;
+  std::vector<Json> objects_;
+};
+
+std::string json_quote(const std::string& s);
+int64_t peak_rss_bytes();
+double seconds_since(std::chrono::steady_clock::time_point t0);
+
+}  // namespace asperity::cli

@@ -1,0 +1,321 @@
+#include "commands.h"
+
+#include <cstdio>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "asperity/adjacency.h"
+#include "asperity/colormap.h"
+#include "asperity/curvature.h"
+#include "asperity/errors.h"
+#include "asperity/io.h"
+#include "asperity/mesh.h"
+#include "asperity/roughness.h"
+#include "asperity/threads.h"
+#include "cli.h"
+
+namespace asperity::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* kRoughnessHelp = R"(usage: asperity roughness INPUT -o OUT.ply [options]
+
+Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L.
+Writes a binary PLY with float vertex properties `roughness` and `quality` (the same
+values; MeshLab colours by quality) and uchar red/green/blue (viridis, clamped to the
+1st-99th percentiles).
+
+options:
+  -o, --output FILE         output PLY (required)
+  --scale E                 scale eps, fraction of L; smoothing window eps, kav window
+                            2 eps [default 0.01, range (0, 0.25]]
+  --curvature-radius R      curvature ball radius, fraction of L [default 0.005, (0, 1]]
+  --radius-rule RULE        auto: at least the mean edge length; fixed: exactly R
+                            [default auto]
+  --smoothing VARIANT       robust: curve-weighted, normal-only steps; literal: eqs. 4-5
+                            of the paper as written [default robust]
+  --iterations N            Taubin (lambda, mu) iterations [default 5, range 0-1000]
+  --fix-boundary            keep boundary vertices in place while smoothing [off]
+  --all-fields              also write kmax, kav, kmax_smoothed, kav_smoothed
+  --csv FILE                CSV: vertex,roughness,kmax,kav,kav_smoothed
+  --json FILE               JSON summary (statistics, smoothing fold-over, timings)
+  --threads N               threads [default: all cores]; results do not depend on it
+  --quiet                   no progress or warnings on stderr
+)";
+
+const char* kCurvatureHelp = R"(usage: asperity curvature INPUT -o OUT.ply [options]
+
+Normal-cycle principal curvatures integrated over a ball, in inverse input units (a sphere
+of radius r gives 1/r). Writes a binary PLY with float `kmin`, `kmax`, `quality` (= kmax)
+and viridis colours of kmax.
+
+options:
+  -o, --output FILE         output PLY (required)
+  --radius R                ball radius, fraction of L [default 0.005, range (0, 1]]
+  --radius-absolute R       ball radius in input units (overrides --radius and the rule)
+  --radius-rule RULE        auto: at least the mean edge length; fixed [default auto]
+  --csv FILE                CSV: vertex,kmin,kmax
+  --threads N               threads [default: all cores]
+  --quiet                   no progress or warnings on stderr
+)";
+
+const char* kInfoHelp = R"(usage: asperity info INPUT [--json FILE]
+
+Prints the counts of vertices and faces, the bounding box, and what is unusual: unreferenced
+and duplicate vertices, degenerate and duplicate faces, boundary edges and loops,
+non-manifold edges and vertices, connected components, Euler characteristic.
+)";
+
+bool wants_help(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
+  return false;
+}
+
+std::string single_input(const Args& args) {
+  if (args.positional().size() != 1)
+    throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
+  return args.positional()[0];
+}
+
+std::string output_path(const Args& args) {
+  auto o = args.value("-o");
+  if (!o) o = args.value("--output");
+  if (!o) throw UsageError("missing -o OUT.ply");
+  if (o->size() < 4 || o->substr(o->size() - 4) != ".ply")
+    throw UsageError("output '" + *o + "' must end in .ply");
+  return *o;
+}
+
+RadiusRule radius_rule(const Args& args) {
+  const std::string rule = args.value("--radius-rule").value_or("auto");
+  if (rule == "auto") return RadiusRule::AtLeastMeanEdge;
+  if (rule == "fixed") return RadiusRule::Fixed;
+  throw UsageError("--radius-rule must be auto or fixed, got '" + rule + "'");
+}
+
+void apply_threads(const Args& args) {
+  set_thread_count(args.integer("--threads", 0, 1, 1024));
+}
+
+struct Loaded {
+  TriMesh mesh;
+  MeshReport report;
+  double read_seconds = 0;
+};
+
+Loaded load(const std::string& path, bool quiet) {
+  Loaded in;
+  const auto t0 = Clock::now();
+  in.mesh = read_mesh(path);
+  in.read_seconds = seconds_since(t0);
+  require_valid(in.mesh);
+  in.report = analyze(in.mesh);
+  if (!quiet && !in.report.clean())
+    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
+                 in.report.warnings().c_str());
+  return in;
+}
+
+Json stats(std::span<const double> x) {
+  Json j;
+  if (x.empty()) return j;
+  double lo = x[0], hi = x[0], sum = 0;
+  int64_t zeros = 0;
+  for (const double v : x) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+    sum += v;
+    zeros += v == 0;
+  }
+  j.add("min", lo)
+      .add("max", hi)
+      .add("mean", sum / static_cast<double>(x.size()))
+      .add("median", percentile(x, 50))
+      .add("p90", percentile(x, 90))
+      .add("p99", percentile(x, 99))
+      .add("zero_fraction", static_cast<double>(zeros) / static_cast<double>(x.size()));
+  return j;
+}
+
+std::span<const double> span_of(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<size_t>(v.size())};
+}
+
+}  // namespace
+
+int run_roughness(int argc, char** argv) {
+  if (wants_help(argc, argv)) return std::fputs(kRoughnessHelp, stdout), 0;
+  const Args args(argc, argv, 2,
+                  {"-o", "--output", "--scale", "--curvature-radius", "--radius-rule",
+                   "--smoothing", "--iterations", "--csv", "--json", "--threads"},
+                  {"--fix-boundary", "--all-fields", "--quiet"});
+  const auto t_start = Clock::now();
+  const std::string input = single_input(args);
+  const bool quiet = args.flag("--quiet");
+  RoughnessOptions opt;
+  opt.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  opt.curvature.radius = args.number("--curvature-radius", 0.005, 1e-6, 1.0);
+  opt.curvature.rule = radius_rule(args);
+  opt.smoothing.iterations = args.integer("--iterations", 5, 0, 1000);
+  opt.smoothing.fix_boundary = args.flag("--fix-boundary");
+  const std::string variant = args.value("--smoothing").value_or("robust");
+  if (variant == "robust") opt.smoothing.variant = SmoothingVariant::Robust;
+  else if (variant == "literal") opt.smoothing.variant = SmoothingVariant::Literal;
+  else throw UsageError("--smoothing must be robust or literal, got '" + variant + "'");
+  apply_threads(args);
+
+  Outputs outputs({input});
+  const std::string out_ply = output_path(args);
+  const std::string tmp_ply = outputs.add(out_ply);
+  const auto csv = args.value("--csv");
+  const auto json = args.value("--json");
+  const std::string tmp_csv = csv ? outputs.add(*csv) : "";
+  const std::string tmp_json = json ? outputs.add(*json) : "";
+
+  Progress progress(quiet);
+  opt.progress = [&](const char* stage, double f) { progress(stage, f); };
+  const Loaded in = load(input, quiet);
+  const Adjacency adj = build_adjacency(in.mesh);
+  const Roughness r = compute_roughness(in.mesh, adj, opt);
+
+  std::vector<ScalarField> fields = {{"roughness", span_of(r.roughness)},
+                                     {"quality", span_of(r.roughness)}};
+  if (args.flag("--all-fields")) {
+    fields.push_back({"kmax", span_of(r.k_max)});
+    fields.push_back({"kav", span_of(r.kav)});
+    fields.push_back({"kmax_smoothed", span_of(r.k_max_smoothed)});
+    fields.push_back({"kav_smoothed", span_of(r.kav_smoothed)});
+  }
+  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(r.roughness)));
+  if (csv) {
+    const std::vector<ScalarField> columns = {{"roughness", span_of(r.roughness)},
+                                              {"kmax", span_of(r.k_max)},
+                                              {"kav", span_of(r.kav)},
+                                              {"kav_smoothed", span_of(r.kav_smoothed)}};
+    write_csv(tmp_csv, columns);
+  }
+  const double total = seconds_since(t_start);
+  if (json) {
+    Json j;
+    const double L = in.report.bbox.max_side();
+    j.add("input", input)
+        .add("vertices", in.report.vertices)
+        .add("faces", in.report.faces)
+        .add("bbox_side", L)
+        .add("scale", opt.scale)
+        .add("scale_absolute", opt.scale * L)
+        .add("curvature_radius", r.curvature_radius)
+        .add("smoothing_variant", variant)
+        .add("roughness", stats(span_of(r.roughness)))
+        .add("smoothing", Json()
+                              .add("flipped_faces_fraction", r.flipped_faces_fraction)
+                              .add("max_displacement", r.max_displacement))
+        .add("timings_s", Json()
+                              .add("read", in.read_seconds)
+                              .add("curvature", r.timings.curvature)
+                              .add("smoothing", r.timings.smoothing)
+                              .add("windows", r.timings.windows)
+                              .add("total", total))
+        .add("threads", static_cast<int64_t>(thread_count()))
+        .add("peak_rss_bytes", peak_rss_bytes())
+        .add("version", std::string(ASPERITY_VERSION));
+    write_text_file(tmp_json, j.str() + "\n");
+  }
+  outputs.commit();
+  if (!quiet) {
+    std::fprintf(stderr, "asperity: %s: %lld vertices, roughness max %.4g (1/L), %.2f s -> %s\n",
+                 input.c_str(), static_cast<long long>(in.report.vertices), r.roughness.maxCoeff(),
+                 total, out_ply.c_str());
+  }
+  return 0;
+}
+
+int run_curvature(int argc, char** argv) {
+  if (wants_help(argc, argv)) return std::fputs(kCurvatureHelp, stdout), 0;
+  const Args args(argc, argv, 2,
+                  {"-o", "--output", "--radius", "--radius-absolute", "--radius-rule", "--csv",
+                   "--threads"},
+                  {"--quiet"});
+  const std::string input = single_input(args);
+  const bool quiet = args.flag("--quiet");
+  CurvatureOptions opt;
+  opt.radius = args.number("--radius", 0.005, 1e-6, 1.0);
+  opt.radius_absolute = args.number("--radius-absolute", 0.0, 0.0, 1e300);
+  if (args.value("--radius-absolute") && !(opt.radius_absolute > 0))
+    throw UsageError("--radius-absolute must be positive");
+  opt.rule = radius_rule(args);
+  opt.directions = false;
+  apply_threads(args);
+
+  Outputs outputs({input});
+  const std::string out_ply = output_path(args);
+  const std::string tmp_ply = outputs.add(out_ply);
+  const auto csv = args.value("--csv");
+  const std::string tmp_csv = csv ? outputs.add(*csv) : "";
+
+  const Loaded in = load(input, quiet);
+  const Adjacency adj = build_adjacency(in.mesh);
+  const Curvature c = compute_curvature(in.mesh, adj, opt);
+  const std::vector<ScalarField> fields = {
+      {"kmin", span_of(c.k_min)}, {"kmax", span_of(c.k_max)}, {"quality", span_of(c.k_max)}};
+  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(c.k_max)));
+  if (csv) write_csv(tmp_csv, std::span(fields).first(2));
+  outputs.commit();
+  if (!quiet)
+    std::fprintf(stderr, "asperity: %s: radius %.4g, kmax max %.4g -> %s\n", input.c_str(),
+                 c.radius, c.k_max.maxCoeff(), out_ply.c_str());
+  return 0;
+}
+
+int run_info(int argc, char** argv) {
+  if (wants_help(argc, argv)) return std::fputs(kInfoHelp, stdout), 0;
+  const Args args(argc, argv, 2, {"--json"}, {});
+  const std::string input = single_input(args);
+  Outputs outputs({input});
+  const auto json = args.value("--json");
+  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const TriMesh mesh = read_mesh(input);
+  require_valid(mesh);
+  const MeshReport r = analyze(mesh);
+  const auto& b = r.bbox;
+  std::printf("file                  %s\n", input.c_str());
+  std::printf("vertices              %lld\n", static_cast<long long>(r.vertices));
+  std::printf("faces                 %lld\n", static_cast<long long>(r.faces));
+  std::printf("edges                 %lld\n", static_cast<long long>(r.edges));
+  std::printf("bounding box          [%.6g %.6g %.6g] - [%.6g %.6g %.6g]\n", b.min.x(), b.min.y(),
+              b.min.z(), b.max.x(), b.max.y(), b.max.z());
+  std::printf("L (largest side)      %.6g\n", b.max_side());
+  const std::pair<const char*, int64_t> rows[] = {
+      {"unreferenced vertices", r.unreferenced_vertices},
+      {"duplicate vertices", r.duplicate_vertices},
+      {"degenerate faces", r.degenerate_faces},
+      {"duplicate faces", r.duplicate_faces},
+      {"boundary edges", r.boundary_edges},
+      {"boundary loops", r.boundary_loops},
+      {"non-manifold edges", r.non_manifold_edges},
+      {"non-manifold vertices", r.non_manifold_vertices},
+      {"components", r.components},
+      {"euler characteristic", r.euler_characteristic}};
+  for (const auto& [name, n] : rows) std::printf("%-21s %lld\n", name, static_cast<long long>(n));
+  std::printf("status                %s\n",
+              r.clean() ? "clean" : ("unusual: " + r.warnings()).c_str());
+  if (json) {
+    Json j;
+    j.add("input", input).add("vertices", r.vertices).add("faces", r.faces).add("edges", r.edges);
+    j.add("bbox_side", b.max_side());
+    for (const auto& [name, n] : rows) {
+      std::string key = name;
+      for (char& ch : key)
+        if (ch == ' ' || ch == '-') ch = '_';
+      j.add(key, n);
+    }
+    write_text_file(tmp_json, j.str() + "\n");
+  }
+  outputs.commit();
+  return 0;
+}
+
+}  // namespace asperity::cli

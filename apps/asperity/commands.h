@@ -1,0 +1,10 @@
+#pragma once
+// One function per subcommand; each returns the exit code or throws (see main.cpp).
+
+namespace asperity::cli {
+
+int run_roughness(int argc, char** argv);
+int run_curvature(int argc, char** argv);
+int run_info(int argc, char** argv);
+
+}  // namespace asperity::cli

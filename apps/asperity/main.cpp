@@ -1,0 +1,71 @@
+// asperity command-line tool: roughness, curvature and info subcommands.
+//
+// Exit codes: 0 success, 1 internal error, 2 bad input or usage.
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "asperity/errors.h"
+#include "cli.h"
+#include "commands.h"
+
+namespace {
+
+const char* kUsage = R"(asperity )" ASPERITY_VERSION R"( - local roughness of triangle meshes (Lavoue 2009)
+
+usage:
+  asperity roughness INPUT -o OUT.ply [options]   roughness map (PLY with colours, CSV, JSON)
+  asperity curvature INPUT -o OUT.ply [options]   normal-cycle principal curvatures
+  asperity info INPUT [--json FILE]               what the file holds and what is wrong with it
+  asperity COMMAND --help                         the options of a command
+  asperity --version
+
+Inputs: OFF, PLY (ASCII/binary), OBJ, STL (ASCII/binary).
+Lengths are fractions of L, the largest side of the bounding box, unless named -absolute.
+Exit codes: 0 success, 1 internal error, 2 bad input or usage.
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace asperity;
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  try {
+    if (command == "--help" || command == "-h" || command == "help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (command == "--version") {
+      std::puts("asperity " ASPERITY_VERSION);
+      return 0;
+    }
+    if (command == "roughness") return cli::run_roughness(argc, argv);
+    if (command == "curvature") return cli::run_curvature(argc, argv);
+    if (command == "info") return cli::run_info(argc, argv);
+    throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
+  } catch (const cli::UsageError& e) {
+    std::fprintf(stderr, "asperity: error: %s\n", e.what());
+    return 2;
+  } catch (const InvalidInput& e) {
+    std::fprintf(stderr, "asperity: error: %s\n", e.what());
+    return 2;
+  } catch (const FormatError& e) {
+    std::fprintf(stderr, "asperity: error: %s\n", e.what());
+    return 2;
+  } catch (const IoError& e) {
+    std::fprintf(stderr, "asperity: error: %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "asperity: error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asperity: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,97 @@
+#include "asperity/mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "asperity/adjacency.h"
+#include "asperity/errors.h"
+#include "shapes.h"
+
+namespace asperity {
+namespace {
+
+TriMesh make(std::initializer_list<std::array<double, 3>> v,
+             std::initializer_list<std::array<int32_t, 3>> f) {
+  TriMesh m;
+  m.V.resize(static_cast<Eigen::Index>(v.size()), 3);
+  m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
+  Eigen::Index i = 0;
+  for (const auto& p : v) m.V.row(i++) << p[0], p[1], p[2];
+  i = 0;
+  for (const auto& t : f) m.F.row(i++) << t[0], t[1], t[2];
+  return m;
+}
+
+TEST(Adjacency, ClosedSphereIsConsistent) {
+  const TriMesh s = shapes::geodesic_sphere(6);
+  const Adjacency adj = build_adjacency(s);
+  EXPECT_EQ(adj.num_edges(), 3 * s.F.rows() / 2);
+  for (int32_t v = 0; v < adj.num_vertices(); ++v) {
+    const auto nb = adj.neighbors_of(v);
+    EXPECT_TRUE(std::is_sorted(nb.begin(), nb.end()));
+    for (size_t k = 0; k < nb.size(); ++k) {
+      const auto [a, b] = adj.edge_vertices[adj.edges_of(v)[k]];
+      EXPECT_EQ(std::min(v, nb[k]), a);
+      EXPECT_EQ(std::max(v, nb[k]), b);
+    }
+  }
+  for (int32_t e = 0; e < adj.num_edges(); ++e) EXPECT_EQ(adj.edge_face_count[e], 2);
+}
+
+TEST(MeshReport, CleanClosedAndOpenShapes) {
+  const MeshReport cube = analyze(shapes::cube(4));
+  EXPECT_TRUE(cube.clean());
+  EXPECT_EQ(cube.boundary_edges, 0);
+  EXPECT_EQ(cube.components, 1);
+  EXPECT_EQ(cube.euler_characteristic, 2);
+  const MeshReport grid = analyze(shapes::grid(5));
+  EXPECT_EQ(grid.boundary_edges, 20);
+  EXPECT_EQ(grid.boundary_loops, 1);
+  EXPECT_EQ(grid.euler_characteristic, 1);
+  const MeshReport cyl = analyze(shapes::cylinder(1, 2, 12, 5));
+  EXPECT_EQ(cyl.boundary_loops, 2);
+  EXPECT_EQ(cyl.euler_characteristic, 0);
+  EXPECT_DOUBLE_EQ(grid.bbox.max_side(), 1.0);
+}
+
+TEST(MeshReport, FindsEveryKindOfDefect) {
+  // Two triangles sharing only vertex 0 (a bowtie), a third and fourth face on edge (0,1) with
+  // the first (non-manifold edge), a repeated-index face, a duplicate face, an unreferenced
+  // vertex and a duplicate position.
+  const TriMesh m = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {0.5, 0.5, 1},
+                          {5, 5, 5}, {1, 0, 0}},
+                         {{0, 1, 2}, {0, 3, 4}, {0, 1, 5}, {1, 0, 4}, {2, 2, 3}, {2, 0, 1}});
+  const MeshReport r = analyze(m);
+  EXPECT_EQ(r.vertices, 8);
+  EXPECT_EQ(r.unreferenced_vertices, 2);  // 6 and 7 (7 duplicates 1's position)
+  EXPECT_EQ(r.duplicate_vertices, 1);
+  EXPECT_EQ(r.degenerate_faces, 1);
+  EXPECT_EQ(r.duplicate_faces, 1);
+  EXPECT_EQ(r.non_manifold_edges, 1);  // (0,1) used by faces 0, 2, 3, 5
+  EXPECT_FALSE(r.clean());
+  EXPECT_NE(r.warnings().find("non-manifold edges"), std::string::npos);
+}
+
+TEST(MeshReport, BowtieVertexIsNonManifold) {
+  const TriMesh m = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}},
+                         {{0, 1, 2}, {0, 3, 4}});
+  const MeshReport r = analyze(m);
+  EXPECT_EQ(r.non_manifold_vertices, 1);
+  EXPECT_EQ(r.non_manifold_edges, 0);
+  EXPECT_EQ(r.components, 1);
+}
+
+TEST(RequireValid, RefusesBadMeshes) {
+  EXPECT_THROW(require_valid(TriMesh{}), InvalidInput);
+  TriMesh nan = make({{0, 0, 0}, {1, 0, 0}, {0, std::nan(""), 0}}, {{0, 1, 2}});
+  EXPECT_THROW(require_valid(nan), InvalidInput);
+  TriMesh range = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 3}});
+  EXPECT_THROW(require_valid(range), InvalidInput);
+  TriMesh point = make({{1, 1, 1}, {1, 1, 1}, {1, 1, 1}}, {{0, 1, 2}});
+  EXPECT_THROW(require_valid(point), InvalidInput);
+  EXPECT_NO_THROW(require_valid(make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}})));
+}
+
+}  // namespace
+}  // namespace asperity
