@@ -16,13 +16,15 @@ namespace {
 
 Eigen::Vector3d row(const Positions& P, int32_t i) { return P.row(i).transpose(); }
 
-// Per-thread scratch of the curve-weighted variant: which edge point (if any) lies on an edge.
+// Per-thread scratch: the window builder, and for the curve-weighted variant which edge
+// point (if any) lies on each edge, so that edge points can be paired face by face.
 struct Scratch {
   explicit Scratch(const Adjacency& adj, bool curve)
       : builder(adj), stamp(curve ? adj.num_edges() : 0, 0), point_of_edge(stamp.size()) {}
   WindowBuilder builder;
   std::vector<uint32_t> stamp;
   std::vector<int32_t> point_of_edge;
+  std::vector<Eigen::Vector3d> points;
   std::vector<double> weight;
   uint32_t current = 0;
 };
@@ -45,18 +47,51 @@ std::vector<std::array<int32_t, 3>> face_edges(const Triangles& F, const Adjacen
   return out;
 }
 
-std::vector<Eigen::Vector3d> unit_vertex_normals(const Positions& P, const Triangles& F) {
-  std::vector<Eigen::Vector3d> n(P.rows(), Eigen::Vector3d::Zero());
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {  // serial: a fixed summation order
-    const Eigen::Vector3d a = row(P, F(f, 0)), b = row(P, F(f, 1)), c = row(P, F(f, 2));
-    const Eigen::Vector3d area_normal = (b - a).cross(c - a);
-    for (int k = 0; k < 3; ++k) n[F(f, k)] += area_normal;
+// s(v) of eqs. 4-5 for the window `w` of vertex position p. Literal: the plain mean of the
+// edge points. Curve-weighted: inside a face the sphere enters through one crossing edge and
+// leaves through the other, so the edge points are the vertices of the polyline where the
+// sphere meets the surface; weighting each by half of its two segments turns the mean into
+// the trapezoidal integral over that curve, which no longer depends on how many edges happen
+// to cross it. Falls back to the plain mean when the curve has no length.
+Eigen::Vector3d window_step(const Window& w, const Positions& P, const Eigen::Vector3d& p,
+                            const Adjacency& adj, const std::vector<std::array<int32_t, 3>>& fedges,
+                            bool curve, Scratch& s) {
+  const auto& ep = w.edge_points;
+  if (ep.empty()) return Eigen::Vector3d::Zero();
+  s.points.resize(ep.size());
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < ep.size(); ++k) {
+    const Eigen::Vector3d a = row(P, ep[k].inside);
+    s.points[k] = a + ep[k].t * (row(P, ep[k].outside) - a);
+    mean += s.points[k];
   }
-  for (auto& v : n) {
-    const double len = v.norm();
-    v = len > 0 ? Eigen::Vector3d(v / len) : Eigen::Vector3d::Zero();
+  mean /= static_cast<double>(ep.size());
+  if (!curve) return mean - p;
+
+  if (++s.current == 0) {
+    std::fill(s.stamp.begin(), s.stamp.end(), 0);
+    s.current = 1;
   }
-  return n;
+  for (size_t k = 0; k < ep.size(); ++k) {
+    s.stamp[ep[k].edge] = s.current;
+    s.point_of_edge[ep[k].edge] = static_cast<int32_t>(k);
+  }
+  s.weight.assign(ep.size(), 0.0);
+  for (size_t k = 0; k < ep.size(); ++k)
+    for (const int32_t f : adj.edge_faces[ep[k].edge]) {
+      if (f < 0) continue;
+      for (const int32_t other : fedges[f]) {
+        if (other == ep[k].edge || other < 0 || s.stamp[other] != s.current) continue;
+        s.weight[k] += 0.5 * (s.points[s.point_of_edge[other]] - s.points[k]).norm();
+      }
+    }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double total = 0;
+  for (size_t k = 0; k < ep.size(); ++k) {
+    sum += s.weight[k] * s.points[k];
+    total += s.weight[k];
+  }
+  return total > 0 ? Eigen::Vector3d(sum / total - p) : Eigen::Vector3d(mean - p);
 }
 
 }  // namespace
@@ -93,7 +128,6 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
     throw InvalidInput("smoothing: lambda must be in (0, 1) and mu in (-1, 0)");
 
   const bool curve = o.variant == SmoothingVariant::Robust;
-  const bool normal_step = o.variant == SmoothingVariant::Robust;
   const auto nv = mesh.V.rows();
   std::vector<char> fixed(nv, 0);
   if (o.fix_boundary)
@@ -104,62 +138,17 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
   if (curve) fedges = face_edges(mesh.F, adjacency);
 
   Positions current = mesh.V, next(nv, 3);
-  std::vector<Eigen::Vector3d> normals;
   for (int pass = 0; pass < 2 * o.iterations; ++pass) {
     const double gamma = pass % 2 == 0 ? o.lambda : o.mu;
-    if (normal_step) normals = unit_vertex_normals(current, mesh.F);
     detail::parallel_for(
         nv, [&] { return Scratch(adjacency, curve); },
         [&](int64_t i, Scratch& s) {
           const auto v = static_cast<int32_t>(i);
           const Eigen::Vector3d p = row(current, v);
-          const Window& w = s.builder.build(current, v, eps);
-          const auto& eps_list = w.edge_points;
           Eigen::Vector3d step = Eigen::Vector3d::Zero();
-          if (!eps_list.empty() && !fixed[v]) {
-            auto point = [&](const EdgePoint& e) {
-              return Eigen::Vector3d(row(current, e.inside) +
-                                     e.t * (row(current, e.outside) - row(current, e.inside)));
-            };
-            double total = 0;
-            if (curve) {
-              // Weight each edge point by half the length of the two curve segments through
-              // it: within a face the sphere enters through one crossing edge and leaves
-              // through the other.
-              if (++s.current == 0) {
-                std::fill(s.stamp.begin(), s.stamp.end(), 0);
-                s.current = 1;
-              }
-              for (size_t k = 0; k < eps_list.size(); ++k) {
-                s.stamp[eps_list[k].edge] = s.current;
-                s.point_of_edge[eps_list[k].edge] = static_cast<int32_t>(k);
-              }
-              s.weight.assign(eps_list.size(), 0.0);
-              for (size_t k = 0; k < eps_list.size(); ++k) {
-                const EdgePoint& e = eps_list[k];
-                const Eigen::Vector3d x = point(e);
-                for (const int32_t f : adjacency.edge_faces[e.edge]) {
-                  if (f < 0) continue;
-                  for (const int32_t other : fedges[f]) {
-                    if (other == e.edge || other < 0 || s.stamp[other] != s.current) continue;
-                    const double len = (point(eps_list[s.point_of_edge[other]]) - x).norm();
-                    s.weight[k] += 0.5 * len;
-                  }
-                }
-              }
-              for (size_t k = 0; k < eps_list.size(); ++k) {
-                step += s.weight[k] * (point(eps_list[k]) - p);
-                total += s.weight[k];
-              }
-            }
-            if (!(total > 0)) {  // the plain mean of eqs. 4-5 (and fallback)
-              step.setZero();
-              for (const EdgePoint& e : eps_list) step += point(e) - p;
-              total = static_cast<double>(eps_list.size());
-            }
-            step /= total;
-            if (normal_step) step = normals[v].dot(step) * normals[v];
-          }
+          if (!fixed[v])
+            step = window_step(s.builder.build(current, v, eps), current, p, adjacency, fedges,
+                               curve, s);
           next.row(v) = (p + gamma * step).transpose();
         },
         64);

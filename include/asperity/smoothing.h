@@ -22,8 +22,7 @@ enum class SmoothingVariant {
   Literal,
   /// Default. Each edge point weighted by the length of the intersection curve it stands
   /// for (half of each adjacent curve segment), so the mean is an integral over the curve
-  /// rather than a count of crossed edges, and the step restricted to the vertex normal,
-  /// removing the tangential drift that folds the mesh.
+  /// rather than a count of crossed edges: no drift towards densely triangulated sides.
   Robust,
 };
 

@@ -46,8 +46,13 @@ class WindowBuilder {
 
  private:
   const Adjacency& adjacency_;
+  struct Crossing {
+    int32_t inside, outside, edge;
+  };
   std::vector<uint32_t> stamp_;
   uint32_t current_ = 0;
+  std::vector<int32_t> queue_;
+  std::vector<Crossing> crossing_;
   Window window_;
 };
 
