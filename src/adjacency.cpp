@@ -4,6 +4,24 @@
 #include <utility>
 
 namespace asperity {
+namespace {
+
+// Calls f(a, b) for each distinct proper edge of face (i, j, k): three for a triangle, one
+// for a face with a repeated index (its two half-edges are the same edge), none for a point.
+template <class F>
+void for_each_face_edge(int32_t i, int32_t j, int32_t k, F&& f) {
+  if (i != j && j != k && i != k) {
+    f(i, j);
+    f(j, k);
+    f(k, i);
+  } else if (i != j) {
+    f(i, j);
+  } else if (j != k) {
+    f(j, k);
+  }
+}
+
+}  // namespace
 
 Adjacency build_adjacency(const TriMesh& mesh) {
   const int32_t nv = static_cast<int32_t>(mesh.V.rows());
@@ -13,10 +31,8 @@ Adjacency build_adjacency(const TriMesh& mesh) {
   //    so deduplication is a sort of a few entries per vertex instead of a global sort.
   std::vector<int32_t> bucket_start(nv + 1, 0);
   for (int32_t f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int32_t a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-      if (a != b) ++bucket_start[std::min(a, b) + 1];
-    }
+    for_each_face_edge(mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2),
+                       [&](int32_t a, int32_t b) { ++bucket_start[std::min(a, b) + 1]; });
   for (int32_t v = 0; v < nv; ++v) bucket_start[v + 1] += bucket_start[v];
   struct Entry {
     int32_t other, face;
@@ -25,10 +41,9 @@ Adjacency build_adjacency(const TriMesh& mesh) {
   {
     std::vector<int32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
     for (int32_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const int32_t a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-        if (a != b) bucket[fill[std::min(a, b)]++] = {std::max(a, b), f};
-      }
+      for_each_face_edge(mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2), [&](int32_t a, int32_t b) {
+        bucket[fill[std::min(a, b)]++] = {std::max(a, b), f};
+      });
   }
 
   // 2. Unique edges in (a, b) order; faces stay in increasing index order (stable sort).

@@ -17,7 +17,7 @@ namespace asperity {
 /// undirected edge joining v to `neighbors[k]` is `edge_of[k]`. Edge e joins
 /// `edge_vertices[e] = {a, b}` with a < b; `edge_faces[e]` holds its first two incident faces
 /// (-1 when absent) and `edge_face_count[e]` how many faces use it (1 = boundary, 2 = manifold,
-/// 3+ = non-manifold). Faces with a repeated index contribute only their proper edges.
+/// 3+ = non-manifold). A face with a repeated index contributes its one proper edge once.
 struct Adjacency {
   std::vector<int32_t> offsets;    ///< #V+1
   std::vector<int32_t> neighbors;  ///< 2 #E

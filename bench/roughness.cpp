@@ -1,0 +1,86 @@
+// One roughness benchmark run: wall time per stage, peak memory and window visits, printed
+// as a Markdown table row (bench/run_benchmarks.sh assembles docs/benchmarks.md).
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "asperity/adjacency.h"
+#include "asperity/io.h"
+#include "asperity/mesh.h"
+#include "asperity/roughness.h"
+#include "asperity/threads.h"
+#include "asperity/window.h"
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Members and scanned neighbours of the windows the pipeline builds, counted on the original
+// geometry (the smoothed passes build the same number of windows on slightly moved points):
+// 10 smoothing windows of radius eps, 2 curvature windows of radius rho, 2 kav windows of 2 eps.
+struct Visits {
+  double members = 0, scans = 0;
+};
+Visits count_visits(const asperity::TriMesh& unit, const asperity::Adjacency& adj, double eps,
+                    double rho) {
+  asperity::WindowBuilder builder(adj);
+  Visits total;
+  for (const auto& [r, times] : {std::pair{eps, 10.0}, std::pair{rho, 2.0}, std::pair{2 * eps, 2.0}})
+    for (int32_t v = 0; v < adj.num_vertices(); ++v) {
+      const asperity::Window& w = builder.build(unit.V, v, r);
+      total.members += times * static_cast<double>(w.vertices.size());
+      for (const int32_t m : w.vertices)
+        total.scans += times * static_cast<double>(adj.offsets[m + 1] - adj.offsets[m]);
+    }
+  return total;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: asperity_bench_roughness LABEL MESH SCALE\n");
+    return 2;
+  }
+  try {
+    const std::string label = argv[1];
+    const double scale = std::stod(argv[3]);
+    const auto t0 = Clock::now();
+    const asperity::TriMesh mesh = asperity::read_mesh(argv[2]);
+    const double t_read = since(t0);
+    asperity::require_valid(mesh);
+    const auto t1 = Clock::now();
+    const asperity::Adjacency adj = asperity::build_adjacency(mesh);
+    const double t_adj = since(t1);
+    asperity::RoughnessOptions o;
+    o.scale = scale;
+    const asperity::Roughness r = asperity::compute_roughness(mesh, adj, o);
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const double peak = static_cast<double>(usage.ru_maxrss) * 1024.0;
+    const double total = t_read + t_adj + r.timings.total;
+
+    asperity::TriMesh unit = mesh;
+    const asperity::BoundingBox box = asperity::bounding_box(mesh);
+    unit.V.rowwise() -= box.center().transpose();
+    unit.V /= box.max_side();
+    const Visits visits = count_visits(unit, adj, scale, r.curvature_radius);
+    const double window_time = r.timings.smoothing + r.timings.windows + r.timings.curvature;
+    const double nv = static_cast<double>(mesh.V.rows());
+    std::printf(
+        "| %s | %.0f | %.3g | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.0f | "
+        "%.0f | %.1f |\n",
+        label.c_str(), nv, scale, asperity::thread_count(), t_read, t_adj, r.timings.curvature,
+        r.timings.smoothing, r.timings.windows, r.timings.total, total, peak / nv,
+        visits.members / nv, visits.scans / nv, visits.scans / window_time / 1e6);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asperity_bench_roughness: error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Times `roughness` on the real meshes of ../shared/data/meshes and on AmO subdivided to 360K
+# and 1.44M vertices, and prints a Markdown table (copied into docs/benchmarks.md).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+meshes=../shared/data/meshes
+bin=build/bin
+if [[ ! -d $meshes ]]; then
+  echo "bench: $meshes not found; the benchmarks need the shared meshes" >&2
+  exit 1
+fi
+data=build/bench-data
+mkdir -p "$data"
+[[ -f $data/amo_360k.ply ]] || $bin/asperity_bench_subdivide $meshes/amo_90k.ply 1 $data/amo_360k.ply
+[[ -f $data/amo_1440k.ply ]] || $bin/asperity_bench_subdivide $meshes/amo_90k.ply 2 $data/amo_1440k.ply
+
+echo "date: $(date -u +%Y-%m-%dT%H:%MZ)"
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem:/{print $2}') GiB"
+echo "build: $(git rev-parse --short HEAD 2>/dev/null || echo unknown), Release preset"
+echo
+echo "| mesh | vertices | eps | threads | read s | adjacency s | curvature s | smoothing s | windows s | roughness s | total s | peak B/vertex | members/vertex | scans/vertex | M scans/s |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+run() { $bin/asperity_bench_roughness "$@"; }
+run "Bimba" $meshes/bimba_8k.off 0.01
+run "Lion (vase)" $meshes/lion_vase_39k.off 0.01
+run "Lion (vase)" $meshes/lion_vase_39k.off 0.03
+run "Armadillo" $meshes/armadillo_40k.obj 0.01
+run "AmO" $meshes/amo_90k.ply 0.01
+run "AmO x4 (subdivided)" $data/amo_360k.ply 0.01
+run "AmO x16 (subdivided)" $data/amo_1440k.ply 0.01

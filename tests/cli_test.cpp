@@ -1,0 +1,200 @@
+// Smoke and contract tests of the command-line tool: exit codes, outputs, no partial files.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "asperity/io.h"
+#include "shapes.h"
+
+namespace asperity {
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(ASPERITY_CLI) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("asperity_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    TriMesh m = shapes::geodesic_sphere(8, 1.0);
+    shapes::jitter(m, 0.01, 1);
+    write_mesh(path("sphere.off"), m);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // Files in the work directory other than the inputs written by SetUp or the test.
+  size_t file_count() const {
+    return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator{}));
+  }
+  fs::path dir_;
+};
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST_F(Cli, HelpAndVersion) {
+  for (const char* args : {"--help", "roughness --help", "curvature --help", "info --help"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 0) << args;
+    EXPECT_NE(r.out.find("usage"), std::string::npos) << args;
+  }
+  EXPECT_EQ(run("--version").code, 0);
+  // --help of roughness names every option with its default.
+  const Result r = run("roughness --help");
+  for (const char* opt : {"--scale", "--curvature-radius", "--radius-rule", "--smoothing",
+                          "--iterations", "--fix-boundary", "--all-fields", "--csv", "--json",
+                          "--threads", "--quiet", "default 0.01"})
+    EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
+}
+
+TEST_F(Cli, BadUsageExitsTwoWithOneLine) {
+  const std::string in = path("sphere.off"), out = path("o.ply");
+  for (const std::string& args : std::vector<std::string>{
+       "", "frobnicate", "roughness", "roughness " + in,
+        "roughness " + in + " -o " + out + " --scale 0", "roughness " + in + " -o " + out +
+        " --scale nan", "roughness " + in + " -o " + out + " --bogus",
+        "roughness " + in + " -o " + out + " --iterations 2.5",
+        "roughness " + in + " -o " + out + " --smoothing magic",
+        "roughness " + in + " -o " + path("o.txt"), "roughness " + in + " -o " + in,
+        "roughness " + in + " -o " + path("missing/o.ply"),
+        "curvature " + in + " -o " + out + " --radius -1", "info"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    if (!args.empty()) {
+      EXPECT_NE(r.out.find("error"), std::string::npos) << args;
+      EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << args << "\n" << r.out;
+    }
+  }
+  EXPECT_EQ(file_count(), 1u) << "a failed run left a file behind";
+}
+
+TEST_F(Cli, RoughnessWritesPlyCsvJson) {
+  const Result r = run("roughness " + path("sphere.off") + " -o " + path("r.ply") + " --scale 0.1" +
+                    " --csv " + path("r.csv") + " --json " + path("r.json") +
+                    " --all-fields --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
+  const std::string ply = slurp(path("r.ply"));
+  for (const char* prop : {"property float roughness", "property float quality",
+                           "property float kmax", "property float kav",
+                           "property float kav_smoothed", "property uchar red"})
+    EXPECT_NE(ply.find(prop), std::string::npos) << prop;
+  EXPECT_EQ(read_mesh(path("r.ply")).V.rows(), 642);
+  const std::string csv = slurp(path("r.csv"));
+  EXPECT_EQ(csv.rfind("vertex,roughness,kmax,kav,kav_smoothed\n", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 643);
+  const std::string json = slurp(path("r.json"));
+  for (const char* key :
+       {"\"input\"", "\"vertices\": 642", "\"faces\": 1280", "\"bbox_side\"", "\"scale\": 0.1",
+        "\"scale_absolute\"", "\"curvature_radius\"", "\"roughness\"", "\"min\"", "\"max\"",
+        "\"mean\"", "\"median\"", "\"p90\"", "\"p99\"", "\"zero_fraction\"", "\"smoothing\"",
+        "\"flipped_faces_fraction\"", "\"max_displacement\"", "\"timings_s\"", "\"read\"",
+        "\"curvature\"", "\"windows\"", "\"total\"", "\"threads\"", "\"peak_rss_bytes\"",
+        "\"version\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  EXPECT_EQ(json.find("nan"), std::string::npos);
+  EXPECT_EQ(file_count(), 4u) << "temporary files left behind";
+}
+
+TEST_F(Cli, CurvatureAndInfo) {
+  const Result c = run("curvature " + path("sphere.off") + " -o " + path("c.ply") + " --csv " +
+                    path("c.csv") + " --radius-absolute 0.5 --quiet");
+  ASSERT_EQ(c.code, 0) << c.out;
+  const std::string csv = slurp(path("c.csv"));
+  EXPECT_EQ(csv.rfind("vertex,kmin,kmax\n", 0), 0u);
+  // A unit sphere: the second row's kmax is close to 1 (inverse input units).
+  std::istringstream rows(csv);
+  std::string header, row;
+  std::getline(rows, header);
+  std::getline(rows, row);
+  const double kmax = std::stod(row.substr(row.rfind(',') + 1));
+  EXPECT_NEAR(kmax, 1.0, 0.15);
+  const Result i = run("info " + path("sphere.off"));
+  EXPECT_EQ(i.code, 0);
+  EXPECT_NE(i.out.find("vertices              642"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("euler characteristic  2"), std::string::npos) << i.out;
+}
+
+// Malformed, truncated and random files: exit code 2 with one line, no output left behind.
+TEST_F(Cli, BrokenFilesExitTwo) {
+  {
+    std::ofstream f(path("garbage.ply"), std::ios::binary);
+    std::mt19937 rng(5);
+    for (int i = 0; i < 5000; ++i) f.put(static_cast<char>(rng()));
+  }
+  {
+    TriMesh m = shapes::geodesic_sphere(6, 1.0);
+    write_mesh(path("full.ply"), m);
+    const std::string bytes = slurp(path("full.ply"));
+    std::ofstream(path("truncated.ply"), std::ios::binary) << bytes.substr(0, bytes.size() * 2 / 3);
+  }
+  std::ofstream(path("empty.off")) << "OFF\n0 0 0\n";
+  std::ofstream(path("nan.obj")) << "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n";
+  std::ofstream(path("range.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
+  for (const char* name : {"garbage.ply", "truncated.ply", "empty.off", "nan.obj", "range.obj",
+                           "does_not_exist.off"}) {
+    const Result r = run("roughness " + path(name) + " -o " + path("x.ply") + " --json " +
+                      path("x.json"));
+    EXPECT_EQ(r.code, 2) << name << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << name << ": " << r.out;
+    EXPECT_FALSE(fs::exists(path("x.ply")) || fs::exists(path("x.json"))) << name;
+  }
+}
+
+// The shared corpus of broken meshes: each gives exit code 2 with one line, or success with
+// the documented result (a warning line naming the defect), and never a crash.
+TEST_F(Cli, SharedBadFiles) {
+  const fs::path bad = fs::path(ASPERITY_SHARED_DIR) / "data" / "bad";
+  if (!fs::is_directory(bad)) GTEST_SKIP() << "no " << bad;
+  for (const auto& entry : fs::directory_iterator(bad)) {
+    const std::string name = entry.path().filename().string();
+    const Result r = run("roughness " + entry.path().string() + " -o " + path("b.ply") +
+                      " --scale 0.05");
+    EXPECT_TRUE(r.code == 0 || r.code == 2) << name << ": exit " << r.code << "\n" << r.out;
+    if (r.code == 2) {
+      EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << name << ": " << r.out;
+      EXPECT_FALSE(fs::exists(path("b.ply"))) << name;
+    } else {
+      const TriMesh out = read_mesh(path("b.ply"));
+      EXPECT_GT(out.V.rows(), 0) << name;
+      EXPECT_EQ(r.out.find("nan"), std::string::npos) << name;
+    }
+    fs::remove(path("b.ply"));
+  }
+}
+
+}  // namespace
+}  // namespace asperity
