@@ -31,7 +31,8 @@ Visits count_visits(const asperity::TriMesh& unit, const asperity::Adjacency& ad
                     double rho) {
   asperity::WindowBuilder builder(adj);
   Visits total;
-  for (const auto& [r, times] : {std::pair{eps, 10.0}, std::pair{rho, 2.0}, std::pair{2 * eps, 2.0}})
+  for (const auto& [r, times] :
+       {std::pair{eps, 10.0}, std::pair{rho, 2.0}, std::pair{2 * eps, 2.0}})
     for (int32_t v = 0; v < adj.num_vertices(); ++v) {
       const asperity::Window& w = builder.build(unit.V, v, r);
       total.members += times * static_cast<double>(w.vertices.size());
@@ -54,28 +55,26 @@ int main(int argc, char** argv) {
     const asperity::TriMesh mesh = asperity::read_mesh(argv[2]);
     const double t_read = since(t0);
     asperity::require_valid(mesh);
-    const auto t1 = Clock::now();
-    const asperity::Adjacency adj = asperity::build_adjacency(mesh);
-    const double t_adj = since(t1);
     asperity::RoughnessOptions o;
     o.scale = scale;
-    const asperity::Roughness r = asperity::compute_roughness(mesh, adj, o);
+    const asperity::Roughness r = asperity::compute_roughness(mesh, o);
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     const double peak = static_cast<double>(usage.ru_maxrss) * 1024.0;
-    const double total = t_read + t_adj + r.timings.total;
+    const double total = t_read + r.timings.total;
 
     asperity::TriMesh unit = mesh;
     const asperity::BoundingBox box = asperity::bounding_box(mesh);
     unit.V.rowwise() -= box.center().transpose();
     unit.V /= box.max_side();
+    const asperity::Adjacency adj = asperity::build_adjacency(unit);
     const Visits visits = count_visits(unit, adj, scale, r.curvature_radius);
     const double window_time = r.timings.smoothing + r.timings.windows + r.timings.curvature;
     const double nv = static_cast<double>(mesh.V.rows());
     std::printf(
-        "| %s | %.0f | %.3g | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.0f | "
+        "| %s | %.0f | %.3g | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.0f | "
         "%.0f | %.1f |\n",
-        label.c_str(), nv, scale, asperity::thread_count(), t_read, t_adj, r.timings.curvature,
+        label.c_str(), nv, scale, asperity::thread_count(), t_read, r.timings.curvature,
         r.timings.smoothing, r.timings.windows, r.timings.total, total, peak / nv,
         visits.members / nv, visits.scans / nv, visits.scans / window_time / 1e6);
   } catch (const std::exception& e) {

@@ -53,7 +53,8 @@ Adjacency build_adjacency(const TriMesh& mesh) {
   adj.edge_face_count.reserve(bucket.size() / 2 + 1);
   std::vector<int32_t> degree(nv + 1, 0);
   for (int32_t a = 0; a < nv; ++a) {
-    const auto first = bucket.begin() + bucket_start[a], last = bucket.begin() + bucket_start[a + 1];
+    const auto first = bucket.begin() + bucket_start[a],
+               last = bucket.begin() + bucket_start[a + 1];
     std::stable_sort(first, last, [](const Entry& x, const Entry& y) { return x.other < y.other; });
     for (auto it = first; it != last;) {
       auto run_end = it;

@@ -14,7 +14,9 @@
 namespace asperity {
 namespace {
 
-Eigen::Vector3d row(const Positions& P, int32_t i) { return P.row(i).transpose(); }
+Eigen::Vector3d row(const Positions& P, int32_t i) {
+  return P.row(i).transpose();
+}
 
 // beta(e) / |e| for every edge, so that an edge contributes coef * frac * d dᵀ where d is the
 // edge vector and frac the fraction of it inside the ball: beta |e ∩ B| ê êᵀ.

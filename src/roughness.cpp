@@ -8,6 +8,7 @@
 #include "asperity/errors.h"
 #include "asperity/window.h"
 #include "detail/parallel.h"
+#include "detail/spatial_order.h"
 
 namespace asperity {
 namespace {
@@ -33,8 +34,7 @@ Eigen::VectorXd window_average(const Positions& P, const Adjacency& adj,
 
 }  // namespace
 
-Roughness compute_roughness(const TriMesh& mesh, const Adjacency& adjacency,
-                            const RoughnessOptions& o) {
+Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   if (!(o.scale > 0 && o.scale <= 0.25))
     throw InvalidInput("roughness: scale must be in (0, 0.25] (a fraction of L), got " +
                        std::to_string(o.scale));
@@ -43,12 +43,21 @@ Roughness compute_roughness(const TriMesh& mesh, const Adjacency& adjacency,
     if (o.progress) o.progress(stage, f);
   };
 
-  // Work on the mesh scaled to L = 1 (centred), so every length below is a fraction of L.
+  // Work on the mesh scaled to L = 1 (centred), so every length below is a fraction of L,
+  // with its vertices in spatial order for cache-friendly windows (results are mapped back).
   const BoundingBox box = bounding_box(mesh);
   const double L = box.max_side();
-  TriMesh unit{mesh.V, mesh.F};
-  unit.V.rowwise() -= box.center().transpose();
-  unit.V /= L;
+  const std::vector<int32_t> order = detail::spatial_order(mesh.V, box);
+  std::vector<int32_t> rank(order.size());
+  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
+  TriMesh unit;
+  unit.V.resize(mesh.V.rows(), 3);
+  for (Eigen::Index i = 0; i < unit.V.rows(); ++i)
+    unit.V.row(i) = (mesh.V.row(order[i]) - box.center().transpose()) / L;
+  unit.F.resize(mesh.F.rows(), 3);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) unit.F(f, k) = rank[mesh.F(f, k)];
+  const Adjacency adjacency = build_adjacency(unit);
 
   Roughness r;
   CurvatureOptions copt = o.curvature;
@@ -88,6 +97,12 @@ Roughness compute_roughness(const TriMesh& mesh, const Adjacency& adjacency,
   r.timings.windows += seconds_since(t0);
 
   r.roughness = (r.kav - r.kav_smoothed).cwiseMax(0.0);
+  for (Eigen::VectorXd* field :
+       {&r.roughness, &r.k_max, &r.kav, &r.k_max_smoothed, &r.kav_smoothed}) {
+    Eigen::VectorXd original(field->size());
+    for (Eigen::Index i = 0; i < field->size(); ++i) original[order[i]] = (*field)[i];
+    field->swap(original);
+  }
   report("done", 1.0);
   r.timings.total = seconds_since(t_start);
   return r;

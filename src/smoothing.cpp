@@ -10,88 +10,56 @@
 #include "asperity/errors.h"
 #include "asperity/window.h"
 #include "detail/parallel.h"
+#include "detail/window_geometry.h"
 
 namespace asperity {
 namespace {
 
-Eigen::Vector3d row(const Positions& P, int32_t i) { return P.row(i).transpose(); }
-
-// Per-thread scratch: the window builder, and for the curve-weighted variant which edge
-// point (if any) lies on each edge, so that edge points can be paired face by face.
-struct Scratch {
-  explicit Scratch(const Adjacency& adj, bool curve)
-      : builder(adj), stamp(curve ? adj.num_edges() : 0, 0), point_of_edge(stamp.size()) {}
-  WindowBuilder builder;
-  std::vector<uint32_t> stamp;
-  std::vector<int32_t> point_of_edge;
-  std::vector<Eigen::Vector3d> points;
-  std::vector<double> weight;
-  uint32_t current = 0;
-};
-
-// The three edges of every face, for pairing the edge points of a window face by face.
-std::vector<std::array<int32_t, 3>> face_edges(const Triangles& F, const Adjacency& adj) {
-  std::vector<std::array<int32_t, 3>> out(F.rows());
-  detail::parallel_for(F.rows(), [&](int64_t f) {
-    for (int k = 0; k < 3; ++k) {
-      const int32_t a = F(f, k), b = F(f, (k + 1) % 3);
-      int32_t e = -1;
-      if (a != b) {
-        const auto nb = adj.neighbors_of(a);
-        const auto it = std::lower_bound(nb.begin(), nb.end(), b);
-        e = adj.edge_of[adj.offsets[a] + (it - nb.begin())];
-      }
-      out[f][k] = e;
-    }
-  });
-  return out;
+Eigen::Vector3d row(const Positions& P, int32_t i) {
+  return P.row(i).transpose();
 }
 
-// s(v) of eqs. 4-5 for the window `w` of vertex position p. Literal: the plain mean of the
-// edge points. Curve-weighted: inside a face the sphere enters through one crossing edge and
-// leaves through the other, so the edge points are the vertices of the polyline where the
-// sphere meets the surface; weighting each by half of its two segments turns the mean into
-// the trapezoidal integral over that curve, which no longer depends on how many edges happen
-// to cross it. Falls back to the plain mean when the curve has no length.
-Eigen::Vector3d window_step(const Window& w, const Positions& P, const Eigen::Vector3d& p,
-                            const Adjacency& adj, const std::vector<std::array<int32_t, 3>>& fedges,
-                            bool curve, Scratch& s) {
+// s(v) of eqs. 4-5 for the window `w` of the vertex at p, just built by `builder`.
+// Literal: the plain mean of the edge points. Curve-weighted: inside a face crossed by the
+// sphere the curve enters through one crossing edge and leaves through the other, so the edge
+// points are the vertices of the polyline where the sphere meets the surface; weighting each
+// by half of its two segments turns the mean into the trapezoidal integral over that curve,
+// which no longer depends on how many edges happen to cross it. In face (a, b, c) with member
+// a and outside b, the other crossing edge is (c, b) when c is a member, else (a, c); its
+// point is recomputed here rather than looked up, so no per-edge table is needed.
+Eigen::Vector3d window_step(const Window& w, const WindowBuilder& builder, const Positions& P,
+                            const Triangles& F, const Adjacency& adj, const Eigen::Vector3d& p,
+                            double r2, bool curve) {
   const auto& ep = w.edge_points;
   if (ep.empty()) return Eigen::Vector3d::Zero();
-  s.points.resize(ep.size());
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < ep.size(); ++k) {
-    const Eigen::Vector3d a = row(P, ep[k].inside);
-    s.points[k] = a + ep[k].t * (row(P, ep[k].outside) - a);
-    mean += s.points[k];
+  auto crossing_point = [&](int32_t inside, int32_t outside) {
+    const Eigen::Vector3d a = row(P, inside), d = row(P, outside) - a, f = a - p;
+    return Eigen::Vector3d(a +
+                           detail::sphere_exit(f.x(), f.y(), f.z(), d.x(), d.y(), d.z(), r2) * d);
+  };
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), weighted = Eigen::Vector3d::Zero();
+  double total = 0;
+  for (const EdgePoint& e : ep) {
+    const Eigen::Vector3d a = row(P, e.inside);
+    const Eigen::Vector3d x = a + e.t * (row(P, e.outside) - a);
+    mean += x;
+    if (!curve) continue;
+    double weight = 0;
+    for (const int32_t f : adj.edge_faces[e.edge]) {
+      if (f < 0) continue;
+      const auto c = static_cast<int32_t>(int64_t{F(f, 0)} + F(f, 1) + F(f, 2) - e.inside -
+                                          e.outside);  // the third vertex
+      if (c == e.inside || c == e.outside) continue;   // repeated index: no third vertex
+      const Eigen::Vector3d y =
+          builder.is_member(c) ? crossing_point(c, e.outside) : crossing_point(e.inside, c);
+      weight += 0.5 * (y - x).norm();
+    }
+    weighted += weight * x;
+    total += weight;
   }
   mean /= static_cast<double>(ep.size());
-  if (!curve) return mean - p;
-
-  if (++s.current == 0) {
-    std::fill(s.stamp.begin(), s.stamp.end(), 0);
-    s.current = 1;
-  }
-  for (size_t k = 0; k < ep.size(); ++k) {
-    s.stamp[ep[k].edge] = s.current;
-    s.point_of_edge[ep[k].edge] = static_cast<int32_t>(k);
-  }
-  s.weight.assign(ep.size(), 0.0);
-  for (size_t k = 0; k < ep.size(); ++k)
-    for (const int32_t f : adj.edge_faces[ep[k].edge]) {
-      if (f < 0) continue;
-      for (const int32_t other : fedges[f]) {
-        if (other == ep[k].edge || other < 0 || s.stamp[other] != s.current) continue;
-        s.weight[k] += 0.5 * (s.points[s.point_of_edge[other]] - s.points[k]).norm();
-      }
-    }
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double total = 0;
-  for (size_t k = 0; k < ep.size(); ++k) {
-    sum += s.weight[k] * s.points[k];
-    total += s.weight[k];
-  }
-  return total > 0 ? Eigen::Vector3d(sum / total - p) : Eigen::Vector3d(mean - p);
+  if (curve && total > 0) return weighted / total - p;
+  return mean - p;
 }
 
 }  // namespace
@@ -134,21 +102,20 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
     for (int32_t e = 0; e < adjacency.num_edges(); ++e)
       if (adjacency.edge_face_count[e] == 1)
         fixed[adjacency.edge_vertices[e][0]] = fixed[adjacency.edge_vertices[e][1]] = 1;
-  std::vector<std::array<int32_t, 3>> fedges;
-  if (curve) fedges = face_edges(mesh.F, adjacency);
+  const double r2 = eps * eps;
 
   Positions current = mesh.V, next(nv, 3);
   for (int pass = 0; pass < 2 * o.iterations; ++pass) {
     const double gamma = pass % 2 == 0 ? o.lambda : o.mu;
     detail::parallel_for(
-        nv, [&] { return Scratch(adjacency, curve); },
-        [&](int64_t i, Scratch& s) {
+        nv, [&] { return WindowBuilder(adjacency); },
+        [&](int64_t i, WindowBuilder& builder) {
           const auto v = static_cast<int32_t>(i);
           const Eigen::Vector3d p = row(current, v);
           Eigen::Vector3d step = Eigen::Vector3d::Zero();
           if (!fixed[v])
-            step = window_step(s.builder.build(current, v, eps), current, p, adjacency, fedges,
-                               curve, s);
+            step = window_step(builder.build(current, v, eps), builder, current, mesh.F, adjacency,
+                               p, r2, curve);
           next.row(v) = (p + gamma * step).transpose();
         },
         64);

@@ -13,6 +13,8 @@ void set_thread_count(int threads) {
 #endif
 }
 
-int thread_count() { return detail::thread_count(); }
+int thread_count() {
+  return detail::thread_count();
+}
 
 }  // namespace asperity

@@ -61,9 +61,9 @@ const Window& WindowBuilder::build(const Positions& P, int32_t center, double r,
   for (size_t i = 0; i < crossings; ++i) {
     const auto [a, b, e] = crossing_[i];
     const double ax = pos[3 * a] - ox, ay = pos[3 * a + 1] - oy, az = pos[3 * a + 2] - oz;
-    const double t = detail::sphere_exit(ax, ay, az, pos[3 * b] - pos[3 * a],
-                                         pos[3 * b + 1] - pos[3 * a + 1],
-                                         pos[3 * b + 2] - pos[3 * a + 2], r2);
+    const double t =
+        detail::sphere_exit(ax, ay, az, pos[3 * b] - pos[3 * a], pos[3 * b + 1] - pos[3 * a + 1],
+                            pos[3 * b + 2] - pos[3 * a + 2], r2);
     w.edge_points[i] = {a, b, e, t};
   }
   return w;

@@ -53,7 +53,8 @@ class Cli : public ::testing::Test {
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   // Files in the work directory other than the inputs written by SetUp or the test.
   size_t file_count() const {
-    return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator{}));
+    return static_cast<size_t>(
+        std::distance(fs::directory_iterator(dir_), fs::directory_iterator{}));
   }
   fs::path dir_;
 };
@@ -83,14 +84,15 @@ TEST_F(Cli, HelpAndVersion) {
 TEST_F(Cli, BadUsageExitsTwoWithOneLine) {
   const std::string in = path("sphere.off"), out = path("o.ply");
   for (const std::string& args : std::vector<std::string>{
-       "", "frobnicate", "roughness", "roughness " + in,
-        "roughness " + in + " -o " + out + " --scale 0", "roughness " + in + " -o " + out +
-        " --scale nan", "roughness " + in + " -o " + out + " --bogus",
-        "roughness " + in + " -o " + out + " --iterations 2.5",
-        "roughness " + in + " -o " + out + " --smoothing magic",
-        "roughness " + in + " -o " + path("o.txt"), "roughness " + in + " -o " + in,
-        "roughness " + in + " -o " + path("missing/o.ply"),
-        "curvature " + in + " -o " + out + " --radius -1", "info"}) {
+           "", "frobnicate", "roughness", "roughness " + in,
+           "roughness " + in + " -o " + out + " --scale 0",
+           "roughness " + in + " -o " + out + " --scale nan",
+           "roughness " + in + " -o " + out + " --bogus",
+           "roughness " + in + " -o " + out + " --iterations 2.5",
+           "roughness " + in + " -o " + out + " --smoothing magic",
+           "roughness " + in + " -o " + path("o.txt"), "roughness " + in + " -o " + in,
+           "roughness " + in + " -o " + path("missing/o.ply"),
+           "curvature " + in + " -o " + out + " --radius -1", "info"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
     if (!args.empty()) {
@@ -102,28 +104,47 @@ TEST_F(Cli, BadUsageExitsTwoWithOneLine) {
 }
 
 TEST_F(Cli, RoughnessWritesPlyCsvJson) {
-  const Result r = run("roughness " + path("sphere.off") + " -o " + path("r.ply") + " --scale 0.1" +
-                    " --csv " + path("r.csv") + " --json " + path("r.json") +
-                    " --all-fields --quiet");
+  const Result r =
+      run("roughness " + path("sphere.off") + " -o " + path("r.ply") + " --scale 0.1" + " --csv " +
+          path("r.csv") + " --json " + path("r.json") + " --all-fields --quiet");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
   const std::string ply = slurp(path("r.ply"));
-  for (const char* prop : {"property float roughness", "property float quality",
-                           "property float kmax", "property float kav",
-                           "property float kav_smoothed", "property uchar red"})
+  for (const char* prop :
+       {"property float roughness", "property float quality", "property float kmax",
+        "property float kav", "property float kav_smoothed", "property uchar red"})
     EXPECT_NE(ply.find(prop), std::string::npos) << prop;
   EXPECT_EQ(read_mesh(path("r.ply")).V.rows(), 642);
   const std::string csv = slurp(path("r.csv"));
   EXPECT_EQ(csv.rfind("vertex,roughness,kmax,kav,kav_smoothed\n", 0), 0u);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 643);
   const std::string json = slurp(path("r.json"));
-  for (const char* key :
-       {"\"input\"", "\"vertices\": 642", "\"faces\": 1280", "\"bbox_side\"", "\"scale\": 0.1",
-        "\"scale_absolute\"", "\"curvature_radius\"", "\"roughness\"", "\"min\"", "\"max\"",
-        "\"mean\"", "\"median\"", "\"p90\"", "\"p99\"", "\"zero_fraction\"", "\"smoothing\"",
-        "\"flipped_faces_fraction\"", "\"max_displacement\"", "\"timings_s\"", "\"read\"",
-        "\"curvature\"", "\"windows\"", "\"total\"", "\"threads\"", "\"peak_rss_bytes\"",
-        "\"version\""})
+  for (const char* key : {"\"input\"",
+                          "\"vertices\": 642",
+                          "\"faces\": 1280",
+                          "\"bbox_side\"",
+                          "\"scale\": 0.1",
+                          "\"scale_absolute\"",
+                          "\"curvature_radius\"",
+                          "\"roughness\"",
+                          "\"min\"",
+                          "\"max\"",
+                          "\"mean\"",
+                          "\"median\"",
+                          "\"p90\"",
+                          "\"p99\"",
+                          "\"zero_fraction\"",
+                          "\"smoothing\"",
+                          "\"flipped_faces_fraction\"",
+                          "\"max_displacement\"",
+                          "\"timings_s\"",
+                          "\"read\"",
+                          "\"curvature\"",
+                          "\"windows\"",
+                          "\"total\"",
+                          "\"threads\"",
+                          "\"peak_rss_bytes\"",
+                          "\"version\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   EXPECT_EQ(json.find("nan"), std::string::npos);
   EXPECT_EQ(file_count(), 4u) << "temporary files left behind";
@@ -131,7 +152,7 @@ TEST_F(Cli, RoughnessWritesPlyCsvJson) {
 
 TEST_F(Cli, CurvatureAndInfo) {
   const Result c = run("curvature " + path("sphere.off") + " -o " + path("c.ply") + " --csv " +
-                    path("c.csv") + " --radius-absolute 0.5 --quiet");
+                       path("c.csv") + " --radius-absolute 0.5 --quiet");
   ASSERT_EQ(c.code, 0) << c.out;
   const std::string csv = slurp(path("c.csv"));
   EXPECT_EQ(csv.rfind("vertex,kmin,kmax\n", 0), 0u);
@@ -166,8 +187,8 @@ TEST_F(Cli, BrokenFilesExitTwo) {
   std::ofstream(path("range.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
   for (const char* name : {"garbage.ply", "truncated.ply", "empty.off", "nan.obj", "range.obj",
                            "does_not_exist.off"}) {
-    const Result r = run("roughness " + path(name) + " -o " + path("x.ply") + " --json " +
-                      path("x.json"));
+    const Result r =
+        run("roughness " + path(name) + " -o " + path("x.ply") + " --json " + path("x.json"));
     EXPECT_EQ(r.code, 2) << name << ": " << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << name << ": " << r.out;
     EXPECT_FALSE(fs::exists(path("x.ply")) || fs::exists(path("x.json"))) << name;
@@ -181,8 +202,8 @@ TEST_F(Cli, SharedBadFiles) {
   if (!fs::is_directory(bad)) GTEST_SKIP() << "no " << bad;
   for (const auto& entry : fs::directory_iterator(bad)) {
     const std::string name = entry.path().filename().string();
-    const Result r = run("roughness " + entry.path().string() + " -o " + path("b.ply") +
-                      " --scale 0.05");
+    const Result r =
+        run("roughness " + entry.path().string() + " -o " + path("b.ply") + " --scale 0.05");
     EXPECT_TRUE(r.code == 0 || r.code == 2) << name << ": exit " << r.code << "\n" << r.out;
     if (r.code == 2) {
       EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << name << ": " << r.out;

@@ -81,9 +81,9 @@ TEST(Curvature, ScalingAndRigidMotion) {
   const double rho = 0.3;
   const Curvature base = curvature_at(mesh, rho);
   const double s = 3.7;
-  const Curvature scaled = curvature_at(shapes::transformed(mesh, {0, 0, 1}, 0, {0, 0, 0}, s), s * rho);
-  const Curvature moved =
-      curvature_at(shapes::transformed(mesh, {1, 2, 3}, 0.7, {5, -2, 9}), rho);
+  const Curvature scaled =
+      curvature_at(shapes::transformed(mesh, {0, 0, 1}, 0, {0, 0, 0}, s), s * rho);
+  const Curvature moved = curvature_at(shapes::transformed(mesh, {1, 2, 3}, 0.7, {5, -2, 9}), rho);
   for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
     EXPECT_NEAR(scaled.k_max[v] * s, base.k_max[v], 1e-9 * base.k_max[v]);
     EXPECT_NEAR(scaled.k_min[v] * s, base.k_min[v], 1e-9);

@@ -59,8 +59,14 @@ TEST(MeshReport, FindsEveryKindOfDefect) {
   // Two triangles sharing only vertex 0 (a bowtie), a third and fourth face on edge (0,1) with
   // the first (non-manifold edge), a repeated-index face, a duplicate face, an unreferenced
   // vertex and a duplicate position.
-  const TriMesh m = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {0.5, 0.5, 1},
-                          {5, 5, 5}, {1, 0, 0}},
+  const TriMesh m = make({{0, 0, 0},
+                          {1, 0, 0},
+                          {0, 1, 0},
+                          {-1, 0, 0},
+                          {0, -1, 0},
+                          {0.5, 0.5, 1},
+                          {5, 5, 5},
+                          {1, 0, 0}},
                          {{0, 1, 2}, {0, 3, 4}, {0, 1, 5}, {1, 0, 4}, {2, 2, 3}, {2, 0, 1}});
   const MeshReport r = analyze(m);
   EXPECT_EQ(r.vertices, 8);
@@ -74,8 +80,8 @@ TEST(MeshReport, FindsEveryKindOfDefect) {
 }
 
 TEST(MeshReport, BowtieVertexIsNonManifold) {
-  const TriMesh m = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}},
-                         {{0, 1, 2}, {0, 3, 4}});
+  const TriMesh m =
+      make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
   const MeshReport r = analyze(m);
   EXPECT_EQ(r.non_manifold_vertices, 1);
   EXPECT_EQ(r.non_manifold_edges, 0);

@@ -12,7 +12,7 @@ namespace asperity {
 namespace {
 
 Roughness roughness_of(const TriMesh& m, RoughnessOptions o) {
-  return compute_roughness(m, build_adjacency(m), o);
+  return compute_roughness(m, o);
 }
 
 // Mean of R over the vertices whose original position satisfies `pick`.
@@ -75,8 +75,8 @@ TEST(Roughness, RoughCapAtTwoResolutions) {
     const Roughness r = roughness_of(m, cap_options());
     cap_mean[i] = mean_where(m, r.roughness, on_cap);
     const double smooth_mean = mean_where(m, r.roughness, off_cap);
-    EXPECT_GT(cap_mean[i], 10 * smooth_mean) << n << ": cap " << cap_mean[i] << " smooth "
-                                             << smooth_mean;
+    EXPECT_GT(cap_mean[i], 10 * smooth_mean)
+        << n << ": cap " << cap_mean[i] << " smooth " << smooth_mean;
     ++i;
   }
   EXPECT_NEAR(cap_mean[1] / cap_mean[0], 1.0, 0.2) << cap_mean[0] << " vs " << cap_mean[1];

@@ -39,22 +39,28 @@ struct Builder {
 
 TriMesh geodesic_sphere(int n, double r) {
   const double phi = (1 + std::sqrt(5.0)) / 2;
-  const std::array<Eigen::Vector3d, 12> ico = {
-      Eigen::Vector3d(-1, phi, 0), {1, phi, 0},  {-1, -phi, 0}, {1, -phi, 0},
-      {0, -1, phi},                {0, 1, phi},  {0, -1, -phi}, {0, 1, -phi},
-      {phi, 0, -1},                {phi, 0, 1},  {-phi, 0, -1}, {-phi, 0, 1}};
-  const std::array<std::array<int, 3>, 20> tri = {{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10},
-                                                  {0, 10, 11}, {1, 5, 9},  {5, 11, 4},  {11, 10, 2},
-                                                  {10, 7, 6},  {7, 1, 8},  {3, 9, 4},   {3, 4, 2},
-                                                  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},   {4, 9, 5},
-                                                  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}}};
+  const std::array<Eigen::Vector3d, 12> ico = {Eigen::Vector3d(-1, phi, 0),
+                                               {1, phi, 0},
+                                               {-1, -phi, 0},
+                                               {1, -phi, 0},
+                                               {0, -1, phi},
+                                               {0, 1, phi},
+                                               {0, -1, -phi},
+                                               {0, 1, -phi},
+                                               {phi, 0, -1},
+                                               {phi, 0, 1},
+                                               {-phi, 0, -1},
+                                               {-phi, 0, 1}};
+  const std::array<std::array<int, 3>, 20> tri = {
+      {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+       {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}}};
   // A lattice point is sum_c w_c ico[c] with integer weights summing to n; keying it by the
   // sorted (corner, weight) pairs makes points on shared edges and corners coincide.
   using Key = std::array<int, 6>;
   Builder<Key> b;
   auto point = [&](const std::array<int, 3>& t, int i, int j) {
-    std::array<std::pair<int, int>, 3> w = {
-        {{t[0], n - i - j}, {t[1], i}, {t[2], j}}};
+    std::array<std::pair<int, int>, 3> w = {{{t[0], n - i - j}, {t[1], i}, {t[2], j}}};
     for (auto& [c, k] : w)
       if (k == 0) c = -1;
     std::sort(w.begin(), w.end());

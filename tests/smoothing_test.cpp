@@ -105,9 +105,16 @@ TEST(Smoothing, BoundaryCanBeFixed) {
   shapes::jitter(g, 0.003, 2);
   const Adjacency adj = build_adjacency(g);
   const SmoothingResult s = smooth_adaptive(g, adj, {.scale = 0.1, .fix_boundary = true});
-  for (int32_t e = 0; e < adj.num_edges(); ++e)
-    if (adj.edge_face_count[e] == 1)
-      for (const int32_t v : adj.edge_vertices[e]) EXPECT_EQ(s.V.row(v), g.V.row(v));
+  int checked = 0;
+  for (int32_t e = 0; e < adj.num_edges(); ++e) {
+    if (adj.edge_face_count[e] != 1) continue;
+    for (const int32_t v : adj.edge_vertices[e]) {
+      EXPECT_EQ(s.V.row(v), g.V.row(v));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 2 * 120);         // 120 boundary edges
+  EXPECT_GT(s.max_displacement, 0.0);  // the interior did move
 }
 
 TEST(Smoothing, ZeroIterationsIsIdentity) {

@@ -14,7 +14,9 @@
 namespace asperity {
 namespace {
 
-Eigen::Vector3d pos(const TriMesh& m, int32_t v) { return m.V.row(v).transpose(); }
+Eigen::Vector3d pos(const TriMesh& m, int32_t v) {
+  return m.V.row(v).transpose();
+}
 
 // Reference membership by a plain flood fill with std::set, independent of the builder.
 std::set<int32_t> reference_members(const TriMesh& m, const Adjacency& adj, int32_t c, double r) {
@@ -51,7 +53,8 @@ TEST(Window, MembersInsideConnectedAndEdgePointsOnSphere) {
         EXPECT_TRUE(got.count(e.inside) == 1 && got.count(e.outside) == 0);
         EXPECT_GT(e.t, 0.0);
         EXPECT_LE(e.t, 1.0);
-        const Eigen::Vector3d p = pos(mesh, e.inside) + e.t * (pos(mesh, e.outside) - pos(mesh, e.inside));
+        const Eigen::Vector3d p =
+            pos(mesh, e.inside) + e.t * (pos(mesh, e.outside) - pos(mesh, e.inside));
         EXPECT_NEAR((p - pos(mesh, c)).norm(), r, 1e-12);
       }
       // Inner edges: every edge between two members, once.

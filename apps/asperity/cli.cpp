@@ -103,9 +103,9 @@ std::string Outputs::add(const std::string& path) {
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   if (!fs::is_directory(dir, ec))
     throw UsageError("output directory '" + dir.string() + "' does not exist");
-  const std::string tmp = (dir / ("." + p.filename().string() + ".asperity-" +
-                                  std::to_string(getpid()) + ".tmp"))
-                              .string();
+  const std::string tmp =
+      (dir / ("." + p.filename().string() + ".asperity-" + std::to_string(getpid()) + ".tmp"))
+          .string();
   files_.emplace_back(tmp, path);
   return tmp;
 }
@@ -136,10 +136,18 @@ std::string json_quote(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -155,8 +163,10 @@ std::string json_quote(const std::string& s) {
 
 Json& Json::add(const std::string& key, double value) {
   char buf[32];
-  if (std::isfinite(value)) std::snprintf(buf, sizeof buf, "%.9g", value);
-  else std::snprintf(buf, sizeof buf, "null");  // JSON has no NaN/Inf
+  if (std::isfinite(value))
+    std::snprintf(buf, sizeof buf, "%.9g", value);
+  else
+    std::snprintf(buf, sizeof buf, "null");  // JSON has no NaN/Inf
   items_.push_back({key, buf});
   return *this;
 }

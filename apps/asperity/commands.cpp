@@ -162,9 +162,12 @@ int run_roughness(int argc, char** argv) {
   opt.smoothing.iterations = args.integer("--iterations", 5, 0, 1000);
   opt.smoothing.fix_boundary = args.flag("--fix-boundary");
   const std::string variant = args.value("--smoothing").value_or("robust");
-  if (variant == "robust") opt.smoothing.variant = SmoothingVariant::Robust;
-  else if (variant == "literal") opt.smoothing.variant = SmoothingVariant::Literal;
-  else throw UsageError("--smoothing must be robust or literal, got '" + variant + "'");
+  if (variant == "robust")
+    opt.smoothing.variant = SmoothingVariant::Robust;
+  else if (variant == "literal")
+    opt.smoothing.variant = SmoothingVariant::Literal;
+  else
+    throw UsageError("--smoothing must be robust or literal, got '" + variant + "'");
   apply_threads(args);
 
   Outputs outputs({input});
@@ -178,8 +181,7 @@ int run_roughness(int argc, char** argv) {
   Progress progress(quiet);
   opt.progress = [&](const char* stage, double f) { progress(stage, f); };
   const Loaded in = load(input, quiet);
-  const Adjacency adj = build_adjacency(in.mesh);
-  const Roughness r = compute_roughness(in.mesh, adj, opt);
+  const Roughness r = compute_roughness(in.mesh, opt);
 
   std::vector<ScalarField> fields = {{"roughness", span_of(r.roughness)},
                                      {"quality", span_of(r.roughness)}};
@@ -235,10 +237,10 @@ int run_roughness(int argc, char** argv) {
 
 int run_curvature(int argc, char** argv) {
   if (wants_help(argc, argv)) return std::fputs(kCurvatureHelp, stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--radius", "--radius-absolute", "--radius-rule", "--csv",
-                   "--threads"},
-                  {"--quiet"});
+  const Args args(
+      argc, argv, 2,
+      {"-o", "--output", "--radius", "--radius-absolute", "--radius-rule", "--csv", "--threads"},
+      {"--quiet"});
   const std::string input = single_input(args);
   const bool quiet = args.flag("--quiet");
   CurvatureOptions opt;

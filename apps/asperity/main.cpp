@@ -13,7 +13,8 @@
 
 namespace {
 
-const char* kUsage = R"(asperity )" ASPERITY_VERSION R"( - local roughness of triangle meshes (Lavoue 2009)
+const char* kUsage =
+    R"(asperity )" ASPERITY_VERSION R"( - local roughness of triangle meshes (Lavoue 2009)
 
 usage:
   asperity roughness INPUT -o OUT.ply [options]   roughness map (PLY with colours, CSV, JSON)

@@ -19,9 +19,9 @@ namespace asperity {
 /// (-1 when absent) and `edge_face_count[e]` how many faces use it (1 = boundary, 2 = manifold,
 /// 3+ = non-manifold). A face with a repeated index contributes its one proper edge once.
 struct Adjacency {
-  std::vector<int32_t> offsets;    ///< #V+1
-  std::vector<int32_t> neighbors;  ///< 2 #E
-  std::vector<int32_t> edge_of;    ///< 2 #E, parallel to neighbors
+  std::vector<int32_t> offsets;                       ///< #V+1
+  std::vector<int32_t> neighbors;                     ///< 2 #E
+  std::vector<int32_t> edge_of;                       ///< 2 #E, parallel to neighbors
   std::vector<std::array<int32_t, 2>> edge_vertices;  ///< #E
   std::vector<std::array<int32_t, 2>> edge_faces;     ///< #E
   std::vector<int32_t> edge_face_count;               ///< #E

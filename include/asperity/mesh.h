@@ -52,7 +52,7 @@ struct MeshReport {
   int64_t non_manifold_edges = 0;     ///< used by three faces or more
   int64_t non_manifold_vertices = 0;  ///< whose incident faces do not form one fan
   int64_t boundary_loops = 0;
-  int64_t components = 0;  ///< connected components of the faces
+  int64_t components = 0;            ///< connected components of the faces
   int64_t euler_characteristic = 0;  ///< V_used - E + F
   BoundingBox bbox;
 

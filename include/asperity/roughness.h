@@ -9,7 +9,6 @@
 #include <functional>
 #include <string>
 
-#include "asperity/adjacency.h"
 #include "asperity/curvature.h"
 #include "asperity/mesh.h"
 #include "asperity/smoothing.h"
@@ -34,12 +33,12 @@ struct RoughnessTimings {
 };
 
 struct Roughness {
-  Eigen::VectorXd roughness;     ///< R(v) >= 0, in 1/L
-  Eigen::VectorXd k_max;         ///< on the original mesh, 1/L
-  Eigen::VectorXd kav;           ///< mean k_max over W_2eps on the original mesh, 1/L
+  Eigen::VectorXd roughness;  ///< R(v) >= 0, in 1/L
+  Eigen::VectorXd k_max;      ///< on the original mesh, 1/L
+  Eigen::VectorXd kav;        ///< mean k_max over W_2eps on the original mesh, 1/L
   Eigen::VectorXd k_max_smoothed;
-  Eigen::VectorXd kav_smoothed;  ///< same on the smoothed mesh
-  double curvature_radius = 0;   ///< rho used, fraction of L
+  Eigen::VectorXd kav_smoothed;       ///< same on the smoothed mesh
+  double curvature_radius = 0;        ///< rho used, fraction of L
   double flipped_faces_fraction = 0;  ///< smoothing fold-over (see smoothing.h)
   double max_displacement = 0;        ///< largest smoothing move, fraction of L
   RoughnessTimings timings;
@@ -47,8 +46,9 @@ struct Roughness {
 
 /// Computes the roughness of every vertex. Isolated vertices and components with no edge
 /// point get R = 0 from the definition (no smoothing move, equal kav). Never returns NaN.
+/// Internally the vertices are put in spatial order (and the adjacency built for that order)
+/// so that windows stay in cache; every output is in the input's vertex order.
 /// \pre require_valid(mesh). \throws InvalidInput for invalid options.
-Roughness compute_roughness(const TriMesh& mesh, const Adjacency& adjacency,
-                            const RoughnessOptions& options = {});
+Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& options = {});
 
 }  // namespace asperity

@@ -44,6 +44,9 @@ class WindowBuilder {
   /// next call. Requires r > 0.
   const Window& build(const Positions& P, int32_t center, double r, bool with_inner_edges = false);
 
+  /// Whether v belongs to the window last built.
+  bool is_member(int32_t v) const { return stamp_[v] == current_; }
+
  private:
   const Adjacency& adjacency_;
   struct Crossing {

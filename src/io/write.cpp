@@ -1,0 +1,139 @@
+// Writers. Every one validates its input before creating anything, then writes through
+// AtomicFile so that a failure midway leaves no partial file.
+#include <set>
+#include <string>
+
+#include "asperity/errors.h"
+#include "asperity/io.h"
+#include "io/io_detail.h"
+
+namespace asperity {
+namespace detail {
+
+void check_faces_for_writing(const TriMesh& mesh, const char* function) {
+  const Eigen::Index nv = mesh.V.rows();
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int c = 0; c < 3; ++c) {
+      const int32_t index = mesh.F(f, c);
+      if (index < 0 || index >= nv)
+        throw InvalidInput(std::string(function) + ": face " + std::to_string(f) +
+                           " has vertex index " + std::to_string(index) + " out of range (" +
+                           std::to_string(nv) + " vertices)");
+    }
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
+void check_field_sizes(std::span<const ScalarField> fields, size_t expected, const char* function,
+                       const char* expected_what) {
+  for (const ScalarField& field : fields) {
+    if (field.values.size() != expected)
+      throw InvalidInput(std::string(function) + ": field '" + field.name + "' has " +
+                         std::to_string(field.values.size()) + " values, expected " +
+                         std::to_string(expected) + " (" + expected_what + ")");
+  }
+}
+
+/// A PLY property name is one header word; the standard names would clash with the ones the
+/// writer emits itself.
+void check_ply_names(std::span<const ScalarField> fields) {
+  std::set<std::string> seen = {"x", "y", "z", "red", "green", "blue"};
+  for (const ScalarField& field : fields) {
+    bool ok = !field.name.empty();
+    for (const char c : field.name) ok = ok && c > ' ' && c < 0x7f;
+    if (!ok)
+      throw InvalidInput("write_ply: field name '" + field.name +
+                         "' is not a PLY property name (empty, blank or non-ASCII)");
+    if (!seen.insert(field.name).second)
+      throw InvalidInput("write_ply: field name '" + field.name + "' is used twice or reserved");
+  }
+}
+
+/// RFC 4180 quoting, needed only for names holding a comma, quote or line break.
+std::string csv_quoted(const std::string& name) {
+  if (name.find_first_of(",\"\r\n") == std::string::npos) return name;
+  std::string out = "\"";
+  for (const char c : name) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+void write_mesh(const std::string& path, const TriMesh& mesh, bool ascii_ply) {
+  const auto format = detail::format_from_extension(path);
+  if (!format)
+    throw InvalidInput("write_mesh: unknown extension of '" + path +
+                       "' (expected .off, .ply, .obj or .stl)");
+  detail::check_faces_for_writing(mesh, "write_mesh");
+  if (*format == MeshFormat::Stl &&
+      mesh.F.rows() > static_cast<Eigen::Index>(std::numeric_limits<uint32_t>::max()))
+    throw InvalidInput("write_mesh: too many faces for STL");
+  detail::AtomicFile out(path);
+  switch (*format) {
+    case MeshFormat::Off:
+      detail::write_off(out, mesh);
+      break;
+    case MeshFormat::Obj:
+      detail::write_obj(out, mesh);
+      break;
+    case MeshFormat::Ply:
+      if (ascii_ply) {
+        detail::write_ply_ascii(out, mesh);
+      } else {
+        detail::write_ply_binary(out, mesh, {}, {});
+      }
+      break;
+    case MeshFormat::Stl:
+      detail::write_stl(out, mesh);
+      break;
+  }
+  out.commit();
+}
+
+void write_ply(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
+               std::span<const Rgb> colors) {
+  const auto nv = static_cast<size_t>(mesh.V.rows());
+  check_field_sizes(fields, nv, "write_ply", "one per vertex");
+  if (!colors.empty() && colors.size() != nv)
+    throw InvalidInput("write_ply: " + std::to_string(colors.size()) + " colours for " +
+                       std::to_string(nv) + " vertices");
+  check_ply_names(fields);
+  detail::check_faces_for_writing(mesh, "write_ply");
+  detail::AtomicFile out(path);
+  detail::write_ply_binary(out, mesh, fields, colors);
+  out.commit();
+}
+
+void write_csv(const std::string& path, std::span<const ScalarField> fields) {
+  const size_t rows = fields.empty() ? 0 : fields[0].values.size();
+  check_field_sizes(fields, rows, "write_csv", "as many as the first field");
+  detail::AtomicFile out(path);
+  std::string header = "vertex";
+  for (const ScalarField& field : fields) header += "," + csv_quoted(field.name);
+  out.write(header + "\n");
+  for (size_t i = 0; i < rows; ++i) {
+    char* p = out.reserve(24 + 32 * fields.size());
+    p = std::to_chars(p, p + 20, i).ptr;
+    for (const ScalarField& field : fields) {
+      *p++ = ',';
+      p = std::to_chars(p, p + 31, field.values[i], std::chars_format::general, 9).ptr;
+    }
+    *p++ = '\n';
+    out.advance_to(p);
+  }
+  out.commit();
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  detail::AtomicFile out(path);
+  out.write(text);
+  out.commit();
+}
+
+}  // namespace asperity

@@ -1,0 +1,939 @@
+// Tests of the mesh readers and writers (src/io/).
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "asperity/errors.h"
+#include "asperity/io.h"
+#include "asperity/mesh.h"
+#include "io/io_detail.h"
+
+namespace asperity {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ------------------------------------------------------------------------------------ helpers
+
+/// A fresh directory removed with everything in it at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    static int counter = 0;
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ =
+        fs::temp_directory_path() / ("asperity_io_" + std::to_string(::getpid()) + "_" +
+                                     std::to_string(counter++) + "_" + (info ? info->name() : "x"));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  const fs::path& path() const { return path_; }
+  /// Names of the entries, to check that no temporary file is left behind.
+  std::set<std::string> entries() const {
+    std::set<std::string> names;
+    for (const auto& entry : fs::directory_iterator(path_))
+      names.insert(entry.path().filename().string());
+    return names;
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::string data_file(const std::string& name) {
+  return std::string(ASPERITY_TEST_DATA) + "/" + name;
+}
+
+void write_bytes(const std::string& path, std::string_view bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  ASSERT_TRUE(out.good()) << path;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream content;
+  content << in.rdbuf();
+  return content.str();
+}
+
+/// An octahedron subdivided once and projected onto an ellipsoid, shifted and rotated so that
+/// no coordinate is a short decimal: 18 vertices, 32 faces, closed.
+TriMesh ellipsoid_mesh() {
+  TriMesh m;
+  m.V.resize(6, 3);
+  m.V << 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1;
+  m.F.resize(8, 3);
+  m.F << 0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5;
+  std::map<std::pair<int, int>, int> midpoint;
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 6; ++i) points.emplace_back(m.V.row(i));
+  auto mid = [&](int a, int b) {
+    const auto key = std::minmax(a, b);
+    auto it = midpoint.find(key);
+    if (it != midpoint.end()) return it->second;
+    points.push_back(((points[a] + points[b]) / 2).normalized());
+    return midpoint[key] = static_cast<int>(points.size()) - 1;
+  };
+  std::vector<std::array<int, 3>> faces;
+  for (int f = 0; f < 8; ++f) {
+    const int a = m.F(f, 0), b = m.F(f, 1), c = m.F(f, 2);
+    const int ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+    faces.push_back({a, ab, ca});
+    faces.push_back({ab, b, bc});
+    faces.push_back({ca, bc, c});
+    faces.push_back({ab, bc, ca});
+  }
+  TriMesh out;
+  out.V.resize(static_cast<Eigen::Index>(points.size()), 3);
+  const double angle = 0.3;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = points[i];
+    const double x = 1.7 * p.x(), y = 0.9 * p.y(), z = 1.3 * p.z();
+    out.V.row(static_cast<Eigen::Index>(i)) << std::cos(angle) * x - std::sin(angle) * y + 0.1,
+        std::sin(angle) * x + std::cos(angle) * y - 2.0 / 3.0, z + 1e-7;
+  }
+  out.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f)
+    out.F.row(static_cast<Eigen::Index>(f)) << faces[f][0], faces[f][1], faces[f][2];
+  return out;
+}
+
+Positions float_rounded(const Positions& v) {
+  return v.cast<float>().cast<double>();
+}
+
+/// Bytes of a binary PLY body in either byte order.
+class ByteWriter {
+ public:
+  explicit ByteWriter(bool big_endian) : big_(big_endian) {}
+  template <class T>
+  ByteWriter& put(T value) {
+    unsigned char bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof(T));
+    if (big_ == detail::kHostLittleEndian) std::reverse(bytes, bytes + sizeof(T));
+    out_.append(reinterpret_cast<const char*>(bytes), sizeof(T));
+    return *this;
+  }
+  const std::string& str() const { return out_; }
+
+ private:
+  bool big_;
+  std::string out_;
+};
+
+// --------------------------------------------------------------------------------- round trips
+
+class IoRoundTrip : public ::testing::Test {
+ protected:
+  TempDir dir_;
+  TriMesh mesh_ = ellipsoid_mesh();
+};
+
+TEST_F(IoRoundTrip, OffIsExact) {
+  const std::string path = dir_.file("m.off");
+  write_mesh(path, mesh_);
+  const TriMesh back = read_mesh(path);
+  EXPECT_EQ(back.V, mesh_.V);
+  EXPECT_EQ(back.F, mesh_.F);
+}
+
+TEST_F(IoRoundTrip, ObjIsExact) {
+  const std::string path = dir_.file("m.obj");
+  write_mesh(path, mesh_);
+  const TriMesh back = read_mesh(path);
+  EXPECT_EQ(back.V, mesh_.V);
+  EXPECT_EQ(back.F, mesh_.F);
+}
+
+TEST_F(IoRoundTrip, AsciiPlyIsExact) {
+  const std::string path = dir_.file("m.ply");
+  write_mesh(path, mesh_, /*ascii_ply=*/true);
+  EXPECT_NE(read_bytes(path).find("property double x\n"), std::string::npos);
+  const TriMesh back = read_mesh(path);
+  EXPECT_EQ(back.V, mesh_.V);
+  EXPECT_EQ(back.F, mesh_.F);
+}
+
+TEST_F(IoRoundTrip, BinaryPlyKeepsFloatPrecision) {
+  const std::string path = dir_.file("m.ply");
+  write_mesh(path, mesh_);
+  const std::string bytes = read_bytes(path);
+  EXPECT_EQ(bytes.rfind("ply\nformat binary_little_endian 1.0\ncomment written by asperity\n", 0),
+            0u);
+  const TriMesh back = read_mesh(path);
+  EXPECT_EQ(back.V, float_rounded(mesh_.V));
+  EXPECT_EQ(back.F, mesh_.F);
+}
+
+TEST_F(IoRoundTrip, StlRestoresSharedVertices) {
+  const std::string path = dir_.file("m.stl");
+  write_mesh(path, mesh_);
+  EXPECT_EQ(fs::file_size(path), 84u + 50u * static_cast<uint64_t>(mesh_.F.rows()));
+  const TriMesh back = read_mesh(path);
+  ASSERT_EQ(back.F.rows(), mesh_.F.rows());
+  // Every vertex is used and all positions differ, so merging must restore all of them.
+  EXPECT_EQ(back.V.rows(), mesh_.V.rows());
+  const Positions expected = float_rounded(mesh_.V);
+  for (Eigen::Index f = 0; f < mesh_.F.rows(); ++f)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(back.V.row(back.F(f, c)), expected.row(mesh_.F(f, c))) << "face " << f;
+  // Numbering follows first appearance: the first face's corners are 0, 1, 2.
+  EXPECT_EQ(back.F.row(0), Eigen::RowVector3i(0, 1, 2));
+}
+
+TEST_F(IoRoundTrip, NonFiniteCoordinatesSurviveText) {
+  mesh_.V(0, 0) = std::numeric_limits<double>::infinity();
+  mesh_.V(1, 1) = -std::numeric_limits<double>::infinity();
+  mesh_.V(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  for (const char* name : {"n.off", "n.obj"}) {
+    write_mesh(dir_.file(name), mesh_);
+    const TriMesh back = read_mesh(dir_.file(name));
+    EXPECT_EQ(back.V(0, 0), std::numeric_limits<double>::infinity()) << name;
+    EXPECT_EQ(back.V(1, 1), -std::numeric_limits<double>::infinity()) << name;
+    EXPECT_TRUE(std::isnan(back.V(2, 2))) << name;
+    EXPECT_EQ(back.V(3, 0), mesh_.V(3, 0)) << name;
+  }
+}
+
+TEST_F(IoRoundTrip, WritePlyFieldsAndColours) {
+  const auto n = static_cast<size_t>(mesh_.V.rows());
+  std::vector<double> roughness(n), curvature(n);
+  std::vector<Rgb> colors(n);
+  for (size_t i = 0; i < n; ++i) {
+    roughness[i] = 0.001 * static_cast<double>(i);
+    curvature[i] = -1.5 * static_cast<double>(i);
+    colors[i] = {static_cast<uint8_t>(i), static_cast<uint8_t>(255 - i), 7};
+  }
+  const ScalarField fields[] = {{"roughness", roughness}, {"curvature", curvature}};
+  const std::string path = dir_.file("fields.ply");
+  write_ply(path, mesh_, fields, colors);
+
+  const TriMesh back = read_mesh(path);
+  EXPECT_EQ(back.V, float_rounded(mesh_.V));
+  EXPECT_EQ(back.F, mesh_.F);
+
+  const std::string bytes = read_bytes(path);
+  const std::string expected_header =
+      "ply\nformat binary_little_endian 1.0\ncomment written by asperity\nelement vertex 18\n"
+      "property float x\nproperty float y\nproperty float z\nproperty float roughness\n"
+      "property float curvature\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "element face 32\nproperty list uchar int vertex_indices\nend_header\n";
+  ASSERT_EQ(bytes.substr(0, expected_header.size()), expected_header);
+  // Record of vertex 5: 5 floats then 3 bytes.
+  const char* record = bytes.data() + expected_header.size() + 5 * (5 * 4 + 3);
+  float value;
+  std::memcpy(&value, record + 12, 4);
+  EXPECT_EQ(value, static_cast<float>(roughness[5]));
+  std::memcpy(&value, record + 16, 4);
+  EXPECT_EQ(value, static_cast<float>(curvature[5]));
+  EXPECT_EQ(static_cast<uint8_t>(record[20]), 5);
+  EXPECT_EQ(static_cast<uint8_t>(record[21]), 250);
+  EXPECT_EQ(static_cast<uint8_t>(record[22]), 7);
+  EXPECT_EQ(bytes.size(), expected_header.size() + n * 23 + 32 * 13);
+}
+
+TEST_F(IoRoundTrip, WritersRefuseBadInput) {
+  std::vector<double> short_values(3, 1.0);
+  const ScalarField bad_size[] = {{"r", short_values}};
+  EXPECT_THROW(write_ply(dir_.file("a.ply"), mesh_, bad_size), InvalidInput);
+  std::vector<double> values(static_cast<size_t>(mesh_.V.rows()), 1.0);
+  const ScalarField bad_name[] = {{"two words", values}};
+  EXPECT_THROW(write_ply(dir_.file("a.ply"), mesh_, bad_name), InvalidInput);
+  const ScalarField reserved[] = {{"x", values}};
+  EXPECT_THROW(write_ply(dir_.file("a.ply"), mesh_, reserved), InvalidInput);
+  std::vector<Rgb> few_colors(2);
+  EXPECT_THROW(write_ply(dir_.file("a.ply"), mesh_, {}, few_colors), InvalidInput);
+  EXPECT_THROW(write_mesh(dir_.file("a.xyz"), mesh_), InvalidInput);
+  TriMesh broken = mesh_;
+  broken.F(3, 1) = static_cast<int32_t>(mesh_.V.rows());
+  EXPECT_THROW(write_mesh(dir_.file("a.stl"), broken), InvalidInput);
+  EXPECT_TRUE(dir_.entries().empty());
+}
+
+// ------------------------------------------------------------------------------ tiny test files
+
+TEST(IoTinyFiles, ObjFaceFormsNegativeIndicesPolygons) {
+  const TriMesh m = read_mesh(data_file("obj_forms.obj"));
+  ASSERT_EQ(m.V.rows(), 6);
+  EXPECT_EQ(m.V.row(3), Eigen::RowVector3d(0, 1, 0));            // w ignored
+  EXPECT_EQ(m.V.row(4), Eigen::RowVector3d(0.5, 0.5, 1.25));     // colour ignored
+  EXPECT_EQ(m.V.row(5), Eigen::RowVector3d(-2.5, 300, -0.125));  // TAB separated
+  Triangles expected(10, 3);
+  expected << 0, 1, 2,            // a/b
+      0, 2, 3,                    // a//c
+      0, 1, 4,                    // a/b/c
+      0, 1, 4,                    // -5 -4 -1 with 5 vertices so far
+      0, 1, 2, 0, 2, 3,           // quad, fan from the first corner
+      1, 2, 3, 1, 3, 4, 1, 4, 0,  // TAB-separated pentagon
+      5, 4, 3;                    // negative indices after a 6th vertex
+  EXPECT_EQ(m.F, expected);
+}
+
+TEST(IoTinyFiles, ObjCrlfTabsContinuation) {
+  const TriMesh m = read_mesh(data_file("crlf_continuation.obj"));
+  ASSERT_EQ(m.V.rows(), 4);
+  EXPECT_EQ(m.V.row(1), Eigen::RowVector3d(4, 5, 6));
+  EXPECT_EQ(m.V.row(2), Eigen::RowVector3d(7, 8, 9));
+  Triangles expected(3, 3);
+  expected << 0, 1, 2, 0, 2, 3, 3, 2, 1;
+  EXPECT_EQ(m.F, expected);
+}
+
+TEST(IoTinyFiles, OffCommentsQuadAndFaceColours) {
+  const TriMesh m = read_mesh(data_file("comments.off"));
+  ASSERT_EQ(m.V.rows(), 5);
+  EXPECT_EQ(m.V.row(1), Eigen::RowVector3d(1, 0, 0));
+  EXPECT_EQ(m.V.row(4), Eigen::RowVector3d(0.5, 0.5, 1));
+  Triangles expected(4, 3);
+  expected << 0, 1, 2, 0, 2, 3, 0, 1, 4, 1, 2, 4;
+  EXPECT_EQ(m.F, expected);
+}
+
+TEST(IoTinyFiles, OffCrlfCountsOnHeaderLine) {
+  const TriMesh m = read_mesh(data_file("crlf_one_line.off"));
+  ASSERT_EQ(m.V.rows(), 4);
+  EXPECT_EQ(m.V.row(2), Eigen::RowVector3d(0, 2.25, 0));
+  EXPECT_EQ(m.V.row(3), Eigen::RowVector3d(0, 0, 3));
+  Triangles expected(2, 3);
+  expected << 0, 1, 2, 0, 2, 3;
+  EXPECT_EQ(m.F, expected);
+}
+
+TEST(IoTinyFiles, OffVariantsWithExtraVertexValues) {
+  const TriMesh c = read_mesh(data_file("colors.off"));
+  ASSERT_EQ(c.V.rows(), 3);
+  EXPECT_EQ(c.V.row(0), Eigen::RowVector3d(0.25, 0, 0));
+  EXPECT_EQ(c.V.row(2), Eigen::RowVector3d(0, 0, 0.75));
+  EXPECT_EQ(c.F, Triangles(Eigen::RowVector3i(0, 1, 2)));
+
+  const TriMesh n = read_mesh(data_file("normals.off"));
+  ASSERT_EQ(n.V.rows(), 4);
+  EXPECT_EQ(n.V.row(3), Eigen::RowVector3d(10, 11, 12));
+  Triangles expected(2, 3);
+  expected << 3, 2, 1, 3, 1, 0;
+  EXPECT_EQ(n.F, expected);
+}
+
+TEST(IoTinyFiles, AsciiPlyExtraPropertiesAndElements) {
+  const TriMesh m = read_mesh(data_file("extra_props.ply"));
+  Positions expected_v(4, 3);
+  expected_v << 0.5, 1.25, -2, 1.5, 0.25, 3, -1e-3, 2, 4.5, 7, 8, 9;
+  EXPECT_EQ(m.V, expected_v);
+  Triangles expected_f(3, 3);
+  expected_f << 0, 1, 2, 3, 2, 1, 3, 1, 0;
+  EXPECT_EQ(m.F, expected_f);
+}
+
+TEST(IoTinyFiles, AsciiPlyIntegerCoordinates) {
+  const TriMesh m = read_mesh(data_file("int_coords.ply"));
+  Positions expected(3, 3);
+  expected << -7, 300, 255, 0, -2, 0, 12, 4, 1;
+  EXPECT_EQ(m.V, expected);
+  EXPECT_EQ(m.F, Triangles(Eigen::RowVector3i(2, 1, 0)));
+}
+
+TEST(IoTinyFiles, AsciiStlMergesCorners) {
+  const TriMesh m = read_mesh(data_file("tetra_ascii.stl"));
+  Positions expected_v(4, 3);
+  expected_v << 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1;
+  EXPECT_EQ(m.V, expected_v);
+  Triangles expected_f(4, 3);
+  expected_f << 0, 1, 2, 0, 2, 3, 0, 3, 1, 2, 1, 3;
+  EXPECT_EQ(m.F, expected_f);
+}
+
+// ------------------------------------------------------------------------ generated binary PLY
+
+/// A binary PLY with x, y, z of different types between extra properties of mixed types, an
+/// `edge` element with a list between vertex and face, an extra face property and a trailing
+/// element: everything but x y z and the index list must be skipped.
+std::string mixed_binary_ply(bool big_endian, bool double_xyz) {
+  const char* xt = double_xyz ? "double" : "float";
+  const char* yt = double_xyz ? "double" : "short";
+  const char* zt = double_xyz ? "double" : "int";
+  std::string header =
+      std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+      " 1.0\ncomment generated\nelement vertex 4\nproperty uchar flags\n" + "property " + xt +
+      " x\nproperty short s\nproperty " + yt + " y\nproperty double d\nproperty " + zt +
+      " z\nproperty uint8 tail\nelement edge 2\nproperty int vertex1\n"
+      "property list ushort float weights\nelement face 2\n"
+      "property list uchar uint vertex_indices\nproperty int16 tag\n"
+      "element material 1\nproperty list int char name\nend_header\n";
+  ByteWriter w(big_endian);
+  const double coords[4][3] = {{1.5, -2, 7}, {-0.25, 300, -40000}, {8, 0, 5}, {2, -1, 1}};
+  for (int i = 0; i < 4; ++i) {
+    w.put<uint8_t>(static_cast<uint8_t>(200 + i));
+    if (double_xyz) {
+      w.put<double>(coords[i][0]);
+    } else {
+      w.put<float>(static_cast<float>(coords[i][0]));
+    }
+    w.put<int16_t>(-1234);
+    if (double_xyz) {
+      w.put<double>(coords[i][1]);
+    } else {
+      w.put<int16_t>(static_cast<int16_t>(coords[i][1]));
+    }
+    w.put<double>(1e300);
+    if (double_xyz) {
+      w.put<double>(coords[i][2]);
+    } else {
+      w.put<int32_t>(static_cast<int32_t>(coords[i][2]));
+    }
+    w.put<uint8_t>(9);
+  }
+  w.put<int32_t>(0).put<uint16_t>(2).put<float>(0.5f).put<float>(0.25f);
+  w.put<int32_t>(1).put<uint16_t>(0);
+  w.put<uint8_t>(3).put<uint32_t>(0).put<uint32_t>(1).put<uint32_t>(2).put<int16_t>(-5);
+  w.put<uint8_t>(4).put<uint32_t>(3).put<uint32_t>(2).put<uint32_t>(1).put<uint32_t>(0);
+  w.put<int16_t>(6);
+  w.put<int32_t>(3).put<char>('a').put<char>('b').put<char>('c');
+  return header + w.str();
+}
+
+TEST(IoBinaryPly, MixedTypesBothByteOrders) {
+  TempDir dir;
+  for (const bool big : {false, true}) {
+    for (const bool double_xyz : {false, true}) {
+      const std::string path = dir.file("mixed.ply");
+      write_bytes(path, mixed_binary_ply(big, double_xyz));
+      const TriMesh m = read_mesh(path);
+      Positions expected_v(4, 3);
+      expected_v << 1.5, -2, 7, -0.25, 300, -40000, 8, 0, 5, 2, -1, 1;
+      EXPECT_EQ(m.V, expected_v) << "big endian " << big << ", double " << double_xyz;
+      Triangles expected_f(3, 3);
+      expected_f << 0, 1, 2, 3, 2, 1, 3, 1, 0;
+      EXPECT_EQ(m.F, expected_f) << "big endian " << big << ", double " << double_xyz;
+    }
+  }
+}
+
+TEST(IoBinaryPly, FaceIndexOutOfRange) {
+  TempDir dir;
+  std::string bytes = mixed_binary_ply(false, true);
+  // The last index of the quad (0) becomes 4, one past the last vertex.
+  const size_t quad_last = bytes.size() - (4 + 3) - 2 - 4;
+  bytes[quad_last] = 4;
+  write_bytes(dir.file("bad.ply"), bytes);
+  try {
+    read_mesh(dir.file("bad.ply"));
+    FAIL() << "no exception";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+  }
+}
+
+// ------------------------------------------------------------------------------- truncation
+
+TEST(IoTruncation, EveryPrefixOfBinaryPlyThrows) {
+  TempDir dir;
+  const TriMesh mesh = ellipsoid_mesh();
+  std::vector<double> field(static_cast<size_t>(mesh.V.rows()), 0.5);
+  std::vector<Rgb> colors(static_cast<size_t>(mesh.V.rows()), Rgb{1, 2, 3});
+  const ScalarField fields[] = {{"f", field}};
+  const std::string full_path = dir.file("full.ply");
+  write_ply(full_path, mesh, fields, colors);
+  std::vector<std::string> files = {read_bytes(full_path), mixed_binary_ply(true, false)};
+  for (const std::string& full : files) {
+    const std::string path = dir.file("prefix.ply");
+    write_bytes(path, full);
+    EXPECT_NO_THROW(read_mesh(path));
+    for (size_t length = 0; length < full.size(); ++length) {
+      write_bytes(path, std::string_view(full).substr(0, length));
+      EXPECT_THROW(read_mesh(path), FormatError) << "prefix of " << length << " bytes";
+    }
+  }
+}
+
+TEST(IoTruncation, EveryPrefixOfBinaryStlThrows) {
+  TempDir dir;
+  const std::string path = dir.file("full.stl");
+  write_mesh(path, ellipsoid_mesh());
+  std::string plain = read_bytes(path);
+  // The same file with a header that starts like ASCII STL, which is legal for binary STL.
+  std::string solid = plain;
+  std::memcpy(solid.data(), "solid binary", 12);
+  for (const std::string& full : {plain, solid}) {
+    write_bytes(path, full);
+    const TriMesh whole = read_mesh(path);
+    EXPECT_EQ(whole.F.rows(), 32);
+    EXPECT_EQ(whole.V.rows(), 18);
+    for (size_t length = 0; length < full.size(); ++length) {
+      write_bytes(path, std::string_view(full).substr(0, length));
+      EXPECT_THROW(read_mesh(path), FormatError) << "prefix of " << length << " bytes";
+    }
+  }
+}
+
+// -------------------------------------------------------------------------------- robustness
+
+TEST(IoRobustness, RandomBytesAreFormatErrors) {
+  TempDir dir;
+  std::mt19937 rng(20240607);
+  std::uniform_int_distribution<int> byte(0, 255);
+  for (const char* ext : {"ply", "obj", "off", "stl"}) {
+    for (const size_t size : {64, 100, 256, 1000, 4096, 65536}) {
+      for (int round = 0; round < 3; ++round) {
+        std::string bytes(size, '\0');
+        for (char& c : bytes) c = static_cast<char>(byte(rng));
+        const std::string path = dir.file(std::string("random.") + ext);
+        write_bytes(path, bytes);
+        EXPECT_THROW(read_mesh(path), FormatError) << ext << " " << size << " " << round;
+      }
+    }
+  }
+  // Short garbage in the binary formats, and random data after a plausible start.
+  for (size_t size = 1; size < 84; size += 7) {
+    std::string bytes(size, '\0');
+    for (char& c : bytes) c = static_cast<char>(byte(rng));
+    for (const char* ext : {"ply", "off", "stl"}) {
+      write_bytes(dir.file(std::string("short.") + ext), bytes);
+      EXPECT_THROW(read_mesh(dir.file(std::string("short.") + ext)), FormatError) << size;
+    }
+  }
+  for (const char* start : {"ply\nformat binary_little_endian 1.0\n", "OFF\n", "solid x\n"}) {
+    std::string bytes = start;
+    for (int i = 0; i < 2000; ++i) bytes += static_cast<char>(byte(rng));
+    write_bytes(dir.file("start.mesh"), bytes);
+    const std::string ext = bytes[0] == 'p' ? "ply" : bytes[0] == 'O' ? "off" : "stl";
+    write_bytes(dir.file("start." + ext), bytes);
+    EXPECT_THROW(read_mesh(dir.file("start." + ext)), FormatError) << start;
+    EXPECT_THROW(read_mesh(dir.file("start.mesh")), FormatError) << start;
+  }
+}
+
+TEST(IoRobustness, HugeDeclaredCountsFailFast) {
+  TempDir dir;
+  const auto start = std::chrono::steady_clock::now();
+  const std::string cases[][2] = {
+      {"huge.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\n"
+       "property float y\nproperty float z\nend_header\n" +
+           std::string(1000, '\1')},
+      {"huge_faces.ply",
+       "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 4000000000\nproperty list uchar int vertex_indices\n"
+       "end_header\n" +
+           std::string(100, '\0')},
+      {"huge_ascii.ply",
+       "ply\nformat ascii 1.0\nelement vertex 999999999\nproperty float x\nproperty float y\n"
+       "property float z\nend_header\n1 2 3\n"},
+      {"huge_count_overflow.ply",
+       "ply\nformat binary_little_endian 1.0\nelement junk 18446744073709551615\n"
+       "property double a\nend_header\n"},
+      {"huge.off", "OFF\n2000000000 2000000000 0\n0 0 0\n"},
+      {"huge.obj", "v 0 0 0\nf 1 2 99999999999\n"},
+      {"huge.stl",
+       std::string(80, 'x') + std::string("\xff\xff\xff\xff", 4) + std::string(50, 'y')},
+  };
+  for (const auto& [name, content] : cases) {
+    write_bytes(dir.file(name), content);
+    try {
+      read_mesh(dir.file(name));
+      ADD_FAILURE() << name << ": no exception";
+    } catch (const FormatError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(dir.file(name)), std::string::npos) << what;
+      if (name.ends_with(".ply") || name.ends_with(".stl")) {
+        EXPECT_NE(what.find("truncated"), std::string::npos) << what;
+      }
+    }
+  }
+  // A property-less element with an absurd count has nothing to read and must not loop.
+  write_bytes(dir.file("empty_element.ply"),
+              "ply\nformat binary_little_endian 1.0\nelement nothing 18446744073709551615\n"
+              "end_header\n");
+  EXPECT_EQ(read_mesh(dir.file("empty_element.ply")).V.rows(), 0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
+// ----------------------------------------------------------------------------------- errors
+
+/// The FormatError message of reading `content` as `name`, "" when nothing was thrown.
+std::string format_error_of(const TempDir& dir, const std::string& name,
+                            const std::string& content) {
+  write_bytes(dir.file(name), content);
+  try {
+    read_mesh(dir.file(name));
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(IoErrors, CannotOpen) {
+  const std::string path = "/nonexistent_dir_asperity/mesh.ply";
+  try {
+    read_mesh(path);
+    FAIL() << "no exception";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), "cannot open '" + path + "': No such file or directory");
+  }
+  TempDir dir;
+  EXPECT_THROW(read_mesh(dir.path().string()), IoError);  // a directory
+  EXPECT_THROW(detect_format(dir.file("missing")), IoError);
+}
+
+TEST(IoErrors, ObjMessagesNameTheLine) {
+  TempDir dir;
+  const std::string p = dir.file("e.obj");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "v 0 0 0\nv 1 0 0\n\nf 1 2\n"),
+            p + ":4: face with 2 vertices (at least 3 needed)");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "v 0 0 0\nf 0 1 1\n"),
+            p + ":2: vertex index 0 (OBJ indices start at 1)");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "v 0 0 0\nv 0 0 1\nf -1 -2 -3\n"),
+            p + ":3: relative vertex index -3 before the first vertex (2 vertices so far)");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "v 0 0 0\r\nv 1 2 3\r\nf 1 2 4\r\n# end\r\n"),
+            p + ":3: vertex index 4 out of range (2 vertices)");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "# x\nv 0 0x1 0\n"), p + ":2: malformed number '0x1'");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "v 0 0\n"), p + ":1: vertex needs 3 coordinates");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "v 0 0 0\nf 1 2/x 3\n"),
+            p + ":2: malformed vertex reference '2/x'");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "v 0 \\\n0 0\n\n!junk\n"),
+            p + ":4: unexpected '!junk' (not an OBJ directive)");
+  EXPECT_NE(format_error_of(dir, "e.obj", std::string("v 0 0 0\n\0\n", 10)).find(":2: binary data"),
+            std::string::npos);
+  // Forward references are resolved at the end of the file.
+  write_bytes(p, "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  EXPECT_EQ(read_mesh(p).F, Triangles(Eigen::RowVector3i(0, 1, 2)));
+}
+
+TEST(IoErrors, OffMessages) {
+  TempDir dir;
+  const std::string p = dir.file("e.off");
+  EXPECT_EQ(format_error_of(dir, "e.off", "OFF BINARY\n"), p + ":1: binary OFF is not supported");
+  EXPECT_EQ(format_error_of(dir, "e.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
+            p + ":6: vertex index 3 out of range (3 vertices)");
+  EXPECT_EQ(format_error_of(dir, "e.off", "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
+            p + ":4: malformed number 'zero'");
+  EXPECT_EQ(format_error_of(dir, "e.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n"),
+            p + ":6: face declares 4 vertices but lists 3");
+  EXPECT_EQ(
+      format_error_of(dir, "e.off", "OFF\n3 2 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n3 0 1 2\n"),
+      p + ":6: truncated (expected 2 faces, got 1)");
+  EXPECT_EQ(format_error_of(dir, "e.off", "OFF\n3 2 0\n0 0 0\n"),
+            p + ":2: truncated (header declares 3 vertices and 2 faces, only 6 bytes follow)");
+  EXPECT_EQ(format_error_of(dir, "e.off", "PLY\n"), p + ":1: not an OFF file (first word 'PLY')");
+  EXPECT_EQ(format_error_of(dir, "e.off", "4OFF\n1 0 0\n0 0 0 1\n"),
+            p + ":1: '4OFF' (other than 3-D vertices) is not supported");
+}
+
+TEST(IoErrors, PlyMessages) {
+  TempDir dir;
+  const std::string p = dir.file("e.ply");
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  EXPECT_EQ(format_error_of(dir, "e.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
+            p + ":13: vertex index 3 out of range (3 vertices)");
+  EXPECT_EQ(format_error_of(dir, "e.ply", head + "0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n"),
+            p + ":11: more values than the header declares for vertex 1 ('7')");
+  EXPECT_EQ(format_error_of(dir, "e.ply", head + "0 0 0\n1 0\n0 1 0\n3 0 1 2\n"),
+            p + ":11: vertex 1: missing value for 'z'");
+  EXPECT_EQ(format_error_of(dir, "e.ply", head + "0 0 0\n1 0 0\n"),
+            p + ":11: truncated (expected 3 vertices, got 2)");
+  EXPECT_EQ(format_error_of(dir, "e.ply", head + "0 0 0\n1 0 0\n0 1 0\n"),
+            p + ":12: truncated (expected 1 faces, got 0)");
+  EXPECT_EQ(format_error_of(dir, "e.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 2\n"
+                            "property float x\nend_header\n1\n"),
+            p + ":3: vertex element has no 'y' property");
+  const std::string bin =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\nend_header\n";
+  EXPECT_EQ(format_error_of(dir, "e.ply", bin + std::string(30, '\0')),
+            p + ": truncated (expected 3 vertices, got 2)");
+  EXPECT_EQ(format_error_of(dir, "e.ply", "ply\nformat binary_little_endian 1.0\nelement vertex\n"),
+            p + ":3: malformed 'element' line");
+  EXPECT_EQ(format_error_of(dir, "e.ply", "ply\nformat ascii 1.0\n"),
+            p + ": truncated header (no 'end_header' line)");
+  EXPECT_EQ(format_error_of(dir, "e.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 1\n"
+                            "property quad x\nend_header\n"),
+            p + ":4: unknown property type 'quad'");
+}
+
+TEST(IoErrors, StlMessages) {
+  TempDir dir;
+  const std::string p = dir.file("e.stl");
+  EXPECT_EQ(format_error_of(dir, "e.stl",
+                            "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                            "vertex 1 0 0\nendloop\nendfacet\nendsolid s\n"),
+            p + ":7: facet with 2 vertices (at least 3 needed)");
+  EXPECT_EQ(format_error_of(dir, "e.stl",
+                            "solid s\nfacet normal 0 0 1\nouter loop\n"
+                            "vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"),
+            p + ":7: expected 'endfacet', found ''");
+  EXPECT_EQ(format_error_of(dir, "e.stl",
+                            "solid s\nfacet normal 0 0 1\nouter loop\n"
+                            "vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+                            "endfacet\n"),
+            p + ":8: truncated (no 'endsolid')");
+  EXPECT_EQ(format_error_of(dir, "e.stl", "hello"),
+            p + ": not an STL file (too short for binary STL: 5 bytes, no 'solid')");
+}
+
+// ------------------------------------------------------------------------- detection, parsing
+
+TEST(IoDetect, ByExtensionThenContent) {
+  TempDir dir;
+  EXPECT_EQ(detect_format("x/never/read.PLY"), MeshFormat::Ply);
+  EXPECT_EQ(detect_format("mesh.Off"), MeshFormat::Off);
+  EXPECT_EQ(detect_format("a.obj"), MeshFormat::Obj);
+  EXPECT_EQ(detect_format("a.STL"), MeshFormat::Stl);
+  const std::pair<std::string, MeshFormat> contents[] = {
+      {"ply\r\nformat ascii 1.0\r\n", MeshFormat::Ply},
+      {"# comment\nCOFF\n", MeshFormat::Off},
+      {"OFF 1 0 0\n", MeshFormat::Off},
+      {"solid cube\n", MeshFormat::Stl},
+      {std::string(80, ' ') + std::string("\x01\0\0\0", 4) + std::string(50, 'x'), MeshFormat::Stl},
+      {"# OBJ\nmtllib a.mtl\n", MeshFormat::Obj},
+      {"\xEF\xBB\xBFv 1 2 3\n", MeshFormat::Obj},
+  };
+  for (const auto& [content, format] : contents) {
+    write_bytes(dir.file("noext"), content);
+    EXPECT_EQ(detect_format(dir.file("noext")), format) << content;
+  }
+  write_bytes(dir.file("noext"), "hello world\n");
+  EXPECT_THROW(detect_format(dir.file("noext")), FormatError);
+  EXPECT_THROW(read_mesh(dir.file("noext")), FormatError);
+  // read_mesh uses the content when the extension says nothing.
+  write_bytes(dir.file("tri.mesh"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(dir.file("tri.mesh")).F.rows(), 1);
+}
+
+TEST(IoDetail, NumberParsing) {
+  auto parse = [](const char* text) {
+    double value = -12345;
+    const char* end = text + std::strlen(text);
+    EXPECT_EQ(detail::parse_double(text, end, value), end) << text;
+    return value;
+  };
+  EXPECT_EQ(parse("+inf"), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(parse("-Inf"), -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(parse("-nan")));
+  EXPECT_EQ(parse("+2.5e3"), 2500.0);
+  EXPECT_EQ(parse("1e400"), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(parse("-1000e99999"), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(parse("1e-400"), 0.0);
+  EXPECT_EQ(parse("0.000000000000000000001e-390"), 0.0);
+  EXPECT_EQ(parse("1e-310"), 1e-310);  // subnormal, in range
+  EXPECT_EQ(parse("0.1"), 0.1);
+  double value;
+  const char* bad = "+-1";
+  EXPECT_EQ(detail::parse_double(bad, bad + 3, value), nullptr);
+  int64_t i;
+  const char* big = "99999999999999999999";
+  EXPECT_EQ(detail::parse_int(big, big + 20, i), nullptr);
+}
+
+TEST(IoDetail, CornerMergerFirstAppearanceOrder) {
+  detail::CornerMerger merger(1);
+  EXPECT_EQ(merger.insert(1, 2, 3), 0);
+  EXPECT_EQ(merger.insert(0.0, 1, 1), 1);
+  EXPECT_EQ(merger.insert(-0.0, 1, 1), 1);  // equal by value
+  EXPECT_EQ(merger.insert(1, 2, 3), 0);
+  for (int i = 0; i < 1000; ++i) EXPECT_EQ(merger.insert(i, 0.5, -i), i + 2);  // with rehashing
+  for (int i = 0; i < 1000; ++i) EXPECT_EQ(merger.insert(i, 0.5, -i), i + 2);
+  EXPECT_EQ(merger.vertex_count(), 1002);
+}
+
+// ---------------------------------------------------------------------------- atomic writing
+
+TEST(IoAtomic, MissingDirectoryLeavesNothing) {
+  TempDir dir;
+  const std::string path = dir.file("no/such/dir/m.ply");
+  try {
+    write_mesh(path, ellipsoid_mesh());
+    FAIL() << "no exception";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write '" + path + "'"), std::string::npos);
+  }
+  EXPECT_TRUE(dir.entries().empty());
+  EXPECT_THROW(write_text_file(dir.file("no/x.json"), "{}"), IoError);
+}
+
+TEST(IoAtomic, FailedWriteKeepsExistingFile) {
+  TempDir dir;
+  const std::string path = dir.file("keep.ply");
+  write_bytes(path, "old content");
+  const TriMesh mesh = ellipsoid_mesh();
+  std::vector<double> wrong(5, 0.0);
+  const ScalarField fields[] = {{"r", wrong}};
+  EXPECT_THROW(write_ply(path, mesh, fields), InvalidInput);
+  EXPECT_EQ(read_bytes(path), "old content");
+  EXPECT_EQ(dir.entries(), std::set<std::string>{"keep.ply"});
+
+  // An AtomicFile dropped before commit() (as when a writer throws midway) removes its
+  // temporary and never touches the target.
+  {
+    detail::AtomicFile out(path);
+    out.write("partial");
+    EXPECT_TRUE(fs::exists(out.temp_path()));
+    EXPECT_EQ(fs::path(out.temp_path()).parent_path(), dir.path());
+  }
+  EXPECT_EQ(read_bytes(path), "old content");
+  EXPECT_EQ(dir.entries(), std::set<std::string>{"keep.ply"});
+
+  // A rename that fails (the target turned into a directory) leaves no temporary either.
+  const std::string late = dir.file("late.txt");
+  {
+    detail::AtomicFile out(late);
+    out.write("data");
+    fs::create_directory(late);
+    fs::create_directory(late + "/child");  // a non-empty directory cannot be replaced
+    EXPECT_THROW(out.commit(), IoError);
+  }
+  EXPECT_EQ(dir.entries(), (std::set<std::string>{"keep.ply", "late.txt"}));
+}
+
+TEST(IoAtomic, SuccessReplacesAndLeavesNoTemporary) {
+  TempDir dir;
+  const std::string path = dir.file("m.off");
+  write_bytes(path, "old");
+  ::chmod(path.c_str(), 0640);
+  write_mesh(path, ellipsoid_mesh());
+  EXPECT_EQ(read_mesh(path).V.rows(), 18);
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);  // a replaced file keeps its mode
+  for (const char* name : {"m.obj", "m.ply", "m.stl", "r.json", "v.csv"}) {
+    if (std::string(name) == "r.json") {
+      write_text_file(dir.file(name), "{\"a\": 1}\n");
+      EXPECT_EQ(read_bytes(dir.file(name)), "{\"a\": 1}\n");
+    } else if (std::string(name) == "v.csv") {
+      write_csv(dir.file(name), {});
+    } else {
+      write_mesh(dir.file(name), ellipsoid_mesh());
+    }
+  }
+  EXPECT_EQ(dir.entries(),
+            (std::set<std::string>{"m.off", "m.obj", "m.ply", "m.stl", "r.json", "v.csv"}));
+  const mode_t old_mask = ::umask(022);
+  write_text_file(dir.file("new.txt"), "x");
+  ::umask(old_mask);
+  ASSERT_EQ(::stat(dir.file("new.txt").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0644u);  // not mkstemp's 0600
+}
+
+TEST(IoAtomic, DirectoryAsOutputPath) {
+  TempDir dir;
+  fs::create_directory(dir.file("out.ply"));
+  EXPECT_THROW(write_mesh(dir.file("out.ply"), ellipsoid_mesh()), IoError);
+  EXPECT_THROW(write_text_file(dir.path().string(), "x"), IoError);
+  EXPECT_EQ(dir.entries(), std::set<std::string>{"out.ply"});
+}
+
+// ------------------------------------------------------------------------------------- CSV
+
+TEST(IoCsv, HeaderAndRows) {
+  TempDir dir;
+  const std::vector<double> a = {1.0, 0.1, 1.0 / 3.0};
+  const std::vector<double> b = {2.5, 1e-10, -7e20};
+  const ScalarField fields[] = {{"roughness", a}, {"curv,mean", b}};
+  write_csv(dir.file("v.csv"), fields);
+  EXPECT_EQ(read_bytes(dir.file("v.csv")),
+            "vertex,roughness,\"curv,mean\"\n0,1,2.5\n1,0.1,1e-10\n2,0.333333333,-7e+20\n");
+  const std::vector<double> shorter = {1.0};
+  const ScalarField mismatched[] = {{"a", a}, {"b", shorter}};
+  EXPECT_THROW(write_csv(dir.file("w.csv"), mismatched), InvalidInput);
+  EXPECT_FALSE(fs::exists(dir.file("w.csv")));
+}
+
+// ------------------------------------------------------------------------------- shared data
+
+std::string shared_dir(const std::string& sub) {
+  return std::string(ASPERITY_SHARED_DIR) + "/data/" + sub;
+}
+
+TEST(IoSharedData, BadFiles) {
+  const std::string dir = shared_dir("bad/");
+  if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " not present";
+  struct Expected {
+    const char* name;
+    Eigen::Index v, f;
+  };
+  // All of these are readable: their defects are for require_valid() and analyze().
+  const Expected expected[] = {{"inf_nan.obj", 3, 1},
+                               {"degenerate_mesh.obj", 3, 1},
+                               {"deg_faces.obj", 6, 4},
+                               {"extra_vertex.obj", 10, 3},
+                               {"multiple_isolated_triangles.obj", 15, 5},
+                               {"non_manifold_wrap.obj", 10, 12},
+                               {"test_nm.obj", 114, 170}};
+  for (const Expected& e : expected) {
+    const TriMesh m = read_mesh(dir + e.name);
+    EXPECT_EQ(m.V.rows(), e.v) << e.name;
+    EXPECT_EQ(m.F.rows(), e.f) << e.name;
+  }
+  const TriMesh m = read_mesh(dir + "inf_nan.obj");
+  EXPECT_EQ(m.V(0, 0), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(m.V(0, 1)));
+  EXPECT_EQ(m.V(0, 2), std::numeric_limits<double>::infinity());  // "+inf"
+  EXPECT_EQ(m.V(1, 2), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(m.V(2, 0), 3.0);
+  EXPECT_TRUE(std::isnan(m.V(2, 2)));
+  EXPECT_EQ(m.F, Triangles(Eigen::RowVector3i(0, 1, 2)));
+  EXPECT_EQ(read_mesh(dir + "degenerate_mesh.obj").F, Triangles(Eigen::RowVector3i(2, 1, 0)));
+  const TriMesh extra = read_mesh(dir + "extra_vertex.obj");
+  EXPECT_EQ(extra.F.row(2), Eigen::RowVector3i(6, 7, 8));  // 7//7 8//8 9//9
+}
+
+TEST(IoSharedData, RealMeshCounts) {
+  const std::string dir = shared_dir("meshes/");
+  if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " not present";
+  const std::pair<const char*, std::array<Eigen::Index, 2>> table[] = {
+      {"armadillo_40k.obj", {40002, 80000}},     {"bimba_8k.off", {8857, 17710}},
+      {"bimba_8k_deformed.obj", {8857, 17710}},  {"lion_vase_39k.off", {38728, 77452}},
+      {"lion_head_39k.obj", {39845, 79093}},     {"venus_50k.off", {49666, 99328}},
+      {"venus_50k_noise6.off", {49666, 99328}},  {"venus_50k_noise9.off", {49666, 99328}},
+      {"venus_50k_noise12.off", {49666, 99328}}, {"bunny_bun_zipper_36k.ply", {35947, 69451}},
+      {"nefertiti_50k.obj", {49971, 99938}},     {"horse_48k.ply", {48485, 96966}},
+      {"ogre_62k.obj", {62194, 124008}},         {"amo_90k.ply", {90112, 180220}},
+      {"laurana_28k.ply", {27861, 49954}},       {"lionstatue_32k.obj", {31825, 63338}},
+      {"koala_50k.obj", {49999, 99994}},         {"skull_50k.obj", {49999, 100002}},
+      {"falconstatue_26k.obj", {25839, 51674}},  {"demosthenes_8k.obj", {8394, 16719}},
+      {"gargoyle_48k.obj", {47882, 95739}},      {"chinese_dragon_10k.off", {10000, 19994}},
+      {"max_planck_5k.obj", {5272, 10540}},      {"camelhead_11k.off", {11381, 22704}},
+      {"fertility_4k.off", {4494, 9000}},        {"bumpy_cube_20k.obj", {19970, 39936}},
+      {"fandisk_6k.obj", {6475, 12946}},         {"rocker_arm_10k.obj", {10044, 20088}},
+      {"casting_5k.off", {5096, 10224}},
+  };
+  int read = 0;
+  for (const auto& [name, counts] : table) {
+    if (!fs::exists(dir + name)) continue;
+    const TriMesh m = read_mesh(dir + name);
+    EXPECT_EQ(m.V.rows(), counts[0]) << name;
+    EXPECT_EQ(m.F.rows(), counts[1]) << name;
+    // The table says every index is in range and the coordinates are ordinary numbers.
+    EXPECT_TRUE(m.V.allFinite()) << name;
+    if (m.F.size() > 0) {
+      EXPECT_GE(m.F.minCoeff(), 0) << name;
+      EXPECT_LT(m.F.maxCoeff(), m.V.rows()) << name;
+    }
+    ++read;
+  }
+  EXPECT_GT(read, 0);
+}
+
+}  // namespace
+}  // namespace asperity
