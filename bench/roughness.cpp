@@ -24,8 +24,10 @@ double since(Clock::time_point t0) {
 // Members and scanned neighbours of the windows the pipeline builds, counted on the original
 // geometry (the smoothed passes build the same number of windows on slightly moved points):
 // 10 smoothing windows of radius eps, 2 curvature windows of radius rho, 2 kav windows of 2 eps.
+// A window's elements are its members and its edge points (every one is visited: kav averages
+// both, smoothing integrates over the edge points); scans are the neighbours examined.
 struct Visits {
-  double members = 0, scans = 0;
+  double members = 0, edge_points = 0, scans = 0;
 };
 Visits count_visits(const asperity::TriMesh& unit, const asperity::Adjacency& adj, double eps,
                     double rho) {
@@ -36,6 +38,7 @@ Visits count_visits(const asperity::TriMesh& unit, const asperity::Adjacency& ad
     for (int32_t v = 0; v < adj.num_vertices(); ++v) {
       const asperity::Window& w = builder.build(unit.V, v, r);
       total.members += times * static_cast<double>(w.vertices.size());
+      total.edge_points += times * static_cast<double>(w.edge_points.size());
       for (const int32_t m : w.vertices)
         total.scans += times * static_cast<double>(adj.offsets[m + 1] - adj.offsets[m]);
     }
@@ -72,11 +75,13 @@ int main(int argc, char** argv) {
     const double window_time = r.timings.smoothing + r.timings.windows + r.timings.curvature;
     const double nv = static_cast<double>(mesh.V.rows());
     std::printf(
-        "| %s | %.0f | %.3g | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.0f | "
-        "%.0f | %.1f |\n",
+        "| %s | %.0f | %.3g | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.0f | %.0f | "
+        "%.0f | %.1f | %.1f |\n",
         label.c_str(), nv, scale, asperity::thread_count(), t_read, r.timings.curvature,
         r.timings.smoothing, r.timings.windows, r.timings.total, total, peak / nv,
-        visits.members / nv, visits.scans / nv, visits.scans / window_time / 1e6);
+        visits.members / nv, visits.edge_points / nv, visits.scans / nv,
+        (visits.members + visits.edge_points) / window_time / 1e6,
+        visits.scans / window_time / 1e6);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "asperity_bench_roughness: error: %s\n", e.what());
     return 2;

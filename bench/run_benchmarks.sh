@@ -18,8 +18,8 @@ echo "date: $(date -u +%Y-%m-%dT%H:%MZ)"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem:/{print $2}') GiB"
 echo "build: $(git rev-parse --short HEAD 2>/dev/null || echo unknown), Release preset"
 echo
-echo "| mesh | vertices | eps | threads | read s | curvature s | smoothing s | windows s | roughness s | total s | peak B/vertex | members/vertex | scans/vertex | M scans/s |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| mesh | vertices | eps | threads | read s | curvature s | smoothing s | windows s | roughness s | total s | peak B/vertex | members/vertex | edge points/vertex | scans/vertex | M elements/s | M scans/s |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 run() { $bin/asperity_bench_roughness "$@"; }
 run "Bimba" $meshes/bimba_8k.off 0.01
 run "Lion (vase)" $meshes/lion_vase_39k.off 0.01

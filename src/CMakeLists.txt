@@ -11,3 +11,5 @@ if(ASPERITY_WITH_OPENMP)
   target_compile_definitions(asperity PUBLIC ASPERITY_WITH_OPENMP=1)
 endif()
 asperity_set_warnings(asperity)
+# sqrt without the errno fallback call: same results, no branch in the window loops.
+target_compile_options(asperity PRIVATE -fno-math-errno)
