@@ -103,9 +103,10 @@ std::string Outputs::add(const std::string& path) {
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   if (!fs::is_directory(dir, ec))
     throw UsageError("output directory '" + dir.string() + "' does not exist");
-  const std::string tmp =
-      (dir / ("." + p.filename().string() + ".asperity-" + std::to_string(getpid()) + ".tmp"))
-          .string();
+  std::string name = ".";  // built piecewise: GCC 12 warns (-Wrestrict) on "." + string at -O3
+  name += p.filename().string();
+  name += ".asperity-" + std::to_string(getpid()) + ".tmp";
+  const std::string tmp = (dir / name).string();
   files_.emplace_back(tmp, path);
   return tmp;
 }

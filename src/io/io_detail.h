@@ -419,11 +419,12 @@ class AtomicFile {
     if (exists && S_ISDIR(st.st_mode)) fail(EISDIR);
 
     const std::filesystem::path target(path_);
-    std::string dir = target.parent_path().string();
-    if (dir.empty()) dir = ".";
+    const std::filesystem::path parent = target.parent_path();
     // Keep the name well under NAME_MAX whatever the target's name length.
-    const std::string base = target.filename().string().substr(0, 160);
-    std::string templ = dir + "/." + base + ".tmp-XXXXXX";
+    std::string name = ".";
+    name += target.filename().string().substr(0, 160);
+    name += ".tmp-XXXXXX";
+    std::string templ = ((parent.empty() ? std::filesystem::path(".") : parent) / name).string();
     // Allocated before the temporary exists: a constructor that throws runs no destructor.
     buffer_ = std::make_unique_for_overwrite<char[]>(capacity_);
     fd_ = ::mkostemp(templ.data(), O_CLOEXEC);
@@ -515,8 +516,9 @@ class AtomicFile {
   }
 
   void sync_directory() const {
-    std::string dir = std::filesystem::path(path_).parent_path().string();
-    if (dir.empty()) dir = ".";
+    // A path rather than `dir = "."`: GCC 12 -O3 warns (-Wrestrict) on that string assignment.
+    std::filesystem::path dir = std::filesystem::path(path_).parent_path();
+    if (dir.empty()) dir = std::filesystem::path(".");
     const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dfd < 0) return;  // the data is in place; only durability of the rename is at stake
     ::fsync(dfd);
@@ -576,5 +578,30 @@ void write_stl(AtomicFile& out, const TriMesh& mesh);
 void write_ply_ascii(AtomicFile& out, const TriMesh& mesh);
 void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const ScalarField> fields,
                       std::span<const Rgb> colors);
+
+/// The body of the text formats: one row "<vertex_prefix>x y z" per vertex (17 significant
+/// digits, so a round trip is exact), then one row "<face_prefix>i j k" per face with indices
+/// starting at index_base (1 for OBJ).
+inline void write_text_rows(AtomicFile& out, const TriMesh& mesh, std::string_view vertex_prefix,
+                            std::string_view face_prefix, int64_t index_base) {
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
+    char* p = out.reserve(vertex_prefix.size() + 3 * 32);
+    p = std::copy(vertex_prefix.begin(), vertex_prefix.end(), p);
+    for (int c = 0; c < 3; ++c) {
+      p = format_double17(p, mesh.V(i, c));
+      *p++ = c < 2 ? ' ' : '\n';
+    }
+    out.advance_to(p);
+  }
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    char* p = out.reserve(face_prefix.size() + 3 * 12);
+    p = std::copy(face_prefix.begin(), face_prefix.end(), p);
+    for (int c = 0; c < 3; ++c) {
+      p = std::to_chars(p, p + 11, int64_t{mesh.F(f, c)} + index_base).ptr;
+      *p++ = c < 2 ? ' ' : '\n';
+    }
+    out.advance_to(p);
+  }
+}
 
 }  // namespace asperity::detail

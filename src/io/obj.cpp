@@ -231,26 +231,7 @@ TriMesh parse_obj(std::string_view data, const std::string& path) {
 
 void write_obj(AtomicFile& out, const TriMesh& mesh) {
   out.write("# written by asperity\n");
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-    char* p = out.reserve(2 + 3 * 32);
-    *p++ = 'v';
-    for (int c = 0; c < 3; ++c) {
-      *p++ = ' ';
-      p = format_double17(p, mesh.V(i, c));
-    }
-    *p++ = '\n';
-    out.advance_to(p);
-  }
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    char* p = out.reserve(2 + 3 * 12);
-    *p++ = 'f';
-    for (int c = 0; c < 3; ++c) {
-      *p++ = ' ';
-      p = std::to_chars(p, p + 11, int64_t{mesh.F(f, c)} + 1).ptr;
-    }
-    *p++ = '\n';
-    out.advance_to(p);
-  }
+  write_text_rows(out, mesh, "v ", "f ", 1);
 }
 
 }  // namespace asperity::detail

@@ -197,24 +197,7 @@ TriMesh parse_off(std::string_view data, const std::string& path) {
 
 void write_off(AtomicFile& out, const TriMesh& mesh) {
   out.write("OFF\n" + std::to_string(mesh.V.rows()) + " " + std::to_string(mesh.F.rows()) + " 0\n");
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-    char* p = out.reserve(3 * 32);
-    for (int c = 0; c < 3; ++c) {
-      p = format_double17(p, mesh.V(i, c));
-      *p++ = c < 2 ? ' ' : '\n';
-    }
-    out.advance_to(p);
-  }
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    char* p = out.reserve(2 + 3 * 12);
-    *p++ = '3';
-    for (int c = 0; c < 3; ++c) {
-      *p++ = ' ';
-      p = std::to_chars(p, p + 11, mesh.F(f, c)).ptr;
-    }
-    *p++ = '\n';
-    out.advance_to(p);
-  }
+  write_text_rows(out, mesh, "", "3 ", 0);
 }
 
 }  // namespace asperity::detail

@@ -684,24 +684,7 @@ void write_ply_ascii(AtomicFile& out, const TriMesh& mesh) {
             std::to_string(mesh.V.rows()) +
             "\nproperty double x\nproperty double y\nproperty double z\n");
   write_header_end(out, mesh);
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-    char* p = out.reserve(3 * 32);
-    for (int c = 0; c < 3; ++c) {
-      p = format_double17(p, mesh.V(i, c));
-      *p++ = c < 2 ? ' ' : '\n';
-    }
-    out.advance_to(p);
-  }
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    char* p = out.reserve(2 + 3 * 12);
-    *p++ = '3';
-    for (int c = 0; c < 3; ++c) {
-      *p++ = ' ';
-      p = std::to_chars(p, p + 11, mesh.F(f, c)).ptr;
-    }
-    *p++ = '\n';
-    out.advance_to(p);
-  }
+  write_text_rows(out, mesh, "", "3 ", 0);
 }
 
 void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const ScalarField> fields,

@@ -115,8 +115,12 @@ void write_csv(const std::string& path, std::span<const ScalarField> fields) {
   check_field_sizes(fields, rows, "write_csv", "as many as the first field");
   detail::AtomicFile out(path);
   std::string header = "vertex";
-  for (const ScalarField& field : fields) header += "," + csv_quoted(field.name);
-  out.write(header + "\n");
+  for (const ScalarField& field : fields) {
+    header += ',';  // appended piecewise: GCC 12 warns (-Wrestrict) on "," + string at -O3
+    header += csv_quoted(field.name);
+  }
+  header += '\n';
+  out.write(header);
   for (size_t i = 0; i < rows; ++i) {
     char* p = out.reserve(24 + 32 * fields.size());
     p = std::to_chars(p, p + 20, i).ptr;
