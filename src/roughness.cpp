@@ -75,6 +75,7 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   SmoothingOptions sopt = o.smoothing;
   sopt.scale = o.scale;
   sopt.scale_absolute = 0;
+  if (o.progress) sopt.progress = [&](double f) { report("smoothing", 0.15 + 0.45 * f); };
   SmoothingResult smoothed = smooth_adaptive(unit, adjacency, sopt);
   r.timings.smoothing = seconds_since(t0);
   r.flipped_faces_fraction = smoothed.flipped_faces_fraction;

@@ -120,6 +120,7 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
         },
         64);
     current.swap(next);
+    if (o.progress) o.progress(static_cast<double>(pass + 1) / (2 * o.iterations));
   }
 
   SmoothingResult r;

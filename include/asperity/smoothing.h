@@ -9,6 +9,7 @@
 /// surface, the operator depends on eps, not on the triangulation.
 
 #include <cstdint>
+#include <functional>
 
 #include "asperity/adjacency.h"
 #include "asperity/mesh.h"
@@ -40,6 +41,8 @@ struct SmoothingOptions {
   /// Keep boundary vertices (on an edge used by one face) in place. Default false: the
   /// paper does not treat boundaries.
   bool fix_boundary = false;
+  /// Called after each pass with the fraction of passes done, in (0, 1]; may be empty.
+  std::function<void(double)> progress = {};
 };
 
 struct SmoothingResult {
