@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "asperity/adjacency.h"
+#include "asperity/colormap.h"
 #include "asperity/threads.h"
 #include "shapes.h"
 
@@ -66,20 +68,28 @@ TEST(Roughness, SmoothSphereIsNearlyZero) {
 }
 
 // The acceptance case: a rough cap at two resolutions that both resolve the bumps. The cap
-// is at least 10 times as rough as the smooth part, and the two cap means agree within 20 %.
+// is at least 10 times as rough as the smooth part, the two cap means agree within 20 %, and
+// so do the 10th, 50th and 90th percentiles of the cap values (close distributions).
 TEST(Roughness, RoughCapAtTwoResolutions) {
   double cap_mean[2];
+  std::vector<double> cap_values[2];
   int i = 0;
   for (const int n : {64, 128}) {  // 40,962 and 163,842 vertices
     const TriMesh m = rough_cap_sphere(n, 0.003);
     const Roughness r = roughness_of(m, cap_options());
     cap_mean[i] = mean_where(m, r.roughness, on_cap);
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+      if (on_cap(Eigen::Vector3d(m.V.row(v).transpose()))) cap_values[i].push_back(r.roughness[v]);
     const double smooth_mean = mean_where(m, r.roughness, off_cap);
     EXPECT_GT(cap_mean[i], 10 * smooth_mean)
         << n << ": cap " << cap_mean[i] << " smooth " << smooth_mean;
     ++i;
   }
   EXPECT_NEAR(cap_mean[1] / cap_mean[0], 1.0, 0.2) << cap_mean[0] << " vs " << cap_mean[1];
+  for (const double p : {10.0, 50.0, 90.0}) {
+    const double coarse = percentile(cap_values[0], p), fine = percentile(cap_values[1], p);
+    EXPECT_NEAR(fine / coarse, 1.0, 0.2) << "percentile " << p << ": " << coarse << " vs " << fine;
+  }
 }
 
 // The paper's edge-versus-roughness claim: a cube with sharp edges and one bumpy face is rough
