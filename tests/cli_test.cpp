@@ -150,6 +150,54 @@ TEST_F(Cli, RoughnessWritesPlyCsvJson) {
   EXPECT_EQ(file_count(), 4u) << "temporary files left behind";
 }
 
+TEST_F(Cli, RoughnessMethodGl) {
+  const Result r =
+      run("roughness " + path("sphere.off") + " -o " + path("g.ply") + " --method gl --csv " +
+          path("g.csv") + " --json " + path("g.json") + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
+  const std::string ply = slurp(path("g.ply"));
+  for (const char* prop :
+       {"property float roughness", "property float quality", "property uchar red"})
+    EXPECT_NE(ply.find(prop), std::string::npos) << prop;
+  EXPECT_EQ(ply.find("kmax"), std::string::npos);
+  const std::string csv = slurp(path("g.csv"));
+  EXPECT_EQ(csv.rfind("vertex,roughness\n", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 643);
+  const std::string json = slurp(path("g.json"));
+  for (const char* key : {"\"method\": \"gl\"", "\"roughness\"", "\"mean\"", "\"timings_s\"",
+                          "\"read\"", "\"total\"", "\"vertices\": 642"})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  for (const char* key : {"\"smoothing\"", "\"curvature_radius\"", "\"scale\""})
+    EXPECT_EQ(json.find(key), std::string::npos) << key;
+  EXPECT_EQ(json.find("nan"), std::string::npos);
+  EXPECT_EQ(file_count(), 4u) << "temporary files left behind";
+  // The default method is named in the JSON too.
+  ASSERT_EQ(run("roughness " + path("sphere.off") + " -o " + path("l.ply") +
+                " --scale 0.1 --json " + path("l.json") + " --quiet")
+                .code,
+            0);
+  EXPECT_NE(slurp(path("l.json")).find("\"method\": \"lavoue2009\""), std::string::npos);
+  EXPECT_NE(run("roughness --help").out.find("curvature-variance"), std::string::npos);
+}
+
+TEST_F(Cli, RoughnessMethodUsageErrors) {
+  const std::string in = path("sphere.off"), out = path("o.ply");
+  for (const std::string& args :
+       std::vector<std::string>{"roughness " + in + " -o " + out + " --method bogus",
+                                "roughness " + in + " -o " + out + " --method GL",
+                                "roughness " + in + " -o " + out + " --method gl --all-fields",
+                                "roughness " + in + " -o " + out + " --method fmpd --scale 0.02"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("error"), std::string::npos) << args;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << args << "\n" << r.out;
+  }
+  EXPECT_NE(run("roughness " + in + " -o " + out + " --method bogus").out.find("m2"),
+            std::string::npos);
+  EXPECT_EQ(file_count(), 1u) << "a failed run left a file behind";
+}
+
 TEST_F(Cli, CurvatureAndInfo) {
   const Result c = run("curvature " + path("sphere.off") + " -o " + path("c.ply") + " --csv " +
                        path("c.csv") + " --radius-absolute 0.5 --quiet");

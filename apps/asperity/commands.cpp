@@ -9,6 +9,7 @@
 #include "asperity/colormap.h"
 #include "asperity/curvature.h"
 #include "asperity/errors.h"
+#include "asperity/estimators.h"
 #include "asperity/io.h"
 #include "asperity/mesh.h"
 #include "asperity/roughness.h"
@@ -22,13 +23,18 @@ using Clock = std::chrono::steady_clock;
 
 const char* kRoughnessHelp = R"(usage: asperity roughness INPUT -o OUT.ply [options]
 
-Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L.
-Writes a binary PLY with float vertex properties `roughness` and `quality` (the same
-values; MeshLab colours by quality) and uchar red/green/blue (viridis, clamped to the
-1st-99th percentiles).
+Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L, or one
+of the rival estimators (docs/estimators.md). Writes a binary PLY with float vertex
+properties `roughness` and `quality` (the same values; MeshLab colours by quality) and
+uchar red/green/blue (viridis, clamped to the 1st-99th percentiles).
 
 options:
   -o, --output FILE         output PLY (required)
+  --method NAME             lavoue2009, gl (Karni-Gotsman Laplacian), m1 (Corsini
+                            dihedral variance), m2 (Corsini multi-scale distance
+                            variance), curvature-variance (Lavoue 2006 MSDM sigma), fmpd
+                            (Wang et al. 2012) [default lavoue2009]; the options from
+                            --scale to --all-fields apply to lavoue2009 only
   --scale E                 scale eps, fraction of L; smoothing window eps, kav window
                             2 eps [default 0.01, range (0, 0.25]]
   --curvature-radius R      curvature ball radius, fraction of L [default 0.005, (0, 1]]
@@ -39,8 +45,9 @@ options:
   --iterations N            Taubin (lambda, mu) iterations [default 5, range 0-1000]
   --fix-boundary            keep boundary vertices in place while smoothing [off]
   --all-fields              also write kmax, kav, kmax_smoothed, kav_smoothed
-  --csv FILE                CSV: vertex,roughness,kmax,kav,kav_smoothed
-  --json FILE               JSON summary (statistics, smoothing fold-over, timings)
+  --csv FILE                CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods:
+                            vertex,roughness)
+  --json FILE               JSON summary (method, statistics, smoothing fold-over, timings)
   --threads N               threads [default: all cores]; results do not depend on it
   --quiet                   no progress or warnings on stderr
 )";
@@ -144,15 +151,81 @@ std::span<const double> span_of(const Eigen::VectorXd& v) {
   return {v.data(), static_cast<size_t>(v.size())};
 }
 
+// `roughness --method NAME` for the rival estimators: same outputs as lavoue2009 minus the
+// curvature and smoothing fields, which these methods do not have.
+int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_point t_start) {
+  const std::string input = single_input(args);
+  const bool quiet = args.flag("--quiet");
+  // Options of the Lavoue 2009 pipeline would be silently ignored: refuse them.
+  for (const char* only :
+       {"--scale", "--curvature-radius", "--radius-rule", "--smoothing", "--iterations"})
+    if (args.value(only))
+      throw UsageError(std::string(only) + " applies only to --method lavoue2009");
+  for (const char* only : {"--fix-boundary", "--all-fields"})
+    if (args.flag(only))
+      throw UsageError(std::string(only) + " applies only to --method lavoue2009");
+  apply_threads(args);
+  const std::string name(method_name(method));
+
+  Outputs outputs({input});
+  const std::string out_ply = output_path(args);
+  const std::string tmp_ply = outputs.add(out_ply);
+  const auto csv = args.value("--csv");
+  const auto json = args.value("--json");
+  const std::string tmp_csv = csv ? outputs.add(*csv) : "";
+  const std::string tmp_json = json ? outputs.add(*json) : "";
+
+  const Loaded in = load(input, quiet);
+  const auto t0 = Clock::now();
+  const Eigen::VectorXd r = compute_estimator(in.mesh, method);
+  const double estimator_seconds = seconds_since(t0);
+
+  const std::vector<ScalarField> fields = {{"roughness", span_of(r)}, {"quality", span_of(r)}};
+  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(r)));
+  if (csv) write_csv(tmp_csv, std::span(fields).first(1));
+  const double total = seconds_since(t_start);
+  if (json) {
+    Json j;
+    j.add("input", input)
+        .add("method", name)
+        .add("vertices", in.report.vertices)
+        .add("faces", in.report.faces)
+        .add("bbox_side", in.report.bbox.max_side())
+        .add("roughness", stats(span_of(r)))
+        .add("timings_s", Json()
+                              .add("read", in.read_seconds)
+                              .add("estimator", estimator_seconds)
+                              .add("total", total))
+        .add("threads", static_cast<int64_t>(thread_count()))
+        .add("peak_rss_bytes", peak_rss_bytes())
+        .add("version", std::string(ASPERITY_VERSION));
+    write_text_file(tmp_json, j.str() + "\n");
+  }
+  outputs.commit();
+  if (!quiet) {
+    std::fprintf(stderr, "asperity: %s: %lld vertices, %s max %.4g, %.2f s -> %s\n", input.c_str(),
+                 static_cast<long long>(in.report.vertices), name.c_str(), r.maxCoeff(), total,
+                 out_ply.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int run_roughness(int argc, char** argv) {
   if (wants_help(argc, argv)) return std::fputs(kRoughnessHelp, stdout), 0;
   const Args args(argc, argv, 2,
-                  {"-o", "--output", "--scale", "--curvature-radius", "--radius-rule",
+                  {"-o", "--output", "--method", "--scale", "--curvature-radius", "--radius-rule",
                    "--smoothing", "--iterations", "--csv", "--json", "--threads"},
                   {"--fix-boundary", "--all-fields", "--quiet"});
   const auto t_start = Clock::now();
+  RoughnessMethod method = RoughnessMethod::Lavoue2009;
+  try {
+    method = parse_method(args.value("--method").value_or("lavoue2009"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--method: ") + e.what());
+  }
+  if (method != RoughnessMethod::Lavoue2009) return run_rival_roughness(args, method, t_start);
   const std::string input = single_input(args);
   const bool quiet = args.flag("--quiet");
   RoughnessOptions opt;
@@ -204,6 +277,7 @@ int run_roughness(int argc, char** argv) {
     Json j;
     const double L = in.report.bbox.max_side();
     j.add("input", input)
+        .add("method", std::string(method_name(method)))
         .add("vertices", in.report.vertices)
         .add("faces", in.report.faces)
         .add("bbox_side", L)
