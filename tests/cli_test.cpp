@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -262,6 +263,75 @@ TEST_F(Cli, SharedBadFiles) {
       EXPECT_EQ(r.out.find("nan"), std::string::npos) << name;
     }
     fs::remove(path("b.ply"));
+  }
+}
+
+TEST_F(Cli, CompareIdenticalIsZeroForEveryMetric) {
+  for (const char* metric : {"msdm", "rms", "hausdorff"}) {
+    const Result r =
+        run(std::string("compare ") + path("sphere.off") + " " + path("sphere.off") + " --metric " +
+            metric + " --json " + path("c.json") + " --map " + path("c.ply") + " --quiet");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(r.out, std::string(metric) + " 0\n");
+    const std::string json = slurp(path("c.json"));
+    for (const char* key : {"\"metric\"", "\"value\": 0", "\"reference\"", "\"test\"",
+                            "\"parameters\"", "\"timings_s\""})
+      EXPECT_NE(json.find(key), std::string::npos) << metric << " " << key;
+    EXPECT_NE(slurp(path("c.ply")).find("property float distortion"), std::string::npos);
+  }
+}
+
+TEST_F(Cli, CompareGrowsWithNoiseAndRefusesBadPairs) {
+  TriMesh m = read_mesh(path("sphere.off"));
+  double previous = 0;
+  for (const double a : {0.002, 0.01}) {
+    TriMesh noisy = m;
+    shapes::jitter(noisy, a, 4);
+    write_mesh(path("noisy.off"), noisy);
+    const Result r =
+        run("compare " + path("sphere.off") + " " + path("noisy.off") + " --metric msdm --quiet");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const double value = std::stod(r.out.substr(r.out.find(' ') + 1));
+    EXPECT_GT(value, previous);
+    previous = value;
+  }
+  write_mesh(path("other.off"), shapes::geodesic_sphere(5, 1.0));
+  const Result different =
+      run("compare " + path("sphere.off") + " " + path("other.off") + " --metric msdm");
+  EXPECT_EQ(different.code, 2);
+  EXPECT_NE(different.out.find("identical connectivity"), std::string::npos) << different.out;
+  EXPECT_EQ(
+      run("compare " + path("sphere.off") + " " + path("other.off") + " --metric rms --quiet").code,
+      0);
+  EXPECT_EQ(run("compare " + path("sphere.off") + " --metric rms").code, 2);
+  EXPECT_EQ(run("compare " + path("sphere.off") + " " + path("sphere.off") + " --metric psnr").code,
+            2);
+  // Two triangles sharing one vertex only: a non-manifold vertex.
+  std::ofstream(path("bowtie.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\n"
+                                       "f 1 2 3\nf 1 4 5\n";
+  const Result nm = run("compare " + path("bowtie.obj") + " " + path("bowtie.obj") +
+                        " --metric hausdorff --quiet");
+  EXPECT_EQ(nm.code, 2);
+  EXPECT_NE(nm.out.find("non-manifold"), std::string::npos) << nm.out;
+}
+
+TEST_F(Cli, MaskNoiseHitsRms) {
+  const Result r = run("mask-noise " + path("sphere.off") + " -o " + path("n.off") +
+                       " --on rough --rms 0.002 --scale 0.1 --json " + path("n.json") + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const TriMesh in = read_mesh(path("sphere.off")), out = read_mesh(path("n.off"));
+  ASSERT_EQ(out.V.rows(), in.V.rows());
+  EXPECT_EQ(out.F, in.F);
+  const double L = bounding_box(in).max_side();
+  const double rms = std::sqrt((out.V - in.V).rowwise().squaredNorm().mean()) / L;
+  EXPECT_NEAR(rms, 0.002, 0.002 * 0.01);
+  const std::string json = slurp(path("n.json"));
+  EXPECT_NE(json.find("\"achieved_rms\""), std::string::npos);
+  EXPECT_NE(json.find("\"classes\""), std::string::npos);
+  for (const char* bad : {" --on rough", " --rms 0.001", " --on middle --rms 0.001"}) {
+    const Result b = run("mask-noise " + path("sphere.off") + " -o " + path("m.off") + bad);
+    EXPECT_EQ(b.code, 2) << bad << ": " << b.out;
+    EXPECT_FALSE(fs::exists(path("m.off")));
   }
 }
 

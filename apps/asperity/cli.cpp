@@ -105,7 +105,8 @@ std::string Outputs::add(const std::string& path) {
     throw UsageError("output directory '" + dir.string() + "' does not exist");
   std::string name = ".";  // built piecewise: GCC 12 warns (-Wrestrict) on "." + string at -O3
   name += p.filename().string();
-  name += ".asperity-" + std::to_string(getpid()) + ".tmp";
+  name += ".asperity-" + std::to_string(getpid());
+  name += p.extension().string();  // writers that choose the format by extension see it
   const std::string tmp = (dir / name).string();
   files_.emplace_back(tmp, path);
   return tmp;

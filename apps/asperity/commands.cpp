@@ -8,10 +8,13 @@
 #include "asperity/adjacency.h"
 #include "asperity/colormap.h"
 #include "asperity/curvature.h"
+#include "asperity/distance.h"
 #include "asperity/errors.h"
 #include "asperity/estimators.h"
 #include "asperity/io.h"
+#include "asperity/masking.h"
 #include "asperity/mesh.h"
+#include "asperity/metric.h"
 #include "asperity/roughness.h"
 #include "asperity/threads.h"
 #include "cli.h"
@@ -75,6 +78,46 @@ and duplicate vertices, degenerate and duplicate faces, boundary edges and loops
 non-manifold edges and vertices, connected components, Euler characteristic.
 )";
 
+const char* kCompareHelp = R"(usage: asperity compare REFERENCE TEST --metric METRIC [options]
+
+Distance between a reference mesh and a distorted version of it. Prints "METRIC VALUE".
+Identical meshes give exactly 0 for every metric. Non-manifold input is refused.
+
+metrics:
+  msdm        Lavoue et al. 2006 (needs identical connectivity and vertex order), in [0, 1)
+  rms         symmetric RMS surface distance (sampled on both surfaces; the larger of the two
+              directions), in units of L (largest bounding-box side of REFERENCE)
+  hausdorff   symmetric Hausdorff surface distance, in units of L
+
+options:
+  --metric METRIC           msdm, rms or hausdorff (required)
+  --json FILE               {"metric", "value", "reference", "test", "parameters", "timings_s"}
+  --map FILE.ply            TEST with a float vertex property `distortion` (msdm: local
+                            LMSDM; rms/hausdorff: distance to REFERENCE's surface in L) and colours
+  --samples N               surface samples per vertex for rms/hausdorff [default 10, 0-1000]
+  --threads N               threads [default: all cores]
+  --quiet                   no warnings on stderr
+)";
+
+const char* kMaskNoiseHelp =
+    R"(usage: asperity mask-noise INPUT -o OUT --on rough|smooth --rms R [options]
+
+The masking corpus of Lavoue 2009 (section 4.4.1): 2-means on the roughness map splits the
+vertices into a rough and a smooth class; uniform noise U(-a, a) is added to each coordinate
+of the chosen class only, with a set so that the RMS displacement over all vertices is R.
+OUT keeps the connectivity and vertex order (.off, .obj, .ply or .stl).
+
+options:
+  -o, --output FILE         output mesh (required)
+  --on CLASS                rough or smooth (required)
+  --rms R                   RMS vertex displacement, fraction of L (required, (0, 0.1])
+  --seed S                  noise seed [default 1]; the same seed gives the same output
+  --scale E                 roughness scale eps, fraction of L [default 0.01, (0, 0.25]]
+  --json FILE               classes, amplitude, achieved RMS
+  --threads N               threads [default: all cores]
+  --quiet                   no warnings on stderr
+)";
+
 bool wants_help(int argc, char** argv) {
   for (int i = 2; i < argc; ++i)
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
@@ -124,6 +167,13 @@ Loaded load(const std::string& path, bool quiet) {
     std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
                  in.report.warnings().c_str());
   return in;
+}
+
+void require_manifold(const std::string& path, const MeshReport& r) {
+  if (r.non_manifold_edges || r.non_manifold_vertices)
+    throw InvalidInput(path + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
+                       " edges, " + std::to_string(r.non_manifold_vertices) +
+                       " vertices); distances need a manifold surface");
 }
 
 Json stats(std::span<const double> x) {
@@ -391,6 +441,141 @@ int run_info(int argc, char** argv) {
     write_text_file(tmp_json, j.str() + "\n");
   }
   outputs.commit();
+  return 0;
+}
+
+int run_compare(int argc, char** argv) {
+  if (wants_help(argc, argv)) return std::fputs(kCompareHelp, stdout), 0;
+  const Args args(argc, argv, 2, {"--metric", "--json", "--map", "--samples", "--threads"},
+                  {"--quiet"});
+  const auto t_start = Clock::now();
+  if (args.positional().size() != 2) throw UsageError("expected REFERENCE and TEST");
+  const std::string ref_path = args.positional()[0], test_path = args.positional()[1];
+  const std::string metric = args.value("--metric").value_or("");
+  if (metric != "msdm" && metric != "rms" && metric != "hausdorff")
+    throw UsageError("--metric must be msdm, rms or hausdorff" +
+                     (metric.empty() ? std::string() : ", got '" + metric + "'"));
+  const double samples = args.number("--samples", 10, 0, 1000);
+  const bool quiet = args.flag("--quiet");
+  apply_threads(args);
+  Outputs outputs({ref_path, test_path});
+  const auto json = args.value("--json");
+  const auto map = args.value("--map");
+  if (map && (map->size() < 4 || map->substr(map->size() - 4) != ".ply"))
+    throw UsageError("--map '" + *map + "' must end in .ply");
+  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const std::string tmp_map = map ? outputs.add(*map) : "";
+
+  const Loaded ref = load(ref_path, quiet), test = load(test_path, quiet);
+  require_manifold(ref_path, ref.report);
+  require_manifold(test_path, test.report);
+  const double L = ref.report.bbox.max_side();
+  const auto t0 = Clock::now();
+  double value = 0;
+  Eigen::VectorXd local;
+  Json parameters;
+  Json extra;
+  if (metric == "msdm") {
+    const MsdmOptions o;
+    const MsdmResult r = compute_msdm(ref.mesh, test.mesh, o);
+    value = r.value;
+    local = r.local;
+    parameters.add("curvature_radius", o.curvature_radius)
+        .add("window_radius", o.window_radius)
+        .add("sigma", o.sigma)
+        .add("stabilisers", static_cast<int64_t>(o.stabilisers));
+  } else {
+    const SurfaceDistance d =
+        surface_distance(ref.mesh, test.mesh, {.samples_per_vertex = samples});
+    const bool rms = metric == "rms";
+    value = (rms ? d.rms() : d.hausdorff()) / L;
+    local = d.vertex_distance_b / L;
+    parameters.add("samples_per_vertex", samples)
+        .add("samples_reference", d.samples_a)
+        .add("samples_test", d.samples_b);
+    extra.add("reference_to_test", (rms ? d.rms_ab : d.hausdorff_ab) / L)
+        .add("test_to_reference", (rms ? d.rms_ba : d.hausdorff_ba) / L);
+  }
+  const double t_metric = seconds_since(t0);
+  if (map) {
+    const std::vector<ScalarField> fields = {{"distortion", span_of(local)},
+                                             {"quality", span_of(local)}};
+    write_ply(tmp_map, test.mesh, fields, colorize(span_of(local)));
+  }
+  if (json) {
+    Json j;
+    j.add("metric", metric).add("value", value);
+    if (metric != "msdm") j.add("value_absolute", value * L).add("units", std::string("L"));
+    j.add("reference", ref_path).add("test", test_path).add("bbox_side", L);
+    if (metric != "msdm") j.add("one_sided", extra);
+    j.add("parameters", parameters)
+        .add("timings_s", Json()
+                              .add("read", ref.read_seconds + test.read_seconds)
+                              .add("metric", t_metric)
+                              .add("total", seconds_since(t_start)))
+        .add("threads", static_cast<int64_t>(thread_count()))
+        .add("version", std::string(ASPERITY_VERSION));
+    write_text_file(tmp_json, j.str() + "\n");
+  }
+  outputs.commit();
+  std::printf("%s %.9g\n", metric.c_str(), value);
+  return 0;
+}
+
+int run_mask_noise(int argc, char** argv) {
+  if (wants_help(argc, argv)) return std::fputs(kMaskNoiseHelp, stdout), 0;
+  const Args args(argc, argv, 2,
+                  {"-o", "--output", "--on", "--rms", "--seed", "--scale", "--json", "--threads"},
+                  {"--quiet"});
+  const std::string input = single_input(args);
+  const bool quiet = args.flag("--quiet");
+  auto out = args.value("-o");
+  if (!out) out = args.value("--output");
+  if (!out) throw UsageError("missing -o OUT");
+  const std::string on = args.value("--on").value_or("");
+  if (on != "rough" && on != "smooth") throw UsageError("--on must be rough or smooth");
+  if (!args.value("--rms")) throw UsageError("missing --rms R");
+  MaskNoiseOptions mo;
+  mo.target = on == "rough" ? NoiseClass::Rough : NoiseClass::Smooth;
+  mo.rms = args.number("--rms", 0.001, 1e-12, 0.1);
+  mo.seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
+  RoughnessOptions ro;
+  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  apply_threads(args);
+  Outputs outputs({input});
+  const std::string tmp_out = outputs.add(*out);
+  const auto json = args.value("--json");
+  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const Loaded in = load(input, quiet);
+  const Roughness r = compute_roughness(in.mesh, ro);
+  const MaskNoiseResult noised = mask_noise(in.mesh, span_of(r.roughness), mo);
+  write_mesh(tmp_out, TriMesh{noised.V, in.mesh.F});
+  if (json) {
+    const auto& c = noised.classes;
+    Json j;
+    j.add("input", input)
+        .add("output", *out)
+        .add("on", on)
+        .add("rms", mo.rms)
+        .add("achieved_rms", noised.achieved_rms)
+        .add("amplitude", noised.amplitude)
+        .add("seed", static_cast<int64_t>(mo.seed))
+        .add("scale", ro.scale)
+        .add("vertices", in.report.vertices)
+        .add("noised_vertices", noised.noised_vertices)
+        .add("classes", Json()
+                            .add("rough", c.rough_count)
+                            .add("smooth", in.report.vertices - c.rough_count)
+                            .add("rough_centre", c.rough_centre)
+                            .add("smooth_centre", c.smooth_centre))
+        .add("version", std::string(ASPERITY_VERSION));
+    write_text_file(tmp_json, j.str() + "\n");
+  }
+  outputs.commit();
+  if (!quiet)
+    std::fprintf(stderr, "asperity: %s: noise on %lld %s vertices, a = %.4g L, RMS %.4g L -> %s\n",
+                 input.c_str(), static_cast<long long>(noised.noised_vertices), on.c_str(),
+                 noised.amplitude, noised.achieved_rms, out->c_str());
   return 0;
 }
 

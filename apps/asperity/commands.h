@@ -6,5 +6,7 @@ namespace asperity::cli {
 int run_roughness(int argc, char** argv);
 int run_curvature(int argc, char** argv);
 int run_info(int argc, char** argv);
+int run_compare(int argc, char** argv);
+int run_mask_noise(int argc, char** argv);
 
 }  // namespace asperity::cli

@@ -20,6 +20,9 @@ usage:
   asperity roughness INPUT -o OUT.ply [options]   roughness map (PLY with colours, CSV, JSON)
   asperity curvature INPUT -o OUT.ply [options]   normal-cycle principal curvatures
   asperity info INPUT [--json FILE]               what the file holds and what is wrong with it
+  asperity compare REF TEST --metric M [options]  msdm, rms or hausdorff distance
+  asperity mask-noise INPUT -o OUT --on rough|smooth --rms R
+                                                  noise on one roughness class at equal RMS
   asperity COMMAND --help                         the options of a command
   asperity --version
 
@@ -49,6 +52,8 @@ int main(int argc, char** argv) {
     if (command == "roughness") return cli::run_roughness(argc, argv);
     if (command == "curvature") return cli::run_curvature(argc, argv);
     if (command == "info") return cli::run_info(argc, argv);
+    if (command == "compare") return cli::run_compare(argc, argv);
+    if (command == "mask-noise") return cli::run_mask_noise(argc, argv);
     throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
   } catch (const cli::UsageError& e) {
     std::fprintf(stderr, "asperity: error: %s\n", e.what());

@@ -1,0 +1,68 @@
+#include "asperity/distance.h"
+
+#include <gtest/gtest.h>
+
+#include "asperity/threads.h"
+#include "shapes.h"
+
+namespace asperity {
+namespace {
+
+TEST(SurfaceDistance, ZeroOnIdenticalMeshes) {
+  const TriMesh m = shapes::geodesic_sphere(10);
+  const SurfaceDistance d = surface_distance(m, m);
+  EXPECT_EQ(d.rms(), 0.0);
+  EXPECT_EQ(d.hausdorff(), 0.0);
+  EXPECT_EQ(d.vertex_distance_b.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// Two parallel sheets at distance 0.01 (the second with another triangulation): every sample
+// is exactly 0.01 away, in both directions.
+TEST(SurfaceDistance, ParallelPlanes) {
+  const TriMesh a = shapes::grid(20, 1.0);
+  TriMesh b = shapes::grid(13, 1.0);
+  b.V.col(2).array() += 0.01;
+  const SurfaceDistance d = surface_distance(a, b);
+  EXPECT_NEAR(d.rms_ab, 0.01, 1e-12);
+  EXPECT_NEAR(d.rms_ba, 0.01, 1e-12);
+  EXPECT_NEAR(d.hausdorff(), 0.01, 1e-12);
+  EXPECT_NEAR(d.vertex_distance_b.maxCoeff(), 0.01, 1e-12);
+  EXPECT_GT(d.samples_a, a.V.rows());
+}
+
+// Concentric spheres of radii 1 and 1.02 at different resolutions: distances are 0.02 up to the
+// chord error of the coarser polyhedron (below 0.5 h^2 / r).
+TEST(SurfaceDistance, ConcentricSpheres) {
+  const TriMesh a = shapes::geodesic_sphere(30, 1.0), b = shapes::geodesic_sphere(17, 1.02);
+  const SurfaceDistance d = surface_distance(a, b);
+  const double h = shapes::mean_edge(b);
+  EXPECT_NEAR(d.rms(), 0.02, 0.5 * h * h);
+  EXPECT_NEAR(d.hausdorff(), 0.02, 0.5 * h * h + 1e-3);
+  EXPECT_GE(d.hausdorff(), d.rms());
+}
+
+TEST(SurfaceDistance, GrowsWithNoiseAndIsThreadIndependent) {
+  const TriMesh m = shapes::geodesic_sphere(16);
+  double previous = 0;
+  for (const double a : {0.001, 0.002, 0.004}) {
+    TriMesh noisy = m;
+    shapes::jitter(noisy, a, 9);
+    const SurfaceDistance d = surface_distance(m, noisy);
+    EXPECT_GT(d.rms(), previous);
+    EXPECT_LE(d.hausdorff(), std::sqrt(3.0) * a + 1e-12);  // no point moved further
+    previous = d.rms();
+  }
+  TriMesh noisy = m;
+  shapes::jitter(noisy, 0.003, 2);
+  set_thread_count(1);
+  const SurfaceDistance one = surface_distance(m, noisy);
+  set_thread_count(2);
+  const SurfaceDistance two = surface_distance(m, noisy);
+  set_thread_count(0);
+  EXPECT_EQ(one.rms_ab, two.rms_ab);
+  EXPECT_EQ(one.hausdorff_ba, two.hausdorff_ba);
+  EXPECT_EQ(one.vertex_distance_b, two.vertex_distance_b);
+}
+
+}  // namespace
+}  // namespace asperity
