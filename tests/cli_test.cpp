@@ -267,7 +267,7 @@ TEST_F(Cli, SharedBadFiles) {
 }
 
 TEST_F(Cli, CompareIdenticalIsZeroForEveryMetric) {
-  for (const char* metric : {"msdm", "rms", "hausdorff"}) {
+  for (const char* metric : {"msdm", "msdm2", "rms", "hausdorff"}) {
     const Result r =
         run(std::string("compare ") + path("sphere.off") + " " + path("sphere.off") + " --metric " +
             metric + " --json " + path("c.json") + " --map " + path("c.ply") + " --quiet");
@@ -279,6 +279,28 @@ TEST_F(Cli, CompareIdenticalIsZeroForEveryMetric) {
       EXPECT_NE(json.find(key), std::string::npos) << metric << " " << key;
     EXPECT_NE(slurp(path("c.ply")).find("property float distortion"), std::string::npos);
   }
+}
+
+TEST_F(Cli, CompareMsdm2OptionsAndBadDirection) {
+  TriMesh m = read_mesh(path("sphere.off"));
+  shapes::jitter(m, 0.01, 5);
+  write_mesh(path("noisy2.off"), m);
+  const Result r = run("compare " + path("sphere.off") + " " + path("noisy2.off") +
+                       " --metric msdm2 --direction test-to-reference --scales 2 --json " +
+                       path("m2.json") + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.rfind("msdm2 ", 0), 0u) << r.out;
+  EXPECT_GT(std::stod(r.out.substr(r.out.find(' ') + 1)), 0.0);
+  const std::string json = slurp(path("m2.json"));
+  for (const char* key : {"\"scales\": 2", "\"direction\": \"test-to-reference\"",
+                          "\"test_to_reference\"", "\"reference_to_test\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  const Result bad = run("compare " + path("sphere.off") + " " + path("noisy2.off") +
+                         " --metric msdm2 --direction sideways --quiet");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  const Result bad_scales = run("compare " + path("sphere.off") + " " + path("noisy2.off") +
+                                " --metric msdm2 --scales 0 --quiet");
+  EXPECT_EQ(bad_scales.code, 2) << bad_scales.out;
 }
 
 TEST_F(Cli, CompareGrowsWithNoiseAndRefusesBadPairs) {

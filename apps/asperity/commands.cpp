@@ -85,16 +85,22 @@ Identical meshes give exactly 0 for every metric. Non-manifold input is refused.
 
 metrics:
   msdm        Lavoue et al. 2006 (needs identical connectivity and vertex order), in [0, 1)
+  msdm2       Lavoue 2011, multiscale, any connectivity (each vertex matched to the closest
+              point of the other surface), in [0, 1); symmetric by default
   rms         symmetric RMS surface distance (sampled on both surfaces; the larger of the two
               directions), in units of L (largest bounding-box side of REFERENCE)
   hausdorff   symmetric Hausdorff surface distance, in units of L
 
 options:
-  --metric METRIC           msdm, rms or hausdorff (required)
+  --metric METRIC           msdm, msdm2, rms or hausdorff (required)
   --json FILE               {"metric", "value", "reference", "test", "parameters", "timings_s"}
   --map FILE.ply            TEST with a float vertex property `distortion` (msdm: local
-                            LMSDM; rms/hausdorff: distance to REFERENCE's surface in L) and colours
+                            LMSDM; msdm2: local LMSDM2 of TEST matched onto REFERENCE;
+                            rms/hausdorff: distance to REFERENCE's surface in L) and colours
   --samples N               surface samples per vertex for rms/hausdorff [default 10, 0-1000]
+  --direction D             msdm2: symmetric, test-to-reference or reference-to-test
+                            [default symmetric = mean of the two]
+  --scales N                msdm2: number of scales [default 3, 1-10]
   --threads N               threads [default: all cores]
   --quiet                   no warnings on stderr
 )";
@@ -446,16 +452,25 @@ int run_info(int argc, char** argv) {
 
 int run_compare(int argc, char** argv) {
   if (wants_help(argc, argv)) return std::fputs(kCompareHelp, stdout), 0;
-  const Args args(argc, argv, 2, {"--metric", "--json", "--map", "--samples", "--threads"},
-                  {"--quiet"});
+  const Args args(
+      argc, argv, 2,
+      {"--metric", "--json", "--map", "--samples", "--threads", "--direction", "--scales"},
+      {"--quiet"});
   const auto t_start = Clock::now();
   if (args.positional().size() != 2) throw UsageError("expected REFERENCE and TEST");
   const std::string ref_path = args.positional()[0], test_path = args.positional()[1];
   const std::string metric = args.value("--metric").value_or("");
-  if (metric != "msdm" && metric != "rms" && metric != "hausdorff")
-    throw UsageError("--metric must be msdm, rms or hausdorff" +
+  if (metric != "msdm" && metric != "msdm2" && metric != "rms" && metric != "hausdorff")
+    throw UsageError("--metric must be msdm, msdm2, rms or hausdorff" +
                      (metric.empty() ? std::string() : ", got '" + metric + "'"));
   const double samples = args.number("--samples", 10, 0, 1000);
+  const std::string direction = args.value("--direction").value_or("symmetric");
+  if (direction != "symmetric" && direction != "test-to-reference" &&
+      direction != "reference-to-test")
+    throw UsageError(
+        "--direction must be symmetric, test-to-reference or reference-to-test, got '" + direction +
+        "'");
+  const int scales = args.integer("--scales", 3, 1, 10);
   const bool quiet = args.flag("--quiet");
   apply_threads(args);
   Outputs outputs({ref_path, test_path});
@@ -484,6 +499,19 @@ int run_compare(int argc, char** argv) {
         .add("window_radius", o.window_radius)
         .add("sigma", o.sigma)
         .add("stabilisers", static_cast<int64_t>(o.stabilisers));
+  } else if (metric == "msdm2") {
+    Msdm2Options o;
+    o.scales = scales;
+    o.direction = direction == "symmetric"           ? Msdm2Direction::Symmetric
+                  : direction == "test-to-reference" ? Msdm2Direction::TestToReference
+                                                     : Msdm2Direction::ReferenceToTest;
+    const Msdm2Result r = compute_msdm2(ref.mesh, test.mesh, o);
+    value = r.value;
+    local = r.local;
+    parameters.add("scales", static_cast<int64_t>(o.scales))
+        .add("direction", direction)
+        .add("test_to_reference", r.test_to_reference)
+        .add("reference_to_test", r.reference_to_test);
   } else {
     const SurfaceDistance d =
         surface_distance(ref.mesh, test.mesh, {.samples_per_vertex = samples});
@@ -505,9 +533,10 @@ int run_compare(int argc, char** argv) {
   if (json) {
     Json j;
     j.add("metric", metric).add("value", value);
-    if (metric != "msdm") j.add("value_absolute", value * L).add("units", std::string("L"));
+    const bool distance = metric == "rms" || metric == "hausdorff";
+    if (distance) j.add("value_absolute", value * L).add("units", std::string("L"));
     j.add("reference", ref_path).add("test", test_path).add("bbox_side", L);
-    if (metric != "msdm") j.add("one_sided", extra);
+    if (distance) j.add("one_sided", extra);
     j.add("parameters", parameters)
         .add("timings_s", Json()
                               .add("read", ref.read_seconds + test.read_seconds)

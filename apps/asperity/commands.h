@@ -8,5 +8,7 @@ int run_curvature(int argc, char** argv);
 int run_info(int argc, char** argv);
 int run_compare(int argc, char** argv);
 int run_mask_noise(int argc, char** argv);
+/// `asperity experiment masking|simplification|estimators` (experiments.cpp).
+int run_experiment(int argc, char** argv);
 
 }  // namespace asperity::cli

@@ -23,6 +23,8 @@ usage:
   asperity compare REF TEST --metric M [options]  msdm, rms or hausdorff distance
   asperity mask-noise INPUT -o OUT --on rough|smooth --rms R
                                                   noise on one roughness class at equal RMS
+  asperity experiment masking|simplification|estimators MESH... -o DIR
+                                                  the paper's evaluation experiments
   asperity COMMAND --help                         the options of a command
   asperity --version
 
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     if (command == "info") return cli::run_info(argc, argv);
     if (command == "compare") return cli::run_compare(argc, argv);
     if (command == "mask-noise") return cli::run_mask_noise(argc, argv);
+    if (command == "experiment") return cli::run_experiment(argc, argv);
     throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
   } catch (const cli::UsageError& e) {
     std::fprintf(stderr, "asperity: error: %s\n", e.what());

@@ -51,10 +51,10 @@ struct Msdm2Options {
 };
 
 struct Msdm2Result {
-  double value = 0;         ///< MSDM2 per `direction`, in [0, 1)
+  double value = 0;  ///< MSDM2 per `direction`, in [0, 1)
   double test_to_reference = 0;
   double reference_to_test = 0;
-  Eigen::VectorXd local;    ///< LMSDM2 per vertex of the test mesh (test -> reference)
+  Eigen::VectorXd local;  ///< LMSDM2 per vertex of the test mesh (test -> reference)
 };
 
 /// MSDM2(reference, test). Identical meshes give exactly 0.

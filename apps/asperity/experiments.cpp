@@ -1,0 +1,943 @@
+// `asperity experiment masking|simplification|estimators`: the evaluation experiments of
+// Lavoue 2009 (Table I, Fig. 11, Fig. 10), each writing report.md, results.json and SVG plots
+// (plus PLY maps for `estimators`) into one folder, committed together through cli::Outputs.
+
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <span>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "asperity/colormap.h"
+#include "asperity/distance.h"
+#include "asperity/errors.h"
+#include "asperity/estimators.h"
+#include "asperity/io.h"
+#include "asperity/masking.h"
+#include "asperity/mesh.h"
+#include "asperity/metric.h"
+#include "asperity/roughness.h"
+#include "asperity/threads.h"
+#include "cli.h"
+#include "commands.h"
+
+namespace asperity::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const char* kExperimentHelp = R"(usage: asperity experiment NAME ... -o DIR [options]
+
+The evaluation experiments of Lavoue 2009. Each writes report.md (Markdown tables),
+results.json and SVG plots into DIR (created if missing); a failed run leaves nothing.
+
+experiments:
+  masking MESH...          Table I: noise on the rough vs the smooth class at equal RMS;
+                           MSDM, MSDM2 and RMS surface distance of each version
+  simplification MESH...   Fig. 11: estimators on meshoptimizer simplifications
+  estimators MESH          Fig. 10: PLY maps and histograms of every estimator
+
+asperity experiment NAME --help gives the options of one experiment.
+)";
+
+const char* kMaskingHelp = R"(usage: asperity experiment masking MESH... -o DIR [options]
+
+For every mesh and RMS level: 2-means on the Lavoue 2009 roughness map, uniform noise on the
+rough class and, separately, on the smooth class, both scaled to the same RMS vertex
+displacement (asperity mask-noise); then MSDM, MSDM2 (symmetric) and the symmetric RMS
+surface distance of each version against the original. "masking" is yes when the metric is
+lower for the rough-noised version. Meshes must be manifold.
+
+options:
+  -o, --output DIR          output folder (required; created if missing)
+  --scale E                 roughness scale eps, fraction of L [default 0.01]
+  --levels R,R,...          RMS levels, fractions of L [default 0.0005,0.001,0.002]
+  --seed S                  noise seed [default 1]
+  --samples N               surface samples per vertex of the RMS distance [default 10]
+  --threads N               threads [default: all cores]
+  --quiet                   no progress on stderr
+)";
+
+const char* kSimplificationHelp =
+    R"(usage: asperity experiment simplification MESH... -o DIR [options]
+
+Simplifies every mesh with meshoptimizer's edge-collapse simplifier (meshopt_simplify, from
+the original each time) to each target vertex count, then computes lavoue2009 and the rival
+estimators on every level: max, 99th percentile and their variation in % relative to the
+first level, plus one histogram per estimator over the levels.
+
+options:
+  -o, --output DIR          output folder (required; created if missing)
+  --targets N,N,...         target vertex counts [default 30000,20000,10000,5000]
+  --fractions F,F,...       targets as fractions of each mesh's vertex count (instead)
+  --scale E                 lavoue2009 scale eps, fraction of L [default 0.01]
+  --curvature-radius R      lavoue2009 curvature ball radius, fraction of L [default 0.005]
+  --radius-rule RULE        auto: at least the mean edge length; fixed: exactly R
+                            [default auto]
+  --threads N               threads [default: all cores]
+  --quiet                   no progress on stderr
+)";
+
+const char* kEstimatorsHelp = R"(usage: asperity experiment estimators MESH -o DIR [options]
+
+Computes lavoue2009 and the five rival estimators (gl, m1, m2, curvature-variance, fmpd) on
+one mesh; writes one PLY map per estimator (float `roughness` and `quality`, viridis colours
+clamped to the 1st-99th percentiles), histograms and a table of statistics.
+
+options:
+  -o, --output DIR          output folder (required; created if missing)
+  --scale E                 lavoue2009 scale eps, fraction of L [default 0.01]
+  --threads N               threads [default: all cores]
+  --quiet                   no progress on stderr
+)";
+
+const std::vector<RoughnessMethod> kAllMethods = {
+    RoughnessMethod::Lavoue2009, RoughnessMethod::GeometricLaplacian, RoughnessMethod::M1,
+    RoughnessMethod::M2,         RoughnessMethod::CurvatureVariance,  RoughnessMethod::Fmpd};
+
+// ---------------------------------------------------------------------------------------
+// Small helpers
+
+bool wants_help(int argc, char** argv, int first) {
+  for (int i = first; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
+  return false;
+}
+
+std::span<const double> span_of(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<size_t>(v.size())};
+}
+
+std::string fmt(double x, int digits = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
+
+std::string fixed(double x, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  return buf;
+}
+
+// Comma-separated list of numbers, each checked against [lo, hi].
+std::vector<double> number_list(const std::string& option, const std::string& text, double lo,
+                                double hi) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x) || x < lo || x > hi)
+      throw UsageError(option + " expects comma-separated numbers in [" + fmt(lo) + ", " + fmt(hi) +
+                       "], got '" + text + "'");
+    out.push_back(x);
+  }
+  if (out.empty()) throw UsageError(option + " is empty");
+  return out;
+}
+
+// Mesh names for tables and file names: the file stem, made unique.
+std::vector<std::string> mesh_names(const std::vector<std::string>& paths) {
+  std::vector<std::string> names;
+  for (const auto& p : paths) {
+    std::string n = fs::path(p).stem().string();
+    for (char& c : n)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+    std::string unique = n;
+    for (int k = 2; std::find(names.begin(), names.end(), unique) != names.end(); ++k)
+      unique = n + "_" + std::to_string(k);
+    names.push_back(unique);
+  }
+  return names;
+}
+
+struct Loaded {
+  TriMesh mesh;
+  MeshReport report;
+};
+
+Loaded load(const std::string& path) {
+  Loaded in;
+  in.mesh = read_mesh(path);
+  require_valid(in.mesh);
+  in.report = analyze(in.mesh);
+  return in;
+}
+
+void require_manifold(const std::string& path, const MeshReport& r) {
+  if (r.non_manifold_edges || r.non_manifold_vertices)
+    throw InvalidInput(path + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
+                       " edges, " + std::to_string(r.non_manifold_vertices) +
+                       " vertices); the masking metrics need a manifold surface");
+}
+
+// The output folder: created when missing and removed again (if still empty) when the run
+// fails, so that a failed run leaves nothing. Declared before the Outputs so that the
+// temporary files are gone when it is destroyed.
+class OutputDir {
+ public:
+  explicit OutputDir(const std::string& path) : path_(path) {
+    std::error_code ec;
+    if (fs::exists(path_, ec) && !fs::is_directory(path_, ec))
+      throw UsageError("output '" + path + "' exists and is not a directory");
+    if (!fs::exists(path_, ec)) {
+      if (!fs::create_directories(path_, ec) || ec)
+        throw IoError("cannot create output directory '" + path + "': " + ec.message());
+      created_ = true;
+    }
+  }
+  ~OutputDir() {
+    std::error_code ec;
+    if (created_ && !kept_ && fs::is_empty(path_, ec)) fs::remove(path_, ec);
+  }
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  void keep() { kept_ = true; }
+
+ private:
+  fs::path path_;
+  bool created_ = false, kept_ = false;
+};
+
+std::string output_dir(const Args& args) {
+  auto o = args.value("-o");
+  if (!o) o = args.value("--output");
+  if (!o) throw UsageError("missing -o DIR");
+  return *o;
+}
+
+// Values of one estimator on one mesh (lavoue2009 through compute_roughness).
+Eigen::VectorXd estimate(const TriMesh& mesh, RoughnessMethod method, const RoughnessOptions& ro,
+                         double* curvature_radius = nullptr) {
+  if (method == RoughnessMethod::Lavoue2009) {
+    const Roughness r = compute_roughness(mesh, ro);
+    if (curvature_radius) *curvature_radius = r.curvature_radius;
+    return r.roughness;
+  }
+  return compute_estimator(mesh, method);
+}
+
+// ---------------------------------------------------------------------------------------
+// A tiny SVG writer: line histograms (several series on common bins) and grouped bar charts.
+
+const char* kPalette[] = {"#440154", "#3b528b", "#21918c", "#5ec962",
+                          "#fde725", "#e6550d", "#756bb1", "#636363"};
+
+std::string svg_escape(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
+  }
+  return out;
+}
+
+struct Series {
+  std::string label;
+  std::vector<double> values;
+};
+
+class Svg {
+ public:
+  Svg(int width, int height) : w_(width), h_(height) {}
+  void line(double x0, double y0, double x1, double y1, const std::string& colour,
+            double width = 1) {
+    s_ << "<line x1=\"" << x0 << "\" y1=\"" << y0 << "\" x2=\"" << x1 << "\" y2=\"" << y1
+       << "\" stroke=\"" << colour << "\" stroke-width=\"" << width << "\"/>\n";
+  }
+  void rect(double x, double y, double w, double h, const std::string& colour) {
+    s_ << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << w << "\" height=\"" << h
+       << "\" fill=\"" << colour << "\"/>\n";
+  }
+  // `angle` in degrees rotates the text about its anchor (long axis labels).
+  void text(double x, double y, const std::string& t, int size = 12, const char* anchor = "start",
+            double angle = 0) {
+    s_ << "<text x=\"" << x << "\" y=\"" << y << "\" font-size=\"" << size
+       << "\" font-family=\"sans-serif\" text-anchor=\"" << anchor << "\"";
+    if (angle != 0) s_ << " transform=\"rotate(" << angle << " " << x << " " << y << ")\"";
+    s_ << ">" << svg_escape(t) << "</text>\n";
+  }
+  void polyline(const std::vector<std::pair<double, double>>& pts, const std::string& colour) {
+    s_ << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\" points=\"";
+    for (const auto& [x, y] : pts) s_ << x << "," << y << " ";
+    s_ << "\"/>\n";
+  }
+  std::string str() const {
+    return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(w_) +
+           "\" height=\"" + std::to_string(h_) + "\" viewBox=\"0 0 " + std::to_string(w_) + " " +
+           std::to_string(h_) + "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n" +
+           s_.str() + "</svg>\n";
+  }
+
+ private:
+  int w_, h_;
+  std::stringstream s_;
+};
+
+// Histograms of each series on the same bins, as fractions of each series' vertices, drawn as
+// step lines so that the levels of one estimator can be compared on one plot. The range ends
+// at the largest 99.5th percentile so that a few outliers do not squash the profile; the last
+// bin collects everything above.
+std::string histogram_svg(const std::string& title, const std::vector<Series>& series,
+                          int bins = 40) {
+  const double W = 640, H = 360, left = 60, right = 160, top = 30, bottom = 40;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& s : series) {
+    if (s.values.empty()) continue;
+    lo = std::min(lo, *std::min_element(s.values.begin(), s.values.end()));
+    hi = std::max(hi, percentile(s.values, 99.5));
+  }
+  if (!std::isfinite(lo)) lo = 0, hi = 1;
+  if (hi <= lo) hi = lo + 1;
+  std::vector<std::vector<double>> counts;
+  double peak = 0;
+  for (const auto& s : series) {
+    std::vector<double> c(bins, 0.0);
+    for (const double v : s.values) {
+      const int b = std::clamp(static_cast<int>((v - lo) / (hi - lo) * bins), 0, bins - 1);
+      c[b] += 1.0 / static_cast<double>(s.values.size());
+    }
+    peak = std::max(peak, *std::max_element(c.begin(), c.end()));
+    counts.push_back(std::move(c));
+  }
+  if (peak <= 0) peak = 1;
+  Svg svg(static_cast<int>(W), static_cast<int>(H));
+  const double pw = W - left - right, ph = H - top - bottom;
+  svg.text(W / 2, 18, title, 14, "middle");
+  svg.line(left, top + ph, left + pw, top + ph, "black");
+  svg.line(left, top, left, top + ph, "black");
+  for (int t = 0; t <= 4; ++t) {
+    const double x = left + pw * t / 4.0;
+    svg.line(x, top + ph, x, top + ph + 4, "black");
+    svg.text(x, top + ph + 16, fmt(lo + (hi - lo) * t / 4.0, 3), 10, "middle");
+    const double y = top + ph - ph * t / 4.0;
+    svg.line(left - 4, y, left, y, "black");
+    svg.text(left - 6, y + 4, fmt(peak * t / 4.0, 2), 10, "end");
+  }
+  svg.text(left + pw / 2, H - 6, "value (last bin: >= " + fmt(hi, 3) + ")", 11, "middle");
+  for (size_t k = 0; k < counts.size(); ++k) {
+    std::vector<std::pair<double, double>> pts;
+    for (int b = 0; b < bins; ++b) {
+      const double y = top + ph - ph * counts[k][b] / peak;
+      pts.emplace_back(left + pw * b / bins, y);
+      pts.emplace_back(left + pw * (b + 1) / bins, y);
+    }
+    const std::string colour = kPalette[k % 8];
+    svg.polyline(pts, colour);
+    const double ly = top + 10 + 18 * static_cast<double>(k);
+    svg.line(left + pw + 12, ly - 4, left + pw + 32, ly - 4, colour, 3);
+    svg.text(left + pw + 38, ly, series[k].label, 11);
+  }
+  return svg.str();
+}
+
+// Grouped bars: one group per label, one bar per series name.
+std::string bar_svg(const std::string& title, const std::vector<std::string>& groups,
+                    const std::vector<std::string>& names,
+                    const std::vector<std::vector<double>>& values) {
+  const double left = 90, right = 150, top = 30, bottom = 110, ph = 260;
+  const double group_w = std::max(60.0, 24.0 * static_cast<double>(names.size()) + 20);
+  const double pw = group_w * static_cast<double>(groups.size());
+  const double W = left + pw + right, H = top + ph + bottom;
+  double peak = 0;
+  for (const auto& g : values)
+    for (const double v : g) peak = std::max(peak, v);
+  if (peak <= 0) peak = 1;
+  Svg svg(static_cast<int>(W), static_cast<int>(H));
+  svg.text(W / 2, 18, title, 14, "middle");
+  svg.line(left, top + ph, left + pw, top + ph, "black");
+  svg.line(left, top, left, top + ph, "black");
+  for (int t = 0; t <= 4; ++t) {
+    const double y = top + ph - ph * t / 4.0;
+    svg.line(left - 4, y, left, y, "black");
+    svg.text(left - 6, y + 4, fmt(peak * t / 4.0, 3), 10, "end");
+  }
+  const double bar_w = (group_w - 20) / static_cast<double>(std::max<size_t>(1, names.size()));
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const double x0 = left + group_w * static_cast<double>(g) + 10;
+    for (size_t k = 0; k < names.size() && k < values[g].size(); ++k) {
+      const double h = ph * values[g][k] / peak;
+      svg.rect(x0 + bar_w * static_cast<double>(k), top + ph - h, bar_w - 2, h,
+               kPalette[(2 * k) % 8]);
+    }
+    svg.text(x0 + (group_w - 20) / 2, top + ph + 12, groups[g], 10, "end", -35);
+  }
+  for (size_t k = 0; k < names.size(); ++k) {
+    const double ly = top + 10 + 18 * static_cast<double>(k);
+    svg.rect(left + pw + 12, ly - 10, 14, 10, kPalette[(2 * k) % 8]);
+    svg.text(left + pw + 32, ly, names[k], 11);
+  }
+  return svg.str();
+}
+
+// ---------------------------------------------------------------------------------------
+// masking
+
+struct PaperMasking {
+  const char* key;  // matched against the lowercased mesh name
+  double rough, smooth, rmse_rough, rmse_smooth;
+};
+// Table I of the paper (medium noise level; RMSE x 1e-3 in units of L).
+const PaperMasking kPaperTableI[] = {{"bimba", 0.263, 0.436, 1.21, 1.22},
+                                     {"lion", 0.354, 0.395, 1.04, 1.04},
+                                     {"dyno", 0.176, 0.260, 0.73, 0.72},
+                                     {"armadillo", 0.217, 0.239, 0.66, 0.66}};
+
+const PaperMasking* paper_masking(const std::string& name) {
+  std::string lower = name;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const auto& p : kPaperTableI)
+    if (lower.find(p.key) != std::string::npos) return &p;
+  return nullptr;
+}
+
+struct NoisedVersion {
+  MaskNoiseResult noise;
+  double msdm = 0, msdm2 = 0, rms_surface = 0;
+};
+
+int run_masking(int argc, char** argv) {
+  if (wants_help(argc, argv, 3)) return std::fputs(kMaskingHelp, stdout), 0;
+  const Args args(argc, argv, 3,
+                  {"-o", "--output", "--scale", "--levels", "--seed", "--samples", "--threads"},
+                  {"--quiet"});
+  const auto t_start = Clock::now();
+  const std::vector<std::string> inputs = args.positional();
+  if (inputs.empty()) throw UsageError("missing MESH");
+  const std::string dir_path = output_dir(args);
+  RoughnessOptions ro;
+  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  const std::vector<double> levels =
+      number_list("--levels", args.value("--levels").value_or("0.0005,0.001,0.002"), 1e-12, 0.1);
+  const auto seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
+  const double samples = args.number("--samples", 10, 0, 1000);
+  const bool quiet = args.flag("--quiet");
+  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  OutputDir dir(dir_path);
+  Outputs outputs(inputs);
+  const std::string tmp_report = outputs.add(dir.file("report.md"));
+  const std::string tmp_json = outputs.add(dir.file("results.json"));
+  const std::string tmp_bars = outputs.add(dir.file("msdm.svg"));
+  const std::string tmp_bars2 = outputs.add(dir.file("msdm2.svg"));
+  Progress progress(quiet);
+  const auto names = mesh_names(inputs);
+
+  std::stringstream md;
+  md << "# Masking experiment (Lavoue 2009, Table I)\n\n"
+     << "Roughness scale eps = " << fmt(ro.scale) << " L; noise seed " << seed
+     << "; noise U(-a, a) per coordinate on one 2-means class, a set so that the RMS vertex "
+        "displacement over all vertices equals the level (fraction of L). MSDM2 is the "
+        "symmetric value; RMS surf. is the symmetric RMS surface distance in L.\n\n";
+  std::stringstream summary;
+  summary << "## Summary side by side with the paper (Table I, medium level)\n\n"
+          << "| mesh | level | MSDM rough | MSDM smooth | paper rough | paper smooth | MSDM2 "
+             "rough | MSDM2 smooth | masking (MSDM / MSDM2) |\n"
+          << "|---|---|---|---|---|---|---|---|---|\n";
+  Json meshes_json;
+  std::vector<std::string> bar_groups;
+  std::vector<std::vector<double>> bar_msdm, bar_msdm2;
+  const double n_steps = static_cast<double>(inputs.size() * (1 + 2 * levels.size()));
+  double step = 0;
+  for (size_t m = 0; m < inputs.size(); ++m) {
+    const Loaded in = load(inputs[m]);
+    require_manifold(inputs[m], in.report);
+    const double L = in.report.bbox.max_side();
+    progress(("masking: roughness of " + names[m]).c_str(), step++ / n_steps);
+    const Roughness r = compute_roughness(in.mesh, ro);
+    const TwoClasses classes = two_means(span_of(r.roughness));
+    md << "## " << names[m] << " (" << in.report.vertices << " vertices)\n\n"
+       << "Classes: " << classes.rough_count << " rough ("
+       << fixed(100.0 * static_cast<double>(classes.rough_count) /
+                    static_cast<double>(in.mesh.V.rows()),
+                1)
+       << " %), " << in.mesh.V.rows() - classes.rough_count << " smooth; centres "
+       << fmt(classes.rough_centre) << " and " << fmt(classes.smooth_centre)
+       << " (1/L). Curvature radius " << fmt(r.curvature_radius) << " L.\n\n"
+       << "| level (L) | noise on | noised vertices | a (L) | RMS vertex (L) | RMS surf. (L) | "
+          "MSDM | MSDM2 |\n"
+       << "|---|---|---|---|---|---|---|---|\n";
+    Json levels_json;
+    const PaperMasking* paper = paper_masking(names[m]);
+    for (size_t l = 0; l < levels.size(); ++l) {
+      NoisedVersion versions[2];
+      for (int k = 0; k < 2; ++k) {
+        const bool rough = k == 0;
+        progress(("masking: " + names[m] + " level " + fmt(levels[l]) + " on " +
+                  (rough ? "rough" : "smooth"))
+                     .c_str(),
+                 step++ / n_steps);
+        NoisedVersion& v = versions[k];
+        v.noise = mask_noise(in.mesh, span_of(r.roughness),
+                             {.target = rough ? NoiseClass::Rough : NoiseClass::Smooth,
+                              .rms = levels[l],
+                              .seed = seed});
+        const TriMesh noised{v.noise.V, in.mesh.F};
+        v.msdm = compute_msdm(in.mesh, noised).value;
+        v.msdm2 = compute_msdm2(in.mesh, noised).value;
+        v.rms_surface =
+            surface_distance(in.mesh, noised, {.samples_per_vertex = samples}).rms() / L;
+      }
+      Json level_json;
+      for (int k = 0; k < 2; ++k) {
+        const NoisedVersion& v = versions[k];
+        md << "| " << fmt(levels[l]) << " | " << (k == 0 ? "rough" : "smooth") << " | "
+           << v.noise.noised_vertices << " | " << fmt(v.noise.amplitude) << " | "
+           << fmt(v.noise.achieved_rms) << " | " << fmt(v.rms_surface) << " | " << fixed(v.msdm, 3)
+           << " | " << fixed(v.msdm2, 3) << " |\n";
+        level_json.add(k == 0 ? "rough" : "smooth",
+                       Json()
+                           .add("noised_vertices", v.noise.noised_vertices)
+                           .add("amplitude", v.noise.amplitude)
+                           .add("achieved_rms", v.noise.achieved_rms)
+                           .add("rms_surface", v.rms_surface)
+                           .add("msdm", v.msdm)
+                           .add("msdm2", v.msdm2));
+      }
+      const bool mask_msdm = versions[0].msdm < versions[1].msdm;
+      const bool mask_msdm2 = versions[0].msdm2 < versions[1].msdm2;
+      level_json.add("masking_msdm", static_cast<int64_t>(mask_msdm))
+          .add("masking_msdm2", static_cast<int64_t>(mask_msdm2));
+      levels_json.add(fmt(levels[l], 6), level_json);
+      summary << "| " << names[m] << " | " << fmt(levels[l]) << " | " << fixed(versions[0].msdm, 3)
+              << " | " << fixed(versions[1].msdm, 3) << " | "
+              << (paper ? fixed(paper->rough, 3) : "-") << " | "
+              << (paper ? fixed(paper->smooth, 3) : "-") << " | " << fixed(versions[0].msdm2, 3)
+              << " | " << fixed(versions[1].msdm2, 3) << " | " << (mask_msdm ? "yes" : "no")
+              << " / " << (mask_msdm2 ? "yes" : "no") << " |\n";
+      bar_groups.push_back(names[m] + " " + fmt(levels[l]));
+      bar_msdm.push_back({versions[0].msdm, versions[1].msdm});
+      bar_msdm2.push_back({versions[0].msdm2, versions[1].msdm2});
+    }
+    md << "\n";
+    Json mesh_json;
+    mesh_json.add("path", inputs[m])
+        .add("vertices", in.report.vertices)
+        .add("faces", in.report.faces)
+        .add("bbox_side", L)
+        .add("curvature_radius", r.curvature_radius)
+        .add("classes",
+             Json()
+                 .add("rough", classes.rough_count)
+                 .add("smooth", static_cast<int64_t>(in.mesh.V.rows()) - classes.rough_count)
+                 .add("rough_centre", classes.rough_centre)
+                 .add("smooth_centre", classes.smooth_centre))
+        .add("levels", levels_json);
+    if (paper)
+      mesh_json.add("paper_table_i", Json()
+                                         .add("msdm_rough", paper->rough)
+                                         .add("msdm_smooth", paper->smooth)
+                                         .add("rmse_rough", paper->rmse_rough * 1e-3)
+                                         .add("rmse_smooth", paper->rmse_smooth * 1e-3));
+    meshes_json.add(names[m], mesh_json);
+  }
+  md << summary.str()
+     << "\nThe paper's values are for its medium level only (its RMSE was 0.66e-3 to 1.22e-3 L, "
+        "closest to the level 0.001).\n\n![MSDM](msdm.svg)\n\n![MSDM2](msdm2.svg)\n";
+  Json j;
+  j.add("experiment", std::string("masking"))
+      .add("scale", ro.scale)
+      .add("seed", static_cast<int64_t>(seed))
+      .add("samples_per_vertex", samples)
+      .add("meshes", meshes_json)
+      .add("total_s", seconds_since(t_start))
+      .add("version", std::string(ASPERITY_VERSION));
+  write_text_file(tmp_json, j.str() + "\n");
+  write_text_file(tmp_report, md.str());
+  write_text_file(tmp_bars, bar_svg("MSDM: noise on rough vs smooth", bar_groups,
+                                    {"rough-noised", "smooth-noised"}, bar_msdm));
+  write_text_file(tmp_bars2, bar_svg("MSDM2: noise on rough vs smooth", bar_groups,
+                                     {"rough-noised", "smooth-noised"}, bar_msdm2));
+  outputs.commit();
+  dir.keep();
+  if (!quiet) std::fprintf(stderr, "asperity: masking experiment -> %s\n", dir_path.c_str());
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------
+// simplification
+
+struct Simplified {
+  TriMesh mesh;
+  int64_t requested = 0;
+  float error = 0;  // meshoptimizer's relative error of the result
+};
+
+// Number of vertices referenced by the index buffer.
+int64_t referenced(const std::vector<unsigned>& indices, size_t vertex_count) {
+  std::vector<uint8_t> used(vertex_count, 0);
+  int64_t n = 0;
+  for (const unsigned i : indices) n += used[i] ? 0 : (used[i] = 1);
+  return n;
+}
+
+// Simplifies to about `target` vertices. meshopt_simplify stops at an index count, not a
+// vertex count, so the index target is corrected a few times by the ratio of the counts; the
+// result closest to the target is kept (it stops early when meshoptimizer cannot go further).
+// meshopt keeps the vertex buffer, so unreferenced vertices are removed afterwards; it never
+// moves vertices, so the result is a subset of the original positions.
+Simplified simplify_to(const TriMesh& mesh, int64_t target) {
+  const size_t nv = static_cast<size_t>(mesh.V.rows());
+  std::vector<float> pos(3 * nv);
+  for (size_t v = 0; v < nv; ++v)
+    for (int c = 0; c < 3; ++c) pos[3 * v + c] = static_cast<float>(mesh.V(v, c));
+  std::vector<unsigned> in(static_cast<size_t>(mesh.F.size()));
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) in[3 * f + c] = static_cast<unsigned>(mesh.F(f, c));
+  const int64_t used_in = referenced(in, nv);
+  std::vector<unsigned> best = in, out(in.size());
+  int64_t best_count = used_in;
+  float best_error = 0;
+  double target_indices =
+      static_cast<double>(in.size()) * static_cast<double>(target) / static_cast<double>(used_in);
+  int64_t previous = -1;
+  for (int attempt = 0; attempt < 8 && target < used_in; ++attempt) {
+    const size_t want = std::max<size_t>(3, static_cast<size_t>(target_indices / 3) * 3);
+    float error = 0;
+    // target_error 1 (the whole mesh extent): no error bound, the count alone decides.
+    const size_t n = meshopt_simplify(out.data(), in.data(), in.size(), pos.data(), nv,
+                                      3 * sizeof(float), want, 1.0f, 0, &error);
+    std::vector<unsigned> result(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n));
+    const int64_t count = referenced(result, nv);
+    if (std::llabs(count - target) < std::llabs(best_count - target)) {
+      best = result;
+      best_count = count;
+      best_error = error;
+    }
+    if (count == previous || std::llabs(count - target) <= std::max<int64_t>(1, target / 200))
+      break;  // reached, or meshoptimizer cannot go further
+    previous = count;
+    if (count <= 0) break;
+    target_indices *= static_cast<double>(target) / static_cast<double>(count);
+  }
+  // Compact the vertex buffer, keeping the original order of the kept vertices.
+  std::vector<int32_t> remap(nv, -1);
+  for (const unsigned i : best) remap[i] = 0;
+  int32_t next = 0;
+  for (size_t v = 0; v < nv; ++v)
+    if (remap[v] == 0) remap[v] = next++;
+  Simplified s;
+  s.requested = target;
+  s.error = best_error;
+  s.mesh.V.resize(next, 3);
+  for (size_t v = 0; v < nv; ++v)
+    if (remap[v] >= 0) s.mesh.V.row(remap[v]) = mesh.V.row(static_cast<Eigen::Index>(v));
+  s.mesh.F.resize(static_cast<Eigen::Index>(best.size() / 3), 3);
+  for (size_t k = 0; k < best.size(); ++k)
+    s.mesh.F(static_cast<Eigen::Index>(k / 3), static_cast<Eigen::Index>(k % 3)) = remap[best[k]];
+  return s;
+}
+
+// Mean length over the face edges (an interior edge counts twice, which does not change the
+// mean of a closed mesh): the resolution each level has.
+double face_edge_mean(const TriMesh& mesh) {
+  double sum = 0;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int c = 0; c < 3; ++c)
+      sum += (mesh.V.row(mesh.F(f, c)) - mesh.V.row(mesh.F(f, (c + 1) % 3))).norm();
+  return mesh.F.rows() ? sum / (3.0 * static_cast<double>(mesh.F.rows())) : 0.0;
+}
+
+double variation_pct(double value, double first) {
+  return first != 0 ? (value / first - 1.0) * 100.0 : 0.0;
+}
+
+int run_simplification(int argc, char** argv) {
+  if (wants_help(argc, argv, 3)) return std::fputs(kSimplificationHelp, stdout), 0;
+  const Args args(argc, argv, 3,
+                  {"-o", "--output", "--targets", "--fractions", "--scale", "--curvature-radius",
+                   "--radius-rule", "--threads"},
+                  {"--quiet"});
+  const auto t_start = Clock::now();
+  const std::vector<std::string> inputs = args.positional();
+  if (inputs.empty()) throw UsageError("missing MESH");
+  const std::string dir_path = output_dir(args);
+  if (args.value("--targets") && args.value("--fractions"))
+    throw UsageError("give --targets or --fractions, not both");
+  const bool by_fraction = args.value("--fractions").has_value();
+  const std::vector<double> targets =
+      by_fraction ? number_list("--fractions", *args.value("--fractions"), 1e-6, 1.0)
+                  : number_list("--targets",
+                                args.value("--targets").value_or("30000,20000,10000,5000"), 4, 1e9);
+  RoughnessOptions ro;
+  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  ro.curvature.radius = args.number("--curvature-radius", 0.005, 1e-9, 1.0);
+  const std::string rule = args.value("--radius-rule").value_or("auto");
+  if (rule != "auto" && rule != "fixed")
+    throw UsageError("--radius-rule must be auto or fixed, got '" + rule + "'");
+  ro.curvature.rule = rule == "fixed" ? RadiusRule::Fixed : RadiusRule::AtLeastMeanEdge;
+  const bool quiet = args.flag("--quiet");
+  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  OutputDir dir(dir_path);
+  Outputs outputs(inputs);
+  const std::string tmp_report = outputs.add(dir.file("report.md"));
+  const std::string tmp_json = outputs.add(dir.file("results.json"));
+  const auto names = mesh_names(inputs);
+  std::vector<std::pair<std::string, std::string>> plots;  // (temporary path, svg)
+  Progress progress(quiet);
+
+  std::stringstream md;
+  md << "# Simplification experiment (Lavoue 2009, Fig. 11)\n\n"
+     << "Decimator: meshoptimizer " << MESHOPTIMIZER_VERSION / 1000 << "."
+     << MESHOPTIMIZER_VERSION % 1000 / 10
+     << " meshopt_simplify (edge collapse, quadric error, vertices kept in place), from the "
+        "original mesh to each target. lavoue2009: eps = "
+     << fmt(ro.scale) << " L, curvature radius " << fmt(ro.curvature.radius) << " L, rule " << rule
+     << (rule == "auto" ? " (at least the mean edge length)" : " (exactly the radius)")
+     << ". Variations are relative to the first level: (x_level / x_first - 1) * 100.\n\n";
+  Json meshes_json;
+  const double n_steps = static_cast<double>(inputs.size() * targets.size());
+  double step = 0;
+  for (size_t m = 0; m < inputs.size(); ++m) {
+    const Loaded in = load(inputs[m]);
+    const int64_t nv = in.report.vertices - in.report.unreferenced_vertices;
+    md << "## " << names[m] << " (" << nv << " vertices)\n\n"
+       << "| level | requested | vertices | faces | mean edge (L) | curvature radius (L) | "
+          "meshopt error |\n|---|---|---|---|---|---|---|\n";
+    // values[method][level]
+    std::vector<std::vector<Series>> values(kAllMethods.size());
+    Json levels_json;
+    std::vector<int64_t> achieved;
+    for (size_t l = 0; l < targets.size(); ++l) {
+      const int64_t target =
+          by_fraction ? std::max<int64_t>(4, std::llround(targets[l] * static_cast<double>(nv)))
+                      : static_cast<int64_t>(std::llround(targets[l]));
+      progress(
+          ("simplification: " + names[m] + " to " + std::to_string(target) + " vertices").c_str(),
+          step++ / n_steps);
+      const Simplified s = simplify_to(in.mesh, target);
+      const double L = bounding_box(s.mesh).max_side();
+      const std::string label = std::to_string(s.mesh.V.rows()) + " v";
+      double rho = 0;
+      for (size_t k = 0; k < kAllMethods.size(); ++k) {
+        const Eigen::VectorXd v = estimate(s.mesh, kAllMethods[k], ro, k == 0 ? &rho : nullptr);
+        values[k].push_back({label, std::vector<double>(v.data(), v.data() + v.size())});
+      }
+      const double edge = face_edge_mean(s.mesh) / L;
+      achieved.push_back(s.mesh.V.rows());
+      md << "| " << l << " | " << target << " | " << s.mesh.V.rows() << " | " << s.mesh.F.rows()
+         << " | " << fmt(edge) << " | " << fmt(rho) << " | " << fmt(s.error, 3) << " |\n";
+      levels_json.add(std::to_string(l), Json()
+                                             .add("requested", target)
+                                             .add("vertices", static_cast<int64_t>(s.mesh.V.rows()))
+                                             .add("faces", static_cast<int64_t>(s.mesh.F.rows()))
+                                             .add("mean_edge", edge)
+                                             .add("curvature_radius", rho)
+                                             .add("simplify_error", static_cast<double>(s.error)));
+    }
+    md << "\n| estimator | level | vertices | max | max variation % | p99 | p99 variation % | "
+          "zero fraction |\n|---|---|---|---|---|---|---|---|\n";
+    std::stringstream summary;
+    summary << "\n| estimator | max variation first->last % | p99 variation first->last % | "
+               "largest abs. p99 variation % |\n|---|---|---|---|\n";
+    Json est_json;
+    for (size_t k = 0; k < kAllMethods.size(); ++k) {
+      const std::string method(method_name(kAllMethods[k]));
+      Json per_level;
+      double max_first = 0, p99_first = 0, worst_p99 = 0, last_max = 0, last_p99 = 0;
+      for (size_t l = 0; l < values[k].size(); ++l) {
+        const auto& x = values[k][l].values;
+        const double mx = x.empty() ? 0 : *std::max_element(x.begin(), x.end());
+        const double p99 = x.empty() ? 0 : percentile(x, 99);
+        const double zeros = x.empty() ? 0
+                                       : static_cast<double>(std::count(x.begin(), x.end(), 0.0)) /
+                                             static_cast<double>(x.size());
+        if (l == 0) max_first = mx, p99_first = p99;
+        last_max = variation_pct(mx, max_first);
+        last_p99 = variation_pct(p99, p99_first);
+        worst_p99 = std::max(worst_p99, std::abs(last_p99));
+        md << "| " << method << " | " << l << " | " << achieved[l] << " | " << fmt(mx) << " | "
+           << fixed(last_max, 1) << " | " << fmt(p99) << " | " << fixed(last_p99, 1) << " | "
+           << fixed(zeros, 3) << " |\n";
+        per_level.add(std::to_string(l), Json()
+                                             .add("vertices", achieved[l])
+                                             .add("max", mx)
+                                             .add("p99", p99)
+                                             .add("max_variation_pct", last_max)
+                                             .add("p99_variation_pct", last_p99)
+                                             .add("zero_fraction", zeros));
+      }
+      summary << "| " << method << " | " << fixed(last_max, 1) << " | " << fixed(last_p99, 1)
+              << " | " << fixed(worst_p99, 1) << " |\n";
+      est_json.add(method, Json()
+                               .add("levels", per_level)
+                               .add("max_variation_pct", last_max)
+                               .add("p99_variation_pct", last_p99)
+                               .add("largest_abs_p99_variation_pct", worst_p99));
+      const std::string file = names[m] + "_" + method + ".svg";
+      plots.emplace_back(outputs.add(dir.file(file)),
+                         histogram_svg(names[m] + ": " + method + " over the levels", values[k]));
+    }
+    md << summary.str()
+       << "\nPaper (Fig. 11, Dyno 30K -> 5K): max of the proposed measure +17 %, M1 +200 %, "
+          "M2 +50 %.\n\n";
+    for (size_t k = 0; k < kAllMethods.size(); ++k) {
+      const std::string method(method_name(kAllMethods[k]));
+      md << "![" << method << "](" << names[m] << "_" << method << ".svg)\n";
+    }
+    md << "\n";
+    meshes_json.add(names[m], Json()
+                                  .add("path", inputs[m])
+                                  .add("vertices", nv)
+                                  .add("levels", levels_json)
+                                  .add("estimators", est_json));
+  }
+  Json j;
+  j.add("experiment", std::string("simplification"))
+      .add("decimator", std::string("meshoptimizer meshopt_simplify"))
+      .add("scale", ro.scale)
+      .add("curvature_radius", ro.curvature.radius)
+      .add("radius_rule", rule)
+      .add("meshes", meshes_json)
+      .add("total_s", seconds_since(t_start))
+      .add("version", std::string(ASPERITY_VERSION));
+  write_text_file(tmp_json, j.str() + "\n");
+  write_text_file(tmp_report, md.str());
+  for (const auto& [tmp, svg] : plots) write_text_file(tmp, svg);
+  outputs.commit();
+  dir.keep();
+  if (!quiet) std::fprintf(stderr, "asperity: simplification experiment -> %s\n", dir_path.c_str());
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------
+// estimators
+
+int run_estimators(int argc, char** argv) {
+  if (wants_help(argc, argv, 3)) return std::fputs(kEstimatorsHelp, stdout), 0;
+  const Args args(argc, argv, 3, {"-o", "--output", "--scale", "--threads"}, {"--quiet"});
+  const auto t_start = Clock::now();
+  if (args.positional().size() != 1)
+    throw UsageError(args.positional().empty() ? "missing MESH" : "expected one MESH");
+  const std::string input = args.positional()[0];
+  const std::string dir_path = output_dir(args);
+  RoughnessOptions ro;
+  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  const bool quiet = args.flag("--quiet");
+  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  OutputDir dir(dir_path);
+  Outputs outputs({input});
+  const std::string tmp_report = outputs.add(dir.file("report.md"));
+  const std::string tmp_json = outputs.add(dir.file("results.json"));
+  Progress progress(quiet);
+  const Loaded in = load(input);
+  const std::string name = mesh_names({input})[0];
+
+  std::stringstream md;
+  md << "# Estimators (Lavoue 2009, Fig. 10) on " << name << " (" << in.report.vertices
+     << " vertices)\n\nlavoue2009 at eps = " << fmt(ro.scale)
+     << " L. Maps: one PLY per estimator (property `roughness`, viridis clamped to the "
+        "1st-99th percentiles).\n\n"
+     << "| estimator | min | median | p90 | p99 | max | zero fraction | time (s) | map |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  Json est_json;
+  std::vector<Eigen::VectorXd> all;
+  for (size_t k = 0; k < kAllMethods.size(); ++k) {
+    const std::string method(method_name(kAllMethods[k]));
+    progress(("estimators: " + method).c_str(),
+             static_cast<double>(k) / static_cast<double>(kAllMethods.size()));
+    const auto t0 = Clock::now();
+    const Eigen::VectorXd v = estimate(in.mesh, kAllMethods[k], ro);
+    const double seconds = seconds_since(t0);
+    const auto x = span_of(v);
+    const double lo = v.size() ? v.minCoeff() : 0, hi = v.size() ? v.maxCoeff() : 0;
+    const double zeros =
+        v.size() ? static_cast<double>((v.array() == 0).count()) / static_cast<double>(v.size())
+                 : 0;
+    const std::vector<ScalarField> fields = {{"roughness", x}, {"quality", x}};
+    write_ply(outputs.add(dir.file(method + ".ply")), in.mesh, fields, colorize(x));
+    write_text_file(outputs.add(dir.file(method + "_hist.svg")),
+                    histogram_svg(name + ": " + method, {{method, {x.begin(), x.end()}}}));
+    md << "| " << method << " | " << fmt(lo) << " | " << fmt(percentile(x, 50)) << " | "
+       << fmt(percentile(x, 90)) << " | " << fmt(percentile(x, 99)) << " | " << fmt(hi) << " | "
+       << fixed(zeros, 3) << " | " << fixed(seconds, 2) << " | " << method << ".ply |\n";
+    est_json.add(method, Json()
+                             .add("map", method + ".ply")
+                             .add("min", lo)
+                             .add("median", percentile(x, 50))
+                             .add("p90", percentile(x, 90))
+                             .add("p99", percentile(x, 99))
+                             .add("max", hi)
+                             .add("zero_fraction", zeros)
+                             .add("seconds", seconds));
+    all.push_back(v);
+  }
+  // Rank agreement with lavoue2009: do the estimators find the same rough regions?
+  md << "\nSpearman rank correlation with lavoue2009:\n\n| estimator | rho_s |\n|---|---|\n";
+  const auto ranks = [](const Eigen::VectorXd& v) {
+    std::vector<Eigen::Index> order(static_cast<size_t>(v.size()));
+    for (Eigen::Index i = 0; i < v.size(); ++i) order[static_cast<size_t>(i)] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](Eigen::Index a, Eigen::Index b) { return v[a] < v[b]; });
+    Eigen::VectorXd r(v.size());
+    for (size_t i = 0; i < order.size();) {  // ties get their mean rank
+      size_t j = i;
+      while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+      for (size_t k = i; k <= j; ++k) r[order[k]] = 0.5 * static_cast<double>(i + j);
+      i = j + 1;
+    }
+    return r;
+  };
+  const Eigen::VectorXd r0 = ranks(all[0]);
+  Json corr_json;
+  for (size_t k = 1; k < all.size(); ++k) {
+    const Eigen::VectorXd rk = ranks(all[k]);
+    const Eigen::ArrayXd a = r0.array() - r0.mean(), b = rk.array() - rk.mean();
+    const double den = std::sqrt((a * a).sum() * (b * b).sum());
+    const double c = den > 0 ? (a * b).sum() / den : 0;
+    const std::string method(method_name(kAllMethods[k]));
+    md << "| " << method << " | " << fixed(c, 3) << " |\n";
+    corr_json.add(method, c);
+  }
+  md << "\n";
+  for (const RoughnessMethod method : kAllMethods)
+    md << "![" << method_name(method) << "](" << method_name(method) << "_hist.svg)\n";
+  Json j;
+  j.add("experiment", std::string("estimators"))
+      .add("mesh", input)
+      .add("vertices", in.report.vertices)
+      .add("scale", ro.scale)
+      .add("estimators", est_json)
+      .add("spearman_with_lavoue2009", corr_json)
+      .add("total_s", seconds_since(t_start))
+      .add("version", std::string(ASPERITY_VERSION));
+  write_text_file(tmp_json, j.str() + "\n");
+  write_text_file(tmp_report, md.str());
+  outputs.commit();
+  dir.keep();
+  if (!quiet) std::fprintf(stderr, "asperity: estimators experiment -> %s\n", dir_path.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int run_experiment(int argc, char** argv) {
+  if (argc < 3 || std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h") {
+    if (argc < 3) throw UsageError("missing experiment name (masking, simplification, estimators)");
+    return std::fputs(kExperimentHelp, stdout), 0;
+  }
+  const std::string name = argv[2];
+  if (name == "masking") return run_masking(argc, argv);
+  if (name == "simplification") return run_simplification(argc, argv);
+  if (name == "estimators") return run_estimators(argc, argv);
+  throw UsageError("unknown experiment '" + name + "' (masking, simplification or estimators)");
+}
+
+}  // namespace asperity::cli

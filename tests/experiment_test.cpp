@@ -1,0 +1,295 @@
+// End-to-end runs of `asperity experiment masking|simplification|estimators` through the CLI
+// binary on small procedural meshes: the outputs exist, results.json parses and holds the
+// figures, and those figures have the properties the experiments are about.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "asperity/io.h"
+#include "shapes.h"
+
+namespace asperity {
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(ASPERITY_CLI) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A strict little JSON reader that flattens a document into "a/b/c" -> scalar text (strings
+// unquoted, numbers as written). Throws on malformed input, so a parse is also a validity
+// check of what the experiments write.
+class FlatJson {
+ public:
+  explicit FlatJson(const std::string& text) : s_(text) {
+    value("");
+    skip();
+    if (i_ != s_.size()) fail("trailing characters");
+  }
+  bool has(const std::string& key) const { return values_.count(key) > 0; }
+  double number(const std::string& key) const {
+    const auto it = values_.find(key);
+    if (it == values_.end()) throw std::runtime_error("missing key " + key);
+    return std::stod(it->second);
+  }
+  std::string text(const std::string& key) const {
+    const auto it = values_.find(key);
+    return it == values_.end() ? "" : it->second;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error("JSON: " + what + " at " + std::to_string(i_));
+  }
+  void skip() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  char peek() {
+    skip();
+    if (i_ >= s_.size()) fail("unexpected end");
+    return s_[i_];
+  }
+  void expect(char c) {
+    if (peek() != c) fail(std::string("expected ") + c);
+    ++i_;
+  }
+  std::string string() {
+    expect('"');
+    std::string out;
+    while (i_ < s_.size() && s_[i_] != '"') {
+      if (s_[i_] == '\\') ++i_;
+      if (i_ < s_.size()) out += s_[i_++];
+    }
+    if (i_ >= s_.size()) fail("unterminated string");
+    ++i_;
+    return out;
+  }
+  void value(const std::string& path) {
+    const char c = peek();
+    if (c == '{') {
+      ++i_;
+      if (peek() == '}') return void(++i_);
+      for (;;) {
+        const std::string key = string();
+        expect(':');
+        value(path.empty() ? key : path + "/" + key);
+        if (peek() == ',') {
+          ++i_;
+          continue;
+        }
+        expect('}');
+        return;
+      }
+    }
+    if (c == '[') {
+      ++i_;
+      if (peek() == ']') return void(++i_);
+      for (int k = 0;; ++k) {
+        value(path + "/" + std::to_string(k));
+        if (peek() == ',') {
+          ++i_;
+          continue;
+        }
+        expect(']');
+        return;
+      }
+    }
+    if (c == '"') {
+      values_[path] = string();
+      return;
+    }
+    const size_t start = i_;
+    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) || s_[i_] == '-' ||
+                              s_[i_] == '+' || s_[i_] == '.'))
+      ++i_;
+    const std::string token = s_.substr(start, i_ - start);
+    if (token.empty()) fail("expected a value");
+    if (token != "null" && token != "true" && token != "false") {
+      size_t used = 0;
+      std::stod(token, &used);
+      if (used != token.size()) fail("bad number " + token);
+    }
+    values_[path] = token;
+  }
+
+  const std::string& s_;
+  size_t i_ = 0;
+  std::map<std::string, std::string> values_;
+};
+
+// A sphere of diameter 1 (L = 1) whose cap z > 0.1 carries bumps: the rough class of the
+// masking corpus is the cap, the smooth class the rest.
+TriMesh bumpy_cap_sphere(int n) {
+  TriMesh m = shapes::geodesic_sphere(n, 0.5);
+  shapes::displace(
+      m, 0.01, shapes::bump_field(0.12, 3), [](const Eigen::Vector3d& p) { return p.normalized(); },
+      [](const Eigen::Vector3d& p) { return p.z() > 0.1; });
+  return m;
+}
+
+class Experiment : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("asperity_exp_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(Experiment, HelpAndUsageErrors) {
+  for (const char* args : {"experiment --help", "experiment masking --help",
+                           "experiment simplification --help", "experiment estimators --help"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 0) << args;
+    EXPECT_NE(r.out.find("usage"), std::string::npos) << args;
+  }
+  write_mesh(path("s.off"), shapes::geodesic_sphere(4, 0.5));
+  const std::string in = path("s.off"), out = path("out");
+  for (const std::string& args : std::vector<std::string>{
+           "experiment", "experiment frobnicate", "experiment masking " + in,
+           "experiment masking -o " + out,
+           "experiment masking " + in + " -o " + out + " --levels 0.001,x",
+           "experiment simplification " + in + " -o " + out + " --targets 10 --fractions 0.5",
+           "experiment estimators " + in + " " + in + " -o " + out,
+           "experiment estimators " + path("missing.off") + " -o " + out}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("error"), std::string::npos) << args;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(out)) << "a failed run left its output folder behind";
+}
+
+// Table I in miniature: at equal RMS vertex displacement, noise on the bumpy cap is judged
+// less visible by MSDM than the same RMS on the smooth part.
+TEST_F(Experiment, MaskingRoughNoiseIsLessVisible) {
+  write_mesh(path("sphere.off"), bumpy_cap_sphere(16));
+  const Result r = run("experiment masking " + path("sphere.off") + " -o " + path("out") +
+                       " --scale 0.05 --levels 0.001,0.002 --seed 3 --samples 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  for (const char* f : {"report.md", "results.json", "msdm.svg", "msdm2.svg"})
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  EXPECT_NE(slurp(path("out/msdm.svg")).find("<svg"), std::string::npos);
+  EXPECT_NE(slurp(path("out/report.md")).find("| sphere |"), std::string::npos);
+  const FlatJson j(slurp(path("out/results.json")));
+  EXPECT_EQ(j.text("experiment"), "masking");
+  const std::string m = "meshes/sphere/";
+  EXPECT_EQ(j.number(m + "vertices"), 2562);
+  const double rough = j.number(m + "classes/rough"), smooth = j.number(m + "classes/smooth");
+  EXPECT_GT(rough, 0);
+  EXPECT_GT(smooth, 0);
+  EXPECT_EQ(rough + smooth, 2562);
+  for (const char* level : {"0.001", "0.002"}) {
+    const std::string p = m + "levels/" + level + "/";
+    for (const char* key :
+         {"noised_vertices", "amplitude", "achieved_rms", "rms_surface", "msdm", "msdm2"}) {
+      EXPECT_TRUE(j.has(p + "rough/" + key)) << p << key;
+      EXPECT_TRUE(j.has(p + "smooth/" + key)) << p << key;
+    }
+    const double rms_r = j.number(p + "rough/achieved_rms");
+    const double rms_s = j.number(p + "smooth/achieved_rms");
+    EXPECT_NEAR(rms_r, std::stod(level), 0.01 * std::stod(level));
+    EXPECT_NEAR(rms_r, rms_s, 0.01 * rms_s);
+    EXPECT_EQ(j.number(p + "rough/noised_vertices"), rough);
+    EXPECT_EQ(j.number(p + "smooth/noised_vertices"), smooth);
+    EXPECT_LT(j.number(p + "rough/msdm"), j.number(p + "smooth/msdm")) << level;
+    EXPECT_EQ(j.number(p + "masking_msdm"), 1) << level;
+    EXPECT_GT(j.number(p + "rough/rms_surface"), 0);
+  }
+}
+
+// Fig. 11 in miniature: the achieved vertex counts follow the decreasing targets and every
+// estimator gets its max, p99 and variations on every level.
+TEST_F(Experiment, SimplificationFollowsTheTargets) {
+  write_mesh(path("sphere.off"), bumpy_cap_sphere(20));
+  const Result r = run("experiment simplification " + path("sphere.off") + " -o " + path("out") +
+                       " --scale 0.05 --targets 3000,1500,600 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const FlatJson j(slurp(path("out/results.json")));
+  EXPECT_EQ(j.text("experiment"), "simplification");
+  const std::string m = "meshes/sphere/";
+  double previous = j.number(m + "vertices");
+  EXPECT_EQ(previous, 4002);
+  const int targets[] = {3000, 1500, 600};
+  for (int l = 0; l < 3; ++l) {
+    const std::string p = m + "levels/" + std::to_string(l) + "/";
+    const double v = j.number(p + "vertices");
+    EXPECT_LT(v, previous) << l;
+    EXPECT_EQ(j.number(p + "requested"), targets[l]);
+    EXPECT_NEAR(v, targets[l], 0.05 * targets[l]) << l;
+    EXPECT_GT(j.number(p + "curvature_radius"), 0);
+    previous = v;
+  }
+  for (const char* method : {"lavoue2009", "gl", "m1", "m2", "curvature-variance", "fmpd"}) {
+    const std::string p = m + "estimators/" + method + "/";
+    EXPECT_EQ(j.number(p + "levels/0/max_variation_pct"), 0) << method;
+    EXPECT_TRUE(j.has(p + "levels/2/p99")) << method;
+    EXPECT_TRUE(j.has(p + "p99_variation_pct")) << method;
+    EXPECT_GT(j.number(p + "levels/2/max"), 0) << method;
+    EXPECT_TRUE(fs::exists(dir_ / "out" / ("sphere_" + std::string(method) + ".svg"))) << method;
+  }
+  EXPECT_NE(slurp(path("out/report.md")).find("max variation"), std::string::npos);
+}
+
+// Fig. 10: one PLY map per estimator, on the input's vertices, with the roughness property.
+TEST_F(Experiment, EstimatorsWriteOneMapEach) {
+  write_mesh(path("sphere.off"), bumpy_cap_sphere(12));
+  const Result r = run("experiment estimators " + path("sphere.off") + " -o " + path("out") +
+                       " --scale 0.05 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const FlatJson j(slurp(path("out/results.json")));
+  EXPECT_EQ(j.text("experiment"), "estimators");
+  for (const char* method : {"lavoue2009", "gl", "m1", "m2", "curvature-variance", "fmpd"}) {
+    const std::string ply = path("out/" + std::string(method) + ".ply");
+    ASSERT_TRUE(fs::exists(ply)) << method;
+    EXPECT_EQ(read_mesh(ply).V.rows(), 1442) << method;
+    EXPECT_NE(slurp(ply).find("property float roughness"), std::string::npos) << method;
+    EXPECT_TRUE(fs::exists(path("out/" + std::string(method) + "_hist.svg"))) << method;
+    const std::string p = "estimators/" + std::string(method) + "/";
+    EXPECT_LE(j.number(p + "min"), j.number(p + "p99")) << method;
+    EXPECT_LE(j.number(p + "p99"), j.number(p + "max")) << method;
+  }
+  // lavoue2009 is 0 on the smooth part of the sphere and positive on the bumps.
+  EXPECT_GT(j.number("estimators/lavoue2009/zero_fraction"), 0.2);
+  EXPECT_GT(j.number("estimators/lavoue2009/max"), 0);
+}
+
+}  // namespace
+}  // namespace asperity
