@@ -14,29 +14,18 @@
 #include <vector>
 
 #include "asperity/io.h"
+#include "cli_runner.h"
 #include "shapes.h"
 
 namespace asperity {
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
-
+using Result = test_support::CliResult;
 Result run(const std::string& args) {
-  const std::string cmd = std::string(ASPERITY_CLI) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
+  return test_support::run_cli(args);
 }
+using test_support::slurp;
 
 class Cli : public ::testing::Test {
  protected:
@@ -59,13 +48,6 @@ class Cli : public ::testing::Test {
   }
   fs::path dir_;
 };
-
-std::string slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 TEST_F(Cli, HelpAndVersion) {
   for (const char* args : {"--help", "roughness --help", "curvature --help", "info --help"}) {

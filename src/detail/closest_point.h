@@ -85,6 +85,9 @@ class ClosestFaceGrid {
       for_cells(f, [&](int64_t c) { faces_[fill[c]++] = static_cast<int32_t>(f); });
   }
 
+  /// Distance from p to the mesh surface (no face choice needed, so no tie pass).
+  double distance(const Eigen::Vector3d& p) const { return std::sqrt(search(p).first); }
+
   /// Nearest face and point. Faces whose distances agree to rounding (a closest point on a
   /// shared edge or corner, computed from each face's own corners) count as tied and the
   /// smallest index wins, so the choice does not change when the coordinates are rounded
@@ -92,6 +95,25 @@ class ClosestFaceGrid {
   /// until no unvisited cell can hold a tied face, then the visited rings are scanned again
   /// for the tie.
   ClosestFacePoint nearest(const Eigen::Vector3d& p) const {
+    const auto c = cell_of(p);
+    const auto [best2, last_ring] = search(p);
+    ClosestFacePoint best;
+    const double limit = tie_limit(best2);
+    for (int r = 0; r <= last_ring; ++r)
+      for_shell(c, r, [&](int32_t f) {
+        if (best.face >= 0 && f > best.face) return;
+        const Eigen::Vector3d q =
+            closest_point_on_triangle(p, corner(f, 0), corner(f, 1), corner(f, 2));
+        const double d2 = (q - p).squaredNorm();
+        if (d2 <= limit) best = {f, q, d2};
+      });
+    return best;
+  }
+
+ private:
+  // Squared distance to the nearest face, and the last ring of cells that had to be searched
+  // for it (and for any face tied with it).
+  std::pair<double, int> search(const Eigen::Vector3d& p) const {
     const auto c = cell_of(p);
     double best2 = std::numeric_limits<double>::infinity();
     const int max_ring = std::max({dims_[0], dims_[1], dims_[2]});
@@ -114,20 +136,9 @@ class ClosestFaceGrid {
         break;
       }
     }
-    ClosestFacePoint best;
-    const double limit = tie_limit(best2);
-    for (int r = 0; r <= last_ring; ++r)
-      for_shell(c, r, [&](int32_t f) {
-        if (best.face >= 0 && f > best.face) return;
-        const Eigen::Vector3d q =
-            closest_point_on_triangle(p, corner(f, 0), corner(f, 1), corner(f, 2));
-        const double d2 = (q - p).squaredNorm();
-        if (d2 <= limit) best = {f, q, d2};
-      });
-    return best;
+    return {best2, last_ring};
   }
 
- private:
   // Squared distances up to this count as tied with best2: relative 1e-10 (far above
   // rounding, far below any real gap between faces) plus a floor of 1e-14 cells for
   // queries lying on the surface.
