@@ -10,5 +10,9 @@ int run_compare(int argc, char** argv);
 int run_mask_noise(int argc, char** argv);
 /// `asperity experiment masking|simplification|estimators` (experiments.cpp).
 int run_experiment(int argc, char** argv);
+/// `asperity segment`, `watermark embed|extract`, `attack` (watermark_commands.cpp).
+int run_segment(int argc, char** argv);
+int run_watermark(int argc, char** argv);
+int run_attack(int argc, char** argv);
 
 }  // namespace asperity::cli

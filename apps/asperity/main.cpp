@@ -25,6 +25,11 @@ usage:
                                                   noise on one roughness class at equal RMS
   asperity experiment masking|simplification|estimators MESH... -o DIR
                                                   the paper's evaluation experiments
+  asperity segment INPUT -o OUT.ply [--regions K]  regions of similar roughness (VSA)
+  asperity watermark embed INPUT -o OUT --key K   roughness-adaptive spectral watermark
+  asperity watermark extract ORIGINAL SUSPECT --key K
+                                                  the 64 bits (non-blind)
+  asperity attack INPUT -o OUT --noise E|...      seeded attacks on a watermarked mesh
   asperity COMMAND --help                         the options of a command
   asperity --version
 
@@ -57,6 +62,9 @@ int main(int argc, char** argv) {
     if (command == "compare") return cli::run_compare(argc, argv);
     if (command == "mask-noise") return cli::run_mask_noise(argc, argv);
     if (command == "experiment") return cli::run_experiment(argc, argv);
+    if (command == "segment") return cli::run_segment(argc, argv);
+    if (command == "watermark") return cli::run_watermark(argc, argv);
+    if (command == "attack") return cli::run_attack(argc, argv);
     throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
   } catch (const cli::UsageError& e) {
     std::fprintf(stderr, "asperity: error: %s\n", e.what());
