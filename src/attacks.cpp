@@ -9,31 +9,15 @@
 #include "asperity/adjacency.h"
 #include "asperity/errors.h"
 #include "detail/parallel.h"
+#include "detail/random.h"
 
 namespace asperity {
-namespace {
-
-// SplitMix64 (as in masking.cpp): one fixed sequence per seed everywhere.
-struct SplitMix64 {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double symmetric() {  // uniform in [-1, 1]: 53-bit grid, both ends reachable
-    return static_cast<double>(next() >> 11) * (2.0 / 9007199254740991.0) - 1.0;
-  }
-};
-
-}  // namespace
 
 Positions attack_noise(const TriMesh& mesh, double amplitude, uint64_t seed) {
   if (!(amplitude >= 0 && std::isfinite(amplitude)))
     throw InvalidInput("attack_noise: amplitude must be finite and >= 0");
   const double a = amplitude * bounding_box(mesh).max_side();
-  SplitMix64 g{seed};
+  detail::SplitMix64 g{seed};
   Positions out = mesh.V;
   // Sequential on purpose: one stream, so the noise does not depend on the thread count.
   for (Eigen::Index v = 0; v < out.rows(); ++v)
@@ -44,7 +28,7 @@ Positions attack_noise(const TriMesh& mesh, double amplitude, uint64_t seed) {
 Positions attack_scale_nonuniform(const TriMesh& mesh, double s_max, uint64_t seed) {
   if (!(s_max >= 0 && s_max < 1))
     throw InvalidInput("attack_scale_nonuniform: S must be in [0, 1)");
-  SplitMix64 g{seed};
+  detail::SplitMix64 g{seed};
   Eigen::RowVector3d f;
   for (int c = 0; c < 3; ++c) f[c] = 1 + s_max * g.symmetric();
   const Eigen::RowVector3d centre = bounding_box(mesh).center().transpose();
@@ -92,7 +76,7 @@ Positions attack_quantize(const TriMesh& mesh, int bits) {
 }
 
 Positions attack_similarity(const TriMesh& mesh, uint64_t seed) {
-  SplitMix64 g{seed};
+  detail::SplitMix64 g{seed};
   // Uniform rotation: a unit quaternion from a rejection-sampled point of the 4-ball.
   Eigen::Quaterniond q;
   for (;;) {

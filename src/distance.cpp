@@ -8,6 +8,7 @@
 #include "asperity/errors.h"
 #include "detail/closest_point.h"
 #include "detail/parallel.h"
+#include "detail/random.h"
 
 namespace asperity {
 namespace {
@@ -35,13 +36,9 @@ std::vector<Vec> surface_samples(const TriMesh& m, double per_vertex, uint64_t s
   }
   if (!(total > 0)) return out;
   const double wanted = per_vertex * static_cast<double>(out.size());
-  uint64_t state = seed;
-  auto uniform = [&] {  // SplitMix64 -> [0, 1)
-    uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-  };
+  detail::SplitMix64 rng{seed};
+  auto uniform = [&] { return rng.uniform(); };
+
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
     const double share = wanted * area[f] / total;
     auto n = static_cast<int64_t>(share);

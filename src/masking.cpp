@@ -5,25 +5,9 @@
 #include <string>
 
 #include "asperity/errors.h"
+#include "detail/random.h"
 
 namespace asperity {
-namespace {
-
-// SplitMix64: a tiny, well-mixed generator with a fixed definition everywhere.
-struct SplitMix64 {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double symmetric() {  // uniform in [-1, 1)
-    return static_cast<double>(next() >> 11) * 0x1.0p-52 - 1.0;
-  }
-};
-
-}  // namespace
 
 TwoClasses two_means(std::span<const double> values) {
   TwoClasses c;
@@ -71,7 +55,7 @@ MaskNoiseResult mask_noise(const TriMesh& mesh, std::span<const double> roughnes
 
   const double L = bounding_box(mesh).max_side();
   Positions noise = Positions::Zero(nv, 3);
-  SplitMix64 rng{o.seed};
+  detail::SplitMix64 rng{o.seed};
   double sum2 = 0;
   for (Eigen::Index v = 0; v < nv; ++v) {
     if (r.classes.rough[v] != wanted) continue;

@@ -9,25 +9,14 @@
 #include "asperity/adjacency.h"
 #include "asperity/errors.h"
 #include "detail/parallel.h"
+#include "detail/random.h"
 
 namespace asperity {
 namespace {
 
-// SplitMix64 (as in masking.cpp): fixed definition, so a key gives the same sequence on
-// every platform and build.
-struct SplitMix64 {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-};
-
 // PN chips p_i in {-1, +1} of region j: seed = key XOR j (spec 12.2).
 Eigen::VectorXd pn_sequence(uint64_t key, int32_t region, int64_t length) {
-  SplitMix64 g{key ^ static_cast<uint64_t>(region)};
+  detail::SplitMix64 g{key ^ static_cast<uint64_t>(region)};
   Eigen::VectorXd p(length);
   for (int64_t i = 0; i < length; ++i) p[i] = (g.next() >> 63) ? 1.0 : -1.0;
   return p;
@@ -53,7 +42,7 @@ void for_each_region(int64_t n, Body&& body) {
 }  // namespace
 
 Mark mark_from_key(uint64_t key) {
-  SplitMix64 g{key ^ 0x6d61726b5f626974ULL};  // a different stream from the PN chips
+  detail::SplitMix64 g{key ^ 0x6d61726b5f626974ULL};  // a different stream from the PN chips
   return g.next();
 }
 

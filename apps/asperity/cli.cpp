@@ -1,8 +1,14 @@
 #include "cli.h"
 
+#include "asperity/colormap.h"
+#include "asperity/errors.h"
+#include "asperity/io.h"
+#include "asperity/threads.h"
+
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -206,6 +212,67 @@ int64_t peak_rss_bytes() {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace asperity::cli
+
+namespace asperity::cli {
+
+bool wants_help(int argc, char** argv, int first) {
+  for (int i = first; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
+  return false;
+}
+
+Loaded load(const std::string& path, bool quiet) {
+  Loaded in;
+  const auto t0 = std::chrono::steady_clock::now();
+  in.mesh = read_mesh(path);
+  in.read_seconds = seconds_since(t0);
+  require_valid(in.mesh);
+  in.report = analyze(in.mesh);
+  if (!quiet && !in.report.clean())
+    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
+                 in.report.warnings().c_str());
+  return in;
+}
+
+void require_manifold(const std::string& path, const MeshReport& r, const std::string& why) {
+  if (r.non_manifold_edges || r.non_manifold_vertices)
+    throw InvalidInput(path + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
+                       " edges, " + std::to_string(r.non_manifold_vertices) + " vertices); " + why);
+}
+
+RadiusRule radius_rule(const Args& args) {
+  const std::string rule = args.value("--radius-rule").value_or("auto");
+  if (rule == "auto") return RadiusRule::AtLeastMeanEdge;
+  if (rule == "fixed") return RadiusRule::Fixed;
+  throw UsageError("--radius-rule must be auto or fixed, got '" + rule + "'");
+}
+
+void apply_threads(const Args& args) {
+  set_thread_count(args.integer("--threads", 0, 1, 1024));
+}
+
+Json stats(std::span<const double> x) {
+  Json j;
+  if (x.empty()) return j;
+  double lo = x[0], hi = x[0], sum = 0;
+  int64_t zeros = 0;
+  for (const double v : x) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+    sum += v;
+    zeros += v == 0;
+  }
+  j.add("min", lo)
+      .add("max", hi)
+      .add("mean", sum / static_cast<double>(x.size()))
+      .add("median", percentile(x, 50))
+      .add("p90", percentile(x, 90))
+      .add("p99", percentile(x, 99))
+      .add("zero_fraction", static_cast<double>(zeros) / static_cast<double>(x.size()));
+  return j;
 }
 
 }  // namespace asperity::cli

@@ -2,13 +2,18 @@
 // Shared pieces of the asperity command-line tool: argument parsing, errors with exit
 // codes, output files committed together, progress and JSON.
 
+#include <Eigen/Core>
 #include <chrono>
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "asperity/curvature.h"
+#include "asperity/mesh.h"
 
 namespace asperity::cli {
 
@@ -84,6 +89,36 @@ class Json {
 };
 
 std::string json_quote(const std::string& s);
+
+/// True when --help or -h is among argv[first..].
+bool wants_help(int argc, char** argv, int first = 2);
+
+/// A read, checked mesh with its topology report and read time.
+struct Loaded {
+  TriMesh mesh;
+  MeshReport report;
+  double read_seconds = 0;
+};
+
+/// Reads and checks a mesh (throws InvalidInput / FormatError / IoError); prints the
+/// one-line warning of MeshReport::warnings() unless quiet.
+Loaded load(const std::string& path, bool quiet);
+
+/// Refuses a mesh with non-manifold edges or vertices (`why` ends the message).
+void require_manifold(const std::string& path, const MeshReport& report, const std::string& why);
+
+/// --radius-rule auto|fixed.
+RadiusRule radius_rule(const Args& args);
+
+/// --threads N (1-1024; absent: all cores).
+void apply_threads(const Args& args);
+
+/// min, max, mean, median, p90, p99 and zero_fraction of a field.
+Json stats(std::span<const double> values);
+
+inline std::span<const double> span_of(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<size_t>(v.size())};
+}
 int64_t peak_rss_bytes();
 double seconds_since(std::chrono::steady_clock::time_point t0);
 

@@ -124,12 +124,6 @@ options:
   --quiet                   no warnings on stderr
 )";
 
-bool wants_help(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
-  return false;
-}
-
 std::string single_input(const Args& args) {
   if (args.positional().size() != 1)
     throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
@@ -143,68 +137,6 @@ std::string output_path(const Args& args) {
   if (o->size() < 4 || o->substr(o->size() - 4) != ".ply")
     throw UsageError("output '" + *o + "' must end in .ply");
   return *o;
-}
-
-RadiusRule radius_rule(const Args& args) {
-  const std::string rule = args.value("--radius-rule").value_or("auto");
-  if (rule == "auto") return RadiusRule::AtLeastMeanEdge;
-  if (rule == "fixed") return RadiusRule::Fixed;
-  throw UsageError("--radius-rule must be auto or fixed, got '" + rule + "'");
-}
-
-void apply_threads(const Args& args) {
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
-}
-
-struct Loaded {
-  TriMesh mesh;
-  MeshReport report;
-  double read_seconds = 0;
-};
-
-Loaded load(const std::string& path, bool quiet) {
-  Loaded in;
-  const auto t0 = Clock::now();
-  in.mesh = read_mesh(path);
-  in.read_seconds = seconds_since(t0);
-  require_valid(in.mesh);
-  in.report = analyze(in.mesh);
-  if (!quiet && !in.report.clean())
-    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
-                 in.report.warnings().c_str());
-  return in;
-}
-
-void require_manifold(const std::string& path, const MeshReport& r) {
-  if (r.non_manifold_edges || r.non_manifold_vertices)
-    throw InvalidInput(path + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
-                       " edges, " + std::to_string(r.non_manifold_vertices) +
-                       " vertices); distances need a manifold surface");
-}
-
-Json stats(std::span<const double> x) {
-  Json j;
-  if (x.empty()) return j;
-  double lo = x[0], hi = x[0], sum = 0;
-  int64_t zeros = 0;
-  for (const double v : x) {
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-    sum += v;
-    zeros += v == 0;
-  }
-  j.add("min", lo)
-      .add("max", hi)
-      .add("mean", sum / static_cast<double>(x.size()))
-      .add("median", percentile(x, 50))
-      .add("p90", percentile(x, 90))
-      .add("p99", percentile(x, 99))
-      .add("zero_fraction", static_cast<double>(zeros) / static_cast<double>(x.size()));
-  return j;
-}
-
-std::span<const double> span_of(const Eigen::VectorXd& v) {
-  return {v.data(), static_cast<size_t>(v.size())};
 }
 
 // `roughness --method NAME` for the rival estimators: same outputs as lavoue2009 minus the
@@ -482,8 +414,8 @@ int run_compare(int argc, char** argv) {
   const std::string tmp_map = map ? outputs.add(*map) : "";
 
   const Loaded ref = load(ref_path, quiet), test = load(test_path, quiet);
-  require_manifold(ref_path, ref.report);
-  require_manifold(test_path, test.report);
+  require_manifold(ref_path, ref.report, "distances need a manifold surface");
+  require_manifold(test_path, test.report, "distances need a manifold surface");
   const double L = ref.report.bbox.max_side();
   const auto t0 = Clock::now();
   double value = 0;

@@ -107,16 +107,6 @@ const std::vector<RoughnessMethod> kAllMethods = {
 // ---------------------------------------------------------------------------------------
 // Small helpers
 
-bool wants_help(int argc, char** argv, int first) {
-  for (int i = first; i < argc; ++i)
-    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
-  return false;
-}
-
-std::span<const double> span_of(const Eigen::VectorXd& v) {
-  return {v.data(), static_cast<size_t>(v.size())};
-}
-
 std::string fmt(double x, int digits = 4) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", digits, x);
@@ -160,26 +150,6 @@ std::vector<std::string> mesh_names(const std::vector<std::string>& paths) {
     names.push_back(unique);
   }
   return names;
-}
-
-struct Loaded {
-  TriMesh mesh;
-  MeshReport report;
-};
-
-Loaded load(const std::string& path) {
-  Loaded in;
-  in.mesh = read_mesh(path);
-  require_valid(in.mesh);
-  in.report = analyze(in.mesh);
-  return in;
-}
-
-void require_manifold(const std::string& path, const MeshReport& r) {
-  if (r.non_manifold_edges || r.non_manifold_vertices)
-    throw InvalidInput(path + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
-                       " edges, " + std::to_string(r.non_manifold_vertices) +
-                       " vertices); the masking metrics need a manifold surface");
 }
 
 // The output folder: created when missing and removed again (if still empty) when the run
@@ -430,7 +400,7 @@ int run_masking(int argc, char** argv) {
   const auto seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
   const double samples = args.number("--samples", 10, 0, 1000);
   const bool quiet = args.flag("--quiet");
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  apply_threads(args);
   OutputDir dir(dir_path);
   Outputs outputs(inputs);
   const std::string tmp_report = outputs.add(dir.file("report.md"));
@@ -457,8 +427,8 @@ int run_masking(int argc, char** argv) {
   const double n_steps = static_cast<double>(inputs.size() * (1 + 2 * levels.size()));
   double step = 0;
   for (size_t m = 0; m < inputs.size(); ++m) {
-    const Loaded in = load(inputs[m]);
-    require_manifold(inputs[m], in.report);
+    const Loaded in = load(inputs[m], quiet);
+    require_manifold(inputs[m], in.report, "the masking metrics need a manifold surface");
     const double L = in.report.bbox.max_side();
     progress(("masking: roughness of " + names[m]).c_str(), step++ / n_steps);
     const Roughness r = compute_roughness(in.mesh, ro);
@@ -679,12 +649,10 @@ int run_simplification(int argc, char** argv) {
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
   ro.curvature.radius = args.number("--curvature-radius", 0.005, 1e-9, 1.0);
-  const std::string rule = args.value("--radius-rule").value_or("auto");
-  if (rule != "auto" && rule != "fixed")
-    throw UsageError("--radius-rule must be auto or fixed, got '" + rule + "'");
-  ro.curvature.rule = rule == "fixed" ? RadiusRule::Fixed : RadiusRule::AtLeastMeanEdge;
+  ro.curvature.rule = radius_rule(args);
+  const std::string rule = args.value("--radius-rule").value_or("auto");  // for the report
   const bool quiet = args.flag("--quiet");
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  apply_threads(args);
   OutputDir dir(dir_path);
   Outputs outputs(inputs);
   const std::string tmp_report = outputs.add(dir.file("report.md"));
@@ -706,7 +674,7 @@ int run_simplification(int argc, char** argv) {
   const double n_steps = static_cast<double>(inputs.size() * targets.size());
   double step = 0;
   for (size_t m = 0; m < inputs.size(); ++m) {
-    const Loaded in = load(inputs[m]);
+    const Loaded in = load(inputs[m], quiet);
     const int64_t nv = in.report.vertices - in.report.unreferenced_vertices;
     md << "## " << names[m] << " (" << nv << " vertices)\n\n"
        << "| level | requested | vertices | faces | mean edge (L) | curvature radius (L) | "
@@ -831,13 +799,13 @@ int run_estimators(int argc, char** argv) {
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
   const bool quiet = args.flag("--quiet");
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  apply_threads(args);
   OutputDir dir(dir_path);
   Outputs outputs({input});
   const std::string tmp_report = outputs.add(dir.file("report.md"));
   const std::string tmp_json = outputs.add(dir.file("results.json"));
   Progress progress(quiet);
-  const Loaded in = load(input);
+  const Loaded in = load(input, quiet);
   const std::string name = mesh_names({input})[0];
 
   std::stringstream md;

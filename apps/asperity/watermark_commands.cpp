@@ -85,27 +85,11 @@ options:
   --quiet                   no warnings on stderr
 )";
 
-bool wants_help(int argc, char** argv, int first) {
-  for (int i = first; i < argc; ++i)
-    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
-  return false;
-}
-
 std::string output_of(const Args& args) {
   auto o = args.value("-o");
   if (!o) o = args.value("--output");
   if (!o) throw UsageError("missing -o OUT");
   return *o;
-}
-
-TriMesh load(const std::string& path, bool quiet) {
-  TriMesh m = read_mesh(path);
-  require_valid(m);
-  const MeshReport r = analyze(m);
-  if (!quiet && !r.clean())
-    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
-                 r.warnings().c_str());
-  return m;
 }
 
 uint64_t parse_key(const Args& args) {
@@ -193,12 +177,12 @@ int run_embed(int argc, char** argv) {
   wo.strength = args.number("--strength", 0.001, 0, 1);
   wo.adaptive = args.flag("--adaptive");
   const Mark bits = parse_bits(args).value_or(mark_from_key(wo.key));
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  apply_threads(args);
   Outputs outputs({input});
   const std::string tmp_out = outputs.add(out);
   const auto json = args.value("--json");
   const std::string tmp_json = json ? outputs.add(*json) : "";
-  const TriMesh mesh = load(input, quiet);
+  const TriMesh mesh = load(input, quiet).mesh;
   const auto t0 = Clock::now();
   const Analysis a = analyse(mesh, args);
   const Eigen::VectorXd strengths = region_strengths(a.segmentation, a.roughness.roughness, wo);
@@ -256,12 +240,12 @@ int run_extract(int argc, char** argv) {
   const bool quiet = args.flag("--quiet");
   const uint64_t key = parse_key(args);
   const auto truth = parse_bits(args);
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  apply_threads(args);
   Outputs outputs({original, suspect_path});
   const auto json = args.value("--json");
   const std::string tmp_json = json ? outputs.add(*json) : "";
-  const TriMesh mesh = load(original, quiet);
-  TriMesh suspect = load(suspect_path, quiet);
+  const TriMesh mesh = load(original, quiet).mesh;
+  TriMesh suspect = load(suspect_path, quiet).mesh;
   if (suspect.V.rows() != mesh.V.rows() || suspect.F != mesh.F)
     throw InvalidInput(suspect_path + ": connectivity differs from " + original +
                        " (extraction is non-blind: same vertices and faces needed)");
@@ -306,10 +290,10 @@ int run_segment(int argc, char** argv) {
   const SegmentationOptions so = segmentation_options(args);
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  apply_threads(args);
   Outputs outputs({input});
   const std::string tmp = outputs.add(out);
-  const TriMesh mesh = load(input, quiet);
+  const TriMesh mesh = load(input, quiet).mesh;
   const Roughness r = compute_roughness(mesh, ro);
   const Segmentation s =
       segment_by_roughness(mesh, {r.roughness.data(), static_cast<size_t>(r.roughness.size())}, so);
@@ -358,7 +342,7 @@ int run_attack(int argc, char** argv) {
   const auto seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
   Outputs outputs({input});
   const std::string tmp = outputs.add(out);
-  const TriMesh mesh = load(input, quiet);
+  const TriMesh mesh = load(input, quiet).mesh;
   Positions V;
   if (args.value("--noise"))
     V = attack_noise(mesh, args.number("--noise", 0, 0, 1), seed);
