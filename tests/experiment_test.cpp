@@ -155,8 +155,9 @@ class Experiment : public ::testing::Test {
 };
 
 TEST_F(Experiment, HelpAndUsageErrors) {
-  for (const char* args : {"experiment --help", "experiment masking --help",
-                           "experiment simplification --help", "experiment estimators --help"}) {
+  for (const char* args :
+       {"experiment --help", "experiment masking --help", "experiment simplification --help",
+        "experiment estimators --help", "experiment watermark --help"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 0) << args;
     EXPECT_NE(r.out.find("usage"), std::string::npos) << args;
@@ -169,6 +170,8 @@ TEST_F(Experiment, HelpAndUsageErrors) {
            "experiment masking " + in + " -o " + out + " --levels 0.001,x",
            "experiment simplification " + in + " -o " + out + " --targets 10 --fractions 0.5",
            "experiment estimators " + in + " " + in + " -o " + out,
+           "experiment watermark " + in + " -o " + out + " --noise 0.001,x",
+           "experiment watermark " + in + " -o " + out + " --trials 0",
            "experiment estimators " + path("missing.off") + " -o " + out}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
@@ -271,6 +274,42 @@ TEST_F(Experiment, EstimatorsWriteOneMapEach) {
   // lavoue2009 is 0 on the smooth part of the sphere and positive on the bumps.
   EXPECT_GT(j.number("estimators/lavoue2009/zero_fraction"), 0.2);
   EXPECT_GT(j.number("estimators/lavoue2009/max"), 0);
+}
+
+// Fig. 19 in miniature: the mark survives no attack exactly with both schemes, correlations
+// are correlations, and stronger noise does not help the uniform scheme.
+TEST_F(Experiment, WatermarkCorrelationFallsWithNoise) {
+  write_mesh(path("sphere.off"), bumpy_cap_sphere(12));
+  const Result r = run("experiment watermark " + path("sphere.off") + " -o " + path("out") +
+                       " --scale 0.05 --trials 3 --noise 0.002,0.05 --scaling 0.05 --seed 4 "
+                       "--quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  for (const char* f : {"report.md", "results.json", "sphere_noise.svg", "sphere_scaling.svg"})
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  EXPECT_NE(slurp(path("out/sphere_noise.svg")).find("<polyline"), std::string::npos);
+  EXPECT_NE(slurp(path("out/report.md")).find("| sphere |"), std::string::npos);
+  const FlatJson j(slurp(path("out/results.json")));
+  EXPECT_EQ(j.text("experiment"), "watermark");
+  EXPECT_EQ(j.number("trials"), 3);
+  const std::string m = "meshes/sphere/";
+  EXPECT_EQ(j.number(m + "vertices"), 1442);
+  EXPECT_GT(j.number(m + "regions"), 1);
+  for (const char* scheme : {"uniform", "adaptive"}) {
+    const std::string p = m + "schemes/" + scheme + "/";
+    EXPECT_EQ(j.number(p + "no_attack_correlation"), 100) << scheme;
+    EXPECT_GT(j.number(p + "rms_displacement"), 0) << scheme;
+    EXPECT_GT(j.number(p + "msdm2"), 0) << scheme;
+    for (const std::string level : {"noise/0.002/", "noise/0.05/", "scaling/0.05/"}) {
+      const double c = j.number(p + level + "mean_correlation");
+      EXPECT_GE(c, -100) << scheme << " " << level;
+      EXPECT_LE(c, 100) << scheme << " " << level;
+      EXPECT_TRUE(j.has(p + level + "std_correlation")) << scheme << " " << level;
+    }
+  }
+  const std::string u = m + "schemes/uniform/noise/";
+  EXPECT_LE(j.number(u + "0.05/mean_correlation"), j.number(u + "0.002/mean_correlation"));
+  EXPECT_FALSE(j.has(m + "schemes/adaptive_eq_msdm2/msdm2"));
 }
 
 }  // namespace

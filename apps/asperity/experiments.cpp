@@ -1,6 +1,7 @@
-// `asperity experiment masking|simplification|estimators`: the evaluation experiments of
-// Lavoue 2009 (Table I, Fig. 11, Fig. 10), each writing report.md, results.json and SVG plots
-// (plus PLY maps for `estimators`) into one folder, committed together through cli::Outputs.
+// `asperity experiment masking|simplification|estimators|watermark`: the evaluation
+// experiments of Lavoue 2009 (Table I, Fig. 11, Fig. 10, Fig. 19), each writing report.md,
+// results.json and SVG plots (plus PLY maps for `estimators`) into one folder, committed
+// together through cli::Outputs.
 
 #include <meshoptimizer.h>
 
@@ -16,6 +17,7 @@
 #include <system_error>
 #include <vector>
 
+#include "asperity/attacks.h"
 #include "asperity/colormap.h"
 #include "asperity/distance.h"
 #include "asperity/errors.h"
@@ -25,7 +27,9 @@
 #include "asperity/mesh.h"
 #include "asperity/metric.h"
 #include "asperity/roughness.h"
+#include "asperity/segmentation.h"
 #include "asperity/threads.h"
+#include "asperity/watermark.h"
 #include "cli.h"
 #include "commands.h"
 
@@ -45,6 +49,8 @@ experiments:
                            MSDM, MSDM2 and RMS surface distance of each version
   simplification MESH...   Fig. 11: estimators on meshoptimizer simplifications
   estimators MESH          Fig. 10: PLY maps and histograms of every estimator
+  watermark MESH...        Fig. 19: robustness of the uniform vs roughness-adaptive
+                           spectral watermark to noise and non-uniform scaling
 
 asperity experiment NAME --help gives the options of one experiment.
 )";
@@ -894,18 +900,335 @@ int run_estimators(int argc, char** argv) {
   return 0;
 }
 
+// ---------------------------------------------------------------------------------------
+// watermark
+
+// Correlation (%) against attack level: one line per series over equally spaced levels.
+std::string line_svg(const std::string& title, const std::string& x_label,
+                     const std::vector<double>& levels, const std::vector<Series>& series) {
+  const double W = 640, H = 360, left = 60, right = 190, top = 30, bottom = 44;
+  double lo = 0, hi = 100;
+  for (const auto& s : series)
+    for (const double v : s.values) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (hi <= lo) hi = lo + 1;
+  Svg svg(static_cast<int>(W), static_cast<int>(H));
+  const double pw = W - left - right, ph = H - top - bottom;
+  const auto x_of = [&](size_t i) {
+    return levels.size() < 2
+               ? left + pw / 2
+               : left + pw * static_cast<double>(i) / static_cast<double>(levels.size() - 1);
+  };
+  const auto y_of = [&](double v) { return top + ph - ph * (v - lo) / (hi - lo); };
+  svg.text(W / 2, 18, title, 14, "middle");
+  svg.line(left, top + ph, left + pw, top + ph, "black");
+  svg.line(left, top, left, top + ph, "black");
+  for (int t = 0; t <= 4; ++t) {
+    const double v = lo + (hi - lo) * t / 4.0, y = y_of(v);
+    svg.line(left - 4, y, left, y, "black");
+    svg.text(left - 6, y + 4, fmt(v, 3), 10, "end");
+  }
+  for (size_t i = 0; i < levels.size(); ++i) {
+    svg.line(x_of(i), top + ph, x_of(i), top + ph + 4, "black");
+    svg.text(x_of(i), top + ph + 16, fmt(levels[i], 3), 10, "middle");
+  }
+  svg.text(left + pw / 2, H - 8, x_label, 11, "middle");
+  svg.text(16, top + ph / 2, "correlation (%)", 11, "middle", -90);
+  for (size_t k = 0; k < series.size(); ++k) {
+    std::vector<std::pair<double, double>> pts;
+    for (size_t i = 0; i < series[k].values.size() && i < levels.size(); ++i)
+      pts.emplace_back(x_of(i), y_of(series[k].values[i]));
+    const std::string colour = kPalette[(2 * k) % 8];
+    svg.polyline(pts, colour);
+    const double ly = top + 10 + 18 * static_cast<double>(k);
+    svg.line(left + pw + 12, ly - 4, left + pw + 32, ly - 4, colour, 3);
+    svg.text(left + pw + 38, ly, series[k].label, 11);
+  }
+  return svg.str();
+}
+
+const char* kWatermarkExperimentHelp =
+    R"(usage: asperity experiment watermark MESH... -o DIR [options]
+
+Fig. 19 of Lavoue 2009: robustness of the spectral watermark (asperity watermark embed) with
+the uniform strength alpha and the roughness-adaptive strength alpha_a (eq. 13). For every
+mesh the roughness, the segmentation and the spectral basis are computed once; for every
+scheme the RMS vertex displacement and the symmetric MSDM2 of the watermarked mesh (first
+trial) are reported, and for every attack level (uniform noise U(-E, E), non-uniform scaling
+[1 - S, 1 + S] per axis) the mean correlation (%) between embedded and extracted marks over
+the trials (random 64-bit marks, keys and attack seeds drawn from --seed; each trial uses
+the same attack seed for every scheme and level). Meshes must be manifold.
+
+options:
+  -o, --output DIR          output folder (required; created if missing)
+  --trials N                trials per scheme and level [default 50]
+  --noise E,E,...           noise amplitudes, fractions of L [default 0.001,0.002,0.005,0.01]
+  --scaling S,S,...         non-uniform scaling amplitudes [default 0.01,0.05,0.1]
+  --strength A              uniform alpha, L-units [default 0.001]
+  --adaptive-strength A     adaptive alpha, L-units [default 0.0008]
+  --equal-msdm2             add the adaptive scheme with alpha bisected (10 steps, first
+                            trial's mark) so that its MSDM2 equals the uniform scheme's
+  --seed S                  seed of marks, keys and attacks [default 1]
+  --scale E                 roughness scale eps, fraction of L [default 0.01]
+  --regions K               VSA regions [default 15]
+  --max-region N            largest region, vertices [default 300]
+  --threads N               threads [default: all cores]
+  --quiet                   no progress on stderr
+)";
+
+uint64_t mix_seed(uint64_t seed, uint64_t stream) {
+  uint64_t z = seed * 0x9e3779b97f4a7c15ULL + (stream + 1) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+struct WatermarkScheme {
+  WatermarkScheme(std::string n, std::string l, bool a, double s)
+      : name(std::move(n)), label(std::move(l)), adaptive(a), strength(s) {}
+  std::string name, label;
+  bool adaptive = false;
+  double strength = 0;
+  double rms = 0, msdm2 = 0, no_attack = 0;
+  std::vector<double> noise, noise_std, scaling, scaling_std;  // mean / std correlation (%)
+};
+
+int run_watermark_experiment(int argc, char** argv) {
+  if (wants_help(argc, argv, 3)) return std::fputs(kWatermarkExperimentHelp, stdout), 0;
+  const Args args(
+      argc, argv, 3,
+      {"-o", "--output", "--trials", "--noise", "--scaling", "--strength", "--adaptive-strength",
+       "--seed", "--scale", "--regions", "--max-region", "--threads"},
+      {"--equal-msdm2", "--quiet"});
+  const auto t_start = Clock::now();
+  const std::vector<std::string> inputs = args.positional();
+  if (inputs.empty()) throw UsageError("missing MESH");
+  const std::string dir_path = output_dir(args);
+  const int trials = args.integer("--trials", 50, 1, 100000);
+  const std::vector<double> noise =
+      number_list("--noise", args.value("--noise").value_or("0.001,0.002,0.005,0.01"), 0, 1);
+  const std::vector<double> scaling =
+      number_list("--scaling", args.value("--scaling").value_or("0.01,0.05,0.1"), 0, 0.99);
+  const double alpha = args.number("--strength", 0.001, 0, 1);
+  const double alpha_a = args.number("--adaptive-strength", 0.0008, 0, 1);
+  const bool equal_msdm2 = args.flag("--equal-msdm2");
+  const auto seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
+  RoughnessOptions ro;
+  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  SegmentationOptions so;
+  so.regions = args.integer("--regions", 15, 1, 1000000);
+  so.max_region_vertices = args.integer("--max-region", 300, 100, 100000);
+  const bool quiet = args.flag("--quiet");
+  apply_threads(args);
+  OutputDir dir(dir_path);
+  Outputs outputs(inputs);
+  const std::string tmp_report = outputs.add(dir.file("report.md"));
+  const std::string tmp_json = outputs.add(dir.file("results.json"));
+  Progress progress(quiet);
+  const auto names = mesh_names(inputs);
+
+  // The paper's claim (Fig. 19): after noise 0.01, 84 % (adaptive 0.0008) vs 70 % (uniform).
+  const double paper_level = 0.01;
+  size_t paper_idx = 0;
+  for (size_t l = 1; l < noise.size(); ++l)
+    if (std::abs(noise[l] - paper_level) < std::abs(noise[paper_idx] - paper_level)) paper_idx = l;
+
+  std::stringstream md;
+  md << "# Watermark robustness experiment (Lavoue 2009, Fig. 19)\n\n"
+     << "Ohbuchi's spectral watermark per roughness region; uniform alpha = " << fmt(alpha)
+     << " L, adaptive alpha = " << fmt(alpha_a) << " L (eq. 13)"
+     << (equal_msdm2 ? ", and the adaptive alpha at equal MSDM2 (10 bisection steps)" : "") << ". "
+     << trials << " trials per scheme and level, seed " << seed
+     << " (random 64-bit marks and keys per trial; one attack seed per trial shared by all "
+        "schemes and levels). Roughness scale eps = "
+     << fmt(ro.scale) << " L. RMS is the RMS vertex displacement (L) and MSDM2 the symmetric "
+     << "MSDM2 of the first trial's watermarked mesh; correlations (%) are means over the "
+        "trials (non-blind extraction).\n\n";
+  std::stringstream summary;
+  summary << "## Side by side with the paper (Fig. 19: noise " << fmt(paper_level) << ")\n\n"
+          << "| mesh | noise E (L) | uniform " << fmt(alpha) << " | adaptive " << fmt(alpha_a)
+          << (equal_msdm2 ? " | adaptive, eq. MSDM2" : "")
+          << " | paper uniform 0.001 | paper adaptive 0.0008 |\n|---|---|---|---|"
+          << (equal_msdm2 ? "---|" : "") << "---|---|\n";
+  Json meshes_json;
+  const size_t n_schemes = equal_msdm2 ? 3 : 2;
+  const double n_steps = static_cast<double>(inputs.size() * (1 + n_schemes));
+  double step = 0;
+  for (size_t m = 0; m < inputs.size(); ++m) {
+    const Loaded in = load(inputs[m], quiet);
+    require_manifold(inputs[m], in.report, "the spectral watermark needs a manifold surface");
+    const TriMesh& mesh = in.mesh;
+    const double L = in.report.bbox.max_side();
+    const auto rms_of = [&](const TriMesh& marked) {
+      return std::sqrt((marked.V - mesh.V).squaredNorm() / static_cast<double>(mesh.V.rows())) / L;
+    };
+    progress(("watermark: analysis of " + names[m]).c_str(), step++ / n_steps);
+    const Roughness r = compute_roughness(mesh, ro);
+    const Segmentation seg = segment_by_roughness(mesh, span_of(r.roughness), so);
+    const SpectralBasis basis(mesh, seg);
+    const Eigen::VectorXd ratio =
+        region_strengths(seg, r.roughness, {.strength = 1, .adaptive = true});
+
+    std::vector<WatermarkScheme> schemes = {
+        {"uniform", "uniform " + fmt(alpha), false, alpha},
+        {"adaptive", "adaptive " + fmt(alpha_a), true, alpha_a}};
+    const Mark mark0 = mark_from_key(mix_seed(seed, 0));
+    const uint64_t key0 = mix_seed(seed, 1);
+    const auto embed_with = [&](bool adaptive, double a, Mark bits, uint64_t key) {
+      const Eigen::VectorXd s =
+          region_strengths(seg, r.roughness, {.strength = a, .adaptive = adaptive});
+      return TriMesh{embed_watermark(mesh, basis, bits, s, key), mesh.F};
+    };
+    const auto msdm2_of = [&](bool adaptive, double a) {
+      return compute_msdm2(mesh, embed_with(adaptive, a, mark0, key0)).value;
+    };
+    if (equal_msdm2) {
+      progress(("watermark: equal-MSDM2 bisection on " + names[m]).c_str(), step / n_steps);
+      const double target = msdm2_of(false, alpha);
+      double lo = 0, hi = std::max(2 * alpha, 1e-6);
+      for (int k = 0; k < 8 && hi < 1 && msdm2_of(true, hi) < target; ++k)
+        lo = hi, hi = std::min(1.0, 2 * hi);
+      for (int k = 0; k < 10; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (msdm2_of(true, mid) < target ? lo : hi) = mid;
+      }
+      const double a_eq = 0.5 * (lo + hi);
+      schemes.emplace_back("adaptive_eq_msdm2", "adaptive eq. MSDM2 " + fmt(a_eq, 3), true, a_eq);
+    }
+    for (auto& s : schemes) {
+      progress(("watermark: " + names[m] + " " + s.label).c_str(), step++ / n_steps);
+      const TriMesh first = embed_with(s.adaptive, s.strength, mark0, key0);
+      s.rms = rms_of(first);
+      s.msdm2 = compute_msdm2(mesh, first).value;
+      std::vector<std::vector<double>> cn(noise.size()), cs(scaling.size());
+      double no_attack = 0;
+      for (int t = 0; t < trials; ++t) {
+        const auto ut = static_cast<uint64_t>(t);
+        const Mark bits = t == 0 ? mark0 : mark_from_key(mix_seed(seed, 3 * ut));
+        const uint64_t key = t == 0 ? key0 : mix_seed(seed, 3 * ut + 1);
+        const uint64_t attack_seed = mix_seed(seed, 3 * ut + 2);
+        const TriMesh marked = t == 0 ? first : embed_with(s.adaptive, s.strength, bits, key);
+        const auto corr = [&](const Positions& attacked) {
+          return mark_correlation(
+              bits, extract_watermark(mesh, TriMesh{attacked, mesh.F}, basis, key).bits);
+        };
+        no_attack += corr(marked.V);
+        for (size_t l = 0; l < noise.size(); ++l)
+          cn[l].push_back(corr(attack_noise(marked, noise[l], attack_seed)));
+        for (size_t l = 0; l < scaling.size(); ++l)
+          cs[l].push_back(corr(attack_scale_nonuniform(marked, scaling[l], attack_seed)));
+      }
+      s.no_attack = no_attack / trials;
+      const auto mean_std = [](const std::vector<double>& v, std::vector<double>& mean,
+                               std::vector<double>& sd) {
+        double a = 0, b = 0;
+        for (const double x : v) a += x;
+        a /= static_cast<double>(v.size());
+        for (const double x : v) b += (x - a) * (x - a);
+        mean.push_back(a);
+        sd.push_back(std::sqrt(b / static_cast<double>(v.size())));
+      };
+      for (const auto& v : cn) mean_std(v, s.noise, s.noise_std);
+      for (const auto& v : cs) mean_std(v, s.scaling, s.scaling_std);
+    }
+
+    md << "## " << names[m] << " (" << in.report.vertices << " vertices, " << seg.regions()
+       << " regions)\n\n"
+       << "alpha_j / alpha of the adaptive scheme: " << fmt(ratio.size() ? ratio.minCoeff() : 0, 3)
+       << " - " << fmt(ratio.size() ? ratio.maxCoeff() : 0, 3) << ".\n\n"
+       << "| scheme | alpha (L) | RMS (L) | MSDM2 | no attack |";
+    for (const double e : noise) md << " noise " << fmt(e) << " |";
+    for (const double sc : scaling) md << " scaling " << fmt(sc) << " |";
+    md << "\n|---|---|---|---|---|";
+    for (size_t l = 0; l < noise.size() + scaling.size(); ++l) md << "---|";
+    md << "\n";
+    Json schemes_json;
+    std::vector<Series> noise_series, scaling_series;
+    for (const auto& s : schemes) {
+      md << "| " << s.label << " | " << fmt(s.strength) << " | " << fmt(s.rms, 3) << " | "
+         << fixed(s.msdm2, 3) << " | " << fixed(s.no_attack, 1) << " |";
+      for (const double c : s.noise) md << " " << fixed(c, 1) << " |";
+      for (const double c : s.scaling) md << " " << fixed(c, 1) << " |";
+      md << "\n";
+      Json nj, sj;
+      for (size_t l = 0; l < noise.size(); ++l)
+        nj.add(fmt(noise[l], 6),
+               Json().add("mean_correlation", s.noise[l]).add("std_correlation", s.noise_std[l]));
+      for (size_t l = 0; l < scaling.size(); ++l)
+        sj.add(
+            fmt(scaling[l], 6),
+            Json().add("mean_correlation", s.scaling[l]).add("std_correlation", s.scaling_std[l]));
+      schemes_json.add(s.name, Json()
+                                   .add("adaptive", static_cast<int64_t>(s.adaptive))
+                                   .add("strength", s.strength)
+                                   .add("rms_displacement", s.rms)
+                                   .add("msdm2", s.msdm2)
+                                   .add("no_attack_correlation", s.no_attack)
+                                   .add("noise", nj)
+                                   .add("scaling", sj));
+      noise_series.push_back({s.label, s.noise});
+      scaling_series.push_back({s.label, s.scaling});
+    }
+    const std::string noise_svg = names[m] + "_noise.svg", scaling_svg = names[m] + "_scaling.svg";
+    write_text_file(outputs.add(dir.file(noise_svg)),
+                    line_svg(names[m] + ": correlation after noise", "noise amplitude E (L)", noise,
+                             noise_series));
+    write_text_file(outputs.add(dir.file(scaling_svg)),
+                    line_svg(names[m] + ": correlation after non-uniform scaling",
+                             "scaling amplitude S", scaling, scaling_series));
+    md << "\n![noise](" << noise_svg << ")\n\n![scaling](" << scaling_svg << ")\n\n";
+    summary << "| " << names[m] << " | " << fmt(noise[paper_idx]) << " | "
+            << fixed(schemes[0].noise[paper_idx], 1) << " | "
+            << fixed(schemes[1].noise[paper_idx], 1) << " | "
+            << (equal_msdm2 ? fixed(schemes[2].noise[paper_idx], 1) + " | " : "") << "70 | 84 |\n";
+    meshes_json.add(names[m], Json()
+                                  .add("path", inputs[m])
+                                  .add("vertices", in.report.vertices)
+                                  .add("faces", in.report.faces)
+                                  .add("bbox_side", L)
+                                  .add("regions", static_cast<int64_t>(seg.regions()))
+                                  .add("adaptive_ratio_min", ratio.size() ? ratio.minCoeff() : 0)
+                                  .add("adaptive_ratio_max", ratio.size() ? ratio.maxCoeff() : 0)
+                                  .add("schemes", schemes_json));
+  }
+  md << summary.str() << "\nThe paper's values are read from its Fig. 19 (its alpha units are "
+     << "not stated; see docs/watermarking.md). The nearest measured noise level to "
+     << fmt(paper_level) << " is used.\n";
+  Json j;
+  j.add("experiment", std::string("watermark"))
+      .add("trials", static_cast<int64_t>(trials))
+      .add("strength", alpha)
+      .add("adaptive_strength", alpha_a)
+      .add("equal_msdm2", static_cast<int64_t>(equal_msdm2))
+      .add("seed", static_cast<int64_t>(seed))
+      .add("scale", ro.scale)
+      .add("paper_fig19",
+           Json().add("noise", paper_level).add("uniform_0.001", 70.0).add("adaptive_0.0008", 84.0))
+      .add("meshes", meshes_json)
+      .add("total_s", seconds_since(t_start))
+      .add("version", std::string(ASPERITY_VERSION));
+  write_text_file(tmp_json, j.str() + "\n");
+  write_text_file(tmp_report, md.str());
+  outputs.commit();
+  dir.keep();
+  if (!quiet) std::fprintf(stderr, "asperity: watermark experiment -> %s\n", dir_path.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int run_experiment(int argc, char** argv) {
   if (argc < 3 || std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h") {
-    if (argc < 3) throw UsageError("missing experiment name (masking, simplification, estimators)");
+    if (argc < 3)
+      throw UsageError("missing experiment name (masking, simplification, estimators, watermark)");
     return std::fputs(kExperimentHelp, stdout), 0;
   }
   const std::string name = argv[2];
   if (name == "masking") return run_masking(argc, argv);
   if (name == "simplification") return run_simplification(argc, argv);
   if (name == "estimators") return run_estimators(argc, argv);
-  throw UsageError("unknown experiment '" + name + "' (masking, simplification or estimators)");
+  if (name == "watermark") return run_watermark_experiment(argc, argv);
+  throw UsageError("unknown experiment '" + name +
+                   "' (masking, simplification, estimators or watermark)");
 }
 
 }  // namespace asperity::cli
