@@ -58,48 +58,37 @@ bool is_integer(PlyType type) {
   return type != PlyType::kFloat32 && type != PlyType::kFloat64;
 }
 
-double load_double(const char* p, PlyType type, bool swap) {
+// One switch over the stored types for every destination type.
+template <class T>
+T load_as(const char* p, PlyType type, bool swap) {
   switch (type) {
     case PlyType::kInt8:
-      return load_unaligned<int8_t>(p, false);
+      return static_cast<T>(load_unaligned<int8_t>(p, false));
     case PlyType::kUInt8:
-      return load_unaligned<uint8_t>(p, false);
+      return static_cast<T>(load_unaligned<uint8_t>(p, false));
     case PlyType::kInt16:
-      return load_unaligned<int16_t>(p, swap);
+      return static_cast<T>(load_unaligned<int16_t>(p, swap));
     case PlyType::kUInt16:
-      return load_unaligned<uint16_t>(p, swap);
+      return static_cast<T>(load_unaligned<uint16_t>(p, swap));
     case PlyType::kInt32:
-      return load_unaligned<int32_t>(p, swap);
+      return static_cast<T>(load_unaligned<int32_t>(p, swap));
     case PlyType::kUInt32:
-      return load_unaligned<uint32_t>(p, swap);
+      return static_cast<T>(load_unaligned<uint32_t>(p, swap));
     case PlyType::kFloat32:
-      return load_unaligned<float>(p, swap);
+      return static_cast<T>(load_unaligned<float>(p, swap));
     case PlyType::kFloat64:
-      return load_unaligned<double>(p, swap);
+      return static_cast<T>(load_unaligned<double>(p, swap));
   }
-  return 0.0;
+  return T{};
 }
 
-/// Only for integer types (checked when the header is read).
+double load_double(const char* p, PlyType type, bool swap) {
+  return load_as<double>(p, type, swap);
+}
+
+/// Only for integer types (checked when the header is read); -1 otherwise.
 int64_t load_int(const char* p, PlyType type, bool swap) {
-  switch (type) {
-    case PlyType::kInt8:
-      return load_unaligned<int8_t>(p, false);
-    case PlyType::kUInt8:
-      return load_unaligned<uint8_t>(p, false);
-    case PlyType::kInt16:
-      return load_unaligned<int16_t>(p, swap);
-    case PlyType::kUInt16:
-      return load_unaligned<uint16_t>(p, swap);
-    case PlyType::kInt32:
-      return load_unaligned<int32_t>(p, swap);
-    case PlyType::kUInt32:
-      return load_unaligned<uint32_t>(p, swap);
-    case PlyType::kFloat32:
-    case PlyType::kFloat64:
-      break;
-  }
-  return -1;
+  return is_integer(type) ? load_as<int64_t>(p, type, swap) : -1;
 }
 
 struct PlyProperty {
