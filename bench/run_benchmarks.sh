@@ -28,3 +28,7 @@ run "Armadillo" $meshes/armadillo_40k.obj 0.01
 run "AmO" $meshes/amo_90k.ply 0.01
 run "AmO x4 (subdivided)" $data/amo_360k.ply 0.01
 run "AmO x16 (subdivided)" $data/amo_1440k.ply 0.01
+
+# Compression: asperity's codec against Draco and meshoptimizer (docs/compression.md).
+echo
+bench/compression.sh build/bench-compression
