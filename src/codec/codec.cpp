@@ -1,0 +1,379 @@
+// The container of the mesh codec (docs/bitstream.md): header, three range-coded streams
+// (connectivity, side information, geometry) and a CRC-32; and the per-vertex quantization
+// steps of the three modes.
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "asperity/clustering.h"
+#include "asperity/codec.h"
+#include "asperity/errors.h"
+#include "asperity/roughness.h"
+#include "asperity/threads.h"
+#include "codec/connectivity.h"
+#include "codec/geometry.h"
+
+namespace asperity {
+namespace {
+
+constexpr std::array<uint8_t, 4> kMagic = {'A', 'S', 'P', 'M'};
+constexpr uint8_t kVersion = 1;
+constexpr int kMaxLevels = 16;
+// Continuous mode: four levels per bit (steps 2^(j/4) of the smooth step), on a grid four
+// times finer than the smooth step so that the steps are integers.
+constexpr int kContinuousLevelsPerBit = 4;
+constexpr int kContinuousExtraBits = 2;
+
+constexpr std::array<uint32_t, 256> make_crc_table() {
+  std::array<uint32_t, 256> t{};
+  for (uint32_t i = 0; i < 256; ++i) {
+    uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}
+constexpr auto kCrcTable = make_crc_table();
+
+// CRC-32 (IEEE 802.3, the zlib/PNG polynomial).
+uint32_t crc32(std::span<const uint8_t> bytes) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (const uint8_t b : bytes) c = kCrcTable[(c ^ b) & 0xFFu] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+class Writer {
+ public:
+  void u8(uint8_t v) { out.push_back(v); }
+  void u32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<uint8_t>(v >> (8 * i)));
+  }
+  void f64(double v) {
+    const auto bits = std::bit_cast<uint64_t>(v);
+    for (int i = 0; i < 8; ++i) out.push_back(static_cast<uint8_t>(bits >> (8 * i)));
+  }
+  void bytes(std::span<const uint8_t> b) { out.insert(out.end(), b.begin(), b.end()); }
+  std::vector<uint8_t> out;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::span<const uint8_t> b) : b_(b) {}
+  uint8_t u8() {
+    need(1);
+    return b_[pos_++];
+  }
+  uint32_t u32() {
+    need(4);
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(b_[pos_++]) << (8 * i);
+    return v;
+  }
+  double f64() {
+    need(8);
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<uint64_t>(b_[pos_++]) << (8 * i);
+    return std::bit_cast<double>(v);
+  }
+  size_t pos() const { return pos_; }
+
+ private:
+  void need(size_t n) {
+    if (b_.size() - pos_ < n) throw FormatError("asperity stream: truncated header");
+  }
+  std::span<const uint8_t> b_;
+  size_t pos_ = 0;
+};
+
+[[noreturn]] void bad(const char* what) {
+  std::string msg = "asperity stream: ";
+  msg += what;
+  throw FormatError(msg);
+}
+
+void check_options(const CodecOptions& o) {
+  if (o.bits < 4 || o.bits > 20) throw InvalidInput("codec: bits must be in [4, 20]");
+  if (o.mode != QuantizationMode::Static && (o.rough_bits < 2 || o.rough_bits > o.bits))
+    throw InvalidInput("codec: rough_bits must be in [2, bits]");
+  if (o.bits - o.rough_bits > 3 && o.mode == QuantizationMode::Continuous)
+    throw InvalidInput("codec: continuous mode allows at most 3 bits between bits and rough_bits");
+  if (!(o.scale > 0 && o.scale <= 0.25)) throw InvalidInput("codec: scale must be in (0, 0.25]");
+  if (!(o.mrf_beta >= 0 && o.mrf_beta <= 100))
+    throw InvalidInput("codec: mrf_beta must be in [0, 100]");
+  if (!(o.masking_exponent > 0 && o.masking_exponent <= 4))
+    throw InvalidInput("codec: masking_exponent must be in (0, 4]");
+  if (o.threads < 0) throw InvalidInput("codec: threads must be >= 0");
+}
+
+// The step table of a mode, in grid units, and the grid exponent.
+std::vector<int32_t> step_table(const CodecOptions& o, int* unit_bits) {
+  const int drop = o.bits - o.rough_bits;
+  switch (o.mode) {
+    case QuantizationMode::Static:
+      *unit_bits = o.bits;
+      return {1};
+    case QuantizationMode::TwoLevel:
+      *unit_bits = o.bits;
+      if (drop == 0) return {1};
+      return {1, 1 << drop};
+    case QuantizationMode::Continuous: {
+      *unit_bits = o.bits + kContinuousExtraBits;
+      std::vector<int32_t> steps;
+      const int base = 1 << kContinuousExtraBits;
+      for (int j = 0; j <= kContinuousLevelsPerBit * drop; ++j)
+        steps.push_back(static_cast<int32_t>(
+            std::lround(base * std::exp2(static_cast<double>(j) / kContinuousLevelsPerBit))));
+      return steps;
+    }
+  }
+  return {1};
+}
+
+// Per-vertex level (index into the step table) of a mode.
+std::vector<uint8_t> levels_for(const TriMesh& mesh, std::span<const double> roughness,
+                                const CodecOptions& o, size_t level_count) {
+  const auto n = static_cast<size_t>(mesh.V.rows());
+  std::vector<uint8_t> level(n, 0);
+  if (level_count == 1) return level;
+  if (roughness.size() != n) throw InvalidInput("codec: roughness must have one value per vertex");
+  if (o.mode == QuantizationMode::TwoLevel) {
+    const TwoClasses c = mrf_two_classes(mesh, roughness, {.beta = o.mrf_beta});
+    for (size_t v = 0; v < n; ++v) level[v] = c.rough[v];
+    return level;
+  }
+  // Continuous: masking model. Below the rough/smooth threshold R_t of the 2-means split the
+  // smooth step is kept; above it the tolerated step grows like (R / R_t)^gamma (threshold
+  // elevation by the masker, a power law as in contrast masking), up to the coarsest step.
+  // The level is rounded down so the step never exceeds the model.
+  const TwoClasses c = two_means(roughness);
+  const double threshold = 0.5 * (c.smooth_centre + c.rough_centre);
+  if (!(threshold > 0)) return level;
+  const int top = static_cast<int>(level_count) - 1;
+  for (size_t v = 0; v < n; ++v) {
+    const double r = roughness[v] / threshold;
+    if (!(r > 1)) continue;
+    const double bits_coarser = o.masking_exponent * std::log2(r);
+    const int j = static_cast<int>(std::floor(bits_coarser * kContinuousLevelsPerBit));
+    level[v] = static_cast<uint8_t>(std::clamp(j, 0, top));
+  }
+  return level;
+}
+
+struct Grid {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double L = 1;
+  int unit_bits = 0;
+  double unit() const { return L / std::exp2(unit_bits); }
+};
+
+}  // namespace
+
+std::vector<int32_t> quantization_steps(const TriMesh& mesh, std::span<const double> roughness,
+                                        const CodecOptions& options, int* unit_bits) {
+  check_options(options);
+  int ub = 0;
+  const std::vector<int32_t> table = step_table(options, &ub);
+  const std::vector<uint8_t> level = levels_for(mesh, roughness, options, table.size());
+  std::vector<int32_t> steps(level.size());
+  for (size_t v = 0; v < level.size(); ++v) steps[v] = table[level[v]];
+  if (unit_bits) *unit_bits = ub;
+  return steps;
+}
+
+std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options,
+                                 CodecReport* report) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  check_options(options);
+  if (mesh.F.rows() > 0) require_valid(mesh);
+  CodecReport local;
+  CodecReport& rep = report ? *report : local;
+  rep = CodecReport{};
+  rep.input_vertices = mesh.V.rows();
+  rep.input_faces = mesh.F.rows();
+
+  int unit_bits = 0;
+  const std::vector<int32_t> table = step_table(options, &unit_bits);
+  std::vector<uint8_t> level(static_cast<size_t>(mesh.V.rows()), 0);
+  if (table.size() > 1 && mesh.F.rows() > 0) {
+    const auto tr = clock::now();
+    RoughnessOptions ro;
+    ro.scale = options.scale;
+    if (options.threads > 0) set_thread_count(options.threads);
+    const Roughness r = compute_roughness(mesh, ro);
+    if (options.threads > 0) set_thread_count(0);
+    level = levels_for(mesh, {r.roughness.data(), static_cast<size_t>(r.roughness.size())}, options,
+                       table.size());
+    rep.seconds_roughness = std::chrono::duration<double>(clock::now() - tr).count();
+  }
+
+  const detail::ClosedMesh closed = detail::close_mesh(mesh.F, mesh.V.rows());
+  detail::RangeEncoder conn_enc, side_enc, geom_enc;
+  const detail::CodedConnectivity coded = detail::encode_connectivity(closed, conn_enc);
+  const auto nv = static_cast<int32_t>(coded.vertex_of.size());
+
+  Grid grid;
+  grid.unit_bits = unit_bits;
+  if (nv > 0) {
+    const BoundingBox box = bounding_box(mesh);
+    grid.origin = box.min;
+    grid.L = box.max_side();
+  }
+  const double unit = grid.unit(), centre = 0.5 * table[0];
+  Positions U(nv, 3);
+  std::vector<uint8_t> coded_level(static_cast<size_t>(nv));
+  rep.source_vertex.resize(static_cast<size_t>(nv));
+  for (int32_t i = 0; i < nv; ++i) {
+    const int32_t src = closed.source[static_cast<size_t>(coded.vertex_of[static_cast<size_t>(i)])];
+    rep.source_vertex[static_cast<size_t>(i)] = src;
+    coded_level[static_cast<size_t>(i)] = level[static_cast<size_t>(src)];
+    for (int k = 0; k < 3; ++k) U(i, k) = (mesh.V(src, k) - grid.origin[k]) / unit - centre;
+  }
+  const detail::GeometryParams params{options.predictor, table};
+  const detail::IntPositions Q =
+      detail::encode_geometry(coded.faces, U, coded_level, params, geom_enc, side_enc);
+
+  const std::vector<uint8_t> conn = conn_enc.finish();
+  const std::vector<uint8_t> side = table.size() > 1 ? side_enc.finish() : std::vector<uint8_t>{};
+  const std::vector<uint8_t> geom = geom_enc.finish();
+
+  Writer w;
+  w.bytes(kMagic);
+  w.u8(kVersion);
+  w.u8(static_cast<uint8_t>(options.mode));
+  w.u8(static_cast<uint8_t>(options.predictor));
+  w.u8(static_cast<uint8_t>(options.bits));
+  // Static streams store rough_bits = bits (the option is unused there).
+  w.u8(static_cast<uint8_t>(options.mode == QuantizationMode::Static ? options.bits
+                                                                     : options.rough_bits));
+  w.u8(static_cast<uint8_t>(unit_bits));
+  w.u8(static_cast<uint8_t>(table.size()));
+  w.u8(0);
+  for (const int32_t s : table) w.u32(static_cast<uint32_t>(s));
+  for (int k = 0; k < 3; ++k) w.f64(grid.origin[k]);
+  w.f64(grid.L);
+  w.u32(static_cast<uint32_t>(nv));
+  w.u32(static_cast<uint32_t>(coded.faces.rows()));
+  w.u32(static_cast<uint32_t>(closed.dummy_vertices));
+  w.u32(static_cast<uint32_t>(coded.components));
+  w.u32(static_cast<uint32_t>(conn.size()));
+  w.u32(static_cast<uint32_t>(side.size()));
+  w.u32(static_cast<uint32_t>(geom.size()));
+  rep.bytes_header = static_cast<int64_t>(w.out.size()) + 4;
+  w.bytes(conn);
+  w.bytes(side);
+  w.bytes(geom);
+  w.u32(crc32(w.out));
+
+  // Report: errors of the reconstruction against the input, in units of L.
+  rep.vertices = nv;
+  rep.faces = coded.faces.rows();
+  rep.dropped_faces = closed.dropped_faces;
+  rep.cut_edges = closed.cut_edges;
+  rep.split_vertices = closed.split_vertices;
+  rep.components = coded.components;
+  rep.boundary_loops = closed.dummy_vertices;
+  {
+    std::vector<uint8_t> used(static_cast<size_t>(mesh.V.rows()), 0);
+    for (const int32_t s : closed.source) used[static_cast<size_t>(s)] = 1;
+    rep.dropped_vertices =
+        mesh.V.rows() - static_cast<int64_t>(std::count(used.begin(), used.end(), uint8_t{1}));
+  }
+  rep.bytes = static_cast<int64_t>(w.out.size());
+  rep.bytes_connectivity = static_cast<int64_t>(conn.size());
+  rep.bytes_side_info = static_cast<int64_t>(side.size());
+  rep.bytes_geometry = static_cast<int64_t>(geom.size());
+  rep.step.resize(static_cast<size_t>(nv));
+  double sum_sq = 0;
+  for (int32_t i = 0; i < nv; ++i) {
+    const int32_t src = rep.source_vertex[static_cast<size_t>(i)];
+    const int32_t s = table[coded_level[static_cast<size_t>(i)]];
+    rep.step[static_cast<size_t>(i)] = s * unit / grid.L;
+    if (coded_level[static_cast<size_t>(i)] > 0) ++rep.coarse_vertices;
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double x = grid.origin[k] + (Q(i, k) + centre) * unit;
+      d2 += (x - mesh.V(src, k)) * (x - mesh.V(src, k));
+    }
+    sum_sq += d2;
+    rep.max_error = std::max(rep.max_error, std::sqrt(d2) / grid.L);
+  }
+  if (nv > 0) rep.rms_error = std::sqrt(sum_sq / nv) / grid.L;
+  rep.seconds_encode = std::chrono::duration<double>(clock::now() - t0).count();
+  return std::move(w.out);
+}
+
+TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options) {
+  if (bytes.size() < 4 || !std::equal(kMagic.begin(), kMagic.end(), bytes.begin()))
+    bad("not an asperity mesh stream (bad magic)");
+  Reader r(bytes);
+  for (int i = 0; i < 4; ++i) r.u8();
+  const uint8_t version = r.u8();
+  if (version != kVersion) bad("unsupported version");
+  const uint8_t mode = r.u8(), predictor = r.u8(), bits = r.u8(), rough_bits = r.u8();
+  const uint8_t unit_bits = r.u8(), level_count = r.u8();
+  r.u8();
+  if (mode > 2) bad("unknown quantization mode");
+  if (predictor > 1) bad("unknown predictor");
+  if (bits < 4 || bits > 20 || rough_bits < 2 || rough_bits > bits) bad("invalid precision");
+  if (unit_bits < bits || unit_bits > bits + kContinuousExtraBits) bad("invalid grid");
+  if (level_count < 1 || level_count > kMaxLevels) bad("invalid number of levels");
+  std::vector<int32_t> table(level_count);
+  for (auto& s : table) {
+    const uint32_t v = r.u32();
+    if (v < 1 || v > (1u << 24)) bad("invalid step");
+    s = static_cast<int32_t>(v);
+  }
+  for (size_t i = 1; i < table.size(); ++i)
+    if (table[i] <= table[i - 1]) bad("steps not increasing");
+  Grid grid;
+  grid.unit_bits = unit_bits;
+  for (int k = 0; k < 3; ++k) grid.origin[k] = r.f64();
+  grid.L = r.f64();
+  if (!grid.origin.allFinite() || !std::isfinite(grid.L) || !(grid.L > 0)) bad("invalid grid");
+  const uint32_t nv = r.u32(), nf = r.u32(), nd = r.u32(), nc = r.u32();
+  const uint32_t len_conn = r.u32(), len_side = r.u32(), len_geom = r.u32();
+  constexpr uint32_t kMaxCount = 1u << 28;
+  if (nv > kMaxCount || nf > kMaxCount || nd > kMaxCount || nc > nf) bad("invalid counts");
+  if (nv > 3 * static_cast<uint64_t>(nf)) bad("more vertices than the faces can hold");
+  const uint64_t payload = static_cast<uint64_t>(len_conn) + len_side + len_geom;
+  const uint64_t expected = r.pos() + payload + 4;
+  if (bytes.size() < expected) bad("truncated");
+  if (bytes.size() > expected) bad("trailing bytes after the stream");
+  if (options.verify_checksum) {
+    const auto body = bytes.first(bytes.size() - 4);
+    const auto tail = bytes.last(4);
+    const uint32_t stored = static_cast<uint32_t>(tail[0]) | static_cast<uint32_t>(tail[1]) << 8 |
+                            static_cast<uint32_t>(tail[2]) << 16 |
+                            static_cast<uint32_t>(tail[3]) << 24;
+    if (crc32(body) != stored) bad("checksum mismatch (corrupt data)");
+  }
+  // A highly compressible stream can still hold at most a few thousand symbols per byte;
+  // refusing counts beyond that bounds what a forged header can make the decoder allocate.
+  if (static_cast<uint64_t>(nf) > 4096 * (payload + 1)) bad("counts too large for the stream");
+
+  const size_t start = r.pos();
+  const auto conn = bytes.subspan(start, len_conn);
+  const auto side = bytes.subspan(start + len_conn, len_side);
+  const auto geom = bytes.subspan(start + len_conn + len_side, len_geom);
+  detail::RangeDecoder conn_dec(conn), side_dec(side), geom_dec(geom);
+  const detail::ConnectivityCounts counts{static_cast<int32_t>(nv), static_cast<int32_t>(nf),
+                                          static_cast<int32_t>(nd), static_cast<int32_t>(nc)};
+  TriMesh out;
+  out.F = detail::decode_connectivity(conn_dec, counts);
+  const detail::GeometryParams params{static_cast<Predictor>(predictor), table};
+  const detail::IntPositions Q =
+      detail::decode_geometry(out.F, static_cast<int32_t>(nv), params, geom_dec, side_dec);
+  const double unit = grid.unit(), centre = 0.5 * table[0];
+  out.V.resize(nv, 3);
+  for (uint32_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) out.V(i, k) = grid.origin[k] + (Q(i, k) + centre) * unit;
+  return out;
+}
+
+}  // namespace asperity

@@ -1,0 +1,182 @@
+// The whole codec: round trips within half a step, deterministic bytes, the stream's safety
+// against truncation and bit flips, and the adaptive modes' size.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "asperity/clustering.h"
+#include "asperity/codec.h"
+#include "asperity/errors.h"
+#include "shapes.h"
+
+namespace asperity {
+namespace {
+
+using namespace shapes;
+
+std::array<int32_t, 3> canonical(int32_t a, int32_t b, int32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
+
+// Decodes and checks: faces are the input's under the reported vertex map, and every
+// coordinate is within half the vertex's step of the input.
+TriMesh check_round_trip(const TriMesh& mesh, const CodecOptions& options) {
+  CodecReport rep;
+  const std::vector<uint8_t> bytes = encode_mesh(mesh, options, &rep);
+  EXPECT_EQ(static_cast<int64_t>(bytes.size()), rep.bytes);
+  const TriMesh out = decode_mesh(bytes);
+  EXPECT_EQ(out.V.rows(), rep.vertices);
+  EXPECT_EQ(out.F.rows(), rep.faces);
+  std::vector<std::array<int32_t, 3>> expected, got;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    expected.push_back(canonical(mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)));
+  auto src = [&](int32_t v) { return rep.source_vertex[static_cast<size_t>(v)]; };
+  for (Eigen::Index f = 0; f < out.F.rows(); ++f)
+    got.push_back(canonical(src(out.F(f, 0)), src(out.F(f, 1)), src(out.F(f, 2))));
+  std::sort(expected.begin(), expected.end());
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, expected);
+  if (mesh.F.rows() == 0) return out;
+  const double L = bounding_box(mesh).max_side();
+  double worst = 0;
+  for (Eigen::Index v = 0; v < out.V.rows(); ++v) {
+    const double half = 0.5 * rep.step[static_cast<size_t>(v)] * L;
+    for (int k = 0; k < 3; ++k) {
+      const double err = std::abs(out.V(v, k) - mesh.V(src(static_cast<int32_t>(v)), k));
+      worst = std::max(worst, err / half);
+    }
+  }
+  EXPECT_LE(worst, 1.0 + 1e-9);
+  return out;
+}
+
+TriMesh bumpy_sphere(int n) {
+  TriMesh m = geodesic_sphere(n, 0.5);
+  // Bumps on one cap only: a rough region next to a smooth one.
+  displace(
+      m, 0.004, bump_field(0.05, 7), [](const Eigen::Vector3d& p) { return p.normalized(); },
+      [](const Eigen::Vector3d& p) { return p.z() > 0.25; });
+  return m;
+}
+
+TEST(Codec, StaticRoundTripOnShapes) {
+  check_round_trip(geodesic_sphere(12), {});
+  check_round_trip(grid(15), {});
+  check_round_trip(cylinder(1, 3, 20, 8), {.bits = 8});
+  check_round_trip(cube(6), {.bits = 16});
+  check_round_trip(geodesic_sphere(6), {.bits = 12, .predictor = Predictor::Previous});
+}
+
+TEST(Codec, EmptyAndSingleTriangle) {
+  TriMesh empty;
+  const TriMesh e = check_round_trip(empty, {});
+  EXPECT_EQ(e.V.rows(), 0);
+  TriMesh tri;
+  tri.V.resize(4, 3);
+  tri.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5;  // the last vertex is unreferenced
+  tri.F.resize(1, 3);
+  tri.F << 0, 1, 2;
+  CodecReport rep;
+  const TriMesh out = decode_mesh(encode_mesh(tri, {}, &rep));
+  EXPECT_EQ(out.V.rows(), 3);
+  EXPECT_EQ(rep.dropped_vertices, 1);
+}
+
+TEST(Codec, AdaptiveModesRoundTripAndShrink) {
+  const TriMesh m = bumpy_sphere(40);
+  CodecReport st, two, cont;
+  const auto b_static = encode_mesh(m, {}, &st);
+  check_round_trip(m, {.mode = QuantizationMode::TwoLevel});
+  check_round_trip(m, {.mode = QuantizationMode::Continuous});
+  encode_mesh(m, {.mode = QuantizationMode::TwoLevel}, &two);
+  encode_mesh(m, {.mode = QuantizationMode::Continuous}, &cont);
+  EXPECT_GT(two.coarse_vertices, 0);
+  EXPECT_LT(two.coarse_vertices, two.vertices / 2);  // only the bumpy cap is coarse
+  EXPECT_LT(two.bytes_geometry, st.bytes_geometry);
+  EXPECT_GT(two.max_error, st.max_error);
+}
+
+TEST(Codec, Deterministic) {
+  const TriMesh m = bumpy_sphere(20);
+  for (const auto mode :
+       {QuantizationMode::Static, QuantizationMode::TwoLevel, QuantizationMode::Continuous}) {
+    const auto a = encode_mesh(m, {.mode = mode, .threads = 1});
+    const auto b = encode_mesh(m, {.mode = mode, .threads = 2});
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST(Codec, EveryTruncationFails) {
+  const TriMesh m = geodesic_sphere(5);
+  const auto bytes = encode_mesh(m, {.mode = QuantizationMode::TwoLevel});
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    const std::span<const uint8_t> cut(bytes.data(), n);
+    EXPECT_THROW(decode_mesh(cut), FormatError) << n;
+    EXPECT_THROW(decode_mesh(cut, {.verify_checksum = false}), FormatError) << n;
+  }
+}
+
+TEST(Codec, BitFlipsAreDetectedOrHarmless) {
+  const TriMesh m = cube(5);
+  const auto bytes = encode_mesh(m, {});
+  uint64_t state = 99;
+  int decoded_unchecked = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    auto corrupt = bytes;
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const size_t pos = (state >> 33) % corrupt.size();
+    corrupt[pos] ^= static_cast<uint8_t>(1u << ((state >> 20) & 7));
+    // With the checksum every flip is caught.
+    EXPECT_THROW(decode_mesh(corrupt), FormatError);
+    // Without it the inner decoders must still fail cleanly or return some mesh.
+    try {
+      decode_mesh(corrupt, {.verify_checksum = false});
+      ++decoded_unchecked;
+    } catch (const FormatError&) {
+    }
+  }
+  EXPECT_LT(decoded_unchecked, 2000);
+}
+
+TEST(Codec, RejectsBadOptionsAndInput) {
+  const TriMesh m = geodesic_sphere(2);
+  EXPECT_THROW(encode_mesh(m, {.bits = 3}), InvalidInput);
+  EXPECT_THROW(encode_mesh(m, {.bits = 11, .mode = QuantizationMode::TwoLevel, .rough_bits = 12}),
+               InvalidInput);
+  TriMesh nan = m;
+  nan.V(0, 0) = std::nan("");
+  EXPECT_THROW(encode_mesh(nan, {}), InvalidInput);
+  const std::vector<uint8_t> junk = {'A', 'S', 'P', 'M', 9, 9, 9};
+  EXPECT_THROW(decode_mesh(junk), FormatError);
+}
+
+TEST(Clustering, MrfMakesClassesCoherent) {
+  // A noisy step field on a grid: K-means labels follow the noise, the MRF the step.
+  TriMesh g = grid(40);
+  std::vector<double> y(static_cast<size_t>(g.V.rows()));
+  uint64_t s = 5;
+  for (Eigen::Index v = 0; v < g.V.rows(); ++v) {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    const double noise = (static_cast<double>(s >> 11) / 9007199254740992.0 - 0.5) * 1.6;
+    y[static_cast<size_t>(v)] = (g.V(v, 0) > 0.5 ? 1.0 : 0.0) + noise;
+  }
+  auto wrong = [&](const TwoClasses& c) {
+    int64_t n = 0;
+    for (Eigen::Index v = 0; v < g.V.rows(); ++v)
+      n += c.rough[static_cast<size_t>(v)] != (g.V(v, 0) > 0.5 ? 1 : 0);
+    return n;
+  };
+  const TwoClasses km = two_means(y);
+  const TwoClasses mrf = mrf_two_classes(g, y);
+  EXPECT_LT(wrong(mrf), wrong(km) / 3) << wrong(km);
+  EXPECT_EQ(wrong(mrf_two_classes(g, y, {.beta = 0})), wrong(km));
+}
+
+}  // namespace
+}  // namespace asperity
