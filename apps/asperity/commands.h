@@ -14,5 +14,9 @@ int run_experiment(int argc, char** argv);
 int run_segment(int argc, char** argv);
 int run_watermark(int argc, char** argv);
 int run_attack(int argc, char** argv);
+/// `asperity compress`, `decompress` and `experiment compression` (codec_commands.cpp).
+int run_compress(int argc, char** argv);
+int run_decompress(int argc, char** argv);
+int run_compression_experiment(int argc, char** argv);
 
 }  // namespace asperity::cli

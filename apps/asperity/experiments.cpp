@@ -1227,6 +1227,7 @@ int run_experiment(int argc, char** argv) {
   if (name == "simplification") return run_simplification(argc, argv);
   if (name == "estimators") return run_estimators(argc, argv);
   if (name == "watermark") return run_watermark_experiment(argc, argv);
+  if (name == "compression") return run_compression_experiment(argc, argv);
   throw UsageError("unknown experiment '" + name +
                    "' (masking, simplification, estimators or watermark)");
 }

@@ -30,6 +30,9 @@ usage:
   asperity watermark extract ORIGINAL SUSPECT --key K
                                                   the 64 bits (non-blind)
   asperity attack INPUT -o OUT --noise E|...      seeded attacks on a watermarked mesh
+  asperity compress INPUT -o OUT.asp [--mode M]   roughness-adaptive mesh codec
+  asperity decompress IN.asp -o OUT.ply           decode an .asp stream
+  asperity experiment compression MESH... -o DIR  the codec against Draco and meshoptimizer
   asperity COMMAND --help                         the options of a command
   asperity --version
 
@@ -65,6 +68,8 @@ int main(int argc, char** argv) {
     if (command == "segment") return cli::run_segment(argc, argv);
     if (command == "watermark") return cli::run_watermark(argc, argv);
     if (command == "attack") return cli::run_attack(argc, argv);
+    if (command == "compress") return cli::run_compress(argc, argv);
+    if (command == "decompress") return cli::run_decompress(argc, argv);
     throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
   } catch (const cli::UsageError& e) {
     std::fprintf(stderr, "asperity: error: %s\n", e.what());
