@@ -29,11 +29,12 @@ enum class Predictor : uint8_t {
 
 struct CodecOptions {
   /// Precision of smooth regions: step L / 2^bits, L the largest bounding-box side. Default
-  /// 11 (the paper); range [4, 24].
+  /// 11 (the paper); range [4, 20].
   int bits = 11;
   QuantizationMode mode = QuantizationMode::Static;
   /// Coarsest precision of the adaptive modes (rough class of `two-level`, bound of
-  /// `continuous`). Default 9 (the paper); range [2, bits].
+  /// `continuous`). Default 9 (the paper); range [2, bits], and at least bits - 7 for
+  /// `continuous`. Ignored by `static`.
   int rough_bits = 9;
   Predictor predictor = Predictor::Parallelogram;
   /// Roughness scale eps of the adaptive modes, fraction of L. Default 0.01; range (0, 0.25].
@@ -41,8 +42,9 @@ struct CodecOptions {
   /// Potts weight beta of the Markov random field that regularises the two classes
   /// (Lavoué & Wolf 2008). Default 1; range [0, 100]; 0 gives plain K-means.
   double mrf_beta = 1.0;
-  /// Continuous mode: exponent gamma of the masking model step ~ (R / R_t)^gamma (see
-  /// docs/compression.md). Default 1; range (0, 4].
+  /// Continuous mode: exponent gamma of the masking model, log2(step / smooth step) =
+  /// (bits - rough_bits) t^gamma with t the roughness's position between the smooth and rough
+  /// class centres, clamped to [0, 1] (see docs/compression.md). Default 1; range (0, 4].
   double masking_exponent = 1.0;
   /// Worker threads for the roughness map (0 = all cores). The stream does not depend on it.
   int threads = 0;

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <string>
 
+#include "asperity/adjacency.h"
 #include "asperity/clustering.h"
 #include "asperity/codec.h"
 #include "asperity/errors.h"
@@ -24,9 +25,9 @@ namespace {
 constexpr std::array<uint8_t, 4> kMagic = {'A', 'S', 'P', 'M'};
 constexpr uint8_t kVersion = 1;
 constexpr int kMaxLevels = 16;
-// Continuous mode: four levels per bit (steps 2^(j/4) of the smooth step), on a grid four
-// times finer than the smooth step so that the steps are integers.
-constexpr int kContinuousLevelsPerBit = 4;
+// Continuous mode: two levels per bit (steps 2^(j/2) of the smooth step, rounded), on a grid
+// four times finer than the smooth step so that the steps are integers (4, 6, 8, 11, 16...).
+constexpr int kContinuousLevelsPerBit = 2;
 constexpr int kContinuousExtraBits = 2;
 
 constexpr std::array<uint32_t, 256> make_crc_table() {
@@ -100,8 +101,8 @@ void check_options(const CodecOptions& o) {
   if (o.bits < 4 || o.bits > 20) throw InvalidInput("codec: bits must be in [4, 20]");
   if (o.mode != QuantizationMode::Static && (o.rough_bits < 2 || o.rough_bits > o.bits))
     throw InvalidInput("codec: rough_bits must be in [2, bits]");
-  if (o.bits - o.rough_bits > 3 && o.mode == QuantizationMode::Continuous)
-    throw InvalidInput("codec: continuous mode allows at most 3 bits between bits and rough_bits");
+  if (o.bits - o.rough_bits > 7 && o.mode == QuantizationMode::Continuous)
+    throw InvalidInput("codec: continuous mode allows at most 7 bits between bits and rough_bits");
   if (!(o.scale > 0 && o.scale <= 0.25)) throw InvalidInput("codec: scale must be in (0, 0.25]");
   if (!(o.mrf_beta >= 0 && o.mrf_beta <= 100))
     throw InvalidInput("codec: mrf_beta must be in [0, 100]");
@@ -146,19 +147,35 @@ std::vector<uint8_t> levels_for(const TriMesh& mesh, std::span<const double> rou
     for (size_t v = 0; v < n; ++v) level[v] = c.rough[v];
     return level;
   }
-  // Continuous: masking model. Below the rough/smooth threshold R_t of the 2-means split the
-  // smooth step is kept; above it the tolerated step grows like (R / R_t)^gamma (threshold
-  // elevation by the masker, a power law as in contrast masking), up to the coarsest step.
-  // The level is rounded down so the step never exceeds the model.
-  const TwoClasses c = two_means(roughness);
-  const double threshold = 0.5 * (c.smooth_centre + c.rough_centre);
-  if (!(threshold > 0)) return level;
+  // Continuous: masking model. The roughness is first averaged over the 1-ring twice (the
+  // raw map is noisy at the scale of an edge, and a noisy level map costs side information).
+  // Between the centres R_s and R_r of the smooth and rough 2-means classes, the step's
+  // exponent grows linearly with the roughness, (bits - rough_bits) t^gamma with
+  // t = (R - R_s) / (R_r - R_s) clamped to [0, 1], rounded to the nearest half bit: regions as
+  // smooth as the smooth class keep the smooth step, regions as rough as the rough class get
+  // the coarsest, and the transition is gradual instead of the two-level mode's cut at the
+  // midpoint. Variants measured before this choice are in docs/compression.md.
+  std::vector<double> r(roughness.begin(), roughness.end());
+  {
+    const Adjacency adj = build_adjacency(mesh);
+    std::vector<double> tmp(n);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (size_t v = 0; v < n; ++v) {
+        double sum = r[v];
+        const auto nb = adj.neighbors_of(static_cast<int32_t>(v));
+        for (const int32_t w : nb) sum += r[static_cast<size_t>(w)];
+        tmp[v] = sum / static_cast<double>(nb.size() + 1);
+      }
+      r.swap(tmp);
+    }
+  }
+  const TwoClasses c = two_means(r);
+  const double span = c.rough_centre - c.smooth_centre;
+  if (!(span > 0)) return level;
   const int top = static_cast<int>(level_count) - 1;
   for (size_t v = 0; v < n; ++v) {
-    const double r = roughness[v] / threshold;
-    if (!(r > 1)) continue;
-    const double bits_coarser = o.masking_exponent * std::log2(r);
-    const int j = static_cast<int>(std::floor(bits_coarser * kContinuousLevelsPerBit));
+    const double t = std::clamp((r[v] - c.smooth_centre) / span, 0.0, 1.0);
+    const int j = static_cast<int>(std::floor(std::pow(t, o.masking_exponent) * top + 0.5));
     level[v] = static_cast<uint8_t>(std::clamp(j, 0, top));
   }
   return level;

@@ -36,15 +36,19 @@ void fail(const char* what) {
   throw FormatError(msg);
 }
 
-// Operation models: one adaptive model per pair of previous operations (order-2 context).
+// Operation models. The context is the previous operation and how many coded faces already
+// surround the gate's two vertices: a vertex of valence ~6 with five coded faces is about to
+// be closed (R at y, L at x), one with a single face about to grow (C).
 struct OpCoder {
-  std::vector<SymbolModel> models = std::vector<SymbolModel>(kOps * kOps, SymbolModel(kOps));
-  int prev1 = kC, prev2 = kC;
-  SymbolModel& model() { return models[static_cast<size_t>(prev2 * kOps + prev1)]; }
-  void push(int op) {
-    prev2 = prev1;
-    prev1 = op;
+  static constexpr int kCount = 8;
+  std::vector<SymbolModel> models =
+      std::vector<SymbolModel>(static_cast<size_t>(kOps * kCount * kCount), SymbolModel(kOps));
+  int prev1 = kC;
+  SymbolModel& model(int coded_at_x, int coded_at_y) {
+    const int cx = std::min(coded_at_x, kCount - 1), cy = std::min(coded_at_y, kCount - 1);
+    return models[static_cast<size_t>((prev1 * kCount + cy) * kCount + cx)];
   }
+  void push(int op) { prev1 = op; }
   IntModel split_offset, merge_index, merge_offset;
 };
 
@@ -228,6 +232,13 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
   };
 
   OpCoder coder;
+  std::vector<uint8_t> coded_faces_at(static_cast<size_t>(all_vertices), 0);
+  auto count_face = [&](int32_t a, int32_t b, int32_t c) {
+    for (const int32_t v : {a, b, c}) {
+      uint8_t& n = coded_faces_at[static_cast<size_t>(v)];
+      if (n < 255) ++n;
+    }
+  };
   for (int32_t f0 = 0; f0 < mesh.real_faces; ++f0) {
     if (face_done[static_cast<size_t>(f0)]) continue;
     ++out.components;
@@ -239,6 +250,8 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
     }
     emit_face(faces[static_cast<size_t>(f0)][0], faces[static_cast<size_t>(f0)][1],
               faces[static_cast<size_t>(f0)][2]);
+    count_face(faces[static_cast<size_t>(f0)][0], faces[static_cast<size_t>(f0)][1],
+               faces[static_cast<size_t>(f0)][2]);
     int32_t cur = static_cast<int32_t>(loops.size());
     const int32_t e0 = make(3 * f0, cur), e1 = make(3 * f0 + 1, cur), e2 = make(3 * f0 + 2, cur);
     link(e0, e1);
@@ -295,9 +308,11 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
         check(t >= 0, "no loop element around a coded vertex");
         op = el[static_cast<size_t>(t)].loop == cur ? kS : kM;
       }
-      coder.model().encode(enc, op);
+      coder.model(coded_faces_at[static_cast<size_t>(x)], coded_faces_at[static_cast<size_t>(y)])
+          .encode(enc, op);
       coder.push(op);
       emit_face(y, x, z);
+      count_face(x, y, z);
 
       switch (op) {
         case kC:
@@ -454,12 +469,24 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
     el[static_cast<size_t>(a)].next = b;
     el[static_cast<size_t>(b)].prev = a;
   };
+  // Coded faces per vertex, real and dummy, appended as the vertices appear (so a forged
+  // header cannot make the decoder allocate more than the stream decodes).
+  std::vector<uint8_t> real_count, dummy_count;
   auto new_real = [&] {
     if (next_real >= V) fail("more vertices than the header states");
+    real_count.push_back(0);
     return next_real++;
   };
+  auto count_of = [&](int32_t v) -> uint8_t& {
+    return v < V ? real_count[static_cast<size_t>(v)] : dummy_count[static_cast<size_t>(v - V)];
+  };
+  auto coded_at = [&](int32_t v) -> int { return count_of(v); };
   auto face = [&](int32_t a, int32_t b, int32_t c) {
     if (a == b || b == c || a == c) fail("degenerate face");
+    for (const int32_t v : {a, b, c}) {
+      uint8_t& n = count_of(v);
+      if (n < 255) ++n;
+    }
     if (++faces_seen > face_limit + counts.components) fail("too many faces");
     if (a < V && b < V && c < V) {
       if (faces_out >= F) fail("more faces than the header states");
@@ -486,12 +513,12 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
     loops.push_back({e0, 3});
     while (cur >= 0) {
       if (dec.overrun()) fail("truncated");
-      const int op = coder.model().decode(dec);
-      coder.push(op);
       Loop& L = loops[static_cast<size_t>(cur)];
       const int32_t g = L.gate;
       const int32_t p = el[static_cast<size_t>(g)].prev, n1 = el[static_cast<size_t>(g)].next;
       const int32_t x = el[static_cast<size_t>(g)].v, y = el[static_cast<size_t>(n1)].v;
+      const int op = coder.model(coded_at(x), coded_at(y)).decode(dec);
+      coder.push(op);
       switch (op) {
         case kC:
         case kD: {
@@ -500,6 +527,7 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
             z = new_real();
           } else {
             if (next_dummy >= D) fail("more dummy vertices than the header states");
+            dummy_count.push_back(0);
             z = V + next_dummy++;
           }
           face(y, x, z);
