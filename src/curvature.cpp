@@ -79,6 +79,10 @@ double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
       throw InvalidInput("curvature: radius_absolute must be a positive finite length");
     return options.radius_absolute;
   }
+  if (options.rule == RadiusRule::HalfScale)
+    throw InvalidInput(
+        "curvature: RadiusRule::HalfScale needs a roughness scale (use compute_roughness, or "
+        "Fixed with radius = scale / 2)");
   if (!(options.radius > 0 && options.radius <= 1))
     throw InvalidInput("curvature: radius must be in (0, 1] (a fraction of L), got " +
                        std::to_string(options.radius));

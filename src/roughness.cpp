@@ -60,9 +60,16 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   const Adjacency adjacency = build_adjacency(unit);
 
   Roughness r;
-  CurvatureOptions copt = o.curvature;
+  r.mean_edge = mean_edge_length(unit.V, adjacency);
+  CurvatureOptions resolved = o.curvature;
+  if (resolved.rule == RadiusRule::HalfScale) {  // rho tied to eps (docs/experiments.md §2)
+    resolved.rule = RadiusRule::Fixed;
+    resolved.radius = o.scale / 2;
+    r.windows_below_ring = resolved.radius_absolute == 0 && r.mean_edge > 2 * o.scale;
+  }
+  CurvatureOptions copt = resolved;
   copt.directions = false;
-  copt.radius_absolute = curvature_radius(unit, adjacency, o.curvature);
+  copt.radius_absolute = curvature_radius(unit, adjacency, resolved);
   r.curvature_radius = copt.radius_absolute;
 
   auto t0 = Clock::now();

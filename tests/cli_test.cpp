@@ -133,6 +133,46 @@ TEST_F(Cli, RoughnessWritesPlyCsvJson) {
   EXPECT_EQ(file_count(), 4u) << "temporary files left behind";
 }
 
+// --radius-rule: scale (rho = eps/2) by default; --curvature-radius alone means fixed; auto is
+// the paper's rule. A mesh whose mean edge (0.075 L here) exceeds 2 eps gets a warning under
+// the default rule only.
+TEST_F(Cli, RoughnessRadiusRules) {
+  const std::string in = path("sphere.off"), out = path("r.ply"), json = path("r.json");
+  const auto rough = [&](const std::string& opts) {
+    return run("roughness " + in + " -o " + out + " --json " + json + " " + opts);
+  };
+  Result r = rough("--scale 0.1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  std::string j = slurp(json);
+  EXPECT_NE(j.find("\"radius_rule\": \"scale\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"curvature_radius\": 0.05,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"mean_edge\""), std::string::npos) << j;
+
+  r = rough("--scale 0.1 --curvature-radius 0.03");
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = slurp(json);
+  EXPECT_NE(j.find("\"radius_rule\": \"fixed\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"curvature_radius\": 0.03,"), std::string::npos) << j;
+
+  r = rough("--scale 0.02");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: " + in + ": mean edge length"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--radius-rule auto"), std::string::npos) << r.out;
+  EXPECT_EQ(rough("--scale 0.02 --quiet").out, "");
+  r = rough("--scale 0.02 --radius-rule auto");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  EXPECT_NE(slurp(json).find("\"radius_rule\": \"auto\""), std::string::npos);
+
+  for (const char* bad : {"--radius-rule scale --curvature-radius 0.01", "--radius-rule magic"}) {
+    r = rough(bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("--radius-rule"), std::string::npos) << bad << ": " << r.out;
+  }
+  EXPECT_EQ(run("curvature " + in + " -o " + out + " --radius-rule scale").code, 2);
+}
+
 TEST_F(Cli, RoughnessMethodGl) {
   const Result r =
       run("roughness " + path("sphere.off") + " -o " + path("g.ply") + " --method gl --csv " +

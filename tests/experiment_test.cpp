@@ -254,10 +254,13 @@ TEST_F(Experiment, SimplificationFollowsTheTargets) {
 }
 
 // Fig. 10: one PLY map per estimator, on the input's vertices, with the roughness property.
+// The exact zeros on the smooth part need the paper's rule (rho >= h): this sphere's mean
+// edge h is about eps = 0.05 L, so the default rho = eps/2 = h/2 sees only the incident edges
+// and the triangulation leaves small non-zero R on the smooth part.
 TEST_F(Experiment, EstimatorsWriteOneMapEach) {
   write_mesh(path("sphere.off"), bumpy_cap_sphere(12));
   const Result r = run("experiment estimators " + path("sphere.off") + " -o " + path("out") +
-                       " --scale 0.05 --quiet");
+                       " --scale 0.05 --radius-rule auto --quiet");
   ASSERT_EQ(r.code, 0) << r.out;
   const FlatJson j(slurp(path("out/results.json")));
   EXPECT_EQ(j.text("experiment"), "estimators");

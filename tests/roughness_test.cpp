@@ -7,6 +7,7 @@
 
 #include "asperity/adjacency.h"
 #include "asperity/colormap.h"
+#include "asperity/errors.h"
 #include "asperity/threads.h"
 #include "shapes.h"
 
@@ -93,29 +94,100 @@ TEST(Roughness, RoughCapAtTwoResolutions) {
 }
 
 // The paper's edge-versus-roughness claim: a cube with sharp edges and one bumpy face is rough
-// on that face and nearly zero along its sharp edges.
+// on that face and nearly zero along its sharp edges. Default rule (rho = eps/2 = 0.025), mean
+// edge 1/60 < eps; the paper's rule (rho = h) must separate them too.
 TEST(Roughness, NoisyFaceVersusSharpEdges) {
-  TriMesh cube = shapes::cube(60);  // L = 1, edge length 1/60
-  const auto field = shapes::bump_field(0.08, 9);
-  shapes::displace(
-      cube, 0.006, field, [](const Eigen::Vector3d&) { return Eigen::Vector3d(0, 0, 1); },
-      [](const Eigen::Vector3d& p) {
-        return p.z() > 0.499 && std::abs(p.x()) < 0.4 && std::abs(p.y()) < 0.4;
-      });
+  for (const RadiusRule rule : {RadiusRule::HalfScale, RadiusRule::AtLeastMeanEdge}) {
+    TriMesh cube = shapes::cube(60);  // L = 1, edge length 1/60
+    const auto field = shapes::bump_field(0.08, 9);
+    shapes::displace(
+        cube, 0.006, field, [](const Eigen::Vector3d&) { return Eigen::Vector3d(0, 0, 1); },
+        [](const Eigen::Vector3d& p) {
+          return p.z() > 0.499 && std::abs(p.x()) < 0.4 && std::abs(p.y()) < 0.4;
+        });
+    RoughnessOptions o;
+    o.scale = 0.05;
+    o.curvature.rule = rule;
+    const Roughness r = roughness_of(cube, o);
+    EXPECT_FALSE(r.windows_below_ring);
+    const double face = mean_where(cube, r.roughness, [](const Eigen::Vector3d& p) {
+      return p.z() > 0.45 && std::abs(p.x()) < 0.35 && std::abs(p.y()) < 0.35;
+    });
+    // Vertices within 0.02 of one of the eight cube edges away from the bumpy face.
+    const double edges = mean_where(cube, r.roughness, [](const Eigen::Vector3d& p) {
+      if (p.z() > 0.3) return false;
+      int near_faces = 0;
+      for (int k = 0; k < 3; ++k) near_faces += std::abs(p[k]) > 0.48;
+      return near_faces >= 2;
+    });
+    EXPECT_GT(face, 10 * edges) << "face " << face << " edges " << edges << " rule "
+                                << static_cast<int>(rule);
+  }
+}
+
+// The default radius rule ties rho to the scale (rho = eps/2, RadiusRule::HalfScale); the
+// paper's rule follows the mean edge length h. Roughness::windows_below_ring flags h > 2 eps.
+TEST(Roughness, DefaultRadiusIsHalfTheScale) {
+  const TriMesh m = shapes::geodesic_sphere(16, 0.5);  // L = 1 up to the polyhedral box
+  const double L = bounding_box(m).max_side();
+  const double h = shapes::mean_edge(m) / L;
   RoughnessOptions o;
-  o.scale = 0.05;
-  const Roughness r = roughness_of(cube, o);
-  const double face = mean_where(cube, r.roughness, [](const Eigen::Vector3d& p) {
-    return p.z() > 0.45 && std::abs(p.x()) < 0.35 && std::abs(p.y()) < 0.35;
-  });
-  // Vertices within 0.02 of one of the eight cube edges away from the bumpy face.
-  const double edges = mean_where(cube, r.roughness, [](const Eigen::Vector3d& p) {
-    if (p.z() > 0.3) return false;
-    int near_faces = 0;
-    for (int k = 0; k < 3; ++k) near_faces += std::abs(p[k]) > 0.48;
-    return near_faces >= 2;
-  });
-  EXPECT_GT(face, 10 * edges) << "face " << face << " edges " << edges;
+  o.scale = 0.04;
+  EXPECT_EQ(o.curvature.rule, RadiusRule::HalfScale);
+  const Roughness r = roughness_of(m, o);
+  EXPECT_DOUBLE_EQ(r.curvature_radius, 0.02);
+  EXPECT_NEAR(r.mean_edge, h, 1e-9);
+  EXPECT_LT(h, 2 * o.scale);
+  EXPECT_FALSE(r.windows_below_ring);
+  o.curvature.rule = RadiusRule::AtLeastMeanEdge;  // paper: max(0.005, h) = h here
+  EXPECT_NEAR(roughness_of(m, o).curvature_radius, h, 1e-9);
+  o.scale = 0.4 * h;  // h > 2 eps: flagged under the default rule only
+  o.curvature.rule = RadiusRule::HalfScale;
+  EXPECT_TRUE(roughness_of(m, o).windows_below_ring);
+  o.curvature.rule = RadiusRule::AtLeastMeanEdge;
+  EXPECT_FALSE(roughness_of(m, o).windows_below_ring);
+  // compute_curvature has no scale: the rule is refused there.
+  const Adjacency adj = build_adjacency(m);
+  EXPECT_THROW(compute_curvature(m, adj, {.rule = RadiusRule::HalfScale}), InvalidInput);
+}
+
+// docs/experiments.md §2 in miniature: the same bumpy cap at two resolutions (h = 0.0075 and
+// 0.015 L, both below eps = 0.02). The paper's rule doubles rho with h and blurs the bumps on
+// the coarse mesh; rho = eps/2 keeps the cap's mean and p99 closer to the fine mesh's, and the
+// cap stays far rougher than the smooth part under both rules.
+TEST(Roughness, DefaultRuleDriftsLessWithResolution) {
+  const auto field = shapes::bump_field(0.08, 3);
+  double mean[2][2], p99[2][2];  // [rule][resolution]
+  const RadiusRule rules[2] = {RadiusRule::HalfScale, RadiusRule::AtLeastMeanEdge};
+  for (int k = 0; k < 2; ++k) {
+    int i = 0;
+    for (const int n : {80, 40}) {  // 64,002 and 16,002 vertices
+      TriMesh m = shapes::geodesic_sphere(n, 0.5);
+      shapes::displace(
+          m, 0.004, field, [](const Eigen::Vector3d& p) { return p.normalized(); },
+          [](const Eigen::Vector3d& p) { return p.z() > 0.2; });
+      RoughnessOptions o;
+      o.scale = 0.02;
+      o.curvature.rule = rules[k];
+      const Roughness r = roughness_of(m, o);
+      EXPECT_FALSE(r.windows_below_ring);
+      std::vector<double> cap;
+      for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+        if (on_cap(Eigen::Vector3d(m.V.row(v).transpose()))) cap.push_back(r.roughness[v]);
+      mean[k][i] = mean_where(m, r.roughness, on_cap);
+      p99[k][i] = percentile(cap, 99);
+      const double smooth = mean_where(m, r.roughness, off_cap);
+      EXPECT_GT(mean[k][i], 10 * smooth) << "rule " << k << " n " << n;
+      ++i;
+    }
+  }
+  const auto drift = [](const double x[2]) { return std::abs(x[1] / x[0] - 1); };
+  // Measured: cap mean 0.734 / 0.632 (eps/2) vs 0.627 / 0.531 (paper), p99 1.58 / 1.37 vs
+  // 1.47 / 1.15 (fine / coarse): drifts 14 % vs 15 % (mean), 13 % vs 21 % (p99).
+  EXPECT_LT(drift(mean[0]), drift(mean[1]))
+      << mean[0][0] << " / " << mean[0][1] << " vs " << mean[1][0] << " / " << mean[1][1];
+  EXPECT_LT(drift(p99[0]), drift(p99[1]))
+      << p99[0][0] << " / " << p99[0][1] << " vs " << p99[1][0] << " / " << p99[1][1];
 }
 
 TEST(Roughness, MonotoneInNoiseAmplitude) {

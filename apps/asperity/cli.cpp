@@ -247,7 +247,50 @@ RadiusRule radius_rule(const Args& args) {
   const std::string rule = args.value("--radius-rule").value_or("auto");
   if (rule == "auto") return RadiusRule::AtLeastMeanEdge;
   if (rule == "fixed") return RadiusRule::Fixed;
+  if (rule == "scale")
+    throw UsageError("--radius-rule scale applies to roughness (rho = eps/2); use auto or fixed");
   throw UsageError("--radius-rule must be auto or fixed, got '" + rule + "'");
+}
+
+std::string roughness_radius_options(const Args& args, RoughnessOptions& ro) {
+  const auto radius = args.value("--curvature-radius");
+  const std::string rule = args.value("--radius-rule").value_or(radius ? "fixed" : "scale");
+  if (rule == "scale") {
+    if (radius)
+      throw UsageError(
+          "--curvature-radius does not apply to --radius-rule scale (rho = eps/2); use "
+          "--radius-rule fixed or auto");
+    ro.curvature.rule = RadiusRule::HalfScale;
+  } else if (rule == "auto") {
+    ro.curvature.rule = RadiusRule::AtLeastMeanEdge;
+  } else if (rule == "fixed") {
+    ro.curvature.rule = RadiusRule::Fixed;
+  } else {
+    throw UsageError("--radius-rule must be scale, auto or fixed, got '" + rule + "'");
+  }
+  ro.curvature.radius = args.number("--curvature-radius", 0.005, 1e-6, 1.0);
+  return rule;
+}
+
+const char* radius_rule_name(RadiusRule rule) {
+  switch (rule) {
+    case RadiusRule::AtLeastMeanEdge:
+      return "auto";
+    case RadiusRule::Fixed:
+      return "fixed";
+    case RadiusRule::HalfScale:
+      return "scale";
+  }
+  return "?";
+}
+
+void warn_below_ring(const std::string& input, const Roughness& r, double scale, bool quiet) {
+  if (quiet || !r.windows_below_ring) return;
+  std::fprintf(stderr,
+               "asperity: warning: %s: mean edge length %.3g L exceeds 2 x scale (%.3g L): the "
+               "windows are smaller than one ring and sharp edges may read as rough; use a larger "
+               "--scale or --radius-rule auto\n",
+               input.c_str(), r.mean_edge, 2 * scale);
 }
 
 void apply_threads(const Args& args) {

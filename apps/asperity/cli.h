@@ -14,6 +14,7 @@
 
 #include "asperity/curvature.h"
 #include "asperity/mesh.h"
+#include "asperity/roughness.h"
 
 namespace asperity::cli {
 
@@ -107,8 +108,20 @@ Loaded load(const std::string& path, bool quiet);
 /// Refuses a mesh with non-manifold edges or vertices (`why` ends the message).
 void require_manifold(const std::string& path, const MeshReport& report, const std::string& why);
 
-/// --radius-rule auto|fixed.
+/// --radius-rule auto|fixed (the curvature command; no scale there).
 RadiusRule radius_rule(const Args& args);
+
+/// The lavoue2009 curvature radius of --radius-rule scale|auto|fixed and --curvature-radius R
+/// into ro.curvature. scale (rho = eps/2) is the default; an explicit --curvature-radius without
+/// --radius-rule means fixed; --curvature-radius with --radius-rule scale is a usage error.
+/// Returns the rule's CLI name.
+std::string roughness_radius_options(const Args& args, RoughnessOptions& ro);
+
+/// The CLI name of a rule: scale, auto or fixed.
+const char* radius_rule_name(RadiusRule rule);
+
+/// Prints the one-line stderr warning of Roughness::windows_below_ring (unless quiet).
+void warn_below_ring(const std::string& input, const Roughness& r, double scale, bool quiet);
 
 /// --threads N (1-1024; absent: all cores).
 void apply_threads(const Args& args);

@@ -40,9 +40,10 @@ options:
                             --scale to --all-fields apply to lavoue2009 only
   --scale E                 scale eps, fraction of L; smoothing window eps, kav window
                             2 eps [default 0.01, range (0, 0.25]]
-  --curvature-radius R      curvature ball radius, fraction of L [default 0.005, (0, 1]]
-  --radius-rule RULE        auto: at least the mean edge length; fixed: exactly R
-                            [default auto]
+  --radius-rule RULE        curvature ball radius rho: scale: eps/2 (default); auto:
+                            max(R, mean edge length), the paper's rule; fixed: exactly R
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]; alone it
+                            means --radius-rule fixed
   --smoothing VARIANT       robust: curve-weighted, normal-only steps; literal: eqs. 4-5
                             of the paper as written [default robust]
   --iterations N            Taubin (lambda, mu) iterations [default 5, range 0-1000]
@@ -119,6 +120,9 @@ options:
   --rms R                   RMS vertex displacement, fraction of L (required, (0, 0.1])
   --seed S                  noise seed [default 1]; the same seed gives the same output
   --scale E                 roughness scale eps, fraction of L [default 0.01, (0, 0.25]]
+  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
+                            max(R, mean edge)) or fixed (R); see asperity roughness --help
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
   --json FILE               classes, amplitude, achieved RMS
   --threads N               threads [default: all cores]
   --quiet                   no warnings on stderr
@@ -218,8 +222,7 @@ int run_roughness(int argc, char** argv) {
   const bool quiet = args.flag("--quiet");
   RoughnessOptions opt;
   opt.scale = args.number("--scale", 0.01, 1e-6, 0.25);
-  opt.curvature.radius = args.number("--curvature-radius", 0.005, 1e-6, 1.0);
-  opt.curvature.rule = radius_rule(args);
+  const std::string rule = roughness_radius_options(args, opt);
   opt.smoothing.iterations = args.integer("--iterations", 5, 0, 1000);
   opt.smoothing.fix_boundary = args.flag("--fix-boundary");
   const std::string variant = args.value("--smoothing").value_or("robust");
@@ -243,6 +246,7 @@ int run_roughness(int argc, char** argv) {
   opt.progress = [&](const char* stage, double f) { progress(stage, f); };
   const Loaded in = load(input, quiet);
   const Roughness r = compute_roughness(in.mesh, opt);
+  warn_below_ring(input, r, opt.scale, quiet);
 
   std::vector<ScalarField> fields = {{"roughness", span_of(r.roughness)},
                                      {"quality", span_of(r.roughness)}};
@@ -272,6 +276,8 @@ int run_roughness(int argc, char** argv) {
         .add("scale", opt.scale)
         .add("scale_absolute", opt.scale * L)
         .add("curvature_radius", r.curvature_radius)
+        .add("radius_rule", rule)
+        .add("mean_edge", r.mean_edge)
         .add("smoothing_variant", variant)
         .add("roughness", stats(span_of(r.roughness)))
         .add("smoothing", Json()
@@ -486,7 +492,8 @@ int run_compare(int argc, char** argv) {
 int run_mask_noise(int argc, char** argv) {
   if (wants_help(argc, argv)) return std::fputs(kMaskNoiseHelp, stdout), 0;
   const Args args(argc, argv, 2,
-                  {"-o", "--output", "--on", "--rms", "--seed", "--scale", "--json", "--threads"},
+                  {"-o", "--output", "--on", "--rms", "--seed", "--scale", "--radius-rule",
+                   "--curvature-radius", "--json", "--threads"},
                   {"--quiet"});
   const std::string input = single_input(args);
   const bool quiet = args.flag("--quiet");
@@ -502,6 +509,7 @@ int run_mask_noise(int argc, char** argv) {
   mo.seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  const std::string rule = roughness_radius_options(args, ro);
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp_out = outputs.add(*out);
@@ -509,6 +517,7 @@ int run_mask_noise(int argc, char** argv) {
   const std::string tmp_json = json ? outputs.add(*json) : "";
   const Loaded in = load(input, quiet);
   const Roughness r = compute_roughness(in.mesh, ro);
+  warn_below_ring(input, r, ro.scale, quiet);
   const MaskNoiseResult noised = mask_noise(in.mesh, span_of(r.roughness), mo);
   write_mesh(tmp_out, TriMesh{noised.V, in.mesh.F});
   if (json) {
@@ -522,6 +531,8 @@ int run_mask_noise(int argc, char** argv) {
         .add("amplitude", noised.amplitude)
         .add("seed", static_cast<int64_t>(mo.seed))
         .add("scale", ro.scale)
+        .add("radius_rule", rule)
+        .add("curvature_radius", r.curvature_radius)
         .add("vertices", in.report.vertices)
         .add("noised_vertices", noised.noised_vertices)
         .add("classes", Json()

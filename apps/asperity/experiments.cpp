@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "asperity/attacks.h"
@@ -66,6 +67,9 @@ lower for the rough-noised version. Meshes must be manifold.
 options:
   -o, --output DIR          output folder (required; created if missing)
   --scale E                 roughness scale eps, fraction of L [default 0.01]
+  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
+                            max(R, mean edge)) or fixed (R); see asperity roughness --help
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
   --levels R,R,...          RMS levels, fractions of L [default 0.0005,0.001,0.002]
   --seed S                  noise seed [default 1]
   --samples N               surface samples per vertex of the RMS distance [default 10]
@@ -86,9 +90,9 @@ options:
   --targets N,N,...         target vertex counts [default 30000,20000,10000,5000]
   --fractions F,F,...       targets as fractions of each mesh's vertex count (instead)
   --scale E                 lavoue2009 scale eps, fraction of L [default 0.01]
-  --curvature-radius R      lavoue2009 curvature ball radius, fraction of L [default 0.005]
-  --radius-rule RULE        auto: at least the mean edge length; fixed: exactly R
-                            [default auto]
+  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
+                            max(R, mean edge)) or fixed (R); see asperity roughness --help
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
   --threads N               threads [default: all cores]
   --quiet                   no progress on stderr
 )";
@@ -102,6 +106,9 @@ clamped to the 1st-99th percentiles), histograms and a table of statistics.
 options:
   -o, --output DIR          output folder (required; created if missing)
   --scale E                 lavoue2009 scale eps, fraction of L [default 0.01]
+  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
+                            max(R, mean edge)) or fixed (R); see asperity roughness --help
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
   --threads N               threads [default: all cores]
   --quiet                   no progress on stderr
 )";
@@ -194,13 +201,18 @@ std::string output_dir(const Args& args) {
   return *o;
 }
 
-// Values of one estimator on one mesh (lavoue2009 through compute_roughness).
+// Values of one estimator on one mesh (lavoue2009 through compute_roughness, whose radius
+// and windows_below_ring flag go to `info` when given).
 Eigen::VectorXd estimate(const TriMesh& mesh, RoughnessMethod method, const RoughnessOptions& ro,
-                         double* curvature_radius = nullptr) {
+                         Roughness* info = nullptr) {
   if (method == RoughnessMethod::Lavoue2009) {
-    const Roughness r = compute_roughness(mesh, ro);
-    if (curvature_radius) *curvature_radius = r.curvature_radius;
-    return r.roughness;
+    Roughness r = compute_roughness(mesh, ro);
+    if (info) {
+      info->curvature_radius = r.curvature_radius;
+      info->mean_edge = r.mean_edge;
+      info->windows_below_ring = r.windows_below_ring;
+    }
+    return std::move(r.roughness);
   }
   return compute_estimator(mesh, method);
 }
@@ -393,7 +405,8 @@ struct NoisedVersion {
 int run_masking(int argc, char** argv) {
   if (wants_help(argc, argv, 3)) return std::fputs(kMaskingHelp, stdout), 0;
   const Args args(argc, argv, 3,
-                  {"-o", "--output", "--scale", "--levels", "--seed", "--samples", "--threads"},
+                  {"-o", "--output", "--scale", "--radius-rule", "--curvature-radius", "--levels",
+                   "--seed", "--samples", "--threads"},
                   {"--quiet"});
   const auto t_start = Clock::now();
   const std::vector<std::string> inputs = args.positional();
@@ -401,6 +414,7 @@ int run_masking(int argc, char** argv) {
   const std::string dir_path = output_dir(args);
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  const std::string rule = roughness_radius_options(args, ro);
   const std::vector<double> levels =
       number_list("--levels", args.value("--levels").value_or("0.0005,0.001,0.002"), 1e-12, 0.1);
   const auto seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
@@ -418,7 +432,8 @@ int run_masking(int argc, char** argv) {
 
   std::stringstream md;
   md << "# Masking experiment (Lavoue 2009, Table I)\n\n"
-     << "Roughness scale eps = " << fmt(ro.scale) << " L; noise seed " << seed
+     << "Roughness scale eps = " << fmt(ro.scale) << " L, curvature radius rule " << rule
+     << "; noise seed " << seed
      << "; noise U(-a, a) per coordinate on one 2-means class, a set so that the RMS vertex "
         "displacement over all vertices equals the level (fraction of L). MSDM2 is the "
         "symmetric value; RMS surf. is the symmetric RMS surface distance in L.\n\n";
@@ -438,6 +453,7 @@ int run_masking(int argc, char** argv) {
     const double L = in.report.bbox.max_side();
     progress(("masking: roughness of " + names[m]).c_str(), step++ / n_steps);
     const Roughness r = compute_roughness(in.mesh, ro);
+    warn_below_ring(inputs[m], r, ro.scale, quiet);
     const TwoClasses classes = two_means(span_of(r.roughness));
     md << "## " << names[m] << " (" << in.report.vertices << " vertices)\n\n"
        << "Classes: " << classes.rough_count << " rough ("
@@ -654,9 +670,7 @@ int run_simplification(int argc, char** argv) {
                                 args.value("--targets").value_or("30000,20000,10000,5000"), 4, 1e9);
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
-  ro.curvature.radius = args.number("--curvature-radius", 0.005, 1e-9, 1.0);
-  ro.curvature.rule = radius_rule(args);
-  const std::string rule = args.value("--radius-rule").value_or("auto");  // for the report
+  const std::string rule = roughness_radius_options(args, ro);  // also for the report
   const bool quiet = args.flag("--quiet");
   apply_threads(args);
   OutputDir dir(dir_path);
@@ -673,8 +687,10 @@ int run_simplification(int argc, char** argv) {
      << MESHOPTIMIZER_VERSION % 1000 / 10
      << " meshopt_simplify (edge collapse, quadric error, vertices kept in place), from the "
         "original mesh to each target. lavoue2009: eps = "
-     << fmt(ro.scale) << " L, curvature radius " << fmt(ro.curvature.radius) << " L, rule " << rule
-     << (rule == "auto" ? " (at least the mean edge length)" : " (exactly the radius)")
+     << fmt(ro.scale) << " L, curvature radius rule " << rule
+     << (rule == "scale"  ? " (rho = eps/2 = " + fmt(ro.scale / 2) + " L)"
+         : rule == "auto" ? " (rho = max(" + fmt(ro.curvature.radius) + " L, mean edge length))"
+                          : " (rho = " + fmt(ro.curvature.radius) + " L)")
      << ". Variations are relative to the first level: (x_level / x_first - 1) * 100.\n\n";
   Json meshes_json;
   const double n_steps = static_cast<double>(inputs.size() * targets.size());
@@ -699,22 +715,27 @@ int run_simplification(int argc, char** argv) {
       const Simplified s = simplify_to(in.mesh, target);
       const double L = bounding_box(s.mesh).max_side();
       const std::string label = std::to_string(s.mesh.V.rows()) + " v";
-      double rho = 0;
+      Roughness info;
       for (size_t k = 0; k < kAllMethods.size(); ++k) {
-        const Eigen::VectorXd v = estimate(s.mesh, kAllMethods[k], ro, k == 0 ? &rho : nullptr);
+        const Eigen::VectorXd v = estimate(s.mesh, kAllMethods[k], ro, k == 0 ? &info : nullptr);
         values[k].push_back({label, std::vector<double>(v.data(), v.data() + v.size())});
       }
+      const double rho = info.curvature_radius;
+      warn_below_ring(names[m] + " at " + label, info, ro.scale, quiet);
       const double edge = face_edge_mean(s.mesh) / L;
       achieved.push_back(s.mesh.V.rows());
       md << "| " << l << " | " << target << " | " << s.mesh.V.rows() << " | " << s.mesh.F.rows()
-         << " | " << fmt(edge) << " | " << fmt(rho) << " | " << fmt(s.error, 3) << " |\n";
-      levels_json.add(std::to_string(l), Json()
-                                             .add("requested", target)
-                                             .add("vertices", static_cast<int64_t>(s.mesh.V.rows()))
-                                             .add("faces", static_cast<int64_t>(s.mesh.F.rows()))
-                                             .add("mean_edge", edge)
-                                             .add("curvature_radius", rho)
-                                             .add("simplify_error", static_cast<double>(s.error)));
+         << " | " << fmt(edge) << " | " << fmt(rho)
+         << (info.windows_below_ring ? " (h > 2 eps)" : "") << " | " << fmt(s.error, 3) << " |\n";
+      levels_json.add(std::to_string(l),
+                      Json()
+                          .add("requested", target)
+                          .add("vertices", static_cast<int64_t>(s.mesh.V.rows()))
+                          .add("faces", static_cast<int64_t>(s.mesh.F.rows()))
+                          .add("mean_edge", edge)
+                          .add("curvature_radius", rho)
+                          .add("windows_below_ring", static_cast<int64_t>(info.windows_below_ring))
+                          .add("simplify_error", static_cast<double>(s.error)));
     }
     md << "\n| estimator | level | vertices | max | max variation % | p99 | p99 variation % | "
           "zero fraction |\n|---|---|---|---|---|---|---|---|\n";
@@ -777,7 +798,7 @@ int run_simplification(int argc, char** argv) {
   j.add("experiment", std::string("simplification"))
       .add("decimator", std::string("meshoptimizer meshopt_simplify"))
       .add("scale", ro.scale)
-      .add("curvature_radius", ro.curvature.radius)
+      .add("curvature_radius", rule == "scale" ? ro.scale / 2 : ro.curvature.radius)
       .add("radius_rule", rule)
       .add("meshes", meshes_json)
       .add("total_s", seconds_since(t_start))
@@ -796,7 +817,9 @@ int run_simplification(int argc, char** argv) {
 
 int run_estimators(int argc, char** argv) {
   if (wants_help(argc, argv, 3)) return std::fputs(kEstimatorsHelp, stdout), 0;
-  const Args args(argc, argv, 3, {"-o", "--output", "--scale", "--threads"}, {"--quiet"});
+  const Args args(argc, argv, 3,
+                  {"-o", "--output", "--scale", "--radius-rule", "--curvature-radius", "--threads"},
+                  {"--quiet"});
   const auto t_start = Clock::now();
   if (args.positional().size() != 1)
     throw UsageError(args.positional().empty() ? "missing MESH" : "expected one MESH");
@@ -804,6 +827,7 @@ int run_estimators(int argc, char** argv) {
   const std::string dir_path = output_dir(args);
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  const std::string rule = roughness_radius_options(args, ro);
   const bool quiet = args.flag("--quiet");
   apply_threads(args);
   OutputDir dir(dir_path);
@@ -816,8 +840,9 @@ int run_estimators(int argc, char** argv) {
 
   std::stringstream md;
   md << "# Estimators (Lavoue 2009, Fig. 10) on " << name << " (" << in.report.vertices
-     << " vertices)\n\nlavoue2009 at eps = " << fmt(ro.scale)
-     << " L. Maps: one PLY per estimator (property `roughness`, viridis clamped to the "
+     << " vertices)\n\nlavoue2009 at eps = " << fmt(ro.scale) << " L, curvature radius rule "
+     << rule
+     << ". Maps: one PLY per estimator (property `roughness`, viridis clamped to the "
         "1st-99th percentiles).\n\n"
      << "| estimator | min | median | p90 | p99 | max | zero fraction | time (s) | map |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
@@ -969,6 +994,9 @@ options:
                             trial's mark) so that its MSDM2 equals the uniform scheme's
   --seed S                  seed of marks, keys and attacks [default 1]
   --scale E                 roughness scale eps, fraction of L [default 0.01]
+  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
+                            max(R, mean edge)) or fixed (R); see asperity roughness --help
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
   --regions K               VSA regions [default 15]
   --max-region N            largest region, vertices [default 300]
   --threads N               threads [default: all cores]
@@ -994,11 +1022,11 @@ struct WatermarkScheme {
 
 int run_watermark_experiment(int argc, char** argv) {
   if (wants_help(argc, argv, 3)) return std::fputs(kWatermarkExperimentHelp, stdout), 0;
-  const Args args(
-      argc, argv, 3,
-      {"-o", "--output", "--trials", "--noise", "--scaling", "--strength", "--adaptive-strength",
-       "--seed", "--scale", "--regions", "--max-region", "--threads"},
-      {"--equal-msdm2", "--quiet"});
+  const Args args(argc, argv, 3,
+                  {"-o", "--output", "--trials", "--noise", "--scaling", "--strength",
+                   "--adaptive-strength", "--seed", "--scale", "--radius-rule",
+                   "--curvature-radius", "--regions", "--max-region", "--threads"},
+                  {"--equal-msdm2", "--quiet"});
   const auto t_start = Clock::now();
   const std::vector<std::string> inputs = args.positional();
   if (inputs.empty()) throw UsageError("missing MESH");
@@ -1014,6 +1042,7 @@ int run_watermark_experiment(int argc, char** argv) {
   const auto seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  const std::string rule = roughness_radius_options(args, ro);
   SegmentationOptions so;
   so.regions = args.integer("--regions", 15, 1, 1000000);
   so.max_region_vertices = args.integer("--max-region", 300, 100, 100000);
@@ -1040,7 +1069,8 @@ int run_watermark_experiment(int argc, char** argv) {
      << trials << " trials per scheme and level, seed " << seed
      << " (random 64-bit marks and keys per trial; one attack seed per trial shared by all "
         "schemes and levels). Roughness scale eps = "
-     << fmt(ro.scale) << " L. RMS is the RMS vertex displacement (L) and MSDM2 the symmetric "
+     << fmt(ro.scale) << " L, curvature radius rule " << rule
+     << ". RMS is the RMS vertex displacement (L) and MSDM2 the symmetric "
      << "MSDM2 of the first trial's watermarked mesh; correlations (%) are means over the "
         "trials (non-blind extraction).\n\n";
   std::stringstream summary;
@@ -1063,6 +1093,7 @@ int run_watermark_experiment(int argc, char** argv) {
     };
     progress(("watermark: analysis of " + names[m]).c_str(), step++ / n_steps);
     const Roughness r = compute_roughness(mesh, ro);
+    warn_below_ring(inputs[m], r, ro.scale, quiet);
     const Segmentation seg = segment_by_roughness(mesh, span_of(r.roughness), so);
     const SpectralBasis basis(mesh, seg);
     const Eigen::VectorXd ratio =

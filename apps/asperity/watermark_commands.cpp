@@ -38,6 +38,9 @@ options:
   --iterations N            flooding + fitting iterations [default 20, 0..1000]
   --max-region N            largest region, vertices [default 300, 100..100000]
   --scale E                 roughness scale eps, fraction of L [default 0.01, (0, 0.25]]
+  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
+                            max(R, mean edge)) or fixed (R); see asperity roughness --help
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
   --threads N               threads [default: all cores]
   --quiet                   no warnings on stderr
 )";
@@ -66,6 +69,9 @@ common options:
   --regions K               VSA proxies [default 15]
   --max-region N            largest region, vertices [default 300, 100..100000]
   --scale E                 roughness scale eps, fraction of L [default 0.01, (0, 0.25]]
+  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
+                            max(R, mean edge)) or fixed (R); see asperity roughness --help
+  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
   --threads N               threads [default: all cores]
   --quiet                   no warnings or summary on stderr
 )";
@@ -137,12 +143,14 @@ struct Analysis {
   double seconds_roughness = 0, seconds_segment = 0, seconds_basis = 0;
 };
 
-Analysis analyse(const TriMesh& mesh, const Args& args) {
+Analysis analyse(const std::string& name, const TriMesh& mesh, const Args& args, bool quiet) {
   Analysis a;
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  roughness_radius_options(args, ro);
   auto t = Clock::now();
   a.roughness = compute_roughness(mesh, ro);
+  warn_below_ring(name, a.roughness, ro.scale, quiet);
   a.seconds_roughness = seconds_since(t);
   t = Clock::now();
   const auto& r = a.roughness.roughness;
@@ -163,10 +171,11 @@ Rgb region_colour(int32_t j) {
 }
 
 int run_embed(int argc, char** argv) {
-  const Args args(argc, argv, 3,
-                  {"-o", "--output", "--key", "--bits", "--strength", "--json", "--regions",
-                   "--iterations", "--max-region", "--scale", "--threads"},
-                  {"--adaptive", "--quiet"});
+  const Args args(
+      argc, argv, 3,
+      {"-o", "--output", "--key", "--bits", "--strength", "--json", "--regions", "--iterations",
+       "--max-region", "--scale", "--radius-rule", "--curvature-radius", "--threads"},
+      {"--adaptive", "--quiet"});
   if (args.positional().size() != 1)
     throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
   const std::string input = args.positional()[0];
@@ -184,7 +193,7 @@ int run_embed(int argc, char** argv) {
   const std::string tmp_json = json ? outputs.add(*json) : "";
   const TriMesh mesh = load(input, quiet).mesh;
   const auto t0 = Clock::now();
-  const Analysis a = analyse(mesh, args);
+  const Analysis a = analyse(input, mesh, args, quiet);
   const Eigen::VectorXd strengths = region_strengths(a.segmentation, a.roughness.roughness, wo);
   const TriMesh marked{embed_watermark(mesh, *a.basis, bits, strengths, wo.key), mesh.F};
   const double seconds_embed = seconds_since(t0);
@@ -233,7 +242,7 @@ int run_embed(int argc, char** argv) {
 int run_extract(int argc, char** argv) {
   const Args args(argc, argv, 3,
                   {"--key", "--bits", "--json", "--regions", "--iterations", "--max-region",
-                   "--scale", "--threads"},
+                   "--scale", "--radius-rule", "--curvature-radius", "--threads"},
                   {"--register", "--quiet"});
   if (args.positional().size() != 2) throw UsageError("expected ORIGINAL and SUSPECT");
   const std::string original = args.positional()[0], suspect_path = args.positional()[1];
@@ -251,7 +260,7 @@ int run_extract(int argc, char** argv) {
                        " (extraction is non-blind: same vertices and faces needed)");
   const auto t0 = Clock::now();
   if (args.flag("--register")) suspect.V = register_similarity(mesh, suspect);
-  const Analysis a = analyse(mesh, args);
+  const Analysis a = analyse(original, mesh, args, quiet);
   const Extraction e = extract_watermark(mesh, suspect, *a.basis, key);
   const double seconds = seconds_since(t0);
   std::printf("%s\n", hex(e.bits).c_str());
@@ -276,10 +285,10 @@ int run_extract(int argc, char** argv) {
 
 int run_segment(int argc, char** argv) {
   if (wants_help(argc, argv, 2)) return std::fputs(kSegmentHelp, stdout), 0;
-  const Args args(
-      argc, argv, 2,
-      {"-o", "--output", "--regions", "--iterations", "--max-region", "--scale", "--threads"},
-      {"--quiet"});
+  const Args args(argc, argv, 2,
+                  {"-o", "--output", "--regions", "--iterations", "--max-region", "--scale",
+                   "--radius-rule", "--curvature-radius", "--threads"},
+                  {"--quiet"});
   if (args.positional().size() != 1)
     throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
   const std::string input = args.positional()[0];
@@ -290,11 +299,13 @@ int run_segment(int argc, char** argv) {
   const SegmentationOptions so = segmentation_options(args);
   RoughnessOptions ro;
   ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  roughness_radius_options(args, ro);
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp = outputs.add(out);
   const TriMesh mesh = load(input, quiet).mesh;
   const Roughness r = compute_roughness(mesh, ro);
+  warn_below_ring(input, r, ro.scale, quiet);
   const Segmentation s =
       segment_by_roughness(mesh, {r.roughness.data(), static_cast<size_t>(r.roughness.size())}, so);
   std::vector<double> region(s.vertex_region.begin(), s.vertex_region.end());

@@ -21,10 +21,15 @@ namespace asperity {
 /// How the integration radius follows the mesh resolution.
 enum class RadiusRule {
   /// rho = max(radius L, mean edge length): below one edge length the ball sees only the
-  /// incident edges and the estimate scales like h / rho (spec §14 item 3). Default.
+  /// incident edges and the estimate scales like h / rho (spec §14 item 3, paper-faithful).
+  /// Default of compute_curvature().
   AtLeastMeanEdge,
   /// rho = radius L exactly.
   Fixed,
+  /// rho = eps / 2, eps the roughness scale (RoughnessOptions::scale); `radius` is ignored.
+  /// Default of compute_roughness(), which resolves it; compute_curvature() and
+  /// curvature_radius() have no scale and reject it (InvalidInput).
+  HalfScale,
 };
 
 struct CurvatureOptions {

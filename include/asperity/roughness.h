@@ -19,9 +19,13 @@ struct RoughnessOptions {
   /// Scale eps as a fraction of L (largest bounding-box side): the smoothing window radius;
   /// the kav window radius is 2 eps. Default 0.01 (the paper's 1 %); range (0, 0.25].
   double scale = 0.01;
-  /// Curvature ball radius and rule (fraction of L; default 0.005, at least the mean edge
-  /// length). The same absolute radius is used on the original and the smoothed mesh.
-  CurvatureOptions curvature = {.radius = 0.005, .directions = false};
+  /// Curvature ball radius and rule. Default RadiusRule::HalfScale: rho = scale / 2, tied to
+  /// eps so that the map does not drift with the resolution (docs/experiments.md §2);
+  /// RadiusRule::AtLeastMeanEdge is the paper-faithful rho = max(radius, mean edge length)
+  /// and Fixed is rho = radius (fractions of L). The same absolute radius is used on the
+  /// original and the smoothed mesh.
+  CurvatureOptions curvature = {
+      .radius = 0.005, .rule = RadiusRule::HalfScale, .directions = false};
   /// Smoothing parameters; its scale fields are ignored (eps comes from `scale`).
   SmoothingOptions smoothing = {};
   /// Called with (stage name, fraction done in [0, 1]) between stages; may be empty.
@@ -37,8 +41,13 @@ struct Roughness {
   Eigen::VectorXd k_max;      ///< on the original mesh, 1/L
   Eigen::VectorXd kav;        ///< mean k_max over W_2eps on the original mesh, 1/L
   Eigen::VectorXd k_max_smoothed;
-  Eigen::VectorXd kav_smoothed;       ///< same on the smoothed mesh
-  double curvature_radius = 0;        ///< rho used, fraction of L
+  Eigen::VectorXd kav_smoothed;  ///< same on the smoothed mesh
+  double curvature_radius = 0;   ///< rho used, fraction of L
+  double mean_edge = 0;          ///< mean edge length h of the mesh, fraction of L
+  /// True when the rule is HalfScale and h > 2 eps: the windows W_eps are smaller than one
+  /// ring and rho = eps/2 < h/4 sees only the incident edges, so sharp edges may read as
+  /// rough (docs/experiments.md §2). Use a larger scale or RadiusRule::AtLeastMeanEdge.
+  bool windows_below_ring = false;
   double flipped_faces_fraction = 0;  ///< smoothing fold-over (see smoothing.h)
   double max_displacement = 0;        ///< largest smoothing move, fraction of L
   RoughnessTimings timings;
