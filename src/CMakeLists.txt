@@ -1,6 +1,6 @@
 # The asperity library: one source per public header, private helpers in detail/ and io/.
 file(GLOB ASPERITY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/codec/*.cpp)
 add_library(asperity STATIC ${ASPERITY_SOURCES})
 target_include_directories(asperity PUBLIC ${PROJECT_SOURCE_DIR}/include
                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
