@@ -111,7 +111,7 @@ options:
                             folder) [default: draco_encoder on PATH]
   --scale E                 roughness scale eps of the adaptive modes [default 0.01]
   --beta B                  Potts weight of the two-level MRF [default 1]
-  --repeat N                decode runs per variant, the best one counts [default 5, 1-100]
+  --repeat N                decode runs per variant, the best one counts [default 10, 1-100]
   --samples N               surface samples per vertex of the distances [default 10]
   --threads N               threads [default: all cores]
   --quiet                   no progress on stderr
@@ -859,7 +859,7 @@ int run_compression_experiment(int argc, char** argv) {
   const std::string dir_path = output_option(args, "DIR");
   CodecOptions base;
   roughness_codec_options(args, base);
-  const int repeat = args.integer("--repeat", 5, 1, 100);
+  const int repeat = args.integer("--repeat", 10, 1, 100);
   const double samples = args.number("--samples", 10, 0, 1000);
   const bool quiet = args.flag("--quiet");
   apply_threads(args);
