@@ -33,6 +33,7 @@
 #include "asperity/watermark.h"
 #include "cli.h"
 #include "commands.h"
+#include "svg.h"
 
 namespace asperity::cli {
 namespace {
@@ -218,66 +219,11 @@ Eigen::VectorXd estimate(const TriMesh& mesh, RoughnessMethod method, const Roug
 }
 
 // ---------------------------------------------------------------------------------------
-// A tiny SVG writer: line histograms (several series on common bins) and grouped bar charts.
-
-const char* kPalette[] = {"#440154", "#3b528b", "#21918c", "#5ec962",
-                          "#fde725", "#e6550d", "#756bb1", "#636363"};
-
-std::string svg_escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
-}
+// Line histograms (several series on common bins) and grouped bar charts, on svg.h.
 
 struct Series {
   std::string label;
   std::vector<double> values;
-};
-
-class Svg {
- public:
-  Svg(int width, int height) : w_(width), h_(height) {}
-  void line(double x0, double y0, double x1, double y1, const std::string& colour,
-            double width = 1) {
-    s_ << "<line x1=\"" << x0 << "\" y1=\"" << y0 << "\" x2=\"" << x1 << "\" y2=\"" << y1
-       << "\" stroke=\"" << colour << "\" stroke-width=\"" << width << "\"/>\n";
-  }
-  void rect(double x, double y, double w, double h, const std::string& colour) {
-    s_ << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << w << "\" height=\"" << h
-       << "\" fill=\"" << colour << "\"/>\n";
-  }
-  // `angle` in degrees rotates the text about its anchor (long axis labels).
-  void text(double x, double y, const std::string& t, int size = 12, const char* anchor = "start",
-            double angle = 0) {
-    s_ << "<text x=\"" << x << "\" y=\"" << y << "\" font-size=\"" << size
-       << "\" font-family=\"sans-serif\" text-anchor=\"" << anchor << "\"";
-    if (angle != 0) s_ << " transform=\"rotate(" << angle << " " << x << " " << y << ")\"";
-    s_ << ">" << svg_escape(t) << "</text>\n";
-  }
-  void polyline(const std::vector<std::pair<double, double>>& pts, const std::string& colour) {
-    s_ << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\" points=\"";
-    for (const auto& [x, y] : pts) s_ << x << "," << y << " ";
-    s_ << "\"/>\n";
-  }
-  std::string str() const {
-    return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(w_) +
-           "\" height=\"" + std::to_string(h_) + "\" viewBox=\"0 0 " + std::to_string(w_) + " " +
-           std::to_string(h_) + "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n" +
-           s_.str() + "</svg>\n";
-  }
-
- private:
-  int w_, h_;
-  std::stringstream s_;
 };
 
 // Histograms of each series on the same bins, as fractions of each series' vertices, drawn as
@@ -307,7 +253,7 @@ std::string histogram_svg(const std::string& title, const std::vector<Series>& s
     counts.push_back(std::move(c));
   }
   if (peak <= 0) peak = 1;
-  Svg svg(static_cast<int>(W), static_cast<int>(H));
+  SvgWriter svg(static_cast<int>(W), static_cast<int>(H));
   const double pw = W - left - right, ph = H - top - bottom;
   svg.text(W / 2, 18, title, 14, "middle");
   svg.line(left, top + ph, left + pw, top + ph, "black");
@@ -328,7 +274,7 @@ std::string histogram_svg(const std::string& title, const std::vector<Series>& s
       pts.emplace_back(left + pw * b / bins, y);
       pts.emplace_back(left + pw * (b + 1) / bins, y);
     }
-    const std::string colour = kPalette[k % 8];
+    const std::string colour = kSvgPalette[k % 8];
     svg.polyline(pts, colour);
     const double ly = top + 10 + 18 * static_cast<double>(k);
     svg.line(left + pw + 12, ly - 4, left + pw + 32, ly - 4, colour, 3);
@@ -349,7 +295,7 @@ std::string bar_svg(const std::string& title, const std::vector<std::string>& gr
   for (const auto& g : values)
     for (const double v : g) peak = std::max(peak, v);
   if (peak <= 0) peak = 1;
-  Svg svg(static_cast<int>(W), static_cast<int>(H));
+  SvgWriter svg(static_cast<int>(W), static_cast<int>(H));
   svg.text(W / 2, 18, title, 14, "middle");
   svg.line(left, top + ph, left + pw, top + ph, "black");
   svg.line(left, top, left, top + ph, "black");
@@ -364,13 +310,13 @@ std::string bar_svg(const std::string& title, const std::vector<std::string>& gr
     for (size_t k = 0; k < names.size() && k < values[g].size(); ++k) {
       const double h = ph * values[g][k] / peak;
       svg.rect(x0 + bar_w * static_cast<double>(k), top + ph - h, bar_w - 2, h,
-               kPalette[(2 * k) % 8]);
+               kSvgPalette[(2 * k) % 8]);
     }
     svg.text(x0 + (group_w - 20) / 2, top + ph + 12, groups[g], 10, "end", -35);
   }
   for (size_t k = 0; k < names.size(); ++k) {
     const double ly = top + 10 + 18 * static_cast<double>(k);
-    svg.rect(left + pw + 12, ly - 10, 14, 10, kPalette[(2 * k) % 8]);
+    svg.rect(left + pw + 12, ly - 10, 14, 10, kSvgPalette[(2 * k) % 8]);
     svg.text(left + pw + 32, ly, names[k], 11);
   }
   return svg.str();
@@ -936,7 +882,7 @@ std::string line_svg(const std::string& title, const std::string& x_label,
   for (const auto& s : series)
     for (const double v : s.values) lo = std::min(lo, v), hi = std::max(hi, v);
   if (hi <= lo) hi = lo + 1;
-  Svg svg(static_cast<int>(W), static_cast<int>(H));
+  SvgWriter svg(static_cast<int>(W), static_cast<int>(H));
   const double pw = W - left - right, ph = H - top - bottom;
   const auto x_of = [&](size_t i) {
     return levels.size() < 2
@@ -962,7 +908,7 @@ std::string line_svg(const std::string& title, const std::string& x_label,
     std::vector<std::pair<double, double>> pts;
     for (size_t i = 0; i < series[k].values.size() && i < levels.size(); ++i)
       pts.emplace_back(x_of(i), y_of(series[k].values[i]));
-    const std::string colour = kPalette[(2 * k) % 8];
+    const std::string colour = kSvgPalette[(2 * k) % 8];
     svg.polyline(pts, colour);
     const double ly = top + 10 + 18 * static_cast<double>(k);
     svg.line(left + pw + 12, ly - 4, left + pw + 32, ly - 4, colour, 3);
