@@ -925,7 +925,7 @@ int run_compression_experiment(int argc, char** argv) {
     names.push_back(unique);
   }
 
-  std::stringstream md, targets_lion, targets_draco, targets_decode;
+  std::stringstream md, targets_lion, targets_draco, targets_decode, equal_quality;
   md << "# Compression experiment\n\n"
      << "asperity's codec (parallelogram prediction, roughness scale eps = " << fmt(base.scale)
      << " L, MRF beta = " << fmt(base.mrf_beta)
@@ -954,6 +954,9 @@ int run_compression_experiment(int argc, char** argv) {
       << "| mesh | variant | bytes | Draco bytes | smaller by | MSDM2 | Draco MSDM2 | met | "
          "variant's curve at Draco's MSDM2 (bpv) | static curve at Draco's MSDM2 (bpv) | Draco "
          "bpv |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  equal_quality << "### Adaptive modes against static at equal MSDM2\n\n"
+                << "| mesh | variant | coarse vertices | bpv | MSDM2 | static curve at that MSDM2 "
+                   "(bpv) | adaptive smaller by |\n|---|---|---|---|---|---|---|\n";
   targets_decode << "### Decoding time against Draco -qp 11 -cl 10 (target: at least as fast)\n\n"
                  << "| mesh | static 11 ms | two-level 11/9 ms | continuous 11/9 ms | Draco -cl 10 "
                     "ms | Draco -cl 7 ms | met |\n|---|---|---|---|---|---|---|\n";
@@ -1069,6 +1072,25 @@ int run_compression_experiment(int argc, char** argv) {
                                                    : std::string("outside the sweep"))
                       << " | " << fixed(d10->bpv, 3) << " |\n";
       }
+    {
+      std::vector<const Variant*> statics;
+      for (const auto& v : vs)
+        if (v.ok && v.family == "static") statics.push_back(&v);
+      for (const Variant* a : {t119, c119}) {
+        if (!a) continue;
+        const double at = bpv_at_msdm2(statics, a->msdm2);
+        equal_quality << "| " << names[m] << " | " << a->label << " | "
+                      << fixed(100.0 * static_cast<double>(a->coarse_vertices) /
+                                   static_cast<double>(referenced),
+                               1)
+                      << " % | " << fixed(a->bpv, 3) << " | " << fixed(a->msdm2, 4) << " | "
+                      << (std::isfinite(at) ? fixed(at, 3) : std::string("outside the sweep"))
+                      << " | "
+                      << (std::isfinite(at) ? signed_pct(100.0 * (1.0 - a->bpv / at))
+                                            : std::string("n/a"))
+                      << " |\n";
+      }
+    }
     if (d10 && s11) {
       double slowest = s11->decode_s;
       for (const Variant* a : {t119, c119})
@@ -1093,7 +1115,12 @@ int run_compression_experiment(int argc, char** argv) {
                                   .add("non_manifold_vertices", in.report.non_manifold_vertices)
                                   .add("variants", vj));
   }
-  md << "## Targets\n\n" << targets_lion.str() << "\n";
+  md << "## Targets\n\n"
+     << targets_lion.str() << "\n"
+     << equal_quality.str()
+     << "\nThe static curve is interpolated linearly in bpv between the two static points (8-12 "
+        "bits) whose MSDM2 brackets the variant's; a negative figure means static needs fewer "
+        "bits for the same MSDM2.\n\n";
   if (draco)
     md << targets_draco.str()
        << "\nThe curve columns interpolate bpv linearly between the two sweep points whose MSDM2 "
