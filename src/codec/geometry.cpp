@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "asperity/errors.h"
@@ -45,12 +46,23 @@ int64_t floor_div(int64_t a, int64_t b) {
 
 // Nearest multiple of s, ties up: s * floor((2p + s) / 2s), exact for any sign and parity.
 int64_t round_to_grid(int64_t p, int64_t s) {
+  if (s == 1) return p;  // the common static case, without a 64-bit division
   return s * floor_div(2 * p + s, 2 * s);
 }
 
 // Rounded mean with ties up, the same in both directions of the codec.
 int64_t rounded_mean(int64_t sum, int64_t n) {
-  return floor_div(2 * sum + n, 2 * n);
+  if (n == 1) return sum;
+  const int64_t num = 2 * sum + n, den = 2 * n;
+  // A 32-bit division when the operands fit (nearly always: coordinates < 2^25, a few terms):
+  // the same quotient, several times faster than the 64-bit one.
+  if (num >= INT32_MIN && num <= INT32_MAX && den <= INT32_MAX) {
+    const auto a = static_cast<int32_t>(num), b = static_cast<int32_t>(den);
+    int32_t q = a / b;
+    if ((a % b != 0) && (a < 0)) --q;
+    return q;
+  }
+  return floor_div(num, den);
 }
 
 // Vertex -> incident faces as CSR (faces in face order), plus the per-vertex scratch state of

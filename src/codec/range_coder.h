@@ -40,11 +40,14 @@ class RangeEncoder {
     }
     normalize();
   }
-  /// `count` (<= 24) equiprobable bits, most significant first.
+  /// `count` (<= 24) equiprobable bits: in chunks of at most 8 bits, each coded as one of
+  /// 2^chunk equiprobable symbols, most significant chunk first.
   void encode_raw(uint32_t value, int count) {
-    for (int i = count - 1; i >= 0; --i) {
-      range_ >>= 1;
-      if ((value >> i) & 1u) low_ += range_;
+    while (count > 0) {
+      const int chunk = count < 8 ? count : 8;
+      count -= chunk;
+      range_ >>= chunk;
+      low_ += static_cast<uint64_t>(range_) * ((value >> count) & ((1u << chunk) - 1));
       normalize();
     }
   }
@@ -117,11 +120,14 @@ class RangeDecoder {
   }
   uint32_t decode_raw(int count) {
     uint32_t value = 0;
-    for (int i = 0; i < count; ++i) {
-      range_ >>= 1;
-      uint32_t bit = code_ >= range_ ? 1u : 0u;
-      if (bit) code_ -= range_;
-      value = (value << 1) | bit;
+    while (count > 0) {
+      const int chunk = count < 8 ? count : 8;
+      count -= chunk;
+      range_ >>= chunk;
+      // code_ < 2^chunk range_ in a valid stream; clamp so corrupt input stays in range.
+      const uint32_t v = std::min(code_ / range_, (1u << chunk) - 1);
+      code_ -= v * range_;
+      value = (value << chunk) | v;
       normalize();
     }
     return value;
