@@ -148,6 +148,27 @@ TEST_F(CodecCli, UnreferencedVerticesAreDroppedWithAWarning) {
   EXPECT_NE(j.find("\"vertices\": 642"), std::string::npos) << j;
 }
 
+TEST_F(CodecCli, NonManifoldInputIsCutWithAWarning) {
+  // Three triangles on the edge 0-1: a non-manifold edge.
+  TriMesh m;
+  m.V.resize(5, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 0.5, 1, 0, 0.5, -1, 0, 0.5, 0, 1;
+  m.F.resize(3, 3);
+  m.F << 0, 1, 2, 1, 0, 3, 0, 1, 4;
+  write_mesh(path("nm.off"), m);
+  const CliResult r = run_cli("compress " + path("nm.off") + " -o " + path("nm.asp") + " --json " +
+                              path("nm.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: "), std::string::npos) << r.out;
+  const std::string j = slurp(path("nm.json"));
+  EXPECT_EQ(j.find("\"cut_edges\": 0,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"faces\": 3,"), std::string::npos) << j;
+  const CliResult d =
+      run_cli("decompress " + path("nm.asp") + " -o " + path("nm.ply") + " --quiet");
+  ASSERT_EQ(d.code, 0) << d.out;
+  EXPECT_EQ(read_mesh(path("nm.ply")).F.rows(), 3);
+}
+
 TEST_F(CodecCli, TruncatedOrForeignStreamFailsCleanly) {
   ASSERT_EQ(run_cli("compress " + path("in.off") + " -o " + path("m.asp") + " --quiet").code, 0);
   const std::string bytes = slurp(path("m.asp"));
