@@ -53,7 +53,7 @@ edges and vertices are cut open (a warning says how many). Prints a one-line sum
 
 options:
   -o, --output FILE         output stream, must end in .asp (required)
-  --bits B                  precision of smooth regions: step L / 2^B [default 11, 4-24]
+  --bits B                  precision of smooth regions: step L / 2^B [default 11, 4-20]
   --mode MODE               static: one step L / 2^bits; two-level: rough class (K-means +
                             MRF on the roughness map) at L / 2^rough-bits; continuous: the
                             step grows with the local roughness up to L / 2^rough-bits
@@ -212,7 +212,7 @@ void roughness_codec_options(const Args& args, CodecOptions& o) {
 
 CodecOptions compress_options(const Args& args) {
   CodecOptions o;
-  o.bits = args.integer("--bits", 11, 4, 24);
+  o.bits = args.integer("--bits", 11, 4, 20);
   const std::string mode = args.value("--mode").value_or("static");
   if (mode == "static")
     o.mode = QuantizationMode::Static;

@@ -1,4 +1,4 @@
-// `asperity experiment masking|simplification|estimators|watermark`: the evaluation
+// `asperity experiment masking|simplification|estimators|watermark|compression`: the evaluation
 // experiments of Lavoue 2009 (Table I, Fig. 11, Fig. 10, Fig. 19), each writing report.md,
 // results.json and SVG plots (plus PLY maps for `estimators`) into one folder, committed
 // together through cli::Outputs.
@@ -53,6 +53,8 @@ experiments:
   estimators MESH          Fig. 10: PLY maps and histograms of every estimator
   watermark MESH...        Fig. 19: robustness of the uniform vs roughness-adaptive
                            spectral watermark to noise and non-uniform scaling
+  compression MESH...      §5.1: the roughness-adaptive codec against Draco and
+                           meshoptimizer (sizes, times, errors, MSDM2, rate-distortion)
 
 asperity experiment NAME --help gives the options of one experiment.
 )";
@@ -1196,7 +1198,8 @@ int run_watermark_experiment(int argc, char** argv) {
 int run_experiment(int argc, char** argv) {
   if (argc < 3 || std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h") {
     if (argc < 3)
-      throw UsageError("missing experiment name (masking, simplification, estimators, watermark)");
+      throw UsageError(
+          "missing experiment name (masking, simplification, estimators, watermark, compression)");
     return std::fputs(kExperimentHelp, stdout), 0;
   }
   const std::string name = argv[2];
@@ -1206,7 +1209,7 @@ int run_experiment(int argc, char** argv) {
   if (name == "watermark") return run_watermark_experiment(argc, argv);
   if (name == "compression") return run_compression_experiment(argc, argv);
   throw UsageError("unknown experiment '" + name +
-                   "' (masking, simplification, estimators or watermark)");
+                   "' (masking, simplification, estimators, watermark or compression)");
 }
 
 }  // namespace asperity::cli

@@ -23,7 +23,7 @@ usage:
   asperity compare REF TEST --metric M [options]  msdm, rms or hausdorff distance
   asperity mask-noise INPUT -o OUT --on rough|smooth --rms R
                                                   noise on one roughness class at equal RMS
-  asperity experiment masking|simplification|estimators|watermark MESH... -o DIR
+  asperity experiment masking|simplification|estimators|watermark|compression MESH... -o DIR
                                                   the paper's evaluation experiments
   asperity segment INPUT -o OUT.ply [--regions K]  regions of similar roughness (VSA)
   asperity watermark embed INPUT -o OUT --key K   roughness-adaptive spectral watermark
