@@ -80,10 +80,34 @@ class Neighbourhood {
       ++start_[static_cast<size_t>(u) + 1];
     }
     for (size_t v = 0; v < static_cast<size_t>(V); ++v) start_[v + 1] += start_[v];
-    faces_.resize(static_cast<size_t>(corners));
+    // Per corner of each vertex v, in face order: the face (v, a, b) as its next vertex a and
+    // previous vertex b, and the opposite vertex w, the third vertex of the first face (in
+    // face order) holding the half-edge b -> a, or -1. A face holding b -> a cannot be v's
+    // own (there b is followed by v), so no face identity is needed.
+    const auto n = static_cast<size_t>(corners);
+    next_.resize(n);
+    prev_.resize(n);
+    opposite_.assign(n, -1);
     std::vector<int32_t> fill(start_.begin(), start_.end() - 1);
-    for (int64_t i = 0; i < corners; ++i)
-      faces_[static_cast<size_t>(fill[static_cast<size_t>(f_[i])]++)] = static_cast<int32_t>(i / 3);
+    for (int64_t f = 0; f < F.rows(); ++f) {
+      const int32_t* t = f_ + 3 * f;
+      for (int k = 0; k < 3; ++k) {
+        const auto j = static_cast<size_t>(fill[static_cast<size_t>(t[k])]++);
+        next_[j] = t[(k + 1) % 3];
+        prev_[j] = t[(k + 2) % 3];
+      }
+    }
+    for (int32_t v = 0; v < V; ++v)
+      for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1];
+           ++i) {
+        const int32_t a = next_[static_cast<size_t>(i)], b = prev_[static_cast<size_t>(i)];
+        for (int32_t j = start_[static_cast<size_t>(b)]; j < start_[static_cast<size_t>(b) + 1];
+             ++j)
+          if (next_[static_cast<size_t>(j)] == a) {
+            opposite_[static_cast<size_t>(i)] = prev_[static_cast<size_t>(j)];
+            break;
+          }
+      }
     stamp_.assign(static_cast<size_t>(V), -1);
     neighbours_.reserve(64);
     return true;
@@ -92,16 +116,12 @@ class Neighbourhood {
   // Collects the distinct already-decoded vertices (index < v) sharing a face with v.
   void gather(int32_t v) {
     neighbours_.clear();
-    for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1]; ++i) {
-      const int32_t* t = f_ + 3 * static_cast<int64_t>(faces_[static_cast<size_t>(i)]);
-      for (int k = 0; k < 3; ++k) {
-        const int32_t u = t[k];
+    for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1]; ++i)
+      for (const int32_t u : {next_[static_cast<size_t>(i)], prev_[static_cast<size_t>(i)]})
         if (u < v && stamp_[static_cast<size_t>(u)] != v) {
           stamp_[static_cast<size_t>(u)] = v;
           neighbours_.push_back(u);
         }
-      }
-    }
   }
 
   // Context of v's level after gather(v): rounded mean level of the decoded neighbours, or
@@ -114,8 +134,9 @@ class Neighbourhood {
     return static_cast<int>(std::min<int64_t>((2 * sum + n) / (2 * n), num_levels - 1));
   }
 
-  // Prediction of v from the rows < v of Q, after gather(v). Returns its kind.
-  Kind predict(int32_t v, const IntPositions& Q, Predictor predictor, int64_t p[3]) const {
+  // Prediction of v from the rows < v of Q. `gathered` tells whether gather(v) has run (it
+  // is run here when the neighbour mean is needed). Returns its kind.
+  Kind predict(int32_t v, const IntPositions& Q, Predictor predictor, int64_t p[3], bool gathered) {
     const int32_t* q = Q.data();
     auto set_row = [&](int32_t u) {
       for (int a = 0; a < 3; ++a) p[a] = u < 0 ? 0 : q[3 * static_cast<int64_t>(u) + a];
@@ -127,32 +148,19 @@ class Neighbourhood {
     int64_t sum[3] = {0, 0, 0};
     int64_t n = 0;
     for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1]; ++i) {
-      const int32_t face = faces_[static_cast<size_t>(i)];
-      const int32_t* t = f_ + 3 * static_cast<int64_t>(face);
-      const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
-      const int32_t a = t[(k + 1) % 3], b = t[(k + 2) % 3];
-      if (a >= v || b >= v) continue;
-      // The face across (a, b) holds the directed edge b -> a: scan the faces of a.
-      for (int32_t j = start_[static_cast<size_t>(a)]; j < start_[static_cast<size_t>(a) + 1];
-           ++j) {
-        const int32_t g = faces_[static_cast<size_t>(j)];
-        if (g == face) continue;
-        const int32_t* o = f_ + 3 * static_cast<int64_t>(g);
-        const int ka = o[0] == a ? 0 : o[1] == a ? 1 : 2;
-        if (o[(ka + 2) % 3] != b) continue;
-        const int32_t c = o[(ka + 1) % 3];
-        if (c >= v) continue;
-        for (int x = 0; x < 3; ++x)
-          sum[x] += int64_t{q[3 * static_cast<int64_t>(a) + x]} +
-                    q[3 * static_cast<int64_t>(b) + x] - q[3 * static_cast<int64_t>(c) + x];
-        ++n;
-        break;
-      }
+      const int32_t a = next_[static_cast<size_t>(i)], b = prev_[static_cast<size_t>(i)];
+      const int32_t w = opposite_[static_cast<size_t>(i)];
+      if (a >= v || b >= v || w < 0 || w >= v) continue;
+      for (int x = 0; x < 3; ++x)
+        sum[x] += int64_t{q[3 * static_cast<int64_t>(a) + x]} + q[3 * static_cast<int64_t>(b) + x] -
+                  q[3 * static_cast<int64_t>(w) + x];
+      ++n;
     }
     if (n > 0) {
       for (int x = 0; x < 3; ++x) p[x] = rounded_mean(sum[x], n);
       return n == 1 ? kSingleParallelogram : kParallelogram;
     }
+    if (!gathered) gather(v);
     if (!neighbours_.empty()) {
       for (const int32_t u : neighbours_)
         for (int x = 0; x < 3; ++x) sum[x] += q[3 * static_cast<int64_t>(u) + x];
@@ -166,7 +174,7 @@ class Neighbourhood {
 
  private:
   const int32_t* f_ = nullptr;
-  std::vector<int32_t> start_, faces_, stamp_, neighbours_;
+  std::vector<int32_t> start_, next_, prev_, opposite_, stamp_, neighbours_;
 };
 
 // The adaptive models of one stream direction, indexed by context.
@@ -231,7 +239,7 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
   for (int32_t v = 0; v < V; ++v) {
     const int lvl = level[static_cast<size_t>(v)];
     const int64_t s = params.steps[static_cast<size_t>(lvl)];
-    nb.gather(v);
+    if (num_levels > 1) nb.gather(v);
     if (num_levels > 1)
       models.level[static_cast<size_t>(nb.level_context(level.data(), num_levels))].encode(side,
                                                                                            lvl);
@@ -245,7 +253,7 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
       q[x] = static_cast<int64_t>(k) * s;
     }
     int64_t p[3];
-    const Kind kind = nb.predict(v, Q, params.predictor, p);
+    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1);
     for (int x = 0; x < 3; ++x) {
       const int64_t ps =
           round_to_grid(std::clamp(p[x], -kMaxGridCoordinate, kMaxGridCoordinate), s);
@@ -278,9 +286,9 @@ IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const Geo
   std::vector<uint8_t> levels(static_cast<size_t>(V), 0);
   int64_t prev[3] = {0, 0, 0}, cur[3] = {0, 0, 0};
   for (int32_t v = 0; v < V; ++v) {
-    nb.gather(v);
     int lvl = 0;
     if (num_levels > 1) {
+      nb.gather(v);
       lvl = models.level[static_cast<size_t>(nb.level_context(levels.data(), num_levels))].decode(
           side);
       if (lvl < 0 || lvl >= num_levels) throw FormatError("corrupt geometry side info: level");
@@ -288,7 +296,7 @@ IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const Geo
     }
     const int64_t s = params.steps[static_cast<size_t>(lvl)];
     int64_t p[3];
-    const Kind kind = nb.predict(v, Q, params.predictor, p);
+    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1);
     for (int x = 0; x < 3; ++x) {
       const int64_t ps =
           round_to_grid(std::clamp(p[x], -kMaxGridCoordinate, kMaxGridCoordinate), s);
