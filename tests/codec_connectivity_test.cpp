@@ -70,8 +70,23 @@ RoundTrip round_trip(const TriMesh& mesh) {
   detail::RangeDecoder dec(rt.bytes);
   const detail::ConnectivityCounts counts{rt.closed.real_vertices, rt.closed.real_faces,
                                           rt.closed.dummy_vertices, rt.coded.components};
-  const Triangles decoded = detail::decode_connectivity(dec, counts);
-  EXPECT_EQ(decoded, rt.coded.faces);
+  const detail::DecodedConnectivity decoded = detail::decode_connectivity(dec, counts);
+  EXPECT_EQ(decoded.faces, rt.coded.faces);
+  EXPECT_EQ(decoded.opposite, rt.coded.opposite);
+  // The opposite table is the mesh's: across each edge shared by two coded faces (a, b, c) and
+  // (b, a, d), corner c sees d and corner d sees c.
+  const Triangles& T = rt.coded.faces;
+  for (Eigen::Index f = 0; f < T.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t w = decoded.opposite[static_cast<size_t>(3 * f + k)];
+      if (w < 0) continue;
+      const int32_t a = T(f, (k + 1) % 3), b = T(f, (k + 2) % 3);
+      bool found = false;
+      for (Eigen::Index g = 0; g < T.rows() && !found; ++g)
+        for (int j = 0; j < 3; ++j)
+          if (T(g, j) == b && T(g, (j + 1) % 3) == a && T(g, (j + 2) % 3) == w) found = true;
+      EXPECT_TRUE(found) << "face " << f << " corner " << k;
+    }
   // The coded faces, mapped back to input vertices, are the input's non-degenerate faces.
   std::vector<std::array<int32_t, 3>> expected, got;
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
@@ -164,7 +179,7 @@ TEST(CodecConnectivity, EveryTruncationFailsCleanly) {
     std::vector<uint8_t> cut(rt.bytes.begin(), rt.bytes.begin() + static_cast<std::ptrdiff_t>(n));
     detail::RangeDecoder dec(cut);
     try {
-      const Triangles t = detail::decode_connectivity(dec, counts);
+      const Triangles t = detail::decode_connectivity(dec, counts).faces;
       // A prefix may still decode (the flush bytes carry little); it must then be the mesh.
       EXPECT_EQ(t, rt.coded.faces);
     } catch (const FormatError&) {

@@ -252,8 +252,8 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     for (int k = 0; k < 3; ++k) U(i, k) = (mesh.V(src, k) - grid.origin[k]) / unit - centre;
   }
   const detail::GeometryParams params{options.predictor, table};
-  const detail::IntPositions Q =
-      detail::encode_geometry(coded.faces, U, coded_level, params, geom_enc, side_enc);
+  const detail::IntPositions Q = detail::encode_geometry(coded.faces, U, coded_level, params,
+                                                         geom_enc, side_enc, coded.opposite);
 
   const std::vector<uint8_t> conn = conn_enc.finish();
   const std::vector<uint8_t> side = table.size() > 1 ? side_enc.finish() : std::vector<uint8_t>{};
@@ -382,10 +382,11 @@ TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options
   const detail::ConnectivityCounts counts{static_cast<int32_t>(nv), static_cast<int32_t>(nf),
                                           static_cast<int32_t>(nd), static_cast<int32_t>(nc)};
   TriMesh out;
-  out.F = detail::decode_connectivity(conn_dec, counts);
+  detail::DecodedConnectivity conn_out = detail::decode_connectivity(conn_dec, counts);
+  out.F = std::move(conn_out.faces);
   const detail::GeometryParams params{static_cast<Predictor>(predictor), table};
-  const detail::IntPositions Q =
-      detail::decode_geometry(out.F, static_cast<int32_t>(nv), params, geom_dec, side_dec);
+  const detail::IntPositions Q = detail::decode_geometry(
+      out.F, static_cast<int32_t>(nv), params, geom_dec, side_dec, nullptr, conn_out.opposite);
   const double unit = grid.unit(), centre = 0.5 * table[0];
   out.V.resize(nv, 3);
   for (uint32_t i = 0; i < nv; ++i)

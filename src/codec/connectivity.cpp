@@ -225,10 +225,16 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
       id[static_cast<size_t>(v)] = mesh.real_vertices + next_dummy++;
     }
   };
-  auto emit_face = [&](int32_t a, int32_t b, int32_t c) {
-    if (a < mesh.real_vertices && b < mesh.real_vertices && c < mesh.real_vertices)
+  // A coded face is given by the half-edges leaving its three corners, in output order.
+  std::vector<std::array<int32_t, 3>> coded_he;
+  coded_he.reserve(static_cast<size_t>(mesh.real_faces));
+  auto emit_face = [&](int32_t h0, int32_t h1, int32_t h2) {
+    const int32_t a = from(h0), b = from(h1), c = from(h2);
+    if (a < mesh.real_vertices && b < mesh.real_vertices && c < mesh.real_vertices) {
       coded.push_back(
           {id[static_cast<size_t>(a)], id[static_cast<size_t>(b)], id[static_cast<size_t>(c)]});
+      coded_he.push_back({h0, h1, h2});
+    }
   };
 
   OpCoder coder;
@@ -248,8 +254,7 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
             "start face touches a coded vertex");
       assign(faces[static_cast<size_t>(f0)][static_cast<size_t>(i)]);
     }
-    emit_face(faces[static_cast<size_t>(f0)][0], faces[static_cast<size_t>(f0)][1],
-              faces[static_cast<size_t>(f0)][2]);
+    emit_face(3 * f0, 3 * f0 + 1, 3 * f0 + 2);
     count_face(faces[static_cast<size_t>(f0)][0], faces[static_cast<size_t>(f0)][1],
                faces[static_cast<size_t>(f0)][2]);
     int32_t cur = static_cast<int32_t>(loops.size());
@@ -311,7 +316,7 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
       coder.model(coded_faces_at[static_cast<size_t>(x)], coded_faces_at[static_cast<size_t>(y)])
           .encode(enc, op);
       coder.push(op);
-      emit_face(y, x, z);
+      emit_face(o, h1, h2);
       count_face(x, y, z);
 
       switch (op) {
@@ -438,17 +443,29 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
   for (size_t f = 0; f < coded.size(); ++f)
     for (int i = 0; i < 3; ++i)
       out.faces(static_cast<Eigen::Index>(f), i) = coded[f][static_cast<size_t>(i)];
+  // Opposite vertex of each corner: across the edge joining the other two corners, the third
+  // vertex of the neighbouring real face (-1 across a boundary, i.e. a dummy face).
+  out.opposite.assign(coded.size() * 3, -1);
+  for (size_t f = 0; f < coded.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t twin = opp[static_cast<size_t>(coded_he[f][static_cast<size_t>((k + 1) % 3)])];
+      if (twin / 3 >= mesh.real_faces) continue;
+      out.opposite[3 * f + static_cast<size_t>(k)] =
+          id[static_cast<size_t>(to(next_in_face(twin)))];
+    }
   return out;
 }
 
-Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& counts) {
+DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& counts) {
   const int32_t V = counts.vertices, D = counts.dummy_vertices, F = counts.faces;
   if (V < 0 || D < 0 || F < 0 || counts.components < 0) fail("negative count");
   if (counts.components > F) fail("more components than faces");
   // Each operation adds one face; dummy faces are at most the boundary edges, 3 F.
   const int64_t face_limit = 4 * static_cast<int64_t>(F);
+  // owner: the output corner opposite the element's edge in the face that made it, -1 when
+  // that face is a dummy one.
   struct Elem {
-    int32_t v, next, prev;
+    int32_t v, next, prev, owner;
   };
   struct Loop {
     int32_t gate, size;
@@ -461,9 +478,21 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
   int32_t faces_out = 0, next_real = 0, next_dummy = 0;
   int64_t faces_seen = 0;
 
-  auto make = [&](int32_t v) {
-    el.push_back({v, -1, -1});
+  auto make = [&](int32_t v, int32_t owner) {
+    el.push_back({v, -1, -1, owner});
     return static_cast<int32_t>(el.size()) - 1;
+  };
+  std::vector<int32_t> opposite(static_cast<size_t>(F) * 3, -1);
+  // The face just made: its first corner's index when real, else -1.
+  int32_t corner0 = -1;
+  auto own = [&](int k) { return corner0 < 0 ? -1 : corner0 + k; };
+  // Pairs the corner `c` of the new face (c = corner0 + k) with the owner of element e, the
+  // corner across the same edge.
+  auto pair_across = [&](int k, int32_t e) {
+    const int32_t o = el[static_cast<size_t>(e)].owner;
+    if (corner0 < 0 || o < 0) return;
+    opposite[static_cast<size_t>(corner0 + k)] = out(o / 3, o % 3);
+    opposite[static_cast<size_t>(o)] = out(corner0 / 3, k);
   };
   auto link = [&](int32_t a, int32_t b) {
     el[static_cast<size_t>(a)].next = b;
@@ -488,11 +517,13 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
       if (n < 255) ++n;
     }
     if (++faces_seen > face_limit + counts.components) fail("too many faces");
+    corner0 = -1;
     if (a < V && b < V && c < V) {
       if (faces_out >= F) fail("more faces than the header states");
       out(faces_out, 0) = a;
       out(faces_out, 1) = b;
       out(faces_out, 2) = c;
+      corner0 = 3 * faces_out;
       ++faces_out;
     }
   };
@@ -506,7 +537,8 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
     const int32_t a = new_real(), b = new_real(), c = new_real();
     face(a, b, c);
     int32_t cur = static_cast<int32_t>(loops.size());
-    const int32_t e0 = make(a), e1 = make(b), e2 = make(c);
+    // a -> b is opposite corner c (2), b -> c corner a (0), c -> a corner b (1).
+    const int32_t e0 = make(a, corner0 + 2), e1 = make(b, corner0), e2 = make(c, corner0 + 1);
     link(e0, e1);
     link(e1, e2);
     link(e2, e0);
@@ -531,7 +563,8 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
             z = V + next_dummy++;
           }
           face(y, x, z);
-          const int32_t ea = make(x), eb = make(z);
+          pair_across(2, g);
+          const int32_t ea = make(x, own(0)), eb = make(z, own(1));
           link(p, ea);
           link(ea, eb);
           link(eb, n1);
@@ -544,7 +577,9 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
           const int32_t nn = el[static_cast<size_t>(n1)].next;
           const int32_t z = el[static_cast<size_t>(nn)].v;
           face(y, x, z);
-          const int32_t ea = make(x);
+          pair_across(2, g);
+          pair_across(1, n1);
+          const int32_t ea = make(x, own(0));
           link(p, ea);
           link(ea, nn);
           L.size -= 1;
@@ -555,8 +590,10 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
           if (L.size < 3) fail("L on a short loop");
           const int32_t z = el[static_cast<size_t>(p)].v;
           face(y, x, z);
+          pair_across(2, g);
+          pair_across(0, p);
           const int32_t pp = el[static_cast<size_t>(p)].prev;
-          const int32_t eb = make(z);
+          const int32_t eb = make(z, own(1));
           link(pp, eb);
           link(eb, n1);
           L.size -= 1;
@@ -569,6 +606,9 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
           const int32_t nn = el[static_cast<size_t>(n1)].next;
           if (el[static_cast<size_t>(nn)].v != z) fail("E does not close");
           face(y, x, z);
+          pair_across(2, g);
+          pair_across(1, n1);
+          pair_across(0, p);
           if (L.size == 3) {
             if (stack.empty()) {
               cur = -1;
@@ -593,7 +633,8 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
           face(y, x, z);
           const int32_t u = el[static_cast<size_t>(t)].prev;
           const int32_t size = L.size;
-          const int32_t ea = make(z), eb = make(x);
+          pair_across(2, g);
+          const int32_t ea = make(z, own(1)), eb = make(x, own(0));
           link(u, ea);
           link(ea, n1);
           link(p, eb);
@@ -617,7 +658,8 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
           face(y, x, z);
           stack.erase(stack.begin() + pos);
           const int32_t u = el[static_cast<size_t>(t)].prev;
-          const int32_t ea = make(x), eb = make(z);
+          pair_across(2, g);
+          const int32_t ea = make(x, own(0)), eb = make(z, own(1));
           link(p, ea);
           link(ea, t);
           link(u, eb);
@@ -636,7 +678,7 @@ Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& count
   if (next_real != V) fail("fewer vertices than the header states");
   if (next_dummy != D) fail("fewer dummy vertices than the header states");
   if (faces_out != F) fail("fewer faces than the header states");
-  return out;
+  return {std::move(out), std::move(opposite)};
 }
 
 }  // namespace asperity::detail

@@ -34,6 +34,9 @@ ClosedMesh close_mesh(const Triangles& F, int64_t input_vertices);
 struct CodedConnectivity {
   Triangles faces;                 ///< real faces in decoding order and decoding indices
   std::vector<int32_t> vertex_of;  ///< decoding vertex -> real vertex of the ClosedMesh
+  /// Per corner 3 f + k of `faces`: the third vertex of the real face across the edge joining
+  /// the other two corners, -1 across a boundary. The decoder rebuilds the same table.
+  std::vector<int32_t> opposite;
   int32_t components = 0;
 };
 
@@ -45,7 +48,13 @@ struct ConnectivityCounts {
   int32_t vertices = 0, faces = 0, dummy_vertices = 0, components = 0;
 };
 
-/// Decodes the real faces. \throws FormatError on any inconsistency.
-Triangles decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& counts);
+struct DecodedConnectivity {
+  Triangles faces;
+  std::vector<int32_t> opposite;  ///< as CodedConnectivity::opposite
+};
+
+/// Decodes the real faces and their opposite-vertex table. \throws FormatError on any
+/// inconsistency.
+DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCounts& counts);
 
 }  // namespace asperity::detail

@@ -37,6 +37,18 @@ int magnitude_bucket(int64_t r) {
   return m == 0 ? 0 : m == 1 ? 1 : m <= 3 ? 2 : 3;
 }
 
+// Context on the disagreement of the parallelograms, in units of the vertex's step: where
+// they agree the surface is locally a parallelogram grid and the residual is small. Buckets
+// {<= 1, <= 4, <= 16, more} (powers of 4, the first set tried; {<= 2, 6, 20} and {0, 3, 10}
+// were within 1 % of it). Static 11-bit geometry bytes, lion / armadillo / bunny / fandisk /
+// venus: 70721 / 65479 / 40495 / 8612 / 36989 without it, 70268 / 65562 / 37395 / 7840 /
+// 36542 with it, and 69311 / 64798 / 37183 / 7830 / 36481 with the sign context added.
+constexpr int kNumSpreadContexts = 4;
+int spread_bucket(int64_t spread, int64_t s) {
+  const int64_t t = s == 1 ? spread : spread / s;  // no 64-bit division in the static case
+  return t <= 1 ? 0 : t <= 4 ? 1 : t <= 16 ? 2 : 3;
+}
+
 // floor(a / b) for b > 0, correct for negative a (C++ division truncates toward zero).
 int64_t floor_div(int64_t a, int64_t b) {
   int64_t q = a / b;
@@ -70,7 +82,9 @@ int64_t rounded_mean(int64_t sum, int64_t n) {
 class Neighbourhood {
  public:
   // Returns false if an index of F is outside [0, V) (the object is then unusable).
-  bool build(const Triangles& F, int32_t V) {
+  // `given` is the opposite-vertex table per face corner (empty: found by search); entries
+  // outside [-1, V) make build fail too.
+  bool build(const Triangles& F, int32_t V, std::span<const int32_t> given) {
     f_ = F.data();
     const int64_t corners = 3 * static_cast<int64_t>(F.rows());
     start_.assign(static_cast<size_t>(V) + 1, 0);
@@ -88,6 +102,8 @@ class Neighbourhood {
     next_.resize(n);
     prev_.resize(n);
     opposite_.assign(n, -1);
+    const bool search = given.empty();
+    if (!search && given.size() != n) return false;
     std::vector<int32_t> fill(start_.begin(), start_.end() - 1);
     for (int64_t f = 0; f < F.rows(); ++f) {
       const int32_t* t = f_ + 3 * f;
@@ -95,19 +111,25 @@ class Neighbourhood {
         const auto j = static_cast<size_t>(fill[static_cast<size_t>(t[k])]++);
         next_[j] = t[(k + 1) % 3];
         prev_[j] = t[(k + 2) % 3];
+        if (!search) {
+          const int32_t w = given[static_cast<size_t>(3 * f + k)];
+          if (w < -1 || w >= V) return false;
+          opposite_[j] = w;
+        }
       }
     }
-    for (int32_t v = 0; v < V; ++v)
-      for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1];
-           ++i) {
-        const int32_t a = next_[static_cast<size_t>(i)], b = prev_[static_cast<size_t>(i)];
-        for (int32_t j = start_[static_cast<size_t>(b)]; j < start_[static_cast<size_t>(b) + 1];
-             ++j)
-          if (next_[static_cast<size_t>(j)] == a) {
-            opposite_[static_cast<size_t>(i)] = prev_[static_cast<size_t>(j)];
-            break;
-          }
-      }
+    if (search)
+      for (int32_t v = 0; v < V; ++v)
+        for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1];
+             ++i) {
+          const int32_t a = next_[static_cast<size_t>(i)], b = prev_[static_cast<size_t>(i)];
+          for (int32_t j = start_[static_cast<size_t>(b)]; j < start_[static_cast<size_t>(b) + 1];
+               ++j)
+            if (next_[static_cast<size_t>(j)] == a) {
+              opposite_[static_cast<size_t>(i)] = prev_[static_cast<size_t>(j)];
+              break;
+            }
+        }
     stamp_.assign(static_cast<size_t>(V), -1);
     neighbours_.reserve(64);
     return true;
@@ -136,7 +158,11 @@ class Neighbourhood {
 
   // Prediction of v from the rows < v of Q. `gathered` tells whether gather(v) has run (it
   // is run here when the neighbour mean is needed). Returns its kind.
-  Kind predict(int32_t v, const IntPositions& Q, Predictor predictor, int64_t p[3], bool gathered) {
+  // Also returns, per axis, the spread (max - min) of the parallelograms and a guess of the
+  // residual's sign (0 none, 1 positive, 2 negative), both residual contexts.
+  Kind predict(int32_t v, const IntPositions& Q, Predictor predictor, int64_t p[3], bool gathered,
+               int64_t spread[3], int hint[3]) {
+    for (int x = 0; x < 3; ++x) spread[x] = hint[x] = 0;
     const int32_t* q = Q.data();
     auto set_row = [&](int32_t u) {
       for (int a = 0; a < 3; ++a) p[a] = u < 0 ? 0 : q[3 * static_cast<int64_t>(u) + a];
@@ -145,19 +171,37 @@ class Neighbourhood {
       set_row(v - 1);
       return kPreviousVertex;
     }
-    int64_t sum[3] = {0, 0, 0};
-    int64_t n = 0;
+    int64_t sum[3] = {0, 0, 0}, lo[3], hi[3], ring[3] = {0, 0, 0};
+    int64_t n = 0, m = 0;
     for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1]; ++i) {
       const int32_t a = next_[static_cast<size_t>(i)], b = prev_[static_cast<size_t>(i)];
+      // The next vertices of v's corners run once around its fan: their decoded ones give the
+      // ring mean of the sign guess without a visit stamp.
+      if (a < v) {
+        for (int x = 0; x < 3; ++x) ring[x] += q[3 * static_cast<int64_t>(a) + x];
+        ++m;
+      }
       const int32_t w = opposite_[static_cast<size_t>(i)];
       if (a >= v || b >= v || w < 0 || w >= v) continue;
-      for (int x = 0; x < 3; ++x)
-        sum[x] += int64_t{q[3 * static_cast<int64_t>(a) + x]} + q[3 * static_cast<int64_t>(b) + x] -
-                  q[3 * static_cast<int64_t>(w) + x];
+      for (int x = 0; x < 3; ++x) {
+        const int64_t e = int64_t{q[3 * static_cast<int64_t>(a) + x]} +
+                          q[3 * static_cast<int64_t>(b) + x] - q[3 * static_cast<int64_t>(w) + x];
+        sum[x] += e;
+        lo[x] = n == 0 ? e : std::min(lo[x], e);
+        hi[x] = n == 0 ? e : std::max(hi[x], e);
+      }
       ++n;
     }
     if (n > 0) {
-      for (int x = 0; x < 3; ++x) p[x] = rounded_mean(sum[x], n);
+      for (int x = 0; x < 3; ++x) {
+        p[x] = rounded_mean(sum[x], n);
+        spread[x] = hi[x] - lo[x];
+        // Sign guess: a parallelogram continues the surface flat, so on a curved surface the
+        // vertex lies between the prediction and the ring of its decoded neighbours (on the
+        // concave side); the side of the ring mean is the context of the residual's sign.
+        const int64_t d = ring[x] - m * p[x];
+        hint[x] = d > 0 ? 1 : (d < 0 ? 2 : 0);
+      }
       return n == 1 ? kSingleParallelogram : kParallelogram;
     }
     if (!gathered) gather(v);
@@ -181,12 +225,15 @@ class Neighbourhood {
 struct Models {
   explicit Models(int levels)
       : num_levels(levels),
-        residual(static_cast<size_t>(3 * levels * kNumKinds * kNumMagnitudeContexts)),
+        residual(static_cast<size_t>(3 * levels * kNumKinds * kNumMagnitudeContexts *
+                                     kNumSpreadContexts)),
         level(static_cast<size_t>(levels + 1), SymbolModel(levels)) {}
 
-  IntModel& residual_model(int axis, int lvl, Kind kind, int magnitude) {
+  IntModel& residual_model(int axis, int lvl, Kind kind, int magnitude, int sb) {
     return residual[static_cast<size_t>(
-        ((axis * num_levels + lvl) * kNumKinds + kind) * kNumMagnitudeContexts + magnitude)];
+        (((axis * num_levels + lvl) * kNumKinds + kind) * kNumMagnitudeContexts + magnitude) *
+            kNumSpreadContexts +
+        sb)];
   }
 
   int num_levels;
@@ -218,7 +265,8 @@ std::string check_params(const GeometryParams& params) {
 }  // namespace
 
 IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<const uint8_t> level,
-                             const GeometryParams& params, RangeEncoder& geom, RangeEncoder& side) {
+                             const GeometryParams& params, RangeEncoder& geom, RangeEncoder& side,
+                             std::span<const int32_t> opposite) {
   if (const std::string why = check_params(params); !why.empty()) {
     std::string msg = "encode_geometry: params need ";
     msg += why;
@@ -228,7 +276,8 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
   if (U.rows() > 3 * F.rows() || static_cast<Eigen::Index>(level.size()) != U.rows())
     throw InvalidInput("encode_geometry: need #level == #U <= 3 #F");
   Neighbourhood nb;
-  if (!nb.build(F, V)) throw InvalidInput("encode_geometry: face index out of range");
+  if (!nb.build(F, V, opposite))
+    throw InvalidInput("encode_geometry: face or opposite index out of range");
   const int num_levels = static_cast<int>(params.steps.size());
   for (const uint8_t l : level)
     if (l >= num_levels) throw InvalidInput("encode_geometry: level out of range");
@@ -253,12 +302,17 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
       q[x] = static_cast<int64_t>(k) * s;
     }
     int64_t p[3];
-    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1);
+    int64_t spread[3];
+    int hint[3];
+    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1, spread, hint);
     for (int x = 0; x < 3; ++x) {
       const int64_t ps =
           round_to_grid(std::clamp(p[x], -kMaxGridCoordinate, kMaxGridCoordinate), s);
       cur[x] = (q[x] - ps) / s;  // exact: both are multiples of s
-      models.residual_model(x, lvl, kind, magnitude_context(x, prev, cur)).encode(geom, cur[x]);
+      models
+          .residual_model(x, lvl, kind, magnitude_context(x, prev, cur),
+                          spread_bucket(spread[x], s))
+          .encode(geom, cur[x], hint[x]);
       Q(v, x) = static_cast<int32_t>(q[x]);
     }
     std::copy(cur, cur + 3, prev);
@@ -268,7 +322,7 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
 
 IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const GeometryParams& params,
                              RangeDecoder& geom, RangeDecoder& side,
-                             std::vector<uint8_t>* levels_out) {
+                             std::vector<uint8_t>* levels_out, std::span<const int32_t> opposite) {
   if (const std::string why = check_params(params); !why.empty()) {
     std::string msg = "corrupt geometry header: params need ";
     msg += why;
@@ -278,7 +332,8 @@ IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const Geo
     throw FormatError("corrupt geometry header: vertex count");
   const int32_t V = num_vertices;
   Neighbourhood nb;
-  if (!nb.build(F, V)) throw FormatError("corrupt stream: face index out of range");
+  if (!nb.build(F, V, opposite))
+    throw FormatError("corrupt stream: face or opposite index out of range");
   const int num_levels = static_cast<int>(params.steps.size());
 
   Models models(num_levels);
@@ -296,12 +351,17 @@ IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const Geo
     }
     const int64_t s = params.steps[static_cast<size_t>(lvl)];
     int64_t p[3];
-    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1);
+    int64_t spread[3];
+    int hint[3];
+    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1, spread, hint);
     for (int x = 0; x < 3; ++x) {
       const int64_t ps =
           round_to_grid(std::clamp(p[x], -kMaxGridCoordinate, kMaxGridCoordinate), s);
       // |residual| < 2^26 by IntModel's construction and s < 2^25: no overflow in int64.
-      cur[x] = models.residual_model(x, lvl, kind, magnitude_context(x, prev, cur)).decode(geom);
+      cur[x] = models
+                   .residual_model(x, lvl, kind, magnitude_context(x, prev, cur),
+                                   spread_bucket(spread[x], s))
+                   .decode(geom, hint[x]);
       const int64_t q = ps + cur[x] * s;
       if (q < -kMaxGridCoordinate || q > kMaxGridCoordinate)
         throw FormatError("truncated or corrupt geometry stream");

@@ -36,8 +36,12 @@ struct GeometryParams {
 /// them: Q = s * round_half_up(U / s) per coordinate, s the vertex's step.
 /// \throws InvalidInput on inconsistent sizes, invalid params, an index of F out of range,
 /// V > 3 #F, a level out of range, or a quantized coordinate beyond kMaxGridCoordinate.
+/// `opposite` (3 #F, per corner 3 f + k: the third vertex of the face across the edge joining
+/// the other two corners, or -1) is the connectivity coder's table; when empty it is found by
+/// search (the first face in face order holding the reversed edge).
 IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<const uint8_t> level,
-                             const GeometryParams& params, RangeEncoder& geom, RangeEncoder& side);
+                             const GeometryParams& params, RangeEncoder& geom, RangeEncoder& side,
+                             std::span<const int32_t> opposite = {});
 
 /// Decodes what encode_geometry wrote. `side` is not read when there is one level. The levels
 /// are stored in `levels_out` when it is given.
@@ -45,6 +49,7 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
 /// index of F out of range, or num_vertices outside [0, 3 #F].
 IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const GeometryParams& params,
                              RangeDecoder& geom, RangeDecoder& side,
-                             std::vector<uint8_t>* levels_out = nullptr);
+                             std::vector<uint8_t>* levels_out = nullptr,
+                             std::span<const int32_t> opposite = {});
 
 }  // namespace asperity::detail

@@ -10,6 +10,7 @@
 // is on unsigned integers, so corrupt input gives wrong symbols, never undefined behaviour.
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <span>
@@ -165,11 +166,13 @@ struct BitModel {
 };
 
 /// Adaptive frequency model over [0, n), n <= 64: counts start at 1, grow by 24 per use and
-/// are halved when their total would pass 2^16 (so recent statistics weigh more).
+/// are halved when their total would pass 2^16 - 25 (so recent statistics weigh more).
 class SymbolModel {
  public:
-  explicit SymbolModel(int n = 2) : freq_(static_cast<size_t>(n), 1), total_(n) {}
-  int size() const { return static_cast<int>(freq_.size()); }
+  explicit SymbolModel(int n = 2) : n_(static_cast<uint8_t>(n)), total_(static_cast<uint32_t>(n)) {
+    for (int i = 0; i < n; ++i) freq_[static_cast<size_t>(i)] = 1;
+  }
+  int size() const { return n_; }
   void encode(RangeEncoder& enc, int s) {
     uint32_t cum = 0;
     for (int i = 0; i < s; ++i) cum += freq_[static_cast<size_t>(i)];
@@ -180,7 +183,7 @@ class SymbolModel {
     const uint32_t target = dec.decode_target(total_);
     uint32_t cum = 0;
     int s = 0;
-    const int last = size() - 1;
+    const int last = n_ - 1;
     while (s < last && cum + freq_[static_cast<size_t>(s)] <= target) {
       cum += freq_[static_cast<size_t>(s)];
       ++s;
@@ -192,19 +195,24 @@ class SymbolModel {
 
  private:
   void update(int s) {
-    freq_[static_cast<size_t>(s)] += kIncrement;
+    freq_[static_cast<size_t>(s)] =
+        static_cast<uint16_t>(freq_[static_cast<size_t>(s)] + kIncrement);
     total_ += kIncrement;
     if (total_ > kLimit) {
       total_ = 0;
-      for (auto& f : freq_) {
-        f = (f + 1) / 2;
+      for (int i = 0; i < n_; ++i) {
+        uint16_t& f = freq_[static_cast<size_t>(i)];
+        f = static_cast<uint16_t>((f + 1) / 2);
         total_ += f;
       }
     }
   }
   static constexpr uint32_t kIncrement = 24;
-  static constexpr uint32_t kLimit = 1u << 16;
-  std::vector<uint32_t> freq_;
+  // Halve before any count could pass 16 bits: the counts live inline as uint16, so that the
+  // hundreds of context models of the geometry coder stay in the L1 cache.
+  static constexpr uint32_t kLimit = 65535 - kIncrement;
+  std::array<uint16_t, 64> freq_{};
+  uint8_t n_;
   uint32_t total_;
 };
 
@@ -213,7 +221,8 @@ class SymbolModel {
 class IntModel {
  public:
   IntModel() : buckets_(kBuckets) {}
-  void encode(RangeEncoder& enc, int64_t value) {
+  /// `sign_context` in [0, 3) selects one of three sign models (a caller's guess of the sign).
+  void encode(RangeEncoder& enc, int64_t value, int sign_context = 0) {
     const uint64_t m = static_cast<uint64_t>(value < 0 ? -value : value);
     if (m < 4) {
       buckets_.encode(enc, static_cast<int>(m));
@@ -223,9 +232,9 @@ class IntModel {
       buckets_.encode(enc, 4 + 2 * (e - 2) + half);
       enc.encode_raw(static_cast<uint32_t>(m & ((1u << (e - 1)) - 1)), e - 1);
     }
-    if (m != 0) sign_.encode(enc, value < 0 ? 1 : 0);
+    if (m != 0) sign_[static_cast<size_t>(sign_context)].encode(enc, value < 0 ? 1 : 0);
   }
-  int64_t decode(RangeDecoder& dec) {
+  int64_t decode(RangeDecoder& dec, int sign_context = 0) {
     const int b = buckets_.decode(dec);
     uint64_t m;
     if (b < 4) {
@@ -238,7 +247,7 @@ class IntModel {
     }
     if (m == 0) return 0;
     const auto v = static_cast<int64_t>(m);
-    return sign_.decode(dec) ? -v : v;
+    return sign_[static_cast<size_t>(sign_context)].decode(dec) ? -v : v;
   }
 
  private:
@@ -246,7 +255,7 @@ class IntModel {
   // magnitudes up to 2^26 cover every residual of a 24-bit grid.
   static constexpr int kBuckets = 4 + 2 * 24;
   SymbolModel buckets_;
-  BitModel sign_;
+  std::array<BitModel, 3> sign_{};
 };
 
 }  // namespace asperity::detail
