@@ -471,10 +471,13 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
     int32_t gate, size;
   };
   std::vector<Elem> el;
-  el.reserve(static_cast<size_t>(std::min<int64_t>(F, 1 << 22)) * 2 + 16);
+  el.reserve(static_cast<size_t>(std::min<int64_t>(F, 1 << 20)) * 2 + 16);
   std::vector<Loop> loops;
   std::vector<int32_t> stack;
-  Triangles out(F, 3);
+  // Faces and the opposite table grow as faces are decoded (nothing is sized from the header
+  // up front, so a forged face count cannot make the decoder allocate what it never decodes).
+  std::vector<int32_t> tri;
+  tri.reserve(static_cast<size_t>(std::min<int64_t>(F, int64_t{1} << 20)) * 3);
   int32_t faces_out = 0, next_real = 0, next_dummy = 0;
   int64_t faces_seen = 0;
 
@@ -482,7 +485,8 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
     el.push_back({v, -1, -1, owner});
     return static_cast<int32_t>(el.size()) - 1;
   };
-  std::vector<int32_t> opposite(static_cast<size_t>(F) * 3, -1);
+  std::vector<int32_t> opposite;
+  opposite.reserve(tri.capacity());
   // The face just made: its first corner's index when real, else -1.
   int32_t corner0 = -1;
   auto own = [&](int k) { return corner0 < 0 ? -1 : corner0 + k; };
@@ -491,8 +495,8 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
   auto pair_across = [&](int k, int32_t e) {
     const int32_t o = el[static_cast<size_t>(e)].owner;
     if (corner0 < 0 || o < 0) return;
-    opposite[static_cast<size_t>(corner0 + k)] = out(o / 3, o % 3);
-    opposite[static_cast<size_t>(o)] = out(corner0 / 3, k);
+    opposite[static_cast<size_t>(corner0 + k)] = tri[static_cast<size_t>(o)];
+    opposite[static_cast<size_t>(o)] = tri[static_cast<size_t>(corner0 + k)];
   };
   auto link = [&](int32_t a, int32_t b) {
     el[static_cast<size_t>(a)].next = b;
@@ -520,9 +524,8 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
     corner0 = -1;
     if (a < V && b < V && c < V) {
       if (faces_out >= F) fail("more faces than the header states");
-      out(faces_out, 0) = a;
-      out(faces_out, 1) = b;
-      out(faces_out, 2) = c;
+      tri.insert(tri.end(), {a, b, c});
+      opposite.insert(opposite.end(), {-1, -1, -1});
       corner0 = 3 * faces_out;
       ++faces_out;
     }
@@ -678,7 +681,11 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
   if (next_real != V) fail("fewer vertices than the header states");
   if (next_dummy != D) fail("fewer dummy vertices than the header states");
   if (faces_out != F) fail("fewer faces than the header states");
-  return {std::move(out), std::move(opposite)};
+  DecodedConnectivity result;
+  result.faces.resize(F, 3);
+  std::copy(tri.begin(), tri.end(), result.faces.data());
+  result.opposite = std::move(opposite);
+  return result;
 }
 
 }  // namespace asperity::detail
