@@ -144,6 +144,21 @@ TEST(Codec, BitFlipsAreDetectedOrHarmless) {
   EXPECT_LT(decoded_unchecked, 2000);
 }
 
+TEST(Codec, ForgedCountsFailWithoutHugeAllocations) {
+  const TriMesh m = geodesic_sphere(6);
+  const auto bytes = encode_mesh(m, {});
+  // Static stream: one level, so V is at offset 48 and F at 52 (docs/bitstream.md).
+  auto put = [](std::vector<uint8_t>& b, size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) b[at + static_cast<size_t>(i)] = static_cast<uint8_t>(v >> (8 * i));
+  };
+  for (const uint32_t faces : {1u << 27, 1u << 20, 5000u}) {
+    auto forged = bytes;
+    put(forged, 52, faces);
+    put(forged, 48, faces / 2 + 2);
+    EXPECT_THROW(decode_mesh(forged, {.verify_checksum = false}), FormatError) << faces;
+  }
+}
+
 TEST(Codec, RejectsBadOptionsAndInput) {
   const TriMesh m = geodesic_sphere(2);
   EXPECT_THROW(encode_mesh(m, {.bits = 3}), InvalidInput);
