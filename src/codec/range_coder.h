@@ -22,8 +22,12 @@ inline constexpr uint32_t kRangeTop = 1u << 24;
 
 class RangeEncoder {
  public:
-  void encode(uint32_t cum, uint32_t freq, uint32_t total) {
-    const uint32_t r = range_ / total;
+  /// Encodes the symbol [cum, cum + freq) of a distribution whose total T has the
+  /// reciprocal `recip` = floor(2^32 / T): the range is split in units of
+  /// floor(range * recip / 2^32) <= range / T, a multiplication where a division would sit on
+  /// the decoder's serial dependency chain.
+  void encode(uint32_t cum, uint32_t freq, uint32_t recip) {
+    const auto r = static_cast<uint32_t>((static_cast<uint64_t>(range_) * recip) >> 32);
     low_ += static_cast<uint64_t>(r) * cum;
     range_ = r * freq;
     normalize();
@@ -92,12 +96,17 @@ class RangeDecoder {
     next_byte();  // the encoder's first byte is always the initial cache, 0
     for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
   }
-  /// The cumulative count the next symbol falls in, in [0, total).
-  uint32_t decode_target(uint32_t total) {
-    step_ = range_ / total;
-    return std::min(code_ / step_, total - 1);
+  /// Starts decoding a symbol of a distribution whose total has the reciprocal `recip` (see
+  /// RangeEncoder::encode): returns the unit r = floor(range * recip / 2^32).
+  /// The symbol [cum, cum + freq) is the last one with cum * that <= code(); finding it by
+  /// comparing products instead of dividing code() by it keeps a second division off the
+  /// decoder's serial dependency chain (same result: floor(code / r) >= c iff code >= r c).
+  uint32_t scale(uint32_t recip) {
+    step_ = static_cast<uint32_t>((static_cast<uint64_t>(range_) * recip) >> 32);
+    return step_;
   }
-  /// Consumes the symbol [cum, cum + freq) found with decode_target.
+  uint32_t code() const { return code_; }
+  /// Consumes the symbol [cum, cum + freq) found after scale().
   void consume(uint32_t cum, uint32_t freq) {
     code_ -= step_ * cum;
     range_ = step_ * freq;
@@ -176,15 +185,16 @@ class SymbolModel {
   void encode(RangeEncoder& enc, int s) {
     uint32_t cum = 0;
     for (int i = 0; i < s; ++i) cum += freq_[static_cast<size_t>(i)];
-    enc.encode(cum, freq_[static_cast<size_t>(s)], total_);
+    enc.encode(cum, freq_[static_cast<size_t>(s)], recip_);
     update(s);
   }
   int decode(RangeDecoder& dec) {
-    const uint32_t target = dec.decode_target(total_);
+    // r * (cum + freq) <= r * total <= range < 2^32: no overflow.
+    const uint32_t r = dec.scale(recip_), code = dec.code();
     uint32_t cum = 0;
     int s = 0;
     const int last = n_ - 1;
-    while (s < last && cum + freq_[static_cast<size_t>(s)] <= target) {
+    while (s < last && r * (cum + freq_[static_cast<size_t>(s)]) <= code) {
       cum += freq_[static_cast<size_t>(s)];
       ++s;
     }
@@ -206,6 +216,12 @@ class SymbolModel {
         total_ += f;
       }
     }
+    recip_ = reciprocal(total_);
+  }
+  // floor(2^32 / total), for total >= 2 (a one-symbol model codes nothing; it gets the
+  // largest value so that it stays harmless).
+  static uint32_t reciprocal(uint32_t total) {
+    return total < 2 ? 0xFFFFFFFFu : static_cast<uint32_t>((uint64_t{1} << 32) / total);
   }
   static constexpr uint32_t kIncrement = 24;
   // Halve before any count could pass 16 bits: the counts live inline as uint16, so that the
@@ -214,6 +230,7 @@ class SymbolModel {
   std::array<uint16_t, 64> freq_{};
   uint8_t n_;
   uint32_t total_;
+  uint32_t recip_ = reciprocal(total_);
 };
 
 /// Signed integers in (-2^31, 2^31): magnitude bucket (adaptive, 64 symbols), sign (adaptive
