@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -316,6 +317,56 @@ Json stats(std::span<const double> x) {
       .add("p99", percentile(x, 99))
       .add("zero_fraction", static_cast<double>(zeros) / static_cast<double>(x.size()));
   return j;
+}
+
+std::string fmt(double x, int digits) {
+  if (!std::isfinite(x)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
+
+std::string fixed(double x, int decimals) {
+  if (!std::isfinite(x)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  return buf;
+}
+
+std::vector<std::string> mesh_names(const std::vector<std::string>& paths) {
+  std::vector<std::string> names;
+  for (const auto& p : paths) {
+    std::string n = std::filesystem::path(p).stem().string();
+    for (char& c : n)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+    std::string unique = n;
+    for (int k = 2; std::find(names.begin(), names.end(), unique) != names.end(); ++k)
+      unique = n + "_" + std::to_string(k);
+    names.push_back(unique);
+  }
+  return names;
+}
+
+OutputDir::OutputDir(const std::string& path) : path_(path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(path_, ec) && !fs::is_directory(path_, ec))
+    throw UsageError("output '" + path + "' exists and is not a directory");
+  if (!fs::exists(path_, ec)) {
+    if (!fs::create_directories(path_, ec) || ec)
+      throw IoError("cannot create output directory '" + path + "': " + ec.message());
+    created_ = true;
+  }
+}
+
+OutputDir::~OutputDir() {
+  std::error_code ec;
+  if (created_ && !kept_ && std::filesystem::is_empty(path_, ec))
+    std::filesystem::remove(path_, ec);
+}
+
+std::string OutputDir::file(const std::string& name) const {
+  return (std::filesystem::path(path_) / name).string();
 }
 
 }  // namespace asperity::cli

@@ -135,4 +135,31 @@ inline std::span<const double> span_of(const Eigen::VectorXd& v) {
 int64_t peak_rss_bytes();
 double seconds_since(std::chrono::steady_clock::time_point t0);
 
+// Report helpers shared by the experiments.
+
+/// printf "%.*g" / "%.*f" of x, "n/a" when x is not finite.
+std::string fmt(double x, int digits = 4);
+std::string fixed(double x, int decimals);
+
+/// Mesh names for tables and file names: each path's stem (characters other than
+/// alphanumerics, '-' and '_' replaced by '_'), made unique with _2, _3...
+std::vector<std::string> mesh_names(const std::vector<std::string>& paths);
+
+/// An experiment's output folder: created when missing and removed again (if still empty)
+/// when the run fails, so that a failed run leaves nothing. Declare it before the Outputs so
+/// that the temporary files are gone when it is destroyed; keep() once the run succeeded.
+class OutputDir {
+ public:
+  explicit OutputDir(const std::string& path);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+  std::string file(const std::string& name) const;
+  void keep() { kept_ = true; }
+
+ private:
+  std::string path_;
+  bool created_ = false, kept_ = false;
+};
+
 }  // namespace asperity::cli

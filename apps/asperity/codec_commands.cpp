@@ -125,20 +125,6 @@ bool ends_with(const std::string& s, const std::string& suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-std::string fmt(double x, int digits = 4) {
-  if (!std::isfinite(x)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
-  return buf;
-}
-
-std::string fixed(double x, int decimals) {
-  if (!std::isfinite(x)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
-  return buf;
-}
-
 std::string signed_pct(double x) {
   if (!std::isfinite(x)) return "n/a";
   char buf[64];
@@ -897,45 +883,14 @@ int run_compression_experiment(int argc, char** argv) {
     std::fprintf(stderr, "asperity: warning: %s; Draco is left out of the comparison\n",
                  draco_note.c_str());
 
-  // The output folder: created when missing, removed again when the run fails
-  // early.
-  std::error_code ec;
-  if (fs::exists(dir_path, ec) && !fs::is_directory(dir_path, ec))
-    throw UsageError("output '" + dir_path + "' exists and is not a directory");
-  bool created = false;
-  if (!fs::exists(dir_path, ec)) {
-    if (!fs::create_directories(dir_path, ec) || ec)
-      throw IoError("cannot create output directory '" + dir_path + "': " + ec.message());
-    created = true;
-  }
-  struct DirGuard {
-    std::string path;
-    bool created, kept = false;
-    ~DirGuard() {
-      std::error_code e;
-      if (created && !kept && fs::is_empty(path, e)) fs::remove(path, e);
-    }
-  } guard{dir_path, created};
-  const auto dir_file = [&](const std::string& name) {
-    return (fs::path(dir_path) / name).string();
-  };
+  OutputDir dir(dir_path);
   Outputs outputs(inputs);
-  const std::string tmp_report = outputs.add(dir_file("report.md"));
-  const std::string tmp_json = outputs.add(dir_file("results.json"));
+  const std::string tmp_report = outputs.add(dir.file("report.md"));
+  const std::string tmp_json = outputs.add(dir.file("results.json"));
   Progress progress(quiet);
   ScratchDir scratch;
 
-  // Names: file stems, made unique.
-  std::vector<std::string> names;
-  for (const auto& p : inputs) {
-    std::string n = fs::path(p).stem().string();
-    for (char& c : n)
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-    std::string unique = n;
-    for (int k = 2; std::find(names.begin(), names.end(), unique) != names.end(); ++k)
-      unique = n + "_" + std::to_string(k);
-    names.push_back(unique);
-  }
+  const std::vector<std::string> names = mesh_names(inputs);
 
   std::stringstream md, targets_lion, targets_draco, targets_decode, equal_quality;
   md << "# Compression experiment\n\n"
@@ -1040,7 +995,7 @@ int run_compression_experiment(int argc, char** argv) {
     curve_of("continuous 11/8-10", "continuous", 11, false, "#e6550d");
     curve_of("Draco -qp 10, 11", "draco", 0, true, "#3b528b");
     const std::string svg_name = names[m] + "_rd.svg";
-    write_text_file(outputs.add(dir_file(svg_name)),
+    write_text_file(outputs.add(dir.file(svg_name)),
                     line_plot_svg(names[m] + ": rate-distortion", "bits per vertex",
                                   "MSDM2 (symmetric)", series));
     md << "\n![rate-distortion](" << svg_name << ")\n\n";
@@ -1159,7 +1114,7 @@ int run_compression_experiment(int argc, char** argv) {
   write_text_file(tmp_json, j.str() + "\n");
   write_text_file(tmp_report, md.str());
   outputs.commit();
-  guard.kept = true;
+  dir.keep();
   if (!quiet) std::fprintf(stderr, "asperity: compression experiment -> %s\n", dir_path.c_str());
   return 0;
 }

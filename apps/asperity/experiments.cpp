@@ -123,18 +123,6 @@ const std::vector<RoughnessMethod> kAllMethods = {
 // ---------------------------------------------------------------------------------------
 // Small helpers
 
-std::string fmt(double x, int digits = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
-  return buf;
-}
-
-std::string fixed(double x, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
-  return buf;
-}
-
 // Comma-separated list of numbers, each checked against [lo, hi].
 std::vector<double> number_list(const std::string& option, const std::string& text, double lo,
                                 double hi) {
@@ -152,50 +140,6 @@ std::vector<double> number_list(const std::string& option, const std::string& te
   if (out.empty()) throw UsageError(option + " is empty");
   return out;
 }
-
-// Mesh names for tables and file names: the file stem, made unique.
-std::vector<std::string> mesh_names(const std::vector<std::string>& paths) {
-  std::vector<std::string> names;
-  for (const auto& p : paths) {
-    std::string n = fs::path(p).stem().string();
-    for (char& c : n)
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-    std::string unique = n;
-    for (int k = 2; std::find(names.begin(), names.end(), unique) != names.end(); ++k)
-      unique = n + "_" + std::to_string(k);
-    names.push_back(unique);
-  }
-  return names;
-}
-
-// The output folder: created when missing and removed again (if still empty) when the run
-// fails, so that a failed run leaves nothing. Declared before the Outputs so that the
-// temporary files are gone when it is destroyed.
-class OutputDir {
- public:
-  explicit OutputDir(const std::string& path) : path_(path) {
-    std::error_code ec;
-    if (fs::exists(path_, ec) && !fs::is_directory(path_, ec))
-      throw UsageError("output '" + path + "' exists and is not a directory");
-    if (!fs::exists(path_, ec)) {
-      if (!fs::create_directories(path_, ec) || ec)
-        throw IoError("cannot create output directory '" + path + "': " + ec.message());
-      created_ = true;
-    }
-  }
-  ~OutputDir() {
-    std::error_code ec;
-    if (created_ && !kept_ && fs::is_empty(path_, ec)) fs::remove(path_, ec);
-  }
-  OutputDir(const OutputDir&) = delete;
-  OutputDir& operator=(const OutputDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  void keep() { kept_ = true; }
-
- private:
-  fs::path path_;
-  bool created_ = false, kept_ = false;
-};
 
 std::string output_dir(const Args& args) {
   auto o = args.value("-o");

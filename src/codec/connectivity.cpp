@@ -513,7 +513,6 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
   auto count_of = [&](int32_t v) -> uint8_t& {
     return v < V ? real_count[static_cast<size_t>(v)] : dummy_count[static_cast<size_t>(v - V)];
   };
-  auto coded_at = [&](int32_t v) -> int { return count_of(v); };
   auto face = [&](int32_t a, int32_t b, int32_t c) {
     if (a == b || b == c || a == c) fail("degenerate face");
     for (const int32_t v : {a, b, c}) {
@@ -552,7 +551,7 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
       const int32_t g = L.gate;
       const int32_t p = el[static_cast<size_t>(g)].prev, n1 = el[static_cast<size_t>(g)].next;
       const int32_t x = el[static_cast<size_t>(g)].v, y = el[static_cast<size_t>(n1)].v;
-      const int op = coder.model(coded_at(x), coded_at(y)).decode(dec);
+      const int op = coder.model(count_of(x), count_of(y)).decode(dec);
       coder.push(op);
       switch (op) {
         case kC:
