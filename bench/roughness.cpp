@@ -8,12 +8,12 @@
 #include <exception>
 #include <string>
 
-#include "asperity/adjacency.h"
-#include "asperity/io.h"
-#include "asperity/mesh.h"
-#include "asperity/roughness.h"
-#include "asperity/threads.h"
-#include "asperity/window.h"
+#include "asperity/core/adjacency.h"
+#include "asperity/core/mesh.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/roughness/roughness.h"
+#include "asperity/roughness/window.h"
 
 namespace {
 using Clock = std::chrono::steady_clock;

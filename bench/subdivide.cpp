@@ -8,8 +8,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "asperity/io.h"
-#include "asperity/mesh.h"
+#include "asperity/core/mesh.h"
+#include "asperity/io/mesh_io.h"
 
 int main(int argc, char** argv) {
   if (argc != 4) {

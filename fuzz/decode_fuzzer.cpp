@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <span>
 
-#include "asperity/codec.h"
-#include "asperity/errors.h"
+#include "asperity/codec/codec.h"
+#include "asperity/core/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

@@ -12,3 +12,5 @@ target_compile_definitions(
                          ASPERITY_CLI="$<TARGET_FILE:asperity_cli>")
 asperity_set_warnings(asperity_tests)
 gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The layering rule of docs/design.md: no include points to a layer above its own.
+add_test(NAME Layers.NoUpwardInclude COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layers)

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "asperity/io.h"
+#include "asperity/io/mesh_io.h"
 #include "cli_runner.h"
 #include "shapes.h"
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "asperity/io.h"
-#include "asperity/mesh.h"
+#include "asperity/core/mesh.h"
+#include "asperity/io/mesh_io.h"
 #include "cli_runner.h"
 #include "shapes.h"
 

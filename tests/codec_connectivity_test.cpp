@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "asperity/errors.h"
+#include "asperity/core/errors.h"
 #include "codec/connectivity.h"
 #include "shapes.h"
 

@@ -11,8 +11,8 @@
 #include <random>
 #include <utility>
 
-#include "asperity/errors.h"
-#include "asperity/io.h"
+#include "asperity/core/errors.h"
+#include "asperity/io/mesh_io.h"
 #include "shapes.h"
 
 namespace asperity::detail {

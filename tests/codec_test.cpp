@@ -8,9 +8,9 @@
 #include <cmath>
 #include <vector>
 
-#include "asperity/clustering.h"
-#include "asperity/codec.h"
-#include "asperity/errors.h"
+#include "asperity/codec/codec.h"
+#include "asperity/core/errors.h"
+#include "asperity/roughness/classes.h"
 #include "shapes.h"
 
 namespace asperity {

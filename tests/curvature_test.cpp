@@ -1,11 +1,11 @@
-#include "asperity/curvature.h"
+#include "asperity/roughness/curvature.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "asperity/adjacency.h"
+#include "asperity/core/adjacency.h"
 #include "shapes.h"
 
 namespace asperity {

@@ -1,8 +1,8 @@
-#include "asperity/distance.h"
+#include "asperity/metrics/distance.h"
 
 #include <gtest/gtest.h>
 
-#include "asperity/threads.h"
+#include "asperity/core/threads.h"
 #include "shapes.h"
 
 namespace asperity {

@@ -1,4 +1,4 @@
-#include "asperity/estimators.h"
+#include "asperity/metrics/estimators.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "asperity/errors.h"
-#include "asperity/threads.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
 #include "shapes.h"
 
 namespace asperity {

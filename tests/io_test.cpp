@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "asperity/errors.h"
-#include "asperity/io.h"
-#include "asperity/mesh.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/mesh.h"
+#include "asperity/io/mesh_io.h"
 #include "io/io_detail.h"
 
 namespace asperity {

@@ -1,12 +1,12 @@
-#include "asperity/masking.h"
+#include "asperity/applications/masking.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "asperity/errors.h"
-#include "asperity/roughness.h"
+#include "asperity/core/errors.h"
+#include "asperity/roughness/roughness.h"
 #include "shapes.h"
 
 namespace asperity {

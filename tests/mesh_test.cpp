@@ -1,11 +1,11 @@
-#include "asperity/mesh.h"
+#include "asperity/core/mesh.h"
 
 #include <gtest/gtest.h>
 
 #include <set>
 
-#include "asperity/adjacency.h"
-#include "asperity/errors.h"
+#include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
 #include "shapes.h"
 
 namespace asperity {

@@ -1,8 +1,8 @@
-#include "asperity/metric.h"
+#include "asperity/metrics/msdm.h"
 
 #include <gtest/gtest.h>
 
-#include "asperity/errors.h"
+#include "asperity/core/errors.h"
 #include "shapes.h"
 
 namespace asperity {

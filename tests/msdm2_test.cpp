@@ -2,11 +2,12 @@
 
 #include <cmath>
 
-#include "asperity/adjacency.h"
-#include "asperity/errors.h"
-#include "asperity/metric.h"
-#include "asperity/threads.h"
-#include "detail/mepp_curvature.h"
+#include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
+#include "asperity/metrics/msdm.h"
+#include "asperity/metrics/msdm2.h"
+#include "metrics/mepp_curvature.h"
 #include "shapes.h"
 
 namespace asperity {

@@ -1,14 +1,15 @@
-#include "asperity/roughness.h"
+#include "asperity/roughness/roughness.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "asperity/adjacency.h"
-#include "asperity/colormap.h"
-#include "asperity/errors.h"
-#include "asperity/threads.h"
+#include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/stats.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/colormap.h"
 #include "shapes.h"
 
 namespace asperity {

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <functional>
 
-#include "asperity/mesh.h"
+#include "asperity/core/mesh.h"
 
 namespace asperity::shapes {
 

@@ -1,11 +1,11 @@
-#include "asperity/smoothing.h"
+#include "asperity/roughness/smoothing.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 
-#include "asperity/adjacency.h"
+#include "asperity/core/adjacency.h"
 #include "shapes.h"
 
 namespace asperity {

@@ -7,14 +7,15 @@
 #include <string>
 #include <vector>
 
-#include "asperity/adjacency.h"
-#include "asperity/attacks.h"
-#include "asperity/errors.h"
-#include "asperity/io.h"
-#include "asperity/roughness.h"
-#include "asperity/segmentation.h"
-#include "asperity/threads.h"
-#include "asperity/watermark.h"
+#include "asperity/applications/attacks.h"
+#include "asperity/applications/registration.h"
+#include "asperity/applications/segmentation.h"
+#include "asperity/applications/watermark.h"
+#include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/roughness/roughness.h"
 #include "cli_runner.h"
 #include "shapes.h"
 

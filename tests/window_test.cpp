@@ -1,4 +1,4 @@
-#include "asperity/window.h"
+#include "asperity/roughness/window.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <set>
 #include <vector>
 
-#include "asperity/adjacency.h"
+#include "asperity/core/adjacency.h"
 #include "shapes.h"
 
 namespace asperity {

@@ -1,9 +1,10 @@
 #include "cli.h"
 
-#include "asperity/colormap.h"
-#include "asperity/errors.h"
-#include "asperity/io.h"
-#include "asperity/threads.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/stats.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/colormap.h"
+#include "asperity/io/mesh_io.h"
 
 #include <sys/resource.h>
 #include <unistd.h>

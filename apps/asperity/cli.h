@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "asperity/curvature.h"
-#include "asperity/mesh.h"
-#include "asperity/roughness.h"
+#include "asperity/core/mesh.h"
+#include "asperity/roughness/curvature.h"
+#include "asperity/roughness/roughness.h"
 
 namespace asperity::cli {
 

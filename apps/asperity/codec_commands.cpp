@@ -24,13 +24,14 @@
 #include <system_error>
 #include <vector>
 
-#include "asperity/codec.h"
-#include "asperity/distance.h"
-#include "asperity/errors.h"
-#include "asperity/io.h"
-#include "asperity/mesh.h"
-#include "asperity/metric.h"
-#include "asperity/threads.h"
+#include "asperity/codec/codec.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/mesh.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/metrics/distance.h"
+#include "asperity/metrics/msdm.h"
+#include "asperity/metrics/msdm2.h"
 #include "cli.h"
 #include "commands.h"
 #include "svg.h"

@@ -5,18 +5,19 @@
 #include <string>
 #include <vector>
 
-#include "asperity/adjacency.h"
-#include "asperity/colormap.h"
-#include "asperity/curvature.h"
-#include "asperity/distance.h"
-#include "asperity/errors.h"
-#include "asperity/estimators.h"
-#include "asperity/io.h"
-#include "asperity/masking.h"
-#include "asperity/mesh.h"
-#include "asperity/metric.h"
-#include "asperity/roughness.h"
-#include "asperity/threads.h"
+#include "asperity/applications/masking.h"
+#include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/mesh.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/colormap.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/metrics/distance.h"
+#include "asperity/metrics/estimators.h"
+#include "asperity/metrics/msdm.h"
+#include "asperity/metrics/msdm2.h"
+#include "asperity/roughness/curvature.h"
+#include "asperity/roughness/roughness.h"
 #include "cli.h"
 
 namespace asperity::cli {

@@ -7,7 +7,7 @@
 #include <exception>
 #include <string>
 
-#include "asperity/errors.h"
+#include "asperity/core/errors.h"
 #include "cli.h"
 #include "commands.h"
 

@@ -10,12 +10,12 @@
 #include <cstring>
 #include <string>
 
-#include "asperity/adjacency.h"
-#include "asperity/clustering.h"
-#include "asperity/codec.h"
-#include "asperity/errors.h"
-#include "asperity/roughness.h"
-#include "asperity/threads.h"
+#include "asperity/codec/codec.h"
+#include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
+#include "asperity/roughness/classes.h"
+#include "asperity/roughness/roughness.h"
 #include "codec/connectivity.h"
 #include "codec/geometry.h"
 

@@ -4,8 +4,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "asperity/errors.h"
-#include "detail/union_find.h"
+#include "asperity/core/errors.h"
+#include "core/union_find.h"
 
 namespace asperity::detail {
 namespace {

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "asperity/mesh.h"
+#include "asperity/core/mesh.h"
 #include "codec/range_coder.h"
 
 namespace asperity::detail {

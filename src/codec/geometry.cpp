@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "asperity/errors.h"
+#include "asperity/core/errors.h"
 
 namespace asperity::detail {
 namespace {

@@ -9,8 +9,8 @@
 #include <span>
 #include <vector>
 
-#include "asperity/codec.h"
-#include "asperity/mesh.h"
+#include "asperity/codec/codec.h"
+#include "asperity/core/mesh.h"
 #include "codec/range_coder.h"
 
 namespace asperity::detail {

@@ -23,9 +23,9 @@
 #include <system_error>
 #include <vector>
 
-#include "asperity/errors.h"
-#include "asperity/io.h"
-#include "asperity/mesh.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/mesh.h"
+#include "asperity/io/mesh_io.h"
 
 namespace asperity::detail {
 

@@ -1,7 +1,7 @@
 // Format detection and the read_mesh dispatch.
 #include <string>
 
-#include "asperity/io.h"
+#include "asperity/io/mesh_io.h"
 #include "io/io_detail.h"
 
 namespace asperity {

@@ -3,8 +3,8 @@
 #include <set>
 #include <string>
 
-#include "asperity/errors.h"
-#include "asperity/io.h"
+#include "asperity/core/errors.h"
+#include "asperity/io/mesh_io.h"
 #include "io/io_detail.h"
 
 namespace asperity {

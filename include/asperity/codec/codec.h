@@ -1,0 +1,98 @@
+#pragma once
+/// \file codec.h
+/// \brief asperity's mesh codec: single-rate connectivity coding (an Edgebreaker-family
+/// cut-border coder), multi-parallelogram prediction on one global integer grid, a per-vertex
+/// quantization step that roughness can drive (Lavoué 2009 §5.1), adaptive range coding. The
+/// byte layout is specified in docs/bitstream.md.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "asperity/core/mesh.h"
+
+namespace asperity {
+
+/// How the quantization step is chosen per vertex.
+enum class QuantizationMode : uint8_t {
+  Static = 0,      ///< one step L / 2^bits everywhere
+  TwoLevel = 1,    ///< rough class (K-means + MRF on the roughness map) at L / 2^rough_bits
+  Continuous = 2,  ///< step grows with the local roughness, bounded by L / 2^rough_bits
+};
+
+/// Which decoded vertices predict the next one.
+enum class Predictor : uint8_t {
+  Parallelogram = 0,  ///< mean of every parallelogram a + b - c available (Draco's "multi")
+  Previous = 1,       ///< the previous vertex in decoding order (the paper's delta coding)
+};
+
+struct CodecOptions {
+  /// Precision of smooth regions: step L / 2^bits, L the largest bounding-box side. Default
+  /// 11 (the paper); range [4, 20].
+  int bits = 11;
+  QuantizationMode mode = QuantizationMode::Static;
+  /// Coarsest precision of the adaptive modes (rough class of `two-level`, bound of
+  /// `continuous`). Default 9 (the paper); range [2, bits], and at least bits - 7 for
+  /// `continuous`. Ignored by `static`.
+  int rough_bits = 9;
+  Predictor predictor = Predictor::Parallelogram;
+  /// Roughness scale eps of the adaptive modes, fraction of L. Default 0.01; range (0, 0.25].
+  double scale = 0.01;
+  /// Potts weight beta of the Markov random field that regularises the two classes
+  /// (Lavoué & Wolf 2008). Default 1; range [0, 100]; 0 gives plain K-means.
+  double mrf_beta = 1.0;
+  /// Continuous mode: exponent gamma of the masking model, log2(step / smooth step) =
+  /// (bits - rough_bits) t^gamma with t the roughness's position between the smooth and rough
+  /// class centres, clamped to [0, 1] (see docs/compression.md). Default 1; range (0, 4].
+  double masking_exponent = 1.0;
+  /// Worker threads for the roughness map (0 = all cores). The stream does not depend on it.
+  int threads = 0;
+};
+
+/// What the encoder did, for reports and tests.
+struct CodecReport {
+  int64_t input_vertices = 0, input_faces = 0;
+  int64_t vertices = 0, faces = 0;  ///< coded (after dropping and cutting)
+  int64_t dropped_vertices = 0;     ///< referenced by no face
+  int64_t dropped_faces = 0;        ///< with a repeated vertex index
+  int64_t cut_edges = 0;            ///< non-manifold or inconsistently oriented, cut open
+  int64_t split_vertices = 0;       ///< extra copies made to cut non-manifold vertices
+  int64_t components = 0, boundary_loops = 0;
+  int64_t bytes = 0, bytes_header = 0, bytes_connectivity = 0, bytes_geometry = 0,
+          bytes_side_info = 0;
+  int64_t coarse_vertices = 0;          ///< vertices with a step larger than the finest
+  double max_error = 0, rms_error = 0;  ///< per-vertex Euclidean error, fraction of L
+  double seconds_roughness = 0, seconds_encode = 0;
+  /// Decoded vertex i is input vertex source_vertex[i].
+  std::vector<int32_t> source_vertex;
+  /// Per decoded vertex, its quantization step as a fraction of L.
+  std::vector<double> step;
+};
+
+/// Encodes a mesh. Faces with a repeated index and unreferenced vertices are dropped; edges
+/// shared by more than two faces or by two faces of opposite orientation are cut open, and
+/// vertices whose faces form several fans are split, so that any input is coded (reported in
+/// `report`). The output does not depend on the thread count.
+/// \pre require_valid(mesh). \throws InvalidInput for invalid options.
+std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options = {},
+                                 CodecReport* report = nullptr);
+
+/// The per-vertex steps a mode gives, as integer multiples of the grid unit (exposed for the
+/// experiments and tests). `unit_bits` receives the grid exponent: unit = L / 2^unit_bits.
+/// `roughness` (#V values, 1/L) is used by the adaptive modes only.
+std::vector<int32_t> quantization_steps(const TriMesh& mesh, std::span<const double> roughness,
+                                        const CodecOptions& options, int* unit_bits);
+
+struct DecodeOptions {
+  /// Check the stream's CRC-32 before decoding. The decoder is safe without it (the fuzzer
+  /// turns it off to reach the inner decoders); corruption is then detected later or not at
+  /// all.
+  bool verify_checksum = true;
+};
+
+/// Decodes a stream written by encode_mesh.
+/// \throws FormatError with a one-line message on any malformed, truncated or corrupt input.
+TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options = {});
+
+}  // namespace asperity

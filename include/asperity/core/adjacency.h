@@ -1,0 +1,43 @@
+#pragma once
+/// \file adjacency.h
+/// \brief Compressed (CSR) vertex adjacency with an undirected edge table, built once.
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "asperity/core/mesh.h"
+
+namespace asperity {
+
+/// Read-only connectivity shared by every per-vertex algorithm.
+///
+/// Vertex v's neighbours are `neighbors[offsets[v] .. offsets[v+1])`, sorted by index; the
+/// undirected edge joining v to `neighbors[k]` is `edge_of[k]`. Edge e joins
+/// `edge_vertices[e] = {a, b}` with a < b; `edge_faces[e]` holds its first two incident faces
+/// (-1 when absent) and `edge_face_count[e]` how many faces use it (1 = boundary, 2 = manifold,
+/// 3+ = non-manifold). A face with a repeated index contributes its one proper edge once.
+struct Adjacency {
+  std::vector<int32_t> offsets;                       ///< #V+1
+  std::vector<int32_t> neighbors;                     ///< 2 #E
+  std::vector<int32_t> edge_of;                       ///< 2 #E, parallel to neighbors
+  std::vector<std::array<int32_t, 2>> edge_vertices;  ///< #E
+  std::vector<std::array<int32_t, 2>> edge_faces;     ///< #E
+  std::vector<int32_t> edge_face_count;               ///< #E
+
+  int32_t num_vertices() const { return static_cast<int32_t>(offsets.size()) - 1; }
+  int32_t num_edges() const { return static_cast<int32_t>(edge_vertices.size()); }
+  std::span<const int32_t> neighbors_of(int32_t v) const {
+    return {neighbors.data() + offsets[v], neighbors.data() + offsets[v + 1]};
+  }
+  std::span<const int32_t> edges_of(int32_t v) const {
+    return {edge_of.data() + offsets[v], edge_of.data() + offsets[v + 1]};
+  }
+};
+
+/// Builds the adjacency by count, prefix sum and scatter; O(#F log valence).
+/// Requires indices in range (see require_valid).
+Adjacency build_adjacency(const TriMesh& mesh);
+
+}  // namespace asperity

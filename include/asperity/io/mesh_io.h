@@ -1,0 +1,68 @@
+#pragma once
+/// \file io.h
+/// \brief Mesh readers (OFF, PLY, OBJ, STL) and writers (PLY with per-vertex fields, CSV).
+///
+/// Every writer is atomic: it writes a temporary file beside the target and renames it
+/// into place only when everything was written, so a failed run leaves nothing behind.
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "asperity/core/mesh.h"
+
+namespace asperity {
+
+enum class MeshFormat { Off, Ply, Obj, Stl };
+
+/// Format from the file extension (case-insensitive: .off .ply .obj .stl), else from the
+/// first bytes ("ply", "OFF"/"COFF"/..., "solid" / 84-byte binary STL header whose triangle
+/// count matches the file size, an OBJ directive). A known extension decides without opening
+/// the file.
+/// \throws IoError when the file cannot be opened, FormatError when nothing matches.
+MeshFormat detect_format(const std::string& path);
+
+/// Reads a triangle mesh. Polygons are fan-triangulated; OBJ face forms a, a/b, a//c, a/b/c
+/// and negative (relative) indices are accepted; PLY ASCII and binary (both endiannesses),
+/// with any extra vertex/face properties skipped; STL ASCII and binary with exactly equal
+/// corner positions merged into one vertex (numbered in order of first appearance; +0 and -0
+/// are equal). Coordinates are read as written (no repair: inf and nan are kept for
+/// require_valid to refuse); unreferenced vertices are kept; a file without faces gives a
+/// mesh with 0 faces. Faces with fewer than 3 corners are malformed.
+/// \throws IoError (cannot open/read), FormatError (malformed or truncated, out-of-range
+///         index; the message names the path and, for text formats, the line).
+TriMesh read_mesh(const std::string& path);
+
+/// Writes the mesh in the format of the path's extension (.off .ply .obj .stl). PLY is
+/// binary little-endian with float coordinates unless `ascii_ply`; other formats are written
+/// with 17 significant digits so that a text round trip is exact. STL is binary (float
+/// coordinates, one record per face: shared vertices are recovered by read_mesh's merging).
+/// \throws IoError, InvalidInput (unknown extension, a face index outside [0, #V)).
+void write_mesh(const std::string& path, const TriMesh& mesh, bool ascii_ply = false);
+
+/// A named per-vertex value, written as a float property (PLY) or a column (CSV).
+struct ScalarField {
+  std::string name;
+  std::span<const double> values;  ///< one per vertex
+};
+
+using Rgb = std::array<uint8_t, 3>;
+
+/// Binary little-endian PLY: float x y z, then each field as a float vertex property, then
+/// uchar red green blue when `colors` is not empty; faces as `list uchar int vertex_indices`.
+/// \throws IoError, InvalidInput (a field or colour array whose size is not #V, a field name
+///         that is empty, holds blanks or non-ASCII, repeats or is x/y/z/red/green/blue).
+void write_ply(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
+               std::span<const Rgb> colors = {});
+
+/// CSV: header `vertex,<name>,...` then one row per vertex (index, then the fields with
+/// 9 significant digits).
+/// \throws IoError, InvalidInput (sizes differ).
+void write_csv(const std::string& path, std::span<const ScalarField> fields);
+
+/// Writes `text` to `path` atomically (JSON reports and the like). \throws IoError.
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace asperity

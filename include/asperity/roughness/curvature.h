@@ -1,0 +1,73 @@
+#pragma once
+/// \file curvature.h
+/// \brief Normal-cycle curvature tensor integrated over a ball (Cohen-Steiner & Morvan 2003,
+/// geodesic-disk form of Alliez et al. 2003), as used by Lavoué 2009 §3.2.
+///
+/// T(v) = 1/(pi rho^2) * sum over edges e of beta(e) |e ∩ B| ê êᵀ, where B is the window
+/// W_rho(v) (connected vertices inside the ball of radius rho), every edge with an end in B
+/// counts with the length of its part inside the ball, and beta(e) is the signed dihedral
+/// angle (full range, atan2). Principal curvatures are the two eigenvalues of T whose
+/// eigenvectors are tangent; the eigenvector of the larger one is the direction of *minimum*
+/// curvature (dihedral angles accumulate across the bending direction).
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "asperity/core/adjacency.h"
+#include "asperity/core/mesh.h"
+
+namespace asperity {
+
+/// How the integration radius follows the mesh resolution.
+enum class RadiusRule {
+  /// rho = max(radius L, mean edge length): below one edge length the ball sees only the
+  /// incident edges and the estimate scales like h / rho (spec §14 item 3, paper-faithful).
+  /// Default of compute_curvature().
+  AtLeastMeanEdge,
+  /// rho = radius L exactly.
+  Fixed,
+  /// rho = eps / 2, eps the roughness scale (RoughnessOptions::scale); `radius` is ignored.
+  /// Default of compute_roughness(), which resolves it; compute_curvature() and
+  /// curvature_radius() have no scale and reject it (InvalidInput).
+  HalfScale,
+};
+
+struct CurvatureOptions {
+  /// Ball radius rho as a fraction of L (largest bounding-box side). Default 0.005 (the
+  /// MSDM default); range (0, 1].
+  double radius = 0.005;
+  /// When > 0, rho in the mesh's own units, overriding `radius` and `rule`.
+  double radius_absolute = 0.0;
+  RadiusRule rule = RadiusRule::AtLeastMeanEdge;
+  /// Also return the principal directions (two #V by 3 arrays).
+  bool directions = true;
+};
+
+/// Per-vertex principal curvatures, in inverse units of the positions they were computed on.
+struct Curvature {
+  Eigen::VectorXd k_max;  ///< largest absolute principal curvature, >= 0
+  /// The other principal curvature, signed relative to the largest: > 0 on elliptic points,
+  /// < 0 on hyperbolic ones; |k_min| <= k_max.
+  Eigen::VectorXd k_min;
+  Positions dir_max;  ///< unit direction of maximum curvature (empty unless requested)
+  Positions dir_min;  ///< unit direction of minimum curvature (empty unless requested)
+  double radius = 0;  ///< rho actually used, in the mesh's units
+};
+
+/// The radius compute_curvature() will use, in the mesh's units.
+/// \throws InvalidInput when options.radius or radius_absolute is out of range.
+double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
+                        const CurvatureOptions& options = {});
+
+/// Curvature at every vertex. Edges on a boundary or shared by more than two faces, edges of
+/// zero length and edges of zero-area faces carry no dihedral angle; an isolated vertex gets
+/// 0. Parallel over vertices; bit-identical for any thread count.
+/// \pre require_valid(mesh).
+/// \throws InvalidInput for invalid options.
+Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
+                            const CurvatureOptions& options = {});
+
+/// Mean edge length over the undirected edges of the adjacency (0 when there are none).
+double mean_edge_length(const Positions& V, const Adjacency& adjacency);
+
+}  // namespace asperity

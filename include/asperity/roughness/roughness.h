@@ -1,0 +1,63 @@
+#pragma once
+/// \file roughness.h
+/// \brief Lavoué 2009 local roughness: R(v) = max(0, kav(v) - kav(v_s)), where kav is the
+/// mean of k_max over the window W_2eps (eq. 3) and v_s is v on the mesh smoothed at scale
+/// eps (§3.4). Computed on the mesh translated and scaled to L = 1, so R and the curvature
+/// fields are in units of 1/L and invariant under rigid motion and uniform scaling.
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+
+#include "asperity/core/mesh.h"
+#include "asperity/roughness/curvature.h"
+#include "asperity/roughness/smoothing.h"
+
+namespace asperity {
+
+struct RoughnessOptions {
+  /// Scale eps as a fraction of L (largest bounding-box side): the smoothing window radius;
+  /// the kav window radius is 2 eps. Default 0.01 (the paper's 1 %); range (0, 0.25].
+  double scale = 0.01;
+  /// Curvature ball radius and rule. Default RadiusRule::HalfScale: rho = scale / 2, tied to
+  /// eps so that the map does not drift with the resolution (docs/experiments.md §2);
+  /// RadiusRule::AtLeastMeanEdge is the paper-faithful rho = max(radius, mean edge length)
+  /// and Fixed is rho = radius (fractions of L). The same absolute radius is used on the
+  /// original and the smoothed mesh.
+  CurvatureOptions curvature = {
+      .radius = 0.005, .rule = RadiusRule::HalfScale, .directions = false};
+  /// Smoothing parameters; its scale fields are ignored (eps comes from `scale`).
+  SmoothingOptions smoothing = {};
+  /// Called with (stage name, fraction done in [0, 1]) between stages; may be empty.
+  std::function<void(const char*, double)> progress = {};
+};
+
+struct RoughnessTimings {
+  double curvature = 0, smoothing = 0, windows = 0, total = 0;  ///< seconds
+};
+
+struct Roughness {
+  Eigen::VectorXd roughness;  ///< R(v) >= 0, in 1/L
+  Eigen::VectorXd k_max;      ///< on the original mesh, 1/L
+  Eigen::VectorXd kav;        ///< mean k_max over W_2eps on the original mesh, 1/L
+  Eigen::VectorXd k_max_smoothed;
+  Eigen::VectorXd kav_smoothed;  ///< same on the smoothed mesh
+  double curvature_radius = 0;   ///< rho used, fraction of L
+  double mean_edge = 0;          ///< mean edge length h of the mesh, fraction of L
+  /// True when the rule is HalfScale and h > 2 eps: the windows W_eps are smaller than one
+  /// ring and rho = eps/2 < h/4 sees only the incident edges, so sharp edges may read as
+  /// rough (docs/experiments.md §2). Use a larger scale or RadiusRule::AtLeastMeanEdge.
+  bool windows_below_ring = false;
+  double flipped_faces_fraction = 0;  ///< smoothing fold-over (see smoothing.h)
+  double max_displacement = 0;        ///< largest smoothing move, fraction of L
+  RoughnessTimings timings;
+};
+
+/// Computes the roughness of every vertex. Isolated vertices and components with no edge
+/// point get R = 0 from the definition (no smoothing move, equal kav). Never returns NaN.
+/// Internally the vertices are put in spatial order (and the adjacency built for that order)
+/// so that windows stay in cache; every output is in the input's vertex order.
+/// \pre require_valid(mesh). \throws InvalidInput for invalid options.
+Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& options = {});
+
+}  // namespace asperity

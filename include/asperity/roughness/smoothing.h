@@ -1,0 +1,66 @@
+#pragma once
+/// \file smoothing.h
+/// \brief Connectivity-independent Taubin smoothing on local windows (Lavoué 2009 §3.4).
+///
+/// One pass moves every vertex by gamma * s(v), where s(v) is the mean offset from p(v) to
+/// the edge points of its window W_eps(v) on the current geometry (eqs. 4-5); one iteration
+/// is a pass with gamma = lambda followed by a pass with gamma = mu (Taubin's shrink-free
+/// pair). Because the edge points sample the curve where the sphere of radius eps meets the
+/// surface, the operator depends on eps, not on the triangulation.
+
+#include <cstdint>
+#include <functional>
+
+#include "asperity/core/adjacency.h"
+#include "asperity/core/mesh.h"
+
+namespace asperity {
+
+/// How s(v) is formed from the edge points. See docs/algorithms.md for the evidence.
+enum class SmoothingVariant {
+  /// Eqs. 4-5 to the letter: plain mean of the edge points, full 3D step. Folds irregular
+  /// meshes at large eps (tangential drift towards densely triangulated sides).
+  Literal,
+  /// Default. Each edge point weighted by the length of the intersection curve it stands
+  /// for (half of each adjacent curve segment), so the mean is an integral over the curve
+  /// rather than a count of crossed edges: no drift towards densely triangulated sides.
+  Robust,
+};
+
+struct SmoothingOptions {
+  /// Window radius eps as a fraction of L (largest bounding-box side). Default 0.01;
+  /// range (0, 0.5].
+  double scale = 0.01;
+  /// When > 0, eps in the mesh's own units, overriding `scale`.
+  double scale_absolute = 0.0;
+  /// Number of (lambda, mu) iterations. Default 5 (the paper); range [0, 1000].
+  int iterations = 5;
+  double lambda = 0.6307;  ///< shrinking factor, in (0, 1)
+  double mu = -0.6732;     ///< inflating factor, in (-1, 0), |mu| > lambda
+  SmoothingVariant variant = SmoothingVariant::Robust;
+  /// Keep boundary vertices (on an edge used by one face) in place. Default false: the
+  /// paper does not treat boundaries.
+  bool fix_boundary = false;
+  /// Called after each pass with the fraction of passes done, in (0, 1]; may be empty.
+  std::function<void(double)> progress = {};
+};
+
+struct SmoothingResult {
+  Positions V;  ///< smoothed positions, same connectivity
+  /// Fraction of the non-degenerate faces whose normal turned by more than 90 degrees.
+  double flipped_faces_fraction = 0;
+  double max_displacement = 0;  ///< largest |p_s - p|, in the mesh's units
+};
+
+/// Adaptive smoothing of the geometry. Parallel per vertex within a pass (Jacobi update),
+/// bit-identical for any thread count. A vertex whose window has no edge point (a small
+/// component inside the ball, an isolated vertex) does not move.
+/// \pre require_valid(mesh). \throws InvalidInput for invalid options.
+SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
+                                const SmoothingOptions& options = {});
+
+/// Fraction of faces of `F` non-degenerate in both position sets whose normal turns by more
+/// than 90 degrees from `before` to `after`.
+double flipped_faces_fraction(const Triangles& F, const Positions& before, const Positions& after);
+
+}  // namespace asperity

@@ -1,0 +1,196 @@
+#include "asperity/core/mesh.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <vector>
+
+#include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
+#include "core/union_find.h"
+
+namespace asperity {
+
+BoundingBox bounding_box(const TriMesh& mesh) {
+  BoundingBox box;
+  const auto nv = mesh.V.rows();
+  if (nv == 0) return box;
+  std::vector<char> used(nv, mesh.F.rows() == 0 ? 1 : 0);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = mesh.F(f, k);
+      if (v >= 0 && v < nv) used[v] = 1;
+    }
+  box.min.setConstant(std::numeric_limits<double>::infinity());
+  box.max.setConstant(-std::numeric_limits<double>::infinity());
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    if (!used[v]) continue;
+    box.min = box.min.cwiseMin(mesh.V.row(v).transpose());
+    box.max = box.max.cwiseMax(mesh.V.row(v).transpose());
+  }
+  return box;
+}
+
+void require_valid(const TriMesh& mesh) {
+  const auto nv = mesh.V.rows();
+  if (mesh.F.rows() == 0) throw InvalidInput("empty mesh: no faces");
+  for (Eigen::Index v = 0; v < nv; ++v)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(mesh.V(v, k))) {
+        std::ostringstream msg;
+        msg << "non-finite coordinate at vertex " << v << " (" << mesh.V(v, 0) << ' '
+            << mesh.V(v, 1) << ' ' << mesh.V(v, 2) << ')';
+        throw InvalidInput(msg.str());
+      }
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (mesh.F(f, k) < 0 || mesh.F(f, k) >= nv) {
+        std::ostringstream msg;
+        msg << "face " << f << " has vertex index " << mesh.F(f, k) << " out of range [0, " << nv
+            << ')';
+        throw InvalidInput(msg.str());
+      }
+  const double L = bounding_box(mesh).max_side();
+  if (!(L > 0)) throw InvalidInput("degenerate mesh: all referenced vertices coincide (L = 0)");
+}
+
+MeshReport analyze(const TriMesh& mesh) {
+  MeshReport r;
+  const auto nv = static_cast<int32_t>(mesh.V.rows());
+  const auto nf = static_cast<int32_t>(mesh.F.rows());
+  r.vertices = nv;
+  r.faces = nf;
+  r.bbox = bounding_box(mesh);
+  const double L = r.bbox.max_side();
+
+  std::vector<char> used(nv, 0);
+  for (int32_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) used[mesh.F(f, k)] = 1;
+  const int64_t used_count = std::count(used.begin(), used.end(), 1);
+  r.unreferenced_vertices = nv - used_count;
+
+  {  // Exactly repeated positions: sort indices lexicographically by coordinates.
+    std::vector<int32_t> order(nv);
+    std::iota(order.begin(), order.end(), 0);
+    auto less = [&](int32_t a, int32_t b) {
+      for (int k = 0; k < 3; ++k)
+        if (mesh.V(a, k) != mesh.V(b, k)) return mesh.V(a, k) < mesh.V(b, k);
+      return a < b;
+    };
+    std::sort(order.begin(), order.end(), less);
+    for (int32_t i = 1; i < nv; ++i)
+      if (mesh.V.row(order[i]) == mesh.V.row(order[i - 1])) ++r.duplicate_vertices;
+  }
+
+  {  // Degenerate faces (repeated index, or area below a tiny fraction of L^2) and duplicates.
+    std::vector<std::array<int32_t, 3>> sorted(nf);
+    const double area_eps = 1e-14 * L * L;
+    for (int32_t f = 0; f < nf; ++f) {
+      const int32_t a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+      bool degenerate = a == b || b == c || a == c;
+      if (!degenerate) {
+        const Eigen::Vector3d pa = mesh.V.row(a), pb = mesh.V.row(b), pc = mesh.V.row(c);
+        degenerate = !((pb - pa).cross(pc - pa).norm() > 2 * area_eps);
+      }
+      r.degenerate_faces += degenerate;
+      sorted[f] = {a, b, c};
+      std::sort(sorted[f].begin(), sorted[f].end());
+    }
+    std::sort(sorted.begin(), sorted.end());
+    for (int32_t f = 1; f < nf; ++f) r.duplicate_faces += sorted[f] == sorted[f - 1];
+  }
+
+  const Adjacency adj = build_adjacency(mesh);
+  r.edges = adj.num_edges();
+  detail::UnionFind boundary_sets(nv);
+  std::vector<char> on_boundary(nv, 0);
+  for (int32_t e = 0; e < adj.num_edges(); ++e) {
+    const int32_t count = adj.edge_face_count[e];
+    if (count == 1) {
+      ++r.boundary_edges;
+      const auto [a, b] = adj.edge_vertices[e];
+      boundary_sets.unite(a, b);
+      on_boundary[a] = on_boundary[b] = 1;
+    } else if (count > 2) {
+      ++r.non_manifold_edges;
+    }
+  }
+  for (int32_t v = 0; v < nv; ++v) r.boundary_loops += on_boundary[v] && boundary_sets.find(v) == v;
+
+  {  // Components of faces (faces sharing a vertex are connected).
+    detail::UnionFind sets(nv);
+    for (int32_t f = 0; f < nf; ++f) {
+      sets.unite(mesh.F(f, 0), mesh.F(f, 1));
+      sets.unite(mesh.F(f, 0), mesh.F(f, 2));
+    }
+    for (int32_t v = 0; v < nv; ++v) r.components += used[v] && sets.find(v) == v;
+  }
+
+  {  // Non-manifold vertices: the faces around v, linked through the edges at v, form more
+     // than one fan. Vertex -> face CSR, then a small union-find per vertex.
+    std::vector<int32_t> start(nv + 1, 0);
+    for (int32_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) ++start[mesh.F(f, k) + 1];
+    for (int32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<int32_t> faces(start[nv]);
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (int32_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int32_t v = mesh.F(f, k);
+        if (fill[v] == start[v] || faces[fill[v] - 1] != f) faces[fill[v]++] = f;
+      }
+    std::vector<int32_t> parent;
+    std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex of an edge at v, fan)
+    for (int32_t v = 0; v < nv; ++v) {
+      const int32_t first = start[v], count = fill[v] - start[v];
+      if (count <= 1) continue;
+      parent.resize(count);
+      std::iota(parent.begin(), parent.end(), 0);
+      auto find = [&](int32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+      };
+      spokes.clear();
+      for (int32_t i = 0; i < count; ++i) {
+        const int32_t f = faces[first + i];
+        for (int k = 0; k < 3; ++k) {
+          const int32_t w = mesh.F(f, k);
+          if (w != v) spokes.push_back({w, i});
+        }
+      }
+      std::sort(spokes.begin(), spokes.end());
+      for (size_t s = 1; s < spokes.size(); ++s)
+        if (spokes[s].first == spokes[s - 1].first) {
+          const int32_t x = find(spokes[s].second), y = find(spokes[s - 1].second);
+          if (x != y) parent[std::max(x, y)] = std::min(x, y);
+        }
+      int32_t fans = 0;
+      for (int32_t i = 0; i < count; ++i) fans += find(i) == i;
+      r.non_manifold_vertices += fans > 1;
+    }
+  }
+  r.euler_characteristic = used_count - r.edges + nf;
+  return r;
+}
+
+std::string MeshReport::warnings() const {
+  std::ostringstream out;
+  const char* sep = "";
+  auto item = [&](int64_t n, const char* what) {
+    if (n == 0) return;
+    out << sep << n << ' ' << what;
+    sep = ", ";
+  };
+  item(unreferenced_vertices, "unreferenced vertices");
+  item(duplicate_vertices, "duplicate vertices");
+  item(degenerate_faces, "degenerate faces");
+  item(duplicate_faces, "duplicate faces");
+  item(non_manifold_edges, "non-manifold edges");
+  item(non_manifold_vertices, "non-manifold vertices");
+  return out.str();
+}
+
+}  // namespace asperity

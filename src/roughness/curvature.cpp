@@ -1,0 +1,168 @@
+#include "asperity/roughness/curvature.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "asperity/core/errors.h"
+#include "asperity/roughness/window.h"
+#include "core/parallel.h"
+
+namespace asperity {
+namespace {
+
+Eigen::Vector3d row(const Positions& P, int32_t i) {
+  return P.row(i).transpose();
+}
+
+// beta(e) / |e| for every edge, so that an edge contributes coef * frac * d dᵀ where d is the
+// edge vector and frac the fraction of it inside the ball: beta |e ∩ B| ê êᵀ.
+std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F,
+                                          const Adjacency& adj) {
+  const auto nf = F.rows();
+  std::vector<Eigen::Vector3d> normal(nf);
+  detail::parallel_for(nf, [&](int64_t f) {
+    const Eigen::Vector3d a = row(P, F(f, 0)), b = row(P, F(f, 1)), c = row(P, F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - b);
+    const double len = n.norm();
+    normal[f] = len > 0 && std::isfinite(len) ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+  });
+  std::vector<double> coef(adj.num_edges(), 0.0);
+  detail::parallel_for(adj.num_edges(), [&](int64_t e) {
+    if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
+    const auto [a, b] = adj.edge_vertices[e];
+    const auto [f1, f2] = adj.edge_faces[e];
+    const Eigen::Vector3d& n1 = normal[f1];
+    const Eigen::Vector3d& n2 = normal[f2];
+    if (n1.isZero() || n2.isZero()) return;
+    Eigen::Vector3d d = row(P, b) - row(P, a);
+    const double len = d.norm();
+    if (!(len > 0)) return;
+    // Orient ê along the edge as it runs in f1's counter-clockwise order, so the sign of
+    // beta is the same for every convex edge whichever face is listed first.
+    const bool forward = (F(f1, 0) == a && F(f1, 1) == b) || (F(f1, 1) == a && F(f1, 2) == b) ||
+                         (F(f1, 2) == a && F(f1, 0) == b);
+    if (!forward) d = -d;
+    const double beta = std::atan2(n1.cross(n2).dot(d / len), n1.dot(n2));
+    coef[e] = beta / len;
+  });
+  return coef;
+}
+
+std::vector<Eigen::Vector3d> vertex_normals(const Positions& P, const Triangles& F) {
+  std::vector<Eigen::Vector3d> n(P.rows(), Eigen::Vector3d::Zero());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {  // serial: a fixed summation order
+    const Eigen::Vector3d a = row(P, F(f, 0)), b = row(P, F(f, 1)), c = row(P, F(f, 2));
+    const Eigen::Vector3d area_normal = (b - a).cross(c - a);
+    if (!area_normal.allFinite()) continue;
+    for (int k = 0; k < 3; ++k) n[F(f, k)] += area_normal;
+  }
+  return n;
+}
+
+}  // namespace
+
+double mean_edge_length(const Positions& V, const Adjacency& adjacency) {
+  if (adjacency.num_edges() == 0) return 0.0;
+  double sum = 0;
+  for (const auto& [a, b] : adjacency.edge_vertices) sum += (V.row(a) - V.row(b)).norm();
+  return sum / adjacency.num_edges();
+}
+
+double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
+                        const CurvatureOptions& options) {
+  if (options.radius_absolute != 0) {
+    if (!(options.radius_absolute > 0) || !std::isfinite(options.radius_absolute))
+      throw InvalidInput("curvature: radius_absolute must be a positive finite length");
+    return options.radius_absolute;
+  }
+  if (options.rule == RadiusRule::HalfScale)
+    throw InvalidInput(
+        "curvature: RadiusRule::HalfScale needs a roughness scale (use compute_roughness, or "
+        "Fixed with radius = scale / 2)");
+  if (!(options.radius > 0 && options.radius <= 1))
+    throw InvalidInput("curvature: radius must be in (0, 1] (a fraction of L), got " +
+                       std::to_string(options.radius));
+  const double rho = options.radius * bounding_box(mesh).max_side();
+  if (options.rule == RadiusRule::Fixed) return rho;
+  return std::max(rho, mean_edge_length(mesh.V, adjacency));
+}
+
+Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
+                            const CurvatureOptions& options) {
+  const double rho = curvature_radius(mesh, adjacency, options);
+  const Positions& P = mesh.V;
+  const auto nv = P.rows();
+  const std::vector<double> coef = dihedral_coefficients(P, mesh.F, adjacency);
+  const std::vector<Eigen::Vector3d> normals = vertex_normals(P, mesh.F);
+  const double inv_area = 1.0 / (std::numbers::pi * rho * rho);
+
+  Curvature out;
+  out.radius = rho;
+  out.k_max.resize(nv);
+  out.k_min.resize(nv);
+  if (options.directions) {
+    out.dir_max.setZero(nv, 3);
+    out.dir_min.setZero(nv, 3);
+  }
+  detail::parallel_for(
+      nv, [&] { return WindowBuilder(adjacency); },
+      [&](int64_t i, WindowBuilder& builder) {
+        const auto v = static_cast<int32_t>(i);
+        const Window& w = builder.build(P, v, rho, /*with_inner_edges=*/true);
+        // Accumulate the 6 distinct entries of the symmetric tensor.
+        double t[6] = {0, 0, 0, 0, 0, 0};
+        auto add = [&](int32_t e, double weight) {
+          if (weight == 0) return;
+          const auto [a, b] = adjacency.edge_vertices[e];
+          const double dx = P(b, 0) - P(a, 0), dy = P(b, 1) - P(a, 1), dz = P(b, 2) - P(a, 2);
+          t[0] += weight * dx * dx;
+          t[1] += weight * dx * dy;
+          t[2] += weight * dx * dz;
+          t[3] += weight * dy * dy;
+          t[4] += weight * dy * dz;
+          t[5] += weight * dz * dz;
+        };
+        for (const int32_t e : w.inner_edges) add(e, coef[e]);
+        for (const EdgePoint& ep : w.edge_points) add(ep.edge, coef[ep.edge] * ep.t);
+        Eigen::Matrix3d T;
+        T << t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5];
+        T *= inv_area;
+        double kmax = 0, kmin = 0;
+        Eigen::Vector3d dmax = Eigen::Vector3d::Zero(), dmin = Eigen::Vector3d::Zero();
+        if (!T.isZero(0)) {
+          const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(T);
+          const Eigen::Vector3d lambda = solver.eigenvalues();
+          const Eigen::Matrix3d& vec = solver.eigenvectors();
+          // The normal direction: the eigenvector closest to the vertex normal (falls back
+          // to the eigenvalue of least magnitude where the normal is undefined).
+          int normal_index = 0;
+          const Eigen::Vector3d& n = normals[v];
+          if (n.squaredNorm() > 0) {
+            const Eigen::Vector3d align = (vec.transpose() * n).cwiseAbs();
+            align.maxCoeff(&normal_index);
+          } else {
+            lambda.cwiseAbs().minCoeff(&normal_index);
+          }
+          int big = (normal_index + 1) % 3, small = (normal_index + 2) % 3;
+          if (std::abs(lambda[small]) > std::abs(lambda[big])) std::swap(big, small);
+          kmax = std::abs(lambda[big]);
+          kmin = lambda[big] >= 0 ? lambda[small] : -lambda[small];
+          dmin = vec.col(big);    // swapped: the largest eigenvalue's vector is the
+          dmax = vec.col(small);  // direction of minimum curvature
+        }
+        out.k_max[v] = kmax;
+        out.k_min[v] = kmin;
+        if (options.directions) {
+          out.dir_max.row(v) = dmax.transpose();
+          out.dir_min.row(v) = dmin.transpose();
+        }
+      },
+      64);
+  return out;
+}
+
+}  // namespace asperity
