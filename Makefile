@@ -5,7 +5,8 @@ DEMO_ARCHIVE := /usr/share/doc/libcgal-dev/data.tar.gz
 DEMO_MEMBER := data/meshes/ChineseDragon-10kv.off
 SOURCES := $(shell git ls-files '*.h' '*.cpp' 2>/dev/null)
 
-.PHONY: all deps build build-ci test demo bench fuzz format format-check clean
+.PHONY: all deps build build-ci build-dev test test-debug test-python demo python bench fuzz \
+	format format-check clean
 
 all: build
 
@@ -20,20 +21,48 @@ build-ci: deps
 	cmake --preset ci >/dev/null
 	cmake --build --preset ci -j $(JOBS)
 
-# The whole suite, built with ASan + UBSan and warnings as errors.
+build-dev: deps
+	cmake --preset dev >/dev/null
+	cmake --build --preset dev -j $(JOBS)
+
+# The whole suite, built with ASan + UBSan and warnings as errors; then the Python module's
+# tests and a project built against an installed asperity (both on the release build: an
+# extension cannot load the sanitizer runtimes into Debian's python3).
 test: build-ci
 	ctest --preset ci -j $(JOBS)
+	$(MAKE) --no-print-directory test-python
 
-demo: build
+# The release CLI and the Python module (build/python/asperity), for Debian's python3.
+python: deps
+	cmake --preset release >/dev/null
+	cmake --build --preset release -j $(JOBS) --target asperity_cli asperity_python
+
+test-python: python
+	cd build && ASPERITY_CLI=$(CURDIR)/build/bin/asperity PYTHONPATH=$(CURDIR)/build/python \
+	  /usr/bin/python3 -m pytest -q -p no:cacheprovider $(CURDIR)/python/tests
+	scripts/check-install build
+
+# The whole suite again in a Debug build with ASan + UBSan (the `dev` preset): Eigen's size
+# and index assertions are on there, and -O0 keeps every access the optimiser might drop.
+test-debug: build-dev
+	ctest --preset dev -j $(JOBS)
+
+# Builds only the CLI (not the tests or the benchmarks), then maps and renders the demo mesh.
+demo: deps
+	cmake --preset release >/dev/null
+	cmake --build --preset release -j $(JOBS) --target asperity_cli
 	@mkdir -p out
 	@tar -xzf $(DEMO_ARCHIVE) -O $(DEMO_MEMBER) > out/.dragon.off.tmp && mv out/.dragon.off.tmp out/chinese_dragon_10k.off
 	build/bin/asperity roughness out/chinese_dragon_10k.off -o out/chinese_dragon_roughness.ply \
 	  --csv out/chinese_dragon_roughness.csv --json out/chinese_dragon_roughness.json
+	build/bin/asperity render out/chinese_dragon_roughness.ply -o out/chinese_dragon_roughness.png \
+	  --view front,iso --size 1200x620
 	@echo
 	@echo "Demo outputs in out/:"
 	@ls -l out/chinese_dragon_roughness.*
-	@echo "View: meshlab out/chinese_dragon_roughness.ply (vertex colours; Render > Color > Per Vertex),"
-	@echo "      CloudCompare or ParaView (colour by the 'roughness' scalar field)."
+	@echo "Picture: out/chinese_dragon_roughness.png (the map, front and iso views, colour bar)."
+	@echo "Mesh:    meshlab out/chinese_dragon_roughness.ply (vertex colours; Render > Color > Per Vertex),"
+	@echo "         CloudCompare or ParaView (colour by the 'roughness' scalar field)."
 
 bench: build
 	bench/run_benchmarks.sh
@@ -62,4 +91,4 @@ format-check:
 	clang-format --dry-run --Werror $(SOURCES)
 
 clean:
-	rm -rf build build-ci build-dev build-fuzz out
+	rm -rf build build-ci build-dev build-fuzz build-pip out

@@ -1,7 +1,13 @@
 # Benchmarks: never run by ctest. `make bench` runs bench/run_benchmarks.sh, which times
-# roughness on the real meshes of ../shared/data/meshes (when present).
-foreach(tool subdivide roughness)
+# roughness on the real meshes of ../shared/data/meshes (when present) and the decoder.
+foreach(tool subdivide roughness render)
   add_executable(asperity_bench_${tool} ${tool}.cpp)
   target_link_libraries(asperity_bench_${tool} PRIVATE asperity)
   asperity_set_warnings(asperity_bench_${tool})
 endforeach()
+# Decoder speed (was a test that asserted nothing); default input: a procedural sphere from
+# the tests' shapes.
+add_executable(asperity_bench_decode decode.cpp ${PROJECT_SOURCE_DIR}/tests/shapes.cpp)
+target_include_directories(asperity_bench_decode PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(asperity_bench_decode PRIVATE asperity)
+asperity_set_warnings(asperity_bench_decode)

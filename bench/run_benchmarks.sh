@@ -29,6 +29,11 @@ run "AmO" $meshes/amo_90k.ply 0.01
 run "AmO x4 (subdivided)" $data/amo_360k.ply 0.01
 run "AmO x16 (subdivided)" $data/amo_1440k.ply 0.01
 
+# Decoder speed: a procedural sphere of 40,962 vertices and the Lion, every mode.
+echo
+$bin/asperity_bench_decode
+$bin/asperity_bench_decode $meshes/lion_vase_39k.off
+
 # Compression: asperity's codec against Draco and meshoptimizer (docs/compression.md).
 echo
 bench/compression.sh build/bench-compression

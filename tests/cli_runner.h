@@ -1,12 +1,12 @@
 #pragma once
 // Runs the asperity binary (ASPERITY_CLI) for the command-line tests.
 
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "asperity/experiments/report.h"
 
 namespace asperity::test_support {
 
@@ -16,16 +16,8 @@ struct CliResult {
 };
 
 inline CliResult run_cli(const std::string& args) {
-  const std::string cmd = std::string(ASPERITY_CLI) + " " + args + " 2>&1";
-  CliResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
+  experiments::ProcessResult r = experiments::run_process(std::string(ASPERITY_CLI) + " " + args);
+  return {r.code, std::move(r.out)};
 }
 
 inline std::string slurp(const std::string& path) {

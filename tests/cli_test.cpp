@@ -1,9 +1,15 @@
 // Smoke and contract tests of the command-line tool: exit codes, outputs, no partial files.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +17,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "asperity/io/mesh_io.h"
@@ -264,6 +271,57 @@ TEST_F(Cli, BrokenFilesExitTwo) {
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << name << ": " << r.out;
     EXPECT_FALSE(fs::exists(path("x.ply")) || fs::exists(path("x.json"))) << name;
   }
+}
+
+// A failure when the outputs are moved into place (Outputs::commit) is an I/O error: exit 2,
+// one line, and nothing left behind (no CSV, no temporary). To make the final rename fail,
+// the output path becomes a directory after the command has checked it: the input is a FIFO,
+// outputs are registered before the input is read, so once the command has opened the FIFO
+// the test creates the directory and only then feeds the mesh.
+TEST_F(Cli, CommitFailureExitsTwoAndLeavesNothing) {
+  const std::string fifo = path("fifo.off");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string mesh = slurp(path("sphere.off"));
+  const std::string cmd = std::string(ASPERITY_CLI) + " roughness " + fifo + " -o " +
+                          path("out.ply") + " --csv " + path("out.csv") + " --quiet 2>&1";
+  const auto old_sigpipe = std::signal(SIGPIPE, SIG_IGN);  // if the command dies early
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  // Without O_NONBLOCK this open would wait forever if the command never read its input;
+  // with it, it fails (ENXIO) until the command has the FIFO open for reading.
+  int fd = -1;
+  for (int i = 0; i < 6000 && fd < 0; ++i) {
+    fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (fd >= 0) {
+    fs::create_directory(path("out.ply"));
+    std::ofstream(path("out.ply/keep")) << "not an output\n";
+    ::fcntl(fd, F_SETFL, 0);
+    for (size_t done = 0; done < mesh.size();) {
+      const ssize_t n = ::write(fd, mesh.data() + done, mesh.size() - done);
+      if (n <= 0) break;
+      done += static_cast<size_t>(n);
+    }
+    ::close(fd);
+  }
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
+  const int status = pclose(pipe);
+  std::signal(SIGPIPE, old_sigpipe);
+  ASSERT_GE(fd, 0) << "the command never opened its input: " << out;
+  ASSERT_TRUE(WIFEXITED(status)) << out;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << out;
+  EXPECT_NE(out.find("cannot rename"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  EXPECT_FALSE(fs::exists(path("out.csv")));
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"fifo.off", "out.ply", "sphere.off"}));
+  EXPECT_EQ(std::distance(fs::directory_iterator(path("out.ply")), fs::directory_iterator{}), 1);
 }
 
 // The shared corpus of broken meshes: each gives exit code 2 with one line, or success with

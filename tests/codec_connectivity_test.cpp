@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "asperity/core/errors.h"
@@ -75,16 +77,23 @@ RoundTrip round_trip(const TriMesh& mesh) {
   EXPECT_EQ(decoded.opposite, rt.coded.opposite);
   // The opposite table is the mesh's: across each edge shared by two coded faces (a, b, c) and
   // (b, a, d), corner c sees d and corner d sees c.
+  // The third vertices of the faces on each directed edge (b, a), looked up in a table built
+  // once (a scan of all faces per corner made this check quadratic: > 600 s in Debug).
   const Triangles& T = rt.coded.faces;
+  auto key = [](int32_t from, int32_t to) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(from)) << 32) | static_cast<uint32_t>(to);
+  };
+  std::unordered_map<uint64_t, std::vector<int32_t>> third;
+  for (Eigen::Index g = 0; g < T.rows(); ++g)
+    for (int j = 0; j < 3; ++j) third[key(T(g, j), T(g, (j + 1) % 3))].push_back(T(g, (j + 2) % 3));
   for (Eigen::Index f = 0; f < T.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int32_t w = decoded.opposite[static_cast<size_t>(3 * f + k)];
       if (w < 0) continue;
       const int32_t a = T(f, (k + 1) % 3), b = T(f, (k + 2) % 3);
-      bool found = false;
-      for (Eigen::Index g = 0; g < T.rows() && !found; ++g)
-        for (int j = 0; j < 3; ++j)
-          if (T(g, j) == b && T(g, (j + 1) % 3) == a && T(g, (j + 2) % 3) == w) found = true;
+      const auto it = third.find(key(b, a));
+      const bool found = it != third.end() &&
+                         std::find(it->second.begin(), it->second.end(), w) != it->second.end();
       EXPECT_TRUE(found) << "face " << f << " corner " << k;
     }
   // The coded faces, mapped back to input vertices, are the input's non-degenerate faces.

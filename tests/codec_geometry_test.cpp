@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -307,23 +306,6 @@ TEST(CodecGeometry, RealMeshStatistics) {
   if (found == 0) GTEST_SKIP() << "no mesh in " << dir;
 }
 
-TEST(CodecGeometry, DecodesFast) {
-  const Coded c = decoding_order(shapes::geodesic_sphere(64), 11);  // 40962 vertices
-  const auto level = random_levels(c.U.rows(), 2, 3);
-  const GeometryParams params = make_params({1, 4});
-  const Encoded e = encode(c, level, params);
-  double best = 1e9;
-  for (int i = 0; i < 5; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const IntPositions Q = decode(c, e, params);
-    best = std::min(best,
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ASSERT_TRUE(Q == e.Q);
-  }
-  std::printf("[ geometry ] decode of %ld vertices: %.2f ms\n", static_cast<long>(c.U.rows()),
-              1e3 * best);
-}
-
 // Either a FormatError or a decode; never a crash (the sanitizer build checks for UB).
 void decode_or_format_error(const Coded& c, std::span<const uint8_t> geom,
                             std::span<const uint8_t> side, const GeometryParams& params,
@@ -344,14 +326,19 @@ TEST(CodecGeometry, EveryTruncationFailsCleanly) {
   const Coded c = decoding_order(shapes::geodesic_sphere(5), 11);
   const GeometryParams params = make_params({1, 4, 9});
   const Encoded e = encode(c, random_levels(c.U.rows(), 3, 8), params);
+  // Each prefix is copied into a fresh allocation of exactly its size, so that ASan sees any
+  // read past the cut (a span of the whole buffer would hide it).
+  auto prefix = [](const std::vector<uint8_t>& b, size_t n) {
+    return std::vector<uint8_t>(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
+  };
   int errors = 0;
   for (size_t n = 0; n < e.geom.size(); ++n)
-    decode_or_format_error(c, std::span(e.geom).first(n), e.side, params, &errors);
+    decode_or_format_error(c, prefix(e.geom, n), e.side, params, &errors);
   // Only the last flush bytes may go without the decoder noticing.
   EXPECT_GE(errors, static_cast<int>(e.geom.size()) - 5);
   errors = 0;
   for (size_t n = 0; n < e.side.size(); ++n)
-    decode_or_format_error(c, e.geom, std::span(e.side).first(n), params, &errors);
+    decode_or_format_error(c, e.geom, prefix(e.side, n), params, &errors);
   EXPECT_GE(errors, static_cast<int>(e.side.size()) - 5);
 }
 

@@ -116,7 +116,8 @@ TEST(Codec, EveryTruncationFails) {
   const TriMesh m = geodesic_sphere(5);
   const auto bytes = encode_mesh(m, {.mode = QuantizationMode::TwoLevel});
   for (size_t n = 0; n < bytes.size(); ++n) {
-    const std::span<const uint8_t> cut(bytes.data(), n);
+    // A fresh allocation of exactly n bytes, so that ASan sees any read past the cut.
+    const std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n));
     EXPECT_THROW(decode_mesh(cut), FormatError) << n;
     EXPECT_THROW(decode_mesh(cut, {.verify_checksum = false}), FormatError) << n;
   }
@@ -125,8 +126,10 @@ TEST(Codec, EveryTruncationFails) {
 TEST(Codec, BitFlipsAreDetectedOrHarmless) {
   const TriMesh m = cube(5);
   const auto bytes = encode_mesh(m, {});
+  const TriMesh clean = decode_mesh(bytes);
+  const size_t crc_at = bytes.size() - 4;  // the CRC-32 is the last field
   uint64_t state = 99;
-  int decoded_unchecked = 0;
+  int crc_flips = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     auto corrupt = bytes;
     state = state * 6364136223846793005ull + 1442695040888963407ull;
@@ -134,14 +137,26 @@ TEST(Codec, BitFlipsAreDetectedOrHarmless) {
     corrupt[pos] ^= static_cast<uint8_t>(1u << ((state >> 20) & 7));
     // With the checksum every flip is caught.
     EXPECT_THROW(decode_mesh(corrupt), FormatError);
-    // Without it the inner decoders must still fail cleanly or return some mesh.
+    // Without it the inner decoders must still fail cleanly or return a well-formed mesh:
+    // every index in range, every coordinate finite. A flip in the checksum field alone
+    // leaves the payload intact, so it must decode to exactly the clean mesh.
     try {
-      decode_mesh(corrupt, {.verify_checksum = false});
-      ++decoded_unchecked;
-    } catch (const FormatError&) {
+      const TriMesh d = decode_mesh(corrupt, {.verify_checksum = false});
+      EXPECT_TRUE(d.V.allFinite()) << "flip at byte " << pos;
+      if (d.F.rows() > 0) {
+        EXPECT_GE(d.F.minCoeff(), 0) << "flip at byte " << pos;
+        EXPECT_LT(d.F.maxCoeff(), d.V.rows()) << "flip at byte " << pos;
+      }
+      if (pos >= crc_at) {
+        ++crc_flips;
+        const bool same_size = d.V.rows() == clean.V.rows() && d.F.rows() == clean.F.rows();
+        EXPECT_TRUE(same_size && d.V == clean.V && d.F == clean.F) << "flip at byte " << pos;
+      }
+    } catch (const FormatError& e) {
+      EXPECT_LT(pos, crc_at) << "a flip in the unchecked checksum failed: " << e.what();
     }
   }
-  EXPECT_LT(decoded_unchecked, 2000);
+  EXPECT_GT(crc_flips, 0);  // the draws reach the checksum field
 }
 
 TEST(Codec, ForgedCountsFailWithoutHugeAllocations) {

@@ -4,6 +4,7 @@
 
 #include "asperity/core/threads.h"
 #include "shapes.h"
+#include "threads_support.h"
 
 namespace asperity {
 namespace {
@@ -14,6 +15,35 @@ TEST(SurfaceDistance, ZeroOnIdenticalMeshes) {
   EXPECT_EQ(d.rms(), 0.0);
   EXPECT_EQ(d.hausdorff(), 0.0);
   EXPECT_EQ(d.vertex_distance_b.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// The second mesh is the first plus two unreferenced vertices: the same surface, more rows.
+// The identical-mesh shortcut used to compare the V matrices of different sizes (a heap
+// over-read under ASan, Eigen's size assertion in a Debug build).
+TEST(SurfaceDistance, SecondMeshWithExtraUnreferencedVertices) {
+  const TriMesh a = shapes::geodesic_sphere(8);
+  TriMesh b = a;
+  const Eigen::Index n = a.V.rows();
+  b.V.conservativeResize(n + 2, 3);
+  b.V.row(n) << 3.0, 0.0, 0.0;        // 2 outside the unit sphere
+  b.V.row(n + 1) = a.V.row(0) * 3.0;  // 2 outside, above vertex 0
+  const SurfaceDistance d = surface_distance(a, b);
+  // Unreferenced vertices are no samples (they are 2 away): both directions see the same
+  // surface.
+  EXPECT_NEAR(d.rms(), 0.0, 1e-12);
+  EXPECT_NEAR(d.hausdorff(), 0.0, 1e-12);
+  ASSERT_EQ(d.vertex_distance_b.size(), n + 2);
+  EXPECT_NEAR(d.vertex_distance_b.head(n).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+  // The map still reports their distance to the surface of a: 2 above a vertex of the
+  // polyhedron, 2 to 2 + the chord error (below h^2 / 2) in a direction between vertices.
+  EXPECT_NEAR(d.vertex_distance_b[n + 1], 2.0, 1e-12);
+  const double h = shapes::mean_edge(a);
+  EXPECT_GE(d.vertex_distance_b[n], 2.0 - 1e-12);
+  EXPECT_LE(d.vertex_distance_b[n], 2.0 + 0.5 * h * h);
+  // And the other way round (the first mesh has the extra rows).
+  const SurfaceDistance back = surface_distance(b, a);
+  EXPECT_NEAR(back.rms(), 0.0, 1e-12);
+  EXPECT_EQ(back.vertex_distance_b.size(), n);
 }
 
 // Two parallel sheets at distance 0.01 (the second with another triangulation): every sample
@@ -41,7 +71,7 @@ TEST(SurfaceDistance, ConcentricSpheres) {
   EXPECT_GE(d.hausdorff(), d.rms());
 }
 
-TEST(SurfaceDistance, GrowsWithNoiseAndIsThreadIndependent) {
+TEST(SurfaceDistance, GrowsWithNoise) {
   const TriMesh m = shapes::geodesic_sphere(16);
   double previous = 0;
   for (const double a : {0.001, 0.002, 0.004}) {
@@ -52,6 +82,11 @@ TEST(SurfaceDistance, GrowsWithNoiseAndIsThreadIndependent) {
     EXPECT_LE(d.hausdorff(), std::sqrt(3.0) * a + 1e-12);  // no point moved further
     previous = d.rms();
   }
+}
+
+TEST(SurfaceDistance, BitIdenticalForOneAndTwoThreads) {
+  if (!test_support::two_threads_available()) GTEST_SKIP() << test_support::kNoTwoThreads;
+  const TriMesh m = shapes::geodesic_sphere(16);
   TriMesh noisy = m;
   shapes::jitter(noisy, 0.003, 2);
   set_thread_count(1);

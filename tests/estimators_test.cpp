@@ -12,6 +12,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/threads.h"
 #include "shapes.h"
+#include "threads_support.h"
 
 namespace asperity {
 namespace {
@@ -55,13 +56,20 @@ TEST(EstimatorNames, RoundTripAndErrors) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("curvature-variance"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(compute_estimator(noisy_sphere(0), RoughnessMethod::Lavoue2009), InvalidInput);
+  // Lavoue2009 goes through compute_roughness with the options' lavoue2009 field.
+  EstimatorOptions lavoue;
+  lavoue.lavoue2009.scale = 0.02;
+  const TriMesh sphere = noisy_sphere(0.01);
+  EXPECT_EQ(estimate_roughness(sphere, RoughnessMethod::Lavoue2009, lavoue),
+            compute_roughness(sphere, {.scale = 0.02}).roughness);
+  lavoue.lavoue2009.scale = 0.5;
+  EXPECT_THROW(estimate_roughness(sphere, RoughnessMethod::Lavoue2009, lavoue), InvalidInput);
   EstimatorOptions bad;
   bad.m2_scales = 0;
-  EXPECT_THROW(compute_estimator(noisy_sphere(0), RoughnessMethod::M2, bad), InvalidInput);
+  EXPECT_THROW(estimate_roughness(noisy_sphere(0), RoughnessMethod::M2, bad), InvalidInput);
   bad = {};
   bad.cv_sigma = 0;
-  EXPECT_THROW(compute_estimator(noisy_sphere(0), RoughnessMethod::CurvatureVariance, bad),
+  EXPECT_THROW(estimate_roughness(noisy_sphere(0), RoughnessMethod::CurvatureVariance, bad),
                InvalidInput);
 }
 
@@ -72,7 +80,7 @@ TEST(EstimatorPlane, ExactlyFlatInside) {
   const int n = 16;
   const TriMesh plane = shapes::grid(n);  // coordinates k / 16: exact in binary
   for (const RoughnessMethod m : kRivals) {
-    const Eigen::VectorXd r = compute_estimator(plane, m);
+    const Eigen::VectorXd r = estimate_roughness(plane, m);
     ASSERT_EQ(r.size(), plane.V.rows());
     for (Eigen::Index v = 0; v < plane.V.rows(); ++v) {
       const double x = plane.V(v, 0), y = plane.V(v, 1);
@@ -85,11 +93,11 @@ TEST(EstimatorPlane, ExactlyFlatInside) {
   }
   // M1 and M2 are exactly 0 everywhere, boundary included (boundary edges are excluded, the
   // smoothing stays in the plane).
-  EXPECT_EQ(compute_estimator(plane, RoughnessMethod::M1).maxCoeff(), 0.0);
+  EXPECT_EQ(estimate_roughness(plane, RoughnessMethod::M1).maxCoeff(), 0.0);
   EstimatorOptions incident;
   incident.m1_star = DihedralStar::Incident;
-  EXPECT_EQ(compute_estimator(plane, RoughnessMethod::M1, incident).maxCoeff(), 0.0);
-  EXPECT_EQ(compute_estimator(plane, RoughnessMethod::M2).maxCoeff(), 0.0);
+  EXPECT_EQ(estimate_roughness(plane, RoughnessMethod::M1, incident).maxCoeff(), 0.0);
+  EXPECT_EQ(estimate_roughness(plane, RoughnessMethod::M2).maxCoeff(), 0.0);
 }
 
 // The mean strictly increases with the noise amplitude, and a smooth sphere stays well below a
@@ -101,12 +109,14 @@ TEST(EstimatorSphere, SmoothBelowNoisyAndMonotone) {
   for (const RoughnessMethod m : kRivals) {
     std::vector<double> noisy;
     for (const double a : amplitudes)
-      noisy.push_back(mean(compute_estimator(noisy_sphere(a), m)) - floor_of(m));
+      noisy.push_back(mean(estimate_roughness(noisy_sphere(a), m)) - floor_of(m));
+    // Monotone from amplitude 0: the noise-free sphere is below the faintest noise.
+    const double none = mean(estimate_roughness(noisy_sphere(0), m)) - floor_of(m);
+    EXPECT_LT(none, noisy[0]) << name_of(m);
     EXPECT_LT(noisy[0], noisy[1]) << name_of(m);
     EXPECT_LT(noisy[1], noisy[2]) << name_of(m);
-    const double smooth = mean(compute_estimator(noisy_sphere(0, 7, 24), m)) - floor_of(m);
-    const double rough = mean(compute_estimator(noisy_sphere(0.01, 7, 24), m)) - floor_of(m);
-    EXPECT_GE(smooth, 0.0) << name_of(m);
+    const double smooth = mean(estimate_roughness(noisy_sphere(0, 7, 24), m)) - floor_of(m);
+    const double rough = mean(estimate_roughness(noisy_sphere(0.01, 7, 24), m)) - floor_of(m);
     EXPECT_LT(smooth, 0.25 * rough) << name_of(m) << " smooth " << smooth << " noisy " << rough;
   }
 }
@@ -117,7 +127,7 @@ TEST(EstimatorInvariance, UniformScalingByEightIsBitwise) {
   big.V *= 8.0;
   big.V.col(0).array() += 16.0;  // and a translation by a power of two
   for (const RoughnessMethod method : kRivals) {
-    const Eigen::VectorXd a = compute_estimator(m, method), b = compute_estimator(big, method);
+    const Eigen::VectorXd a = estimate_roughness(m, method), b = estimate_roughness(big, method);
     ASSERT_EQ(a.size(), b.size());
     for (Eigen::Index v = 0; v < a.size(); ++v)
       ASSERT_NEAR(a[v], b[v], 1e-9 * a.maxCoeff()) << name_of(method) << " vertex " << v;
@@ -126,18 +136,19 @@ TEST(EstimatorInvariance, UniformScalingByEightIsBitwise) {
   TriMesh scaled = m;
   scaled.V *= 8.0;
   for (const RoughnessMethod method : kRivals) {
-    const Eigen::VectorXd a = compute_estimator(m, method), b = compute_estimator(scaled, method);
+    const Eigen::VectorXd a = estimate_roughness(m, method), b = estimate_roughness(scaled, method);
     EXPECT_TRUE(a == b) << name_of(method);
   }
 }
 
 TEST(EstimatorThreads, BitIdenticalForOneAndTwoThreads) {
+  if (!test_support::two_threads_available()) GTEST_SKIP() << test_support::kNoTwoThreads;
   const TriMesh m = noisy_sphere(0.003);
   for (const RoughnessMethod method : kRivals) {
     set_thread_count(1);
-    const Eigen::VectorXd one = compute_estimator(m, method);
+    const Eigen::VectorXd one = estimate_roughness(m, method);
     set_thread_count(2);
-    const Eigen::VectorXd two = compute_estimator(m, method);
+    const Eigen::VectorXd two = estimate_roughness(m, method);
     EXPECT_TRUE(one == two) << name_of(method);
   }
   set_thread_count(0);
@@ -156,7 +167,7 @@ TEST(EstimatorDegenerate, FiniteWithIsolatedVertexAndRepeatedIndex) {
   m.F.row(nf) << m.F(1, 0), m.F(1, 0), m.F(1, 1);   // repeated index
   m.F.row(nf + 1) << m.F(0, 0), nv + 1, m.F(0, 1);  // zero-length edge, zero area
   for (const RoughnessMethod method : kRivals) {
-    const Eigen::VectorXd r = compute_estimator(m, method);
+    const Eigen::VectorXd r = estimate_roughness(m, method);
     ASSERT_EQ(r.size(), m.V.rows());
     EXPECT_TRUE(r.allFinite()) << name_of(method);
     EXPECT_EQ(r[nv], floor_of(method)) << name_of(method);
@@ -166,12 +177,12 @@ TEST(EstimatorDegenerate, FiniteWithIsolatedVertexAndRepeatedIndex) {
 
 TEST(EstimatorFmpd, WithinClampedRange) {
   for (const double a : {0.0, 0.002, 0.02}) {
-    const Eigen::VectorXd r = compute_estimator(noisy_sphere(a), RoughnessMethod::Fmpd);
+    const Eigen::VectorXd r = estimate_roughness(noisy_sphere(a), RoughnessMethod::Fmpd);
     EXPECT_GE(r.minCoeff(), kFmpdFloor) << a;
     EXPECT_LE(r.maxCoeff(), kFmpdCeiling) << a;
   }
   // Heavy noise saturates some vertices at the ceiling.
-  const Eigen::VectorXd r = compute_estimator(noisy_sphere(0.02), RoughnessMethod::Fmpd);
+  const Eigen::VectorXd r = estimate_roughness(noisy_sphere(0.02), RoughnessMethod::Fmpd);
   EXPECT_EQ(r.maxCoeff(), kFmpdCeiling);
 }
 
@@ -193,7 +204,7 @@ TriMesh hex_fan(double h) {
 
 TEST(EstimatorHandComputed, GeometricLaplacianOfLiftedHexFan) {
   for (const double h : {0.05, 0.1, 0.3}) {
-    const Eigen::VectorXd r = compute_estimator(hex_fan(h), RoughnessMethod::GeometricLaplacian);
+    const Eigen::VectorXd r = estimate_roughness(hex_fan(h), RoughnessMethod::GeometricLaplacian);
     EXPECT_NEAR(r[0], h / 2, 1e-12 * h) << h;
   }
 }
@@ -205,14 +216,14 @@ TEST(EstimatorHandComputed, DihedralVarianceOfLiftedHexFan) {
   EstimatorOptions incident;
   incident.m1_star = DihedralStar::Incident;
   for (const EstimatorOptions& o : {EstimatorOptions{}, incident}) {
-    const Eigen::VectorXd r = compute_estimator(hex_fan(0.2), RoughnessMethod::M1, o);
+    const Eigen::VectorXd r = estimate_roughness(hex_fan(0.2), RoughnessMethod::M1, o);
     EXPECT_NEAR(r.maxCoeff(), 0.0, 1e-24);
   }
   // A fan with alternating heights on the rim has two spoke angles a and b, three of each:
   // the population variance at the centre (incident star) is ((a - b) / 2)^2.
   TriMesh m = hex_fan(0.0);
   for (int i = 0; i < 6; ++i) m.V(i + 1, 2) = i % 2 ? 0.3 : 0.0;
-  const Eigen::VectorXd r = compute_estimator(m, RoughnessMethod::M1, incident);
+  const Eigen::VectorXd r = estimate_roughness(m, RoughnessMethod::M1, incident);
   auto normal = [&](int f) {
     const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
     return Eigen::Vector3d((b - a).cross(c - a).normalized());
@@ -224,16 +235,32 @@ TEST(EstimatorHandComputed, DihedralVarianceOfLiftedHexFan) {
   EXPECT_NEAR(r[0], (a - b) * (a - b) / 4, 1e-12);
 }
 
-// FMPD of the lifted fan's centre: the centre's corner angles are all theta with
-// cos theta = cos 60 / (1 + h^2), a rim vertex has two base angles (pi - theta) / 2, so
-// GC(centre) = 2 pi - 6 theta, GC(rim) = pi + theta and, all spoke weights equal,
-// LR(centre) = |pi - 7 theta| -- here above the 0.2 cap, so the output is 0.2^0.15.
+// FMPD of the lifted fan's centre: the spokes u_i = (cos a_i, sin a_i, -h) meet at the
+// centre's corner angles theta with cos theta = (cos 60 + h^2) / (1 + h^2); a rim vertex has
+// two base angles (pi - theta) / 2, so GC(centre) = 2 pi - 6 theta, GC(rim) = pi + theta and,
+// every neighbour of the centre having the same GC, LR(centre) = |pi - 7 theta| whatever the
+// weights. The output is LR^0.15 within [0.0005, 0.2] and clamped outside: a flat-ish fan
+// (h = 0.1, LR about 4.2) reads 0.2^0.15; steep fans with theta = (pi -+ 0.05) / 7 read
+// LR = 0.05 from either side of the root.
+double fan_theta(double h) {
+  return std::acos((0.5 + h * h) / (1 + h * h));
+}
+double fan_height(double theta) {  // inverse of fan_theta
+  const double c = std::cos(theta);
+  return std::sqrt((c - 0.5) / (1 - c));
+}
+
 TEST(EstimatorHandComputed, FmpdOfLiftedHexFan) {
   const double h = 0.1;
-  const double theta = std::acos(0.5 / (1 + h * h));
-  ASSERT_GT(std::abs(std::numbers::pi - 7 * theta), 0.2);
-  const Eigen::VectorXd r = compute_estimator(hex_fan(h), RoughnessMethod::Fmpd);
-  EXPECT_EQ(r[0], kFmpdCeiling);
+  ASSERT_GT(std::abs(std::numbers::pi - 7 * fan_theta(h)), 0.2);
+  EXPECT_EQ(estimate_roughness(hex_fan(h), RoughnessMethod::Fmpd)[0], kFmpdCeiling);
+  for (const double lr : {0.05, -0.05}) {
+    const double steep = fan_height((std::numbers::pi - lr) / 7);
+    const double theta = fan_theta(steep);
+    ASSERT_NEAR(std::abs(std::numbers::pi - 7 * theta), 0.05, 1e-12);
+    const Eigen::VectorXd r = estimate_roughness(hex_fan(steep), RoughnessMethod::Fmpd);
+    EXPECT_NEAR(r[0], std::pow(std::abs(std::numbers::pi - 7 * theta), 0.15), 1e-12) << lr;
+  }
 }
 
 // The options take effect: M1's two stars differ on a noisy sphere, and so do M2 with one
@@ -242,14 +269,14 @@ TEST(EstimatorOptionsEffect, M1StarChangesValues) {
   const TriMesh m = noisy_sphere(0.003);
   EstimatorOptions incident;
   incident.m1_star = DihedralStar::Incident;
-  const Eigen::VectorXd closed = compute_estimator(m, RoughnessMethod::M1);
-  const Eigen::VectorXd inc = compute_estimator(m, RoughnessMethod::M1, incident);
+  const Eigen::VectorXd closed = estimate_roughness(m, RoughnessMethod::M1);
+  const Eigen::VectorXd inc = estimate_roughness(m, RoughnessMethod::M1, incident);
   EXPECT_FALSE(closed == inc);
   EXPECT_GT(closed.minCoeff(), 0.0);
   EstimatorOptions one_scale;
   one_scale.m2_scales = 1;
-  EXPECT_FALSE(compute_estimator(m, RoughnessMethod::M2) ==
-               compute_estimator(m, RoughnessMethod::M2, one_scale));
+  EXPECT_FALSE(estimate_roughness(m, RoughnessMethod::M2) ==
+               estimate_roughness(m, RoughnessMethod::M2, one_scale));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// End-to-end runs of `asperity experiment masking|simplification|estimators` through the CLI
-// binary on small procedural meshes: the outputs exist, results.json parses and holds the
-// figures, and those figures have the properties the experiments are about.
+// End-to-end runs of `asperity experiment masking|simplification|estimators|watermark` through
+// the CLI binary on small procedural meshes: the outputs exist, results.json parses and holds
+// the figures, and those figures have the properties the experiments are about. Then the
+// experiments layer in-process: result structs, Spearman, the bisection, the report writers.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -15,6 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "asperity/core/errors.h"
+#include "asperity/experiments/estimators.h"
+#include "asperity/experiments/masking.h"
+#include "asperity/experiments/simplification.h"
+#include "asperity/experiments/watermark.h"
+#include "asperity/io/json.h"
 #include "asperity/io/mesh_io.h"
 #include "cli_runner.h"
 #include "shapes.h"
@@ -313,6 +320,169 @@ TEST_F(Experiment, WatermarkCorrelationFallsWithNoise) {
   const std::string u = m + "schemes/uniform/noise/";
   EXPECT_LE(j.number(u + "0.05/mean_correlation"), j.number(u + "0.002/mean_correlation"));
   EXPECT_FALSE(j.has(m + "schemes/adaptive_eq_msdm2/msdm2"));
+}
+
+// ---------------------------------------------------------------------------------------
+// The experiments layer in-process (asperity/experiments/): the same experiments as library
+// calls returning result structs, and the report writers they share.
+
+experiments::ExperimentInput input_of(const std::string& name, TriMesh mesh) {
+  require_valid(mesh);
+  MeshReport report = analyze(mesh);
+  return {name + ".off", name, std::move(mesh), report};
+}
+
+size_t count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+const std::string& file_of(const experiments::Report& report, const std::string& name) {
+  for (const auto& f : report)
+    if (f.name == name) return f.text;
+  throw std::runtime_error("no " + name + " in the report");
+}
+
+// Table I in miniature, in-process: both classes get the same RMS displacement, and MSDM2
+// judges the noise on the bumpy cap less visible than the same RMS on the smooth part.
+TEST(Experiments, MaskingEqualRmsAndRoughNoiseLessVisible) {
+  experiments::MaskingOptions o;
+  o.roughness.scale = 0.05;
+  o.levels = {0.001, 0.002};
+  o.seed = 3;
+  o.samples_per_vertex = 2;
+  int progress_calls = 0;
+  experiments::ExperimentHooks hooks;
+  hooks.progress = [&](const std::string&, double f) {
+    EXPECT_GE(f, 0);
+    EXPECT_LT(f, 1);
+    ++progress_calls;
+  };
+  const auto r =
+      experiments::run_masking_experiment({input_of("sphere", bumpy_cap_sphere(12))}, o, hooks);
+  EXPECT_EQ(progress_calls, 1 + 2 * 2);
+  ASSERT_EQ(r.meshes.size(), 1u);
+  const auto& m = r.meshes[0];
+  EXPECT_EQ(m.classes.rough_count + m.smooth_count, m.vertices);
+  EXPECT_GT(m.classes.rough_count, 0);
+  EXPECT_GT(m.smooth_count, 0);
+  ASSERT_EQ(m.levels.size(), 2u);
+  for (const auto& l : m.levels) {
+    EXPECT_NEAR(l.rough.achieved_rms, l.level, 0.01 * l.level);
+    EXPECT_NEAR(l.rough.achieved_rms, l.smooth.achieved_rms, 0.01 * l.smooth.achieved_rms);
+    EXPECT_EQ(l.rough.noised_vertices, m.classes.rough_count);
+    EXPECT_EQ(l.smooth.noised_vertices, m.smooth_count);
+    EXPECT_LT(l.rough.msdm2, l.smooth.msdm2) << l.level;
+    EXPECT_TRUE(l.masking_msdm2());
+  }
+  // The report: one table row per level and class, bars for both versions of every level.
+  const auto report = experiments::masking_report(r);
+  const FlatJson j(file_of(report, "results.json"));
+  // "%.9g": nine significant digits.
+  EXPECT_NEAR(j.number("meshes/sphere/levels/0.002/smooth/msdm2"), m.levels[1].smooth.msdm2,
+              1e-8 * m.levels[1].smooth.msdm2);
+  EXPECT_EQ(count(file_of(report, "report.md"), "| sphere |"), 2u);
+  // Background, 2 levels x 2 bars, 2 legend swatches.
+  EXPECT_EQ(count(file_of(report, "msdm2.svg"), "<rect"), 1u + 4 + 2);
+  // Three triangles on one edge: refused, the metrics need a manifold surface.
+  TriMesh fin;
+  fin.V.resize(5, 3);
+  fin.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1;
+  fin.F.resize(3, 3);
+  fin.F << 0, 1, 2, 0, 1, 3, 0, 1, 4;
+  EXPECT_THROW(experiments::run_masking_experiment({input_of("fin", fin)}, o), InvalidInput);
+}
+
+TEST(Experiments, SpearmanOfAMonotoneTransformIsOne) {
+  const std::vector<double> x = {0.3, -2, 5, 1e-3, 7, 0.31, 4};
+  std::vector<double> y, z;
+  for (const double v : x) y.push_back(std::exp(3 * v) + 1), z.push_back(-v * v * v);
+  EXPECT_EQ(experiments::spearman_correlation(x, y), 1.0);
+  EXPECT_EQ(experiments::spearman_correlation(x, z), -1.0);
+  // Ties share their mean rank; a constant has no correlation.
+  const std::vector<double> tied = {1, 2, 2, 3};
+  const Eigen::VectorXd r = experiments::ranks(tied);
+  EXPECT_EQ(r[1], 1.5);
+  EXPECT_EQ(r[2], 1.5);
+  EXPECT_EQ(experiments::spearman_correlation(tied, std::vector<double>(4, 7.0)), 0.0);
+}
+
+TEST(Experiments, BisectionReachesTheTarget) {
+  int calls = 0;
+  const auto f = [&](double a) { return ++calls, a * a * a; };
+  // The bracket first grows from [0, 0.01] to hold the root 0.5^(1/3) = 0.7937.
+  const auto b = experiments::bisect_increasing(f, 0.5, 0.01, 20);
+  EXPECT_LT(b.lo * b.lo * b.lo, 0.5);
+  EXPECT_GE(b.hi * b.hi * b.hi, 0.5);
+  EXPECT_NEAR(b.x, std::cbrt(0.5), b.hi - b.lo);
+  EXPECT_LT(b.hi - b.lo, 1.0 / (1 << 20));
+  EXPECT_LE(calls, 8 + 20);
+}
+
+// The equal-MSDM2 scheme of the watermark experiment: its MSDM2 is the uniform scheme's.
+TEST(Experiments, WatermarkEqualMsdm2) {
+  experiments::WatermarkExperimentOptions o;
+  o.roughness.scale = 0.05;
+  o.trials = 1;
+  o.noise = {0.002};
+  o.scaling = {0.05};
+  o.equal_msdm2 = true;
+  o.seed = 4;
+  const auto r =
+      experiments::run_watermark_experiment({input_of("sphere", bumpy_cap_sphere(6))}, o);
+  ASSERT_EQ(r.meshes.size(), 1u);
+  const auto& s = r.meshes[0].schemes;
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_EQ(s[2].name, "adaptive_eq_msdm2");
+  EXPECT_NEAR(s[2].msdm2, s[0].msdm2, 0.02 * s[0].msdm2);
+  for (const auto& scheme : s) EXPECT_EQ(scheme.no_attack, 100) << scheme.name;
+  // One line per scheme in each chart.
+  const auto report = experiments::watermark_report(r);
+  EXPECT_EQ(count(file_of(report, "sphere_scaling.svg"), "stroke-width=\"3\""), 3u);
+  const FlatJson j(file_of(report, "results.json"));
+  EXPECT_NEAR(j.number("meshes/sphere/schemes/adaptive_eq_msdm2/strength"), s[2].strength,
+              1e-8 * s[2].strength);
+}
+
+TEST(Experiments, SimplifyToKeepsASubsetOfTheVertices) {
+  const TriMesh m = bumpy_cap_sphere(12);
+  const auto s = experiments::simplify_to(m, 600);
+  EXPECT_NEAR(static_cast<double>(s.mesh.V.rows()), 600, 30);
+  EXPECT_NO_THROW(require_valid(s.mesh));
+  // meshoptimizer moves no vertex, and the kept ones stay in their order.
+  Eigen::Index at = 0;
+  for (Eigen::Index v = 0; v < s.mesh.V.rows(); ++v, ++at) {
+    while (at < m.V.rows() && m.V.row(at) != s.mesh.V.row(v)) ++at;
+    ASSERT_LT(at, m.V.rows()) << v;
+  }
+}
+
+TEST(Experiments, ReportWriters) {
+  EXPECT_EQ(experiments::markdown_header({"a", "b"}), "| a | b |\n|---|---|\n");
+  EXPECT_EQ(experiments::markdown_row({"1", "n/a"}), "| 1 | n/a |\n");
+  EXPECT_EQ(experiments::fmt(std::nan("")), "n/a");
+  EXPECT_EQ(experiments::mesh_names({"a/x.off", "b/x.ply", "c/y z.obj"}),
+            (std::vector<std::string>{"x", "x_2", "y_z"}));
+  const std::string svg =
+      experiments::line_chart_svg("t", "x", "y",
+                                  {{"a", {{0, 1}, {1, 2}}, false, ""},
+                                   {"b", {{0, 3}, {1, std::nan("")}, {2, 1}}, false, ""},
+                                   {"c <&>", {{0.5, 0.5}}, true, ""}});
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_EQ(count(svg, "<polyline"), 2u);            // markers-only and one-point series have none
+  EXPECT_EQ(count(svg, "<circle"), 2u + 2 + 1 + 3);  // points + legend markers
+  EXPECT_NE(svg.find("c &lt;&amp;&gt;"), std::string::npos);
+  const std::string hist = experiments::histogram_svg("h", {{"one", {1, 2, 3}}, {"two", {}}}, 10);
+  EXPECT_EQ(count(hist, "<polyline"), 2u);
+  Json inner;
+  inner.add("q", std::string("a\"b\n")).add("n", std::nan(""));
+  const std::string text =
+      Json().add("x", 1.5).add("k", static_cast<int64_t>(3)).add("o", inner).str();
+  EXPECT_NE(text.find(R"("a\"b\n")"), std::string::npos);
+  const FlatJson j(text);
+  EXPECT_EQ(j.number("x"), 1.5);
+  EXPECT_EQ(j.text("o/n"), "null");
 }
 
 }  // namespace

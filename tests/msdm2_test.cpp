@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
@@ -9,6 +10,7 @@
 #include "asperity/metrics/msdm2.h"
 #include "metrics/mepp_curvature.h"
 #include "shapes.h"
+#include "threads_support.h"
 
 namespace asperity {
 namespace {
@@ -54,8 +56,31 @@ TEST(Msdm2, ZeroOnIdenticalSurfaceWithoutShortcut) {
   EXPECT_EQ(r.local.cwiseAbs().maxCoeff(), 0.0);
 }
 
+// The test mesh is the reference plus unreferenced vertices: the same surface with more rows.
+// The identical-mesh shortcut used to compare V matrices of different sizes (a heap over-read
+// under ASan, Eigen's size assertion in a Debug build); unreferenced vertices take no part,
+// so the full computation gives exact zeros.
+TEST(Msdm2, ZeroWithExtraUnreferencedVertices) {
+  const TriMesh m = bumpy_sphere(16);
+  TriMesh extra = m;
+  const Eigen::Index n = m.V.rows();
+  extra.V.conservativeResize(n + 2, 3);
+  extra.V.row(n) << 2.0, 0.0, 0.0;
+  extra.V.row(n + 1) = m.V.row(0) * 1.5;
+  using Pair = std::pair<const TriMesh*, const TriMesh*>;
+  for (const auto& [ref, test] : {Pair{&m, &extra}, Pair{&extra, &m}}) {
+    const Msdm2Result r = compute_msdm2(*ref, *test);
+    EXPECT_EQ(r.test_to_reference, 0.0);
+    EXPECT_EQ(r.reference_to_test, 0.0);
+    EXPECT_EQ(r.value, 0.0);
+    ASSERT_EQ(r.local.size(), test->V.rows());
+    EXPECT_EQ(r.local.cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+// Identities between the directions hold at any size: the 5,762-vertex sphere suffices.
 TEST(Msdm2, SymmetricIsMeanOfDirectionsAndSymmetric) {
-  const TriMesh a = bumpy_sphere(), b = noisy(a, 0.002);
+  const TriMesh a = bumpy_sphere(24), b = noisy(a, 0.002);
   const Msdm2Result ab = compute_msdm2(a, b);
   EXPECT_GT(ab.test_to_reference, 0.0);
   EXPECT_GT(ab.reference_to_test, 0.0);
@@ -126,7 +151,8 @@ TEST(Msdm2, RefusesNonManifoldInputAndBadScales) {
 }
 
 TEST(Msdm2, BitIdenticalForOneAndTwoThreads) {
-  const TriMesh a = bumpy_sphere(), b = noisy(a, 0.002);
+  if (!test_support::two_threads_available()) GTEST_SKIP() << test_support::kNoTwoThreads;
+  const TriMesh a = bumpy_sphere(24), b = noisy(a, 0.002);  // 5,762 vertices: any size shows it
   set_thread_count(1);
   const Msdm2Result one = compute_msdm2(a, b);
   set_thread_count(2);

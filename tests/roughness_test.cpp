@@ -11,6 +11,7 @@
 #include "asperity/core/threads.h"
 #include "asperity/io/colormap.h"
 #include "shapes.h"
+#include "threads_support.h"
 
 namespace asperity {
 namespace {
@@ -38,9 +39,9 @@ double mean_where(const TriMesh& m, const Eigen::VectorXd& R, Pick pick) {
 // 0.05 is about six edge lengths of the 40K-vertex sphere: resolved at both resolutions
 // used below (at 0.03, 3.5 edges, the coarse mesh under-samples the bumps and its cap mean
 // is 22 % below the fine one's; docs/algorithms.md).
-TriMesh rough_cap_sphere(int n, double amplitude, uint32_t seed = 1) {
+TriMesh rough_cap_sphere(int n, double amplitude, uint32_t seed = 1, double wavelength = 0.05) {
   TriMesh m = shapes::geodesic_sphere(n, 0.5);
-  const auto field = shapes::bump_field(0.05, seed);
+  const auto field = shapes::bump_field(wavelength, seed);
   shapes::displace(
       m, amplitude, field, [](const Eigen::Vector3d& p) { return p.normalized(); },
       [](const Eigen::Vector3d& p) { return p.z() > 0.2; });
@@ -51,8 +52,8 @@ TriMesh rough_cap_sphere(int n, double amplitude, uint32_t seed = 1) {
 RoughnessOptions cap_options() {
   RoughnessOptions o;
   o.scale = 0.03;
-  o.curvature.radius = 0.01;
-  o.curvature.rule = RadiusRule::Fixed;
+  o.curvature_radius = 0.01;
+  o.radius_rule = RoughnessRadiusRule::Fixed;
   return o;
 }
 
@@ -72,17 +73,28 @@ TEST(Roughness, SmoothSphereIsNearlyZero) {
 // The acceptance case: a rough cap at two resolutions that both resolve the bumps. The cap
 // is at least 10 times as rough as the smooth part, the two cap means agree within 20 %, and
 // so do the 10th, 50th and 90th percentiles of the cap values (close distributions).
+// Sized for a sanitizer build: the configuration of cap_options() and rough_cap_sphere()
+// with every lateral length doubled (bump wavelength 0.1, amplitude 0.006, eps 0.06,
+// rho 0.02, cap margins 0.1 above and 0.2 below the bumps' edge z = 0.2) on spheres of
+// n = 32 and 64, so the bumps span the same 6 and 12 edge lengths and the windows hold the
+// same number of vertices as with n = 64 and 128 at the original sizes, at a quarter of the
+// vertices (formerly 40,962 and 163,842: 415 s under ASan on a loaded machine).
 TEST(Roughness, RoughCapAtTwoResolutions) {
+  RoughnessOptions o = cap_options();
+  o.scale *= 2;
+  o.curvature_radius *= 2;
+  const auto cap = [](const Eigen::Vector3d& p) { return p.z() > 0.3; };
+  const auto smooth = [](const Eigen::Vector3d& p) { return p.z() < 0.0; };
   double cap_mean[2];
   std::vector<double> cap_values[2];
   int i = 0;
-  for (const int n : {64, 128}) {  // 40,962 and 163,842 vertices
-    const TriMesh m = rough_cap_sphere(n, 0.003);
-    const Roughness r = roughness_of(m, cap_options());
-    cap_mean[i] = mean_where(m, r.roughness, on_cap);
+  for (const int n : {32, 64}) {  // 10,242 and 40,962 vertices
+    const TriMesh m = rough_cap_sphere(n, 0.006, 1, 0.1);
+    const Roughness r = roughness_of(m, o);
+    cap_mean[i] = mean_where(m, r.roughness, cap);
     for (Eigen::Index v = 0; v < m.V.rows(); ++v)
-      if (on_cap(Eigen::Vector3d(m.V.row(v).transpose()))) cap_values[i].push_back(r.roughness[v]);
-    const double smooth_mean = mean_where(m, r.roughness, off_cap);
+      if (cap(Eigen::Vector3d(m.V.row(v).transpose()))) cap_values[i].push_back(r.roughness[v]);
+    const double smooth_mean = mean_where(m, r.roughness, smooth);
     EXPECT_GT(cap_mean[i], 10 * smooth_mean)
         << n << ": cap " << cap_mean[i] << " smooth " << smooth_mean;
     ++i;
@@ -98,7 +110,8 @@ TEST(Roughness, RoughCapAtTwoResolutions) {
 // on that face and nearly zero along its sharp edges. Default rule (rho = eps/2 = 0.025), mean
 // edge 1/60 < eps; the paper's rule (rho = h) must separate them too.
 TEST(Roughness, NoisyFaceVersusSharpEdges) {
-  for (const RadiusRule rule : {RadiusRule::HalfScale, RadiusRule::AtLeastMeanEdge}) {
+  for (const RoughnessRadiusRule rule :
+       {RoughnessRadiusRule::HalfScale, RoughnessRadiusRule::AtLeastMeanEdge}) {
     TriMesh cube = shapes::cube(60);  // L = 1, edge length 1/60
     const auto field = shapes::bump_field(0.08, 9);
     shapes::displace(
@@ -108,7 +121,7 @@ TEST(Roughness, NoisyFaceVersusSharpEdges) {
         });
     RoughnessOptions o;
     o.scale = 0.05;
-    o.curvature.rule = rule;
+    o.radius_rule = rule;
     const Roughness r = roughness_of(cube, o);
     EXPECT_FALSE(r.windows_below_ring);
     const double face = mean_where(cube, r.roughness, [](const Eigen::Vector3d& p) {
@@ -126,7 +139,7 @@ TEST(Roughness, NoisyFaceVersusSharpEdges) {
   }
 }
 
-// The default radius rule ties rho to the scale (rho = eps/2, RadiusRule::HalfScale); the
+// The default radius rule ties rho to the scale (rho = eps/2, RoughnessRadiusRule::HalfScale); the
 // paper's rule follows the mean edge length h. Roughness::windows_below_ring flags h > 2 eps.
 TEST(Roughness, DefaultRadiusIsHalfTheScale) {
   const TriMesh m = shapes::geodesic_sphere(16, 0.5);  // L = 1 up to the polyhedral box
@@ -134,22 +147,19 @@ TEST(Roughness, DefaultRadiusIsHalfTheScale) {
   const double h = shapes::mean_edge(m) / L;
   RoughnessOptions o;
   o.scale = 0.04;
-  EXPECT_EQ(o.curvature.rule, RadiusRule::HalfScale);
+  EXPECT_EQ(o.radius_rule, RoughnessRadiusRule::HalfScale);
   const Roughness r = roughness_of(m, o);
   EXPECT_DOUBLE_EQ(r.curvature_radius, 0.02);
   EXPECT_NEAR(r.mean_edge, h, 1e-9);
   EXPECT_LT(h, 2 * o.scale);
   EXPECT_FALSE(r.windows_below_ring);
-  o.curvature.rule = RadiusRule::AtLeastMeanEdge;  // paper: max(0.005, h) = h here
+  o.radius_rule = RoughnessRadiusRule::AtLeastMeanEdge;  // paper: max(0.005, h) = h here
   EXPECT_NEAR(roughness_of(m, o).curvature_radius, h, 1e-9);
   o.scale = 0.4 * h;  // h > 2 eps: flagged under the default rule only
-  o.curvature.rule = RadiusRule::HalfScale;
+  o.radius_rule = RoughnessRadiusRule::HalfScale;
   EXPECT_TRUE(roughness_of(m, o).windows_below_ring);
-  o.curvature.rule = RadiusRule::AtLeastMeanEdge;
+  o.radius_rule = RoughnessRadiusRule::AtLeastMeanEdge;
   EXPECT_FALSE(roughness_of(m, o).windows_below_ring);
-  // compute_curvature has no scale: the rule is refused there.
-  const Adjacency adj = build_adjacency(m);
-  EXPECT_THROW(compute_curvature(m, adj, {.rule = RadiusRule::HalfScale}), InvalidInput);
 }
 
 // docs/experiments.md §2 in miniature: the same bumpy cap at two resolutions (h = 0.0075 and
@@ -159,7 +169,8 @@ TEST(Roughness, DefaultRadiusIsHalfTheScale) {
 TEST(Roughness, DefaultRuleDriftsLessWithResolution) {
   const auto field = shapes::bump_field(0.08, 3);
   double mean[2][2], p99[2][2];  // [rule][resolution]
-  const RadiusRule rules[2] = {RadiusRule::HalfScale, RadiusRule::AtLeastMeanEdge};
+  const RoughnessRadiusRule rules[2] = {RoughnessRadiusRule::HalfScale,
+                                        RoughnessRadiusRule::AtLeastMeanEdge};
   for (int k = 0; k < 2; ++k) {
     int i = 0;
     for (const int n : {80, 40}) {  // 64,002 and 16,002 vertices
@@ -169,7 +180,7 @@ TEST(Roughness, DefaultRuleDriftsLessWithResolution) {
           [](const Eigen::Vector3d& p) { return p.z() > 0.2; });
       RoughnessOptions o;
       o.scale = 0.02;
-      o.curvature.rule = rules[k];
+      o.radius_rule = rules[k];
       const Roughness r = roughness_of(m, o);
       EXPECT_FALSE(r.windows_below_ring);
       std::vector<double> cap;
@@ -230,6 +241,7 @@ TEST(Roughness, InvariantToSimilarity) {
 }
 
 TEST(Roughness, BitIdenticalForAnyThreadCount) {
+  if (!test_support::two_threads_available()) GTEST_SKIP() << test_support::kNoTwoThreads;
   const TriMesh m = rough_cap_sphere(40, 0.003, 4);
   set_thread_count(1);
   const Roughness one = roughness_of(m, cap_options());

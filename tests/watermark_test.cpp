@@ -18,6 +18,7 @@
 #include "asperity/roughness/roughness.h"
 #include "cli_runner.h"
 #include "shapes.h"
+#include "threads_support.h"
 
 namespace asperity {
 namespace {
@@ -185,6 +186,7 @@ TEST(Watermark, AdaptiveStrengthsFollowEq13) {
 }
 
 TEST(Watermark, BitIdenticalForOneOrTwoThreads) {
+  if (!test_support::two_threads_available()) GTEST_SKIP() << test_support::kNoTwoThreads;
   const Fixture& f = fixture();
   set_thread_count(1);
   const SpectralBasis b1(f.mesh, f.seg);
@@ -330,6 +332,7 @@ TEST(CliWatermark, SegmentEmbedAttackExtract) {
 // A single region (one task): the decomposition runs outside any parallel region, where
 // Eigen's own products could use threads; the result must still not depend on the count.
 TEST(Watermark, SingleRegionBitIdenticalForOneOrTwoThreads) {
+  if (!test_support::two_threads_available()) GTEST_SKIP() << test_support::kNoTwoThreads;
   const TriMesh m = shapes::geodesic_sphere(5, 0.5);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.V.rows());
   const Segmentation s =

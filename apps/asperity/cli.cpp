@@ -64,11 +64,9 @@ std::optional<std::string> Args::value(const std::string& name) const {
 double Args::number(const std::string& name, double fallback, double lo, double hi) const {
   const auto v = value(name);
   if (!v) return fallback;
-  double x = 0;
-  const char* end = v->data() + v->size();
-  const auto [ptr, ec] = std::from_chars(v->data(), end, x);
-  if (ec != std::errc() || ptr != end || !std::isfinite(x))
-    throw UsageError("option " + name + " needs a number, got '" + *v + "'");
+  const std::optional<double> parsed = to_number(*v);
+  if (!parsed) throw UsageError("option " + name + " needs a number, got '" + *v + "'");
+  const double x = *parsed;
   if (x < lo || x > hi) {
     std::ostringstream msg;
     msg << "option " << name << " must be in [" << lo << ", " << hi << "], got " << *v;
@@ -89,6 +87,54 @@ int Args::integer(const std::string& name, int fallback, int lo, int hi) const {
     throw UsageError("option " + name + " must be in [" + std::to_string(lo) + ", " +
                      std::to_string(hi) + "], got " + *v);
   return x;
+}
+
+std::string Args::input() const {
+  if (positional_.size() != 1)
+    throw UsageError(positional_.empty() ? "missing INPUT" : "expected one INPUT");
+  return positional_[0];
+}
+
+std::string Args::output(const std::string& what) const {
+  auto o = value("-o");
+  if (!o) o = value("--output");
+  if (!o) throw UsageError("missing -o " + what);
+  return *o;
+}
+
+std::optional<double> to_number(std::string_view text) {
+  double x = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, x);
+  if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
+std::string help_text(std::string_view text,
+                      std::initializer_list<std::pair<std::string_view, std::string>> values) {
+  std::string out(text);
+  for (const auto& [name, value] : values) {
+    const std::string key = "{" + std::string(name) + "}";
+    for (size_t at = out.find(key); at != std::string::npos; at = out.find(key, at + value.size()))
+      out.replace(at, key.size(), value);
+  }
+  return out;
+}
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+std::string radius_rule_help() {
+  return help_text(
+      R"(  --radius-rule RULE        curvature ball radius rho: scale: eps/2 (default); auto:
+                            max(R, mean edge length), the paper's rule; fixed: exactly R
+  --curvature-radius R      R for auto and fixed, fraction of L [default {radius}]; alone it
+                            means --radius-rule fixed
+)",
+      {{"radius", num(RoughnessOptions{}.curvature_radius)}});
 }
 
 namespace {
@@ -124,7 +170,7 @@ void Outputs::commit() {
   for (const auto& [tmp, final_path] : files_) {
     std::error_code ec;
     fs::rename(tmp, final_path, ec);
-    if (ec) throw std::runtime_error("cannot rename to '" + final_path + "': " + ec.message());
+    if (ec) throw IoError("cannot rename to '" + final_path + "': " + ec.message());
   }
   committed_ = true;
 }
@@ -140,70 +186,6 @@ Outputs::~Outputs() {
 void Progress::operator()(const char* stage, double fraction) {
   if (quiet_ || seconds_since(start_) < 1.0) return;
   std::fprintf(stderr, "asperity: [%3.0f%%] %s\n", 100 * fraction, stage);
-}
-
-std::string json_quote(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-
-Json& Json::add(const std::string& key, double value) {
-  char buf[32];
-  if (std::isfinite(value))
-    std::snprintf(buf, sizeof buf, "%.9g", value);
-  else
-    std::snprintf(buf, sizeof buf, "null");  // JSON has no NaN/Inf
-  items_.push_back({key, buf});
-  return *this;
-}
-Json& Json::add(const std::string& key, int64_t value) {
-  items_.push_back({key, std::to_string(value)});
-  return *this;
-}
-Json& Json::add(const std::string& key, const std::string& value) {
-  items_.push_back({key, json_quote(value)});
-  return *this;
-}
-Json& Json::add(const std::string& key, const Json& object) {
-  objects_.push_back(object);
-  items_.push_back({key, "", static_cast<int>(objects_.size()) - 1});
-  return *this;
-}
-
-std::string Json::str(int indent) const {
-  const std::string pad(indent + 2, ' ');
-  std::string out = "{\n";
-  for (size_t i = 0; i < items_.size(); ++i) {
-    const Item& it = items_[i];
-    out += pad + json_quote(it.key) + ": ";
-    out += it.object < 0 ? it.scalar : objects_[it.object].str(indent + 2);
-    out += i + 1 < items_.size() ? ",\n" : "\n";
-  }
-  return out + std::string(indent, ' ') + "}";
 }
 
 int64_t peak_rss_bytes() {
@@ -262,28 +244,32 @@ std::string roughness_radius_options(const Args& args, RoughnessOptions& ro) {
       throw UsageError(
           "--curvature-radius does not apply to --radius-rule scale (rho = eps/2); use "
           "--radius-rule fixed or auto");
-    ro.curvature.rule = RadiusRule::HalfScale;
+    ro.radius_rule = RoughnessRadiusRule::HalfScale;
   } else if (rule == "auto") {
-    ro.curvature.rule = RadiusRule::AtLeastMeanEdge;
+    ro.radius_rule = RoughnessRadiusRule::AtLeastMeanEdge;
   } else if (rule == "fixed") {
-    ro.curvature.rule = RadiusRule::Fixed;
+    ro.radius_rule = RoughnessRadiusRule::Fixed;
   } else {
     throw UsageError("--radius-rule must be scale, auto or fixed, got '" + rule + "'");
   }
-  ro.curvature.radius = args.number("--curvature-radius", 0.005, 1e-6, 1.0);
+  ro.curvature_radius = args.number("--curvature-radius", ro.curvature_radius, 1e-6, 1.0);
   return rule;
 }
 
-const char* radius_rule_name(RadiusRule rule) {
-  switch (rule) {
-    case RadiusRule::AtLeastMeanEdge:
-      return "auto";
-    case RadiusRule::Fixed:
-      return "fixed";
-    case RadiusRule::HalfScale:
-      return "scale";
+RoughnessArgs roughness_args(const Args& args, bool smoothing, bool scale) {
+  RoughnessArgs r;
+  RoughnessOptions& o = r.options;
+  if (scale) o.scale = args.number("--scale", o.scale, 1e-6, 0.25);
+  r.rule = roughness_radius_options(args, o);
+  const std::initializer_list<std::pair<std::string_view, SmoothingVariant>> variants = {
+      {"robust", SmoothingVariant::Robust}, {"literal", SmoothingVariant::Literal}};
+  if (smoothing) {
+    o.smoothing.iterations = args.integer("--iterations", o.smoothing.iterations, 0, 1000);
+    o.smoothing.fix_boundary = args.flag("--fix-boundary");
+    o.smoothing.variant = args.choice("--smoothing", o.smoothing.variant, variants);
   }
-  return "?";
+  r.smoothing = name_of(o.smoothing.variant, variants);
+  return r;
 }
 
 void warn_below_ring(const std::string& input, const Roughness& r, double scale, bool quiet) {
@@ -318,34 +304,6 @@ Json stats(std::span<const double> x) {
       .add("p99", percentile(x, 99))
       .add("zero_fraction", static_cast<double>(zeros) / static_cast<double>(x.size()));
   return j;
-}
-
-std::string fmt(double x, int digits) {
-  if (!std::isfinite(x)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
-  return buf;
-}
-
-std::string fixed(double x, int decimals) {
-  if (!std::isfinite(x)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
-  return buf;
-}
-
-std::vector<std::string> mesh_names(const std::vector<std::string>& paths) {
-  std::vector<std::string> names;
-  for (const auto& p : paths) {
-    std::string n = std::filesystem::path(p).stem().string();
-    for (char& c : n)
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-    std::string unique = n;
-    for (int k = 2; std::find(names.begin(), names.end(), unique) != names.end(); ++k)
-      unique = n + "_" + std::to_string(k);
-    names.push_back(unique);
-  }
-  return names;
 }
 
 OutputDir::OutputDir(const std::string& path) : path_(path) {

@@ -10,9 +10,12 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "asperity/io/json.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/roughness.h"
 
@@ -35,6 +38,15 @@ class Args {
   /// A number option: absent -> fallback; not a finite number or outside [lo, hi] -> error.
   double number(const std::string& name, double fallback, double lo, double hi) const;
   int integer(const std::string& name, int fallback, int lo, int hi) const;
+  /// An enumerated option: absent -> fallback; otherwise one of `names` (usage error naming
+  /// them all for anything else).
+  template <class E>
+  E choice(const std::string& name, E fallback,
+           std::initializer_list<std::pair<std::string_view, E>> names) const;
+  /// The one positional INPUT of a command (usage error when there is none or several).
+  std::string input() const;
+  /// -o / --output FILE; `what` names it in the usage error when it is missing.
+  std::string output(const std::string& what = "OUT") const;
 
  private:
   std::vector<std::string> positional_;
@@ -70,26 +82,42 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-/// Minimal JSON object writer (keys in insertion order).
-class Json {
- public:
-  Json& add(const std::string& key, double value);
-  Json& add(const std::string& key, int64_t value);
-  Json& add(const std::string& key, const std::string& value);
-  Json& add(const std::string& key, const Json& object);
-  std::string str(int indent = 0) const;
+using asperity::Json;  // asperity/io/json.h
 
- private:
-  struct Item {
-    std::string key;
-    std::string scalar;  // serialised value, when object < 0
-    int object = -1;     // index into objects_
-  };
-  std::vector<Item> items_;
-  std::vector<Json> objects_;
-};
+template <class E>
+E Args::choice(const std::string& name, E fallback,
+               std::initializer_list<std::pair<std::string_view, E>> names) const {
+  const auto v = value(name);
+  if (!v) return fallback;
+  std::string list;
+  for (const auto& [n, e] : names) {
+    if (n == *v) return e;
+    list += (list.empty() ? "" : ", ") + std::string(n);
+  }
+  throw UsageError(name + " must be one of " + list + ", got '" + *v + "'");
+}
 
-std::string json_quote(const std::string& s);
+/// The CLI name of an enumerated value (the inverse of Args::choice).
+template <class E>
+std::string name_of(E value, std::initializer_list<std::pair<std::string_view, E>> names) {
+  for (const auto& [n, e] : names)
+    if (e == value) return std::string(n);
+  return "?";
+}
+
+/// `text` as a finite number (the whole text, as std::from_chars reads it), else nullopt.
+std::optional<double> to_number(std::string_view text);
+
+/// A help text whose defaults come from the options structs: every "{name}" of `text` is
+/// replaced by the value given for it (no default is typed twice).
+std::string help_text(std::string_view text,
+                      std::initializer_list<std::pair<std::string_view, std::string>> values);
+/// A default for a help text: shortest "%g" form.
+std::string num(double x);
+
+/// The --radius-rule and --curvature-radius lines of every command that computes roughness,
+/// with the defaults of RoughnessOptions.
+std::string radius_rule_help();
 
 /// True when --help or -h is among argv[first..].
 bool wants_help(int argc, char** argv, int first = 2);
@@ -112,13 +140,21 @@ void require_manifold(const std::string& path, const MeshReport& report, const s
 RadiusRule radius_rule(const Args& args);
 
 /// The lavoue2009 curvature radius of --radius-rule scale|auto|fixed and --curvature-radius R
-/// into ro.curvature. scale (rho = eps/2) is the default; an explicit --curvature-radius without
+/// into ro. scale (rho = eps/2) is the default; an explicit --curvature-radius without
 /// --radius-rule means fixed; --curvature-radius with --radius-rule scale is a usage error.
 /// Returns the rule's CLI name.
 std::string roughness_radius_options(const Args& args, RoughnessOptions& ro);
 
-/// The CLI name of a rule: scale, auto or fixed.
-const char* radius_rule_name(RadiusRule rule);
+/// The lavoue2009 options of every command that computes a roughness map: --scale,
+/// --radius-rule, --curvature-radius, --smoothing, --iterations, --fix-boundary (the last
+/// three only when `smoothing`; --scale only when `scale`), with the defaults of
+/// RoughnessOptions.
+struct RoughnessArgs {
+  RoughnessOptions options;
+  std::string rule;       ///< CLI name of the radius rule
+  std::string smoothing;  ///< CLI name of the smoothing variant
+};
+RoughnessArgs roughness_args(const Args& args, bool smoothing = true, bool scale = true);
 
 /// Prints the one-line stderr warning of Roughness::windows_below_ring (unless quiet).
 void warn_below_ring(const std::string& input, const Roughness& r, double scale, bool quiet);
@@ -134,16 +170,6 @@ inline std::span<const double> span_of(const Eigen::VectorXd& v) {
 }
 int64_t peak_rss_bytes();
 double seconds_since(std::chrono::steady_clock::time_point t0);
-
-// Report helpers shared by the experiments.
-
-/// printf "%.*g" / "%.*f" of x, "n/a" when x is not finite.
-std::string fmt(double x, int digits = 4);
-std::string fixed(double x, int decimals);
-
-/// Mesh names for tables and file names: each path's stem (characters other than
-/// alphanumerics, '-' and '_' replaced by '_'), made unique with _2, _3...
-std::vector<std::string> mesh_names(const std::vector<std::string>& paths);
 
 /// An experiment's output folder: created when missing and removed again (if still empty)
 /// when the run fails, so that a failed run leaves nothing. Declare it before the Outputs so

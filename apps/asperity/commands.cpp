@@ -25,7 +25,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-const char* kRoughnessHelp = R"(usage: asperity roughness INPUT -o OUT.ply [options]
+std::string roughness_help() {
+  const RoughnessOptions d;
+  return help_text(
+      R"(usage: asperity roughness INPUT -o OUT.ply [options]
 
 Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L, or one
 of the rival estimators (docs/estimators.md). Writes a binary PLY with float vertex
@@ -40,14 +43,11 @@ options:
                             (Wang et al. 2012) [default lavoue2009]; the options from
                             --scale to --all-fields apply to lavoue2009 only
   --scale E                 scale eps, fraction of L; smoothing window eps, kav window
-                            2 eps [default 0.01, range (0, 0.25]]
-  --radius-rule RULE        curvature ball radius rho: scale: eps/2 (default); auto:
-                            max(R, mean edge length), the paper's rule; fixed: exactly R
-  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]; alone it
-                            means --radius-rule fixed
-  --smoothing VARIANT       robust: curve-weighted, normal-only steps; literal: eqs. 4-5
-                            of the paper as written [default robust]
-  --iterations N            Taubin (lambda, mu) iterations [default 5, range 0-1000]
+                            2 eps [default {scale}, range (0, 0.25]]
+)" + radius_rule_help() +
+          R"(  --smoothing VARIANT       robust: edge points weighted by curve length, full 3-D step;
+                            literal: eqs. 4-5 of the paper as written [default robust]
+  --iterations N            Taubin (lambda, mu) iterations [default {iterations}, range 0-1000]
   --fix-boundary            keep boundary vertices in place while smoothing [off]
   --all-fields              also write kmax, kav, kmax_smoothed, kav_smoothed
   --csv FILE                CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods:
@@ -55,9 +55,13 @@ options:
   --json FILE               JSON summary (method, statistics, smoothing fold-over, timings)
   --threads N               threads [default: all cores]; results do not depend on it
   --quiet                   no progress or warnings on stderr
-)";
+)",
+      {{"scale", num(d.scale)}, {"iterations", num(d.smoothing.iterations)}});
+}
 
-const char* kCurvatureHelp = R"(usage: asperity curvature INPUT -o OUT.ply [options]
+std::string curvature_help() {
+  const CurvatureOptions d;
+  return help_text(R"(usage: asperity curvature INPUT -o OUT.ply [options]
 
 Normal-cycle principal curvatures integrated over a ball, in inverse input units (a sphere
 of radius r gives 1/r). Writes a binary PLY with float `kmin`, `kmax`, `quality` (= kmax)
@@ -65,13 +69,15 @@ and viridis colours of kmax.
 
 options:
   -o, --output FILE         output PLY (required)
-  --radius R                ball radius, fraction of L [default 0.005, range (0, 1]]
+  --radius R                ball radius, fraction of L [default {radius}, range (0, 1]]
   --radius-absolute R       ball radius in input units (overrides --radius and the rule)
   --radius-rule RULE        auto: at least the mean edge length; fixed [default auto]
   --csv FILE                CSV: vertex,kmin,kmax
   --threads N               threads [default: all cores]
   --quiet                   no progress or warnings on stderr
-)";
+)",
+                   {{"radius", num(d.radius)}});
+}
 
 const char* kInfoHelp = R"(usage: asperity info INPUT [--json FILE]
 
@@ -80,7 +86,8 @@ and duplicate vertices, degenerate and duplicate faces, boundary edges and loops
 non-manifold edges and vertices, connected components, Euler characteristic.
 )";
 
-const char* kCompareHelp = R"(usage: asperity compare REFERENCE TEST --metric METRIC [options]
+std::string compare_help() {
+  return help_text(R"(usage: asperity compare REFERENCE TEST --metric METRIC [options]
 
 Distance between a reference mesh and a distorted version of it. Prints "METRIC VALUE".
 Identical meshes give exactly 0 for every metric. Non-manifold input is refused.
@@ -99,16 +106,22 @@ options:
   --map FILE.ply            TEST with a float vertex property `distortion` (msdm: local
                             LMSDM; msdm2: local LMSDM2 of TEST matched onto REFERENCE;
                             rms/hausdorff: distance to REFERENCE's surface in L) and colours
-  --samples N               surface samples per vertex for rms/hausdorff [default 10, 0-1000]
+  --samples N               surface samples per vertex for rms/hausdorff [default {samples},
+                            0-1000]
   --direction D             msdm2: symmetric, test-to-reference or reference-to-test
                             [default symmetric = mean of the two]
-  --scales N                msdm2: number of scales [default 3, 1-10]
+  --scales N                msdm2: number of scales [default {scales}, 1-10]
   --threads N               threads [default: all cores]
   --quiet                   no warnings on stderr
-)";
+)",
+                   {{"samples", num(SurfaceDistanceOptions{}.samples_per_vertex)},
+                    {"scales", num(Msdm2Options{}.scales)}});
+}
 
-const char* kMaskNoiseHelp =
-    R"(usage: asperity mask-noise INPUT -o OUT --on rough|smooth --rms R [options]
+std::string mask_noise_help() {
+  const MaskNoiseOptions d;
+  return help_text(
+      R"(usage: asperity mask-noise INPUT -o OUT --on rough|smooth --rms R [options]
 
 The masking corpus of Lavoue 2009 (section 4.4.1): 2-means on the roughness map splits the
 vertices into a rough and a smooth class; uniform noise U(-a, a) is added to each coordinate
@@ -119,35 +132,27 @@ options:
   -o, --output FILE         output mesh (required)
   --on CLASS                rough or smooth (required)
   --rms R                   RMS vertex displacement, fraction of L (required, (0, 0.1])
-  --seed S                  noise seed [default 1]; the same seed gives the same output
-  --scale E                 roughness scale eps, fraction of L [default 0.01, (0, 0.25]]
-  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
-                            max(R, mean edge)) or fixed (R); see asperity roughness --help
-  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
-  --json FILE               classes, amplitude, achieved RMS
+  --seed S                  noise seed [default {seed}]; the same seed gives the same output
+  --scale E                 roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
+)" + radius_rule_help() +
+          R"(  --json FILE               classes, amplitude, achieved RMS
   --threads N               threads [default: all cores]
   --quiet                   no warnings on stderr
-)";
-
-std::string single_input(const Args& args) {
-  if (args.positional().size() != 1)
-    throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
-  return args.positional()[0];
+)",
+      {{"seed", num(static_cast<double>(d.seed))}, {"scale", num(RoughnessOptions{}.scale)}});
 }
 
 std::string output_path(const Args& args) {
-  auto o = args.value("-o");
-  if (!o) o = args.value("--output");
-  if (!o) throw UsageError("missing -o OUT.ply");
-  if (o->size() < 4 || o->substr(o->size() - 4) != ".ply")
-    throw UsageError("output '" + *o + "' must end in .ply");
-  return *o;
+  const std::string o = args.output("OUT.ply");
+  if (o.size() < 4 || o.substr(o.size() - 4) != ".ply")
+    throw UsageError("output '" + o + "' must end in .ply");
+  return o;
 }
 
 // `roughness --method NAME` for the rival estimators: same outputs as lavoue2009 minus the
 // curvature and smoothing fields, which these methods do not have.
 int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_point t_start) {
-  const std::string input = single_input(args);
+  const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   // Options of the Lavoue 2009 pipeline would be silently ignored: refuse them.
   for (const char* only :
@@ -170,7 +175,7 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
 
   const Loaded in = load(input, quiet);
   const auto t0 = Clock::now();
-  const Eigen::VectorXd r = compute_estimator(in.mesh, method);
+  const Eigen::VectorXd r = estimate_roughness(in.mesh, method);
   const double estimator_seconds = seconds_since(t0);
 
   const std::vector<ScalarField> fields = {{"roughness", span_of(r)}, {"quality", span_of(r)}};
@@ -206,7 +211,7 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
 }  // namespace
 
 int run_roughness(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(kRoughnessHelp, stdout), 0;
+  if (wants_help(argc, argv)) return std::fputs(roughness_help().c_str(), stdout), 0;
   const Args args(argc, argv, 2,
                   {"-o", "--output", "--method", "--scale", "--curvature-radius", "--radius-rule",
                    "--smoothing", "--iterations", "--csv", "--json", "--threads"},
@@ -219,20 +224,12 @@ int run_roughness(int argc, char** argv) {
     throw UsageError(std::string("--method: ") + e.what());
   }
   if (method != RoughnessMethod::Lavoue2009) return run_rival_roughness(args, method, t_start);
-  const std::string input = single_input(args);
+  const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  RoughnessOptions opt;
-  opt.scale = args.number("--scale", 0.01, 1e-6, 0.25);
-  const std::string rule = roughness_radius_options(args, opt);
-  opt.smoothing.iterations = args.integer("--iterations", 5, 0, 1000);
-  opt.smoothing.fix_boundary = args.flag("--fix-boundary");
-  const std::string variant = args.value("--smoothing").value_or("robust");
-  if (variant == "robust")
-    opt.smoothing.variant = SmoothingVariant::Robust;
-  else if (variant == "literal")
-    opt.smoothing.variant = SmoothingVariant::Literal;
-  else
-    throw UsageError("--smoothing must be robust or literal, got '" + variant + "'");
+  RoughnessArgs parsed = roughness_args(args);
+  RoughnessOptions& opt = parsed.options;
+  const std::string& rule = parsed.rule;
+  const std::string& variant = parsed.smoothing;
   apply_threads(args);
 
   Outputs outputs({input});
@@ -305,15 +302,15 @@ int run_roughness(int argc, char** argv) {
 }
 
 int run_curvature(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(kCurvatureHelp, stdout), 0;
+  if (wants_help(argc, argv)) return std::fputs(curvature_help().c_str(), stdout), 0;
   const Args args(
       argc, argv, 2,
       {"-o", "--output", "--radius", "--radius-absolute", "--radius-rule", "--csv", "--threads"},
       {"--quiet"});
-  const std::string input = single_input(args);
+  const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   CurvatureOptions opt;
-  opt.radius = args.number("--radius", 0.005, 1e-6, 1.0);
+  opt.radius = args.number("--radius", opt.radius, 1e-6, 1.0);
   opt.radius_absolute = args.number("--radius-absolute", 0.0, 0.0, 1e300);
   if (args.value("--radius-absolute") && !(opt.radius_absolute > 0))
     throw UsageError("--radius-absolute must be positive");
@@ -344,7 +341,7 @@ int run_curvature(int argc, char** argv) {
 int run_info(int argc, char** argv) {
   if (wants_help(argc, argv)) return std::fputs(kInfoHelp, stdout), 0;
   const Args args(argc, argv, 2, {"--json"}, {});
-  const std::string input = single_input(args);
+  const std::string input = args.input();
   Outputs outputs({input});
   const auto json = args.value("--json");
   const std::string tmp_json = json ? outputs.add(*json) : "";
@@ -390,7 +387,7 @@ int run_info(int argc, char** argv) {
 }
 
 int run_compare(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(kCompareHelp, stdout), 0;
+  if (wants_help(argc, argv)) return std::fputs(compare_help().c_str(), stdout), 0;
   const Args args(
       argc, argv, 2,
       {"--metric", "--json", "--map", "--samples", "--threads", "--direction", "--scales"},
@@ -402,14 +399,16 @@ int run_compare(int argc, char** argv) {
   if (metric != "msdm" && metric != "msdm2" && metric != "rms" && metric != "hausdorff")
     throw UsageError("--metric must be msdm, msdm2, rms or hausdorff" +
                      (metric.empty() ? std::string() : ", got '" + metric + "'"));
-  const double samples = args.number("--samples", 10, 0, 1000);
-  const std::string direction = args.value("--direction").value_or("symmetric");
-  if (direction != "symmetric" && direction != "test-to-reference" &&
-      direction != "reference-to-test")
-    throw UsageError(
-        "--direction must be symmetric, test-to-reference or reference-to-test, got '" + direction +
-        "'");
-  const int scales = args.integer("--scales", 3, 1, 10);
+  const double samples =
+      args.number("--samples", SurfaceDistanceOptions{}.samples_per_vertex, 0, 1000);
+  const std::initializer_list<std::pair<std::string_view, Msdm2Direction>> directions = {
+      {"symmetric", Msdm2Direction::Symmetric},
+      {"test-to-reference", Msdm2Direction::TestToReference},
+      {"reference-to-test", Msdm2Direction::ReferenceToTest}};
+  const Msdm2Direction msdm2_direction =
+      args.choice("--direction", Msdm2Options{}.direction, directions);
+  const std::string direction = name_of(msdm2_direction, directions);
+  const int scales = args.integer("--scales", Msdm2Options{}.scales, 1, 10);
   const bool quiet = args.flag("--quiet");
   apply_threads(args);
   Outputs outputs({ref_path, test_path});
@@ -441,10 +440,8 @@ int run_compare(int argc, char** argv) {
   } else if (metric == "msdm2") {
     Msdm2Options o;
     o.scales = scales;
-    o.direction = direction == "symmetric"           ? Msdm2Direction::Symmetric
-                  : direction == "test-to-reference" ? Msdm2Direction::TestToReference
-                                                     : Msdm2Direction::ReferenceToTest;
-    const Msdm2Result r = compute_msdm2(ref.mesh, test.mesh, o);
+    o.direction = msdm2_direction;
+    const Msdm2Result r = compute_msdm2(ref.mesh, test.mesh, o, &ref.report, &test.report);
     value = r.value;
     local = r.local;
     parameters.add("scales", static_cast<int64_t>(o.scales))
@@ -491,29 +488,27 @@ int run_compare(int argc, char** argv) {
 }
 
 int run_mask_noise(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(kMaskNoiseHelp, stdout), 0;
+  if (wants_help(argc, argv)) return std::fputs(mask_noise_help().c_str(), stdout), 0;
   const Args args(argc, argv, 2,
                   {"-o", "--output", "--on", "--rms", "--seed", "--scale", "--radius-rule",
                    "--curvature-radius", "--json", "--threads"},
                   {"--quiet"});
-  const std::string input = single_input(args);
+  const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  auto out = args.value("-o");
-  if (!out) out = args.value("--output");
-  if (!out) throw UsageError("missing -o OUT");
+  const std::string out = args.output();
   const std::string on = args.value("--on").value_or("");
   if (on != "rough" && on != "smooth") throw UsageError("--on must be rough or smooth");
   if (!args.value("--rms")) throw UsageError("missing --rms R");
   MaskNoiseOptions mo;
   mo.target = on == "rough" ? NoiseClass::Rough : NoiseClass::Smooth;
-  mo.rms = args.number("--rms", 0.001, 1e-12, 0.1);
-  mo.seed = static_cast<uint64_t>(args.integer("--seed", 1, 0, 2147483647));
+  mo.rms = args.number("--rms", mo.rms, 1e-12, 0.1);
+  mo.seed = static_cast<uint64_t>(args.integer("--seed", static_cast<int>(mo.seed), 0, 2147483647));
   RoughnessOptions ro;
-  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  ro.scale = args.number("--scale", ro.scale, 1e-6, 0.25);
   const std::string rule = roughness_radius_options(args, ro);
   apply_threads(args);
   Outputs outputs({input});
-  const std::string tmp_out = outputs.add(*out);
+  const std::string tmp_out = outputs.add(out);
   const auto json = args.value("--json");
   const std::string tmp_json = json ? outputs.add(*json) : "";
   const Loaded in = load(input, quiet);
@@ -525,7 +520,7 @@ int run_mask_noise(int argc, char** argv) {
     const auto& c = noised.classes;
     Json j;
     j.add("input", input)
-        .add("output", *out)
+        .add("output", out)
         .add("on", on)
         .add("rms", mo.rms)
         .add("achieved_rms", noised.achieved_rms)
@@ -548,7 +543,7 @@ int run_mask_noise(int argc, char** argv) {
   if (!quiet)
     std::fprintf(stderr, "asperity: %s: noise on %lld %s vertices, a = %.4g L, RMS %.4g L -> %s\n",
                  input.c_str(), static_cast<long long>(noised.noised_vertices), on.c_str(),
-                 noised.amplitude, noised.achieved_rms, out->c_str());
+                 noised.amplitude, noised.achieved_rms, out.c_str());
   return 0;
 }
 

@@ -8,15 +8,19 @@ int run_curvature(int argc, char** argv);
 int run_info(int argc, char** argv);
 int run_compare(int argc, char** argv);
 int run_mask_noise(int argc, char** argv);
-/// `asperity experiment masking|simplification|estimators` (experiments.cpp).
+/// `asperity experiment masking|simplification|estimators|watermark|compression`
+/// (experiments.cpp, on the experiments layer).
 int run_experiment(int argc, char** argv);
 /// `asperity segment`, `watermark embed|extract`, `attack` (watermark_commands.cpp).
 int run_segment(int argc, char** argv);
 int run_watermark(int argc, char** argv);
 int run_attack(int argc, char** argv);
-/// `asperity compress`, `decompress` and `experiment compression` (codec_commands.cpp).
+/// `asperity compress` and `decompress` (codec_commands.cpp).
 int run_compress(int argc, char** argv);
+/// `asperity render` (render_command.cpp).
+int run_render(int argc, char** argv);
+/// `asperity batch` (batch_command.cpp).
+int run_batch(int argc, char** argv);
 int run_decompress(int argc, char** argv);
-int run_compression_experiment(int argc, char** argv);
 
 }  // namespace asperity::cli

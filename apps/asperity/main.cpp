@@ -1,4 +1,4 @@
-// asperity command-line tool: roughness, curvature and info subcommands.
+// asperity command-line tool: dispatches to the subcommands listed in kUsage below.
 //
 // Exit codes: 0 success, 1 internal error, 2 bad input or usage.
 
@@ -20,7 +20,7 @@ usage:
   asperity roughness INPUT -o OUT.ply [options]   roughness map (PLY with colours, CSV, JSON)
   asperity curvature INPUT -o OUT.ply [options]   normal-cycle principal curvatures
   asperity info INPUT [--json FILE]               what the file holds and what is wrong with it
-  asperity compare REF TEST --metric M [options]  msdm, rms or hausdorff distance
+  asperity compare REF TEST --metric M [options]  msdm, msdm2, rms or hausdorff distance
   asperity mask-noise INPUT -o OUT --on rough|smooth --rms R
                                                   noise on one roughness class at equal RMS
   asperity experiment masking|simplification|estimators|watermark|compression MESH... -o DIR
@@ -30,6 +30,8 @@ usage:
   asperity watermark extract ORIGINAL SUSPECT --key K
                                                   the 64 bits (non-blind)
   asperity attack INPUT -o OUT --noise E|...      seeded attacks on a watermarked mesh
+  asperity render INPUT -o OUT.png [--view V]      picture of a map (PNG, colour bar)
+  asperity batch INPUT... -o DIR [--jobs N]       maps of many meshes, summary, resumable
   asperity compress INPUT -o OUT.asp [--mode M]   roughness-adaptive mesh codec
   asperity decompress IN.asp -o OUT.ply           decode an .asp stream
   asperity experiment compression MESH... -o DIR  the codec against Draco and meshoptimizer
@@ -69,6 +71,8 @@ int main(int argc, char** argv) {
     if (command == "watermark") return cli::run_watermark(argc, argv);
     if (command == "attack") return cli::run_attack(argc, argv);
     if (command == "compress") return cli::run_compress(argc, argv);
+    if (command == "render") return cli::run_render(argc, argv);
+    if (command == "batch") return cli::run_batch(argc, argv);
     if (command == "decompress") return cli::run_decompress(argc, argv);
     throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
   } catch (const cli::UsageError& e) {

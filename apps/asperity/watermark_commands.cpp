@@ -27,7 +27,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-const char* kSegmentHelp = R"(usage: asperity segment INPUT -o OUT.ply [options]
+std::string segment_help() {
+  const SegmentationOptions d;
+  return help_text(R"(usage: asperity segment INPUT -o OUT.ply [options]
 
 Variational shape approximation driven by roughness (Lavoue 2009 section 5.2): connected
 regions of similar mean roughness, then regions above the size cap split in connected halves.
@@ -36,18 +38,23 @@ and a colour per region.
 
 options:
   -o, --output FILE         output PLY (required)
-  --regions K               VSA proxies [default 15, >= 1]
-  --iterations N            flooding + fitting iterations [default 20, 0..1000]
-  --max-region N            largest region, vertices [default 300, 100..100000]
-  --scale E                 roughness scale eps, fraction of L [default 0.01, (0, 0.25]]
-  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
-                            max(R, mean edge)) or fixed (R); see asperity roughness --help
-  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
-  --threads N               threads [default: all cores]
+  --regions K               VSA proxies [default {regions}, >= 1]
+  --iterations N            flooding + fitting iterations [default {iterations}, 0..1000]
+  --max-region N            largest region, vertices [default {max}, 100..100000]
+  --scale E                 roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
+)" + radius_rule_help() +
+                       R"(  --threads N               threads [default: all cores]
   --quiet                   no warnings on stderr
-)";
+)",
+                   {{"regions", num(d.regions)},
+                    {"iterations", num(d.iterations)},
+                    {"max", num(d.max_region_vertices)},
+                    {"scale", num(RoughnessOptions{}.scale)}});
+}
 
-const char* kWatermarkHelp = R"(usage: asperity watermark embed INPUT -o OUT --key K [options]
+std::string watermark_help() {
+  const SegmentationOptions d;
+  return help_text(R"(usage: asperity watermark embed INPUT -o OUT --key K [options]
        asperity watermark extract ORIGINAL SUSPECT --key K [options]
 
 Ohbuchi's spectral watermark, 64 bits repeated in every roughness region (eigenvectors of
@@ -59,7 +66,7 @@ embed options:
   -o, --output FILE         watermarked mesh (.off, .obj, .ply or .stl; required)
   --key K                   key, unsigned 64-bit integer (required)
   --bits HEX16              the mark, 1 to 16 hex digits [default: drawn from the key]
-  --strength A              alpha, fraction of L [default 0.001, 0..1]
+  --strength A              alpha, fraction of L [default {strength}, 0..1]
   --adaptive                alpha_j = A (R_j - R_min) / (R_mean - R_min) (eq. 13)
   --json FILE               bits, regions, strengths, RMS displacement, MSDM2 vs INPUT
 extract options:
@@ -68,15 +75,20 @@ extract options:
   --register                first fit a similarity (Umeyama) of SUSPECT onto ORIGINAL
   --json FILE               bits, correlation, bit error rate
 common options:
-  --regions K               VSA proxies [default 15]
-  --max-region N            largest region, vertices [default 300, 100..100000]
-  --scale E                 roughness scale eps, fraction of L [default 0.01, (0, 0.25]]
-  --radius-rule RULE        curvature radius: scale (eps/2, default), auto (paper's
-                            max(R, mean edge)) or fixed (R); see asperity roughness --help
-  --curvature-radius R      R for auto and fixed, fraction of L [default 0.005]
-  --threads N               threads [default: all cores]
+  --regions K               VSA proxies [default {regions}]
+  --iterations N            flooding + fitting iterations [default {iterations}, 0..1000]
+  --max-region N            largest region, vertices [default {max}, 100..100000]
+  --scale E                 roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
+)" + radius_rule_help() +
+                       R"(  --threads N               threads [default: all cores]
   --quiet                   no warnings or summary on stderr
-)";
+)",
+                   {{"strength", num(WatermarkOptions{}.strength)},
+                    {"regions", num(d.regions)},
+                    {"iterations", num(d.iterations)},
+                    {"max", num(d.max_region_vertices)},
+                    {"scale", num(RoughnessOptions{}.scale)}});
+}
 
 const char* kAttackHelp = R"(usage: asperity attack INPUT -o OUT ATTACK [--seed S]
 
@@ -92,13 +104,6 @@ options:
   --seed S                  seed [default 1, 0..2^31-1]; the same seed gives the same output
   --quiet                   no warnings on stderr
 )";
-
-std::string output_of(const Args& args) {
-  auto o = args.value("-o");
-  if (!o) o = args.value("--output");
-  if (!o) throw UsageError("missing -o OUT");
-  return *o;
-}
 
 uint64_t parse_key(const Args& args) {
   const auto k = args.value("--key");
@@ -131,9 +136,9 @@ std::string hex(Mark m) {
 
 SegmentationOptions segmentation_options(const Args& args) {
   SegmentationOptions so;
-  so.regions = args.integer("--regions", 15, 1, 1000000);
-  so.iterations = args.integer("--iterations", 20, 0, 1000);
-  so.max_region_vertices = args.integer("--max-region", 300, 100, 100000);
+  so.regions = args.integer("--regions", so.regions, 1, 1000000);
+  so.iterations = args.integer("--iterations", so.iterations, 0, 1000);
+  so.max_region_vertices = args.integer("--max-region", so.max_region_vertices, 100, 100000);
   return so;
 }
 
@@ -145,10 +150,11 @@ struct Analysis {
   double seconds_roughness = 0, seconds_segment = 0, seconds_basis = 0;
 };
 
-Analysis analyse(const std::string& name, const TriMesh& mesh, const Args& args, bool quiet) {
+Analysis analyse(const std::string& name, const TriMesh& mesh, const MeshReport& report,
+                 const Args& args, bool quiet) {
   Analysis a;
   RoughnessOptions ro;
-  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  ro.scale = args.number("--scale", ro.scale, 1e-6, 0.25);
   roughness_radius_options(args, ro);
   auto t = Clock::now();
   a.roughness = compute_roughness(mesh, ro);
@@ -160,7 +166,7 @@ Analysis analyse(const std::string& name, const TriMesh& mesh, const Args& args,
                                         segmentation_options(args));
   a.seconds_segment = seconds_since(t);
   t = Clock::now();
-  a.basis = std::make_unique<SpectralBasis>(mesh, a.segmentation);
+  a.basis = std::make_unique<SpectralBasis>(mesh, a.segmentation, &report);
   a.seconds_basis = seconds_since(t);
   return a;
 }
@@ -178,14 +184,12 @@ int run_embed(int argc, char** argv) {
       {"-o", "--output", "--key", "--bits", "--strength", "--json", "--regions", "--iterations",
        "--max-region", "--scale", "--radius-rule", "--curvature-radius", "--threads"},
       {"--adaptive", "--quiet"});
-  if (args.positional().size() != 1)
-    throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
-  const std::string input = args.positional()[0];
+  const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  const std::string out = output_of(args);
+  const std::string out = args.output();
   WatermarkOptions wo;
   wo.key = parse_key(args);
-  wo.strength = args.number("--strength", 0.001, 0, 1);
+  wo.strength = args.number("--strength", wo.strength, 0, 1);
   wo.adaptive = args.flag("--adaptive");
   const Mark bits = parse_bits(args).value_or(mark_from_key(wo.key));
   apply_threads(args);
@@ -193,9 +197,10 @@ int run_embed(int argc, char** argv) {
   const std::string tmp_out = outputs.add(out);
   const auto json = args.value("--json");
   const std::string tmp_json = json ? outputs.add(*json) : "";
-  const TriMesh mesh = load(input, quiet).mesh;
+  const Loaded in = load(input, quiet);
+  const TriMesh& mesh = in.mesh;
   const auto t0 = Clock::now();
-  const Analysis a = analyse(input, mesh, args, quiet);
+  const Analysis a = analyse(input, mesh, in.report, args, quiet);
   const Eigen::VectorXd strengths = region_strengths(a.segmentation, a.roughness.roughness, wo);
   const TriMesh marked{embed_watermark(mesh, *a.basis, bits, strengths, wo.key), mesh.F};
   const double seconds_embed = seconds_since(t0);
@@ -204,7 +209,7 @@ int run_embed(int argc, char** argv) {
   const double rms =
       std::sqrt((marked.V - mesh.V).squaredNorm() / static_cast<double>(mesh.V.rows())) / L;
   if (json) {
-    const double msdm2 = compute_msdm2(mesh, marked).value;
+    const double msdm2 = compute_msdm2(mesh, marked, {}, &in.report).value;
     Json s;
     for (int32_t j = 0; j < strengths.size(); ++j)
       s.add(std::to_string(j),
@@ -255,14 +260,15 @@ int run_extract(int argc, char** argv) {
   Outputs outputs({original, suspect_path});
   const auto json = args.value("--json");
   const std::string tmp_json = json ? outputs.add(*json) : "";
-  const TriMesh mesh = load(original, quiet).mesh;
+  const Loaded in = load(original, quiet);
+  const TriMesh& mesh = in.mesh;
   TriMesh suspect = load(suspect_path, quiet).mesh;
   if (suspect.V.rows() != mesh.V.rows() || suspect.F != mesh.F)
     throw InvalidInput(suspect_path + ": connectivity differs from " + original +
                        " (extraction is non-blind: same vertices and faces needed)");
   const auto t0 = Clock::now();
   if (args.flag("--register")) suspect.V = register_similarity(mesh, suspect);
-  const Analysis a = analyse(original, mesh, args, quiet);
+  const Analysis a = analyse(original, mesh, in.report, args, quiet);
   const Extraction e = extract_watermark(mesh, suspect, *a.basis, key);
   const double seconds = seconds_since(t0);
   std::printf("%s\n", hex(e.bits).c_str());
@@ -286,21 +292,19 @@ int run_extract(int argc, char** argv) {
 }  // namespace
 
 int run_segment(int argc, char** argv) {
-  if (wants_help(argc, argv, 2)) return std::fputs(kSegmentHelp, stdout), 0;
+  if (wants_help(argc, argv, 2)) return std::fputs(segment_help().c_str(), stdout), 0;
   const Args args(argc, argv, 2,
                   {"-o", "--output", "--regions", "--iterations", "--max-region", "--scale",
                    "--radius-rule", "--curvature-radius", "--threads"},
                   {"--quiet"});
-  if (args.positional().size() != 1)
-    throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
-  const std::string input = args.positional()[0];
+  const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  const std::string out = output_of(args);
+  const std::string out = args.output();
   if (out.size() < 4 || out.substr(out.size() - 4) != ".ply")
     throw UsageError("output '" + out + "' must end in .ply");
   const SegmentationOptions so = segmentation_options(args);
   RoughnessOptions ro;
-  ro.scale = args.number("--scale", 0.01, 1e-6, 0.25);
+  ro.scale = args.number("--scale", ro.scale, 1e-6, 0.25);
   roughness_radius_options(args, ro);
   apply_threads(args);
   Outputs outputs({input});
@@ -326,10 +330,10 @@ int run_segment(int argc, char** argv) {
 int run_watermark(int argc, char** argv) {
   const std::string sub = argc > 2 ? argv[2] : "";
   if (sub == "embed" || sub == "extract") {
-    if (wants_help(argc, argv, 3)) return std::fputs(kWatermarkHelp, stdout), 0;
+    if (wants_help(argc, argv, 3)) return std::fputs(watermark_help().c_str(), stdout), 0;
     return sub == "embed" ? run_embed(argc, argv) : run_extract(argc, argv);
   }
-  if (sub == "--help" || sub == "-h") return std::fputs(kWatermarkHelp, stdout), 0;
+  if (sub == "--help" || sub == "-h") return std::fputs(watermark_help().c_str(), stdout), 0;
   throw UsageError("watermark needs embed or extract (see asperity watermark --help)");
 }
 
@@ -339,11 +343,9 @@ int run_attack(int argc, char** argv) {
       argc, argv, 2,
       {"-o", "--output", "--noise", "--scale-nonuniform", "--smooth", "--quantize", "--seed"},
       {"--similarity", "--quiet"});
-  if (args.positional().size() != 1)
-    throw UsageError(args.positional().empty() ? "missing INPUT" : "expected one INPUT");
-  const std::string input = args.positional()[0];
+  const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  const std::string out = output_of(args);
+  const std::string out = args.output();
   const int chosen = static_cast<int>(args.value("--noise").has_value()) +
                      static_cast<int>(args.value("--scale-nonuniform").has_value()) +
                      static_cast<int>(args.value("--smooth").has_value()) +

@@ -8,7 +8,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
-#include "core/parallel.h"
+#include "asperity/core/toolkit.h"
 #include "core/random.h"
 
 namespace asperity {
@@ -44,18 +44,7 @@ Positions attack_smooth(const TriMesh& mesh, int steps, double gamma) {
   const Adjacency adj = build_adjacency(mesh);
   Positions cur = mesh.V, next = mesh.V;
   for (int s = 0; s < steps; ++s) {
-    detail::parallel_for(cur.rows(), [&](int64_t vv) {
-      const auto v = static_cast<int32_t>(vv);
-      const auto ns = adj.neighbors_of(v);
-      if (ns.empty()) {
-        next.row(v) = cur.row(v);
-        return;
-      }
-      Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
-      for (const int32_t w : ns) mean += cur.row(w);
-      mean /= static_cast<double>(ns.size());
-      next.row(v) = cur.row(v) + gamma * (mean - cur.row(v));
-    });
+    umbrella_step(adj, cur, next, gamma);
     std::swap(cur, next);
   }
   return cur;

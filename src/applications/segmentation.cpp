@@ -10,6 +10,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/visit_stamp.h"
 
 namespace asperity {
 namespace {
@@ -156,18 +157,18 @@ Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> r
   for (int32_t f = 0; f < nf; ++f)
     work[static_cast<size_t>(label[static_cast<size_t>(f)])].push_back(f);
   std::vector<std::vector<int32_t>> done;
-  std::vector<int32_t> mark(static_cast<size_t>(nv), -1), side(static_cast<size_t>(nf), -1);
-  int32_t stamp = 0;
+  VisitStamp seen(static_cast<size_t>(nv));
+  std::vector<int32_t> side(static_cast<size_t>(nf), -1);
   for (size_t w = 0; w < work.size(); ++w) {
     std::vector<int32_t> faces = std::move(work[w]);
     if (faces.empty()) continue;
-    ++stamp;
+    seen.begin();
     int64_t distinct = 0;
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
     for (const int32_t f : faces)
       for (int c = 0; c < 3; ++c) {
         const int32_t v = mesh.F(f, c);
-        if (mark[static_cast<size_t>(v)] != stamp) mark[static_cast<size_t>(v)] = stamp, ++distinct;
+        distinct += seen.visit(v);
         lo = lo.cwiseMin(mesh.V.row(v).transpose());
         hi = hi.cwiseMax(mesh.V.row(v).transpose());
       }
@@ -215,19 +216,14 @@ Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> r
   const auto fitted = vsa.fit(s.face_region, nr);
   s.region_roughness = Eigen::Map<const Eigen::VectorXd>(fitted.data(), nr);
 
-  // Vertex label: majority of incident faces, ties to the smallest region id.
-  std::vector<std::vector<int32_t>> incident(static_cast<size_t>(nv));
-  for (int32_t f = 0; f < nf; ++f)
-    for (int c = 0; c < 3; ++c) {
-      auto& list = incident[static_cast<size_t>(mesh.F(f, c))];
-      if (c > 0 && (mesh.F(f, c) == mesh.F(f, 0) || (c == 2 && mesh.F(f, 2) == mesh.F(f, 1))))
-        continue;  // a repeated corner votes once
-      list.push_back(s.face_region[static_cast<size_t>(f)]);
-    }
+  // Vertex label: majority of incident faces (a repeated corner votes once), ties to the
+  // smallest region id.
   s.vertex_region.assign(static_cast<size_t>(nv), -1);
   s.region_vertices.assign(static_cast<size_t>(nr), 0);
-  for (Eigen::Index v = 0; v < nv; ++v) {
-    auto& list = incident[static_cast<size_t>(v)];
+  std::vector<int32_t> list;
+  for (int32_t v = 0; v < static_cast<int32_t>(nv); ++v) {
+    list.clear();
+    for (const int32_t f : adj.faces_of(v)) list.push_back(s.face_region[static_cast<size_t>(f)]);
     if (list.empty()) continue;
     std::sort(list.begin(), list.end());
     int32_t best = list[0], best_count = 0;

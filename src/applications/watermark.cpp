@@ -46,14 +46,15 @@ Mark mark_from_key(uint64_t key) {
   return g.next();
 }
 
-SpectralBasis::SpectralBasis(const TriMesh& mesh, const Segmentation& seg)
+SpectralBasis::SpectralBasis(const TriMesh& mesh, const Segmentation& seg,
+                             const MeshReport* given_report)
     : num_vertices_(mesh.V.rows()), faces_(mesh.F) {
   const auto nv = mesh.V.rows();
   if (static_cast<Eigen::Index>(seg.vertex_region.size()) != nv)
     throw InvalidInput("SpectralBasis: segmentation has " +
                        std::to_string(seg.vertex_region.size()) + " vertex labels, mesh has " +
                        std::to_string(nv) + " vertices");
-  const MeshReport report = analyze(mesh);
+  const MeshReport report = given_report ? *given_report : analyze(mesh);
   if (report.non_manifold_edges || report.non_manifold_vertices)
     throw InvalidInput("SpectralBasis: non-manifold mesh (" +
                        std::to_string(report.non_manifold_edges) + " edges, " +

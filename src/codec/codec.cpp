@@ -13,7 +13,7 @@
 #include "asperity/codec/codec.h"
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
-#include "asperity/core/threads.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/roughness/classes.h"
 #include "asperity/roughness/roughness.h"
 #include "codec/connectivity.h"
@@ -190,18 +190,6 @@ struct Grid {
 
 }  // namespace
 
-std::vector<int32_t> quantization_steps(const TriMesh& mesh, std::span<const double> roughness,
-                                        const CodecOptions& options, int* unit_bits) {
-  check_options(options);
-  int ub = 0;
-  const std::vector<int32_t> table = step_table(options, &ub);
-  const std::vector<uint8_t> level = levels_for(mesh, roughness, options, table.size());
-  std::vector<int32_t> steps(level.size());
-  for (size_t v = 0; v < level.size(); ++v) steps[v] = table[level[v]];
-  if (unit_bits) *unit_bits = ub;
-  return steps;
-}
-
 std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options,
                                  CodecReport* report) {
   using clock = std::chrono::steady_clock;
@@ -221,9 +209,8 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     const auto tr = clock::now();
     RoughnessOptions ro;
     ro.scale = options.scale;
-    if (options.threads > 0) set_thread_count(options.threads);
+    ro.threads = options.threads;  // the loops take it; the process setting is not touched
     const Roughness r = compute_roughness(mesh, ro);
-    if (options.threads > 0) set_thread_count(0);
     level = levels_for(mesh, {r.roughness.data(), static_cast<size_t>(r.roughness.size())}, options,
                        table.size());
     rep.seconds_roughness = std::chrono::duration<double>(clock::now() - tr).count();
@@ -296,8 +283,8 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
   rep.components = coded.components;
   rep.boundary_loops = closed.dummy_vertices;
   {
-    std::vector<uint8_t> used(static_cast<size_t>(mesh.V.rows()), 0);
-    for (const int32_t s : closed.source) used[static_cast<size_t>(s)] = 1;
+    const std::vector<uint8_t> used =
+        index_mask(closed.source, static_cast<size_t>(mesh.V.rows()));  // vertices coded
     rep.dropped_vertices =
         mesh.V.rows() - static_cast<int64_t>(std::count(used.begin(), used.end(), uint8_t{1}));
   }

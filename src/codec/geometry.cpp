@@ -6,6 +6,7 @@
 #include <string>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/visit_stamp.h"
 
 namespace asperity::detail {
 namespace {
@@ -130,7 +131,7 @@ class Neighbourhood {
               break;
             }
         }
-    stamp_.assign(static_cast<size_t>(V), -1);
+    seen_ = VisitStamp(static_cast<size_t>(V));
     neighbours_.reserve(64);
     return true;
   }
@@ -138,12 +139,10 @@ class Neighbourhood {
   // Collects the distinct already-decoded vertices (index < v) sharing a face with v.
   void gather(int32_t v) {
     neighbours_.clear();
+    seen_.begin();
     for (int32_t i = start_[static_cast<size_t>(v)]; i < start_[static_cast<size_t>(v) + 1]; ++i)
       for (const int32_t u : {next_[static_cast<size_t>(i)], prev_[static_cast<size_t>(i)]})
-        if (u < v && stamp_[static_cast<size_t>(u)] != v) {
-          stamp_[static_cast<size_t>(u)] = v;
-          neighbours_.push_back(u);
-        }
+        if (u < v && seen_.visit(u)) neighbours_.push_back(u);
   }
 
   // Context of v's level after gather(v): rounded mean level of the decoded neighbours, or
@@ -218,7 +217,8 @@ class Neighbourhood {
 
  private:
   const int32_t* f_ = nullptr;
-  std::vector<int32_t> start_, next_, prev_, opposite_, stamp_, neighbours_;
+  std::vector<int32_t> start_, next_, prev_, opposite_, neighbours_;
+  VisitStamp seen_;
 };
 
 // The adaptive models of one stream direction, indexed by context.
@@ -248,6 +248,29 @@ int magnitude_context(int axis, const int64_t prev[3], const int64_t cur[3]) {
   for (int x = 0; x < axis; ++x) m = std::max(m, cur[x] < 0 ? -cur[x] : cur[x]);
   return magnitude_bucket(m);
 }
+
+// The prediction of vertex v on the grid of its step s, and the residual model of each axis:
+// the part the encoder and the decoder share, so that they cannot drift apart.
+struct GridPrediction {
+  Kind kind;
+  int64_t ps[3];      // predicted grid coordinates, multiples of s
+  int64_t spread[3];  // spread of the candidate predictions, per axis
+  int hint[3];
+
+  GridPrediction(Neighbourhood& nb, int32_t v, const IntPositions& Q, Predictor predictor,
+                 bool gathered, int64_t s) {
+    int64_t p[3];
+    kind = nb.predict(v, Q, predictor, p, gathered, spread, hint);
+    for (int x = 0; x < 3; ++x)
+      ps[x] = round_to_grid(std::clamp(p[x], -kMaxGridCoordinate, kMaxGridCoordinate), s);
+  }
+  // `prev`: the previous vertex's residuals; `cur`: this vertex's, the axes before x set.
+  IntModel& model(Models& models, int x, int lvl, const int64_t prev[3], const int64_t cur[3],
+                  int64_t s) const {
+    return models.residual_model(x, lvl, kind, magnitude_context(x, prev, cur),
+                                 spread_bucket(spread[x], s));
+  }
+};
 
 // Empty string when valid, else what is wrong.
 std::string check_params(const GeometryParams& params) {
@@ -301,18 +324,10 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
         throw InvalidInput("encode_geometry: position outside the grid range or not finite");
       q[x] = static_cast<int64_t>(k) * s;
     }
-    int64_t p[3];
-    int64_t spread[3];
-    int hint[3];
-    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1, spread, hint);
+    const GridPrediction g(nb, v, Q, params.predictor, num_levels > 1, s);
     for (int x = 0; x < 3; ++x) {
-      const int64_t ps =
-          round_to_grid(std::clamp(p[x], -kMaxGridCoordinate, kMaxGridCoordinate), s);
-      cur[x] = (q[x] - ps) / s;  // exact: both are multiples of s
-      models
-          .residual_model(x, lvl, kind, magnitude_context(x, prev, cur),
-                          spread_bucket(spread[x], s))
-          .encode(geom, cur[x], hint[x]);
+      cur[x] = (q[x] - g.ps[x]) / s;  // exact: both are multiples of s
+      g.model(models, x, lvl, prev, cur, s).encode(geom, cur[x], g.hint[x]);
       Q(v, x) = static_cast<int32_t>(q[x]);
     }
     std::copy(cur, cur + 3, prev);
@@ -350,19 +365,11 @@ IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const Geo
       levels[static_cast<size_t>(v)] = static_cast<uint8_t>(lvl);
     }
     const int64_t s = params.steps[static_cast<size_t>(lvl)];
-    int64_t p[3];
-    int64_t spread[3];
-    int hint[3];
-    const Kind kind = nb.predict(v, Q, params.predictor, p, num_levels > 1, spread, hint);
+    const GridPrediction g(nb, v, Q, params.predictor, num_levels > 1, s);
     for (int x = 0; x < 3; ++x) {
-      const int64_t ps =
-          round_to_grid(std::clamp(p[x], -kMaxGridCoordinate, kMaxGridCoordinate), s);
       // |residual| < 2^26 by IntModel's construction and s < 2^25: no overflow in int64.
-      cur[x] = models
-                   .residual_model(x, lvl, kind, magnitude_context(x, prev, cur),
-                                   spread_bucket(spread[x], s))
-                   .decode(geom, hint[x]);
-      const int64_t q = ps + cur[x] * s;
+      cur[x] = g.model(models, x, lvl, prev, cur, s).decode(geom, g.hint[x]);
+      const int64_t q = g.ps[x] + cur[x] * s;
       if (q < -kMaxGridCoordinate || q > kMaxGridCoordinate)
         throw FormatError("truncated or corrupt geometry stream");
       Q(v, x) = static_cast<int32_t>(q);

@@ -89,6 +89,22 @@ Adjacency build_adjacency(const TriMesh& mesh) {
     adj.neighbors[fill[a]] = b;
     adj.edge_of[fill[a]++] = e;
   }
+
+  // 4. Vertex -> face CSR, faces in increasing order; a repeated index counts once per face.
+  auto for_each_distinct_corner = [&](int32_t f, auto&& g) {
+    const int32_t i = mesh.F(f, 0), j = mesh.F(f, 1), k = mesh.F(f, 2);
+    g(i);
+    if (j != i) g(j);
+    if (k != i && k != j) g(k);
+  };
+  adj.face_offsets.assign(nv + 1, 0);
+  for (int32_t f = 0; f < nf; ++f)
+    for_each_distinct_corner(f, [&](int32_t v) { ++adj.face_offsets[v + 1]; });
+  for (int32_t v = 0; v < nv; ++v) adj.face_offsets[v + 1] += adj.face_offsets[v];
+  adj.faces.resize(adj.face_offsets[nv]);
+  fill.assign(adj.face_offsets.begin(), adj.face_offsets.end() - 1);
+  for (int32_t f = 0; f < nf; ++f)
+    for_each_distinct_corner(f, [&](int32_t v) { adj.faces[fill[v]++] = f; });
   return adj;
 }
 

@@ -10,6 +10,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
 #include "core/union_find.h"
 
 namespace asperity {
@@ -18,12 +19,8 @@ BoundingBox bounding_box(const TriMesh& mesh) {
   BoundingBox box;
   const auto nv = mesh.V.rows();
   if (nv == 0) return box;
-  std::vector<char> used(nv, mesh.F.rows() == 0 ? 1 : 0);
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int32_t v = mesh.F(f, k);
-      if (v >= 0 && v < nv) used[v] = 1;
-    }
+  const std::vector<uint8_t> used =
+      mesh.F.rows() == 0 ? std::vector<uint8_t>(static_cast<size_t>(nv), 1) : referenced_mask(mesh);
   box.min.setConstant(std::numeric_limits<double>::infinity());
   box.max.setConstant(-std::numeric_limits<double>::infinity());
   for (Eigen::Index v = 0; v < nv; ++v) {
@@ -66,10 +63,8 @@ MeshReport analyze(const TriMesh& mesh) {
   r.bbox = bounding_box(mesh);
   const double L = r.bbox.max_side();
 
-  std::vector<char> used(nv, 0);
-  for (int32_t f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) used[mesh.F(f, k)] = 1;
-  const int64_t used_count = std::count(used.begin(), used.end(), 1);
+  const std::vector<uint8_t> used = referenced_mask(mesh);
+  const int64_t used_count = std::count(used.begin(), used.end(), uint8_t{1});
   r.unreferenced_vertices = nv - used_count;
 
   {  // Exactly repeated positions: sort indices lexicographically by coordinates.
@@ -130,32 +125,17 @@ MeshReport analyze(const TriMesh& mesh) {
   }
 
   {  // Non-manifold vertices: the faces around v, linked through the edges at v, form more
-     // than one fan. Vertex -> face CSR, then a small union-find per vertex.
-    std::vector<int32_t> start(nv + 1, 0);
-    for (int32_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) ++start[mesh.F(f, k) + 1];
-    for (int32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-    std::vector<int32_t> faces(start[nv]);
-    std::vector<int32_t> fill(start.begin(), start.end() - 1);
-    for (int32_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const int32_t v = mesh.F(f, k);
-        if (fill[v] == start[v] || faces[fill[v] - 1] != f) faces[fill[v]++] = f;
-      }
-    std::vector<int32_t> parent;
+     // than one fan. A small union-find over v's faces per vertex.
+    detail::UnionFind fans;
     std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex of an edge at v, fan)
     for (int32_t v = 0; v < nv; ++v) {
-      const int32_t first = start[v], count = fill[v] - start[v];
+      const auto faces = adj.faces_of(v);
+      const auto count = static_cast<int32_t>(faces.size());
       if (count <= 1) continue;
-      parent.resize(count);
-      std::iota(parent.begin(), parent.end(), 0);
-      auto find = [&](int32_t x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-      };
+      fans.reset(count);
       spokes.clear();
       for (int32_t i = 0; i < count; ++i) {
-        const int32_t f = faces[first + i];
+        const int32_t f = faces[static_cast<size_t>(i)];
         for (int k = 0; k < 3; ++k) {
           const int32_t w = mesh.F(f, k);
           if (w != v) spokes.push_back({w, i});
@@ -163,13 +143,11 @@ MeshReport analyze(const TriMesh& mesh) {
       }
       std::sort(spokes.begin(), spokes.end());
       for (size_t s = 1; s < spokes.size(); ++s)
-        if (spokes[s].first == spokes[s - 1].first) {
-          const int32_t x = find(spokes[s].second), y = find(spokes[s - 1].second);
-          if (x != y) parent[std::max(x, y)] = std::min(x, y);
-        }
-      int32_t fans = 0;
-      for (int32_t i = 0; i < count; ++i) fans += find(i) == i;
-      r.non_manifold_vertices += fans > 1;
+        if (spokes[s].first == spokes[s - 1].first)
+          fans.unite(spokes[s].second, spokes[s - 1].second);
+      int32_t roots = 0;
+      for (int32_t i = 0; i < count; ++i) roots += fans.find(i) == i;
+      r.non_manifold_vertices += roots > 1;
     }
   }
   r.euler_characteristic = used_count - r.edges + nf;

@@ -3,6 +3,7 @@
 //
 // Every body writes only the slots of its own index, so results do not depend on the
 // number of threads or on the schedule; reductions are done afterwards in index order.
+// The thread count of a loop is an argument (Threads); no loop changes the process setting.
 
 #include <cstdint>
 
@@ -12,7 +13,7 @@
 
 namespace asperity::detail {
 
-/// Number of threads a parallel loop will use.
+/// Number of threads of the process setting (set_thread_count, OMP_NUM_THREADS).
 inline int thread_count() {
 #ifdef ASPERITY_WITH_OPENMP
   return omp_get_max_threads();
@@ -21,14 +22,22 @@ inline int thread_count() {
 #endif
 }
 
-/// Runs body(i, state) for i in [0, n), where each thread owns one `state` made by
-/// make_state() (scratch buffers such as a WindowBuilder), created once per thread and
-/// not per index. Dynamic scheduling in chunks because window sizes vary.
+/// Threads of one parallel loop: `count` > 0 uses exactly that many, 0 the process setting.
+struct Threads {
+  int count = 0;
+  int resolve() const { return count > 0 ? count : thread_count(); }
+};
+
+/// Runs body(i, state) for i in [0, n) on `threads` threads, where each thread owns one
+/// `state` made by make_state() (scratch buffers such as a WindowBuilder), created once per
+/// thread and not per index. Dynamic scheduling in chunks because window sizes vary.
 template <class MakeState, class Body>
-void parallel_for(int64_t n, MakeState&& make_state, Body&& body, int64_t chunk = 256) {
+void parallel_for(Threads threads, int64_t n, MakeState&& make_state, Body&& body,
+                  int64_t chunk = 256) {
 #ifdef ASPERITY_WITH_OPENMP
-  if (n > chunk && thread_count() > 1) {
-#pragma omp parallel
+  const int t = threads.resolve();
+  if (n > chunk && t > 1) {
+#pragma omp parallel num_threads(t)
     {
       auto state = make_state();
 #pragma omp for schedule(dynamic, chunk)
@@ -36,6 +45,8 @@ void parallel_for(int64_t n, MakeState&& make_state, Body&& body, int64_t chunk 
     }
     return;
   }
+#else
+  (void)threads;
 #endif
   auto state = make_state();
   for (int64_t i = 0; i < n; ++i) body(i, state);
@@ -43,10 +54,20 @@ void parallel_for(int64_t n, MakeState&& make_state, Body&& body, int64_t chunk 
 
 /// Stateless variant.
 template <class Body>
-void parallel_for(int64_t n, Body&& body, int64_t chunk = 1024) {
+void parallel_for(Threads threads, int64_t n, Body&& body, int64_t chunk = 1024) {
   struct None {};
   parallel_for(
-      n, [] { return None{}; }, [&](int64_t i, None&) { body(i); }, chunk);
+      threads, n, [] { return None{}; }, [&](int64_t i, None&) { body(i); }, chunk);
+}
+
+/// The same on the process setting's thread count.
+template <class MakeState, class Body>
+void parallel_for(int64_t n, MakeState&& make_state, Body&& body, int64_t chunk = 256) {
+  parallel_for(Threads{}, n, make_state, body, chunk);
+}
+template <class Body>
+void parallel_for(int64_t n, Body&& body, int64_t chunk = 1024) {
+  parallel_for(Threads{}, n, body, chunk);
 }
 
 }  // namespace asperity::detail

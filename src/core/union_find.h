@@ -9,7 +9,12 @@ namespace asperity::detail {
 
 class UnionFind {
  public:
-  explicit UnionFind(int64_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  explicit UnionFind(int64_t n = 0) { reset(n); }
+  /// n singletons again, reusing the storage.
+  void reset(int64_t n) {
+    parent_.resize(static_cast<size_t>(n));
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
   int32_t find(int32_t x) {
     while (parent_[x] != x) {
       parent_[x] = parent_[parent_[x]];

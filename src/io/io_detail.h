@@ -564,7 +564,9 @@ bool is_off_keyword(std::string_view word);  ///< OFF, COFF, NOFF, STCNOFF, ... 
 bool stl_is_ascii(std::string_view data);    ///< starts with the word "solid"
 
 TriMesh parse_off(std::string_view data, const std::string& path);
-TriMesh parse_ply(std::string_view data, const std::string& path);
+/// `fields`, when given, receives the scalar vertex properties other than x, y, z.
+TriMesh parse_ply(std::string_view data, const std::string& path,
+                  std::vector<VertexField>* fields = nullptr);
 TriMesh parse_obj(std::string_view data, const std::string& path);
 TriMesh parse_stl(std::string_view data, const std::string& path);
 

@@ -140,8 +140,10 @@ std::vector<std::string_view> split_words(std::string_view line) {
 
 class PlyParser {
  public:
-  PlyParser(std::string_view data, const std::string& path)
-      : begin_(data.data()), end_(data.data() + data.size()), path_(path) {}
+  /// `fields`: when given, receives the scalar vertex properties other than x, y, z.
+  PlyParser(std::string_view data, const std::string& path,
+            std::vector<VertexField>* fields = nullptr)
+      : begin_(data.data()), end_(data.data() + data.size()), path_(path), fields_(fields) {}
 
   TriMesh parse() {
     const char* body = parse_header();
@@ -314,6 +316,18 @@ class PlyParser {
         if (vertex.properties[xyz_[c]].is_list)
           fail_element(vertex, std::string("vertex property '") + axes[c] + "' is a list");
       }
+      if (fields_) {
+        field_of_.assign(vertex.properties.size(), -1);
+        for (size_t k = 0; k < vertex.properties.size(); ++k) {
+          const PlyProperty& property = vertex.properties[k];
+          if (property.is_list || static_cast<int>(k) == xyz_[0] ||
+              static_cast<int>(k) == xyz_[1] || static_cast<int>(k) == xyz_[2])
+            continue;
+          field_of_[k] = static_cast<int>(fields_->size());
+          // Values are appended as they are read: the count only bounds the reservation.
+          fields_->push_back({property.name, {}});
+        }
+      }
     }
     if (face_ >= 0) {
       const PlyElement& face = elements_[face_];
@@ -410,6 +424,20 @@ class PlyParser {
         for (uint64_t i = 0; i < element.count; ++i, base += stride, out += 3)
           for (int c = 0; c < 3; ++c) out[c] = load_double(base + offset[c], type[c], swap_);
       }
+      if (fields_) {
+        size_t at = 0;
+        for (size_t k = 0; k < element.properties.size(); ++k) {
+          const PlyType t = element.properties[k].type;
+          if (field_of_[k] >= 0) {
+            std::vector<double>& values = (*fields_)[static_cast<size_t>(field_of_[k])].values;
+            values.resize(element.count);
+            const char* base = p + at;
+            for (uint64_t i = 0; i < element.count; ++i, base += stride)
+              values[i] = load_double(base, t, swap_);
+          }
+          at += type_size(t);
+        }
+      }
       return p + element.count * stride;
     }
     // Lists in the vertex element (rare): walk each instance.
@@ -424,6 +452,9 @@ class PlyParser {
         if (static_cast<size_t>(end_ - p) < size) fail_truncated(element, i);
         for (int c = 0; c < 3; ++c)
           if (static_cast<int>(k) == xyz_[c]) out[c] = load_double(p, property.type, swap_);
+        if (fields_ && field_of_[k] >= 0)
+          (*fields_)[static_cast<size_t>(field_of_[k])].values.push_back(
+              load_double(p, property.type, swap_));
         p += size;
       }
     }
@@ -595,6 +626,8 @@ class PlyParser {
           if (is_vertex) {
             for (int c = 0; c < 3; ++c)
               if (static_cast<int>(k) == xyz_[c]) xyz[c] = value;
+            if (fields_ && field_of_[k] >= 0)
+              (*fields_)[static_cast<size_t>(field_of_[k])].values.push_back(value);
           }
         }
       }
@@ -655,6 +688,8 @@ class PlyParser {
   TriangleList faces_;
   PositionList ascii_vertices_;
   std::vector<int32_t> polygon_;
+  std::vector<VertexField>* fields_ = nullptr;
+  std::vector<int> field_of_;  ///< per vertex property: index into *fields_, or -1
 };
 
 void write_header_end(AtomicFile& out, const TriMesh& mesh) {
@@ -664,8 +699,9 @@ void write_header_end(AtomicFile& out, const TriMesh& mesh) {
 
 }  // namespace
 
-TriMesh parse_ply(std::string_view data, const std::string& path) {
-  return PlyParser(data, path).parse();
+TriMesh parse_ply(std::string_view data, const std::string& path,
+                  std::vector<VertexField>* fields) {
+  return PlyParser(data, path, fields).parse();
 }
 
 void write_ply_ascii(AtomicFile& out, const TriMesh& mesh) {

@@ -85,4 +85,17 @@ TriMesh read_mesh(const std::string& path) {
   throw FormatError(path + kUnknownFormat);
 }
 
+MeshWithFields read_mesh_with_fields(const std::string& path) {
+  MeshWithFields out;
+  const detail::FileData data = detail::FileData::read(path);
+  std::optional<MeshFormat> format = detail::format_from_extension(path);
+  if (!format) format = detail::format_from_content(data.view(), data.size());
+  if (format == MeshFormat::Ply) {
+    out.mesh = detail::parse_ply(data.view(), path, &out.fields);
+    return out;
+  }
+  out.mesh = read_mesh(path);
+  return out;
+}
+
 }  // namespace asperity

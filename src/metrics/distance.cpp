@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
 #include "core/parallel.h"
 #include "core/random.h"
 #include "metrics/closest_point.h"
@@ -14,23 +15,18 @@ namespace asperity {
 namespace {
 
 using Vec = Eigen::Vector3d;
-Vec row(const Positions& P, int32_t i) {
-  return P.row(i).transpose();
-}
-
 // Samples of a mesh: its referenced vertices, then points spread over the faces in
 // proportion to area (count per face = floor of its share plus a seeded remainder draw).
 std::vector<Vec> surface_samples(const TriMesh& m, double per_vertex, uint64_t seed) {
   std::vector<Vec> out;
-  std::vector<char> used(m.V.rows(), 0);
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) used[m.F(f, k)] = 1;
+  const std::vector<uint8_t> used = referenced_mask(m);
   for (Eigen::Index v = 0; v < m.V.rows(); ++v)
-    if (used[v]) out.push_back(row(m.V, static_cast<int32_t>(v)));
+    if (used[v]) out.push_back(position(m.V, static_cast<int32_t>(v)));
   std::vector<double> area(m.F.rows());
   double total = 0;
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-    const Vec a = row(m.V, m.F(f, 0)), b = row(m.V, m.F(f, 1)), c = row(m.V, m.F(f, 2));
+    const Vec a = position(m.V, m.F(f, 0)), b = position(m.V, m.F(f, 1)),
+              c = position(m.V, m.F(f, 2));
     area[f] = 0.5 * (b - a).cross(c - a).norm();
     total += area[f];
   }
@@ -43,7 +39,8 @@ std::vector<Vec> surface_samples(const TriMesh& m, double per_vertex, uint64_t s
     const double share = wanted * area[f] / total;
     auto n = static_cast<int64_t>(share);
     if (uniform() < share - static_cast<double>(n)) ++n;
-    const Vec a = row(m.V, m.F(f, 0)), b = row(m.V, m.F(f, 1)), c = row(m.V, m.F(f, 2));
+    const Vec a = position(m.V, m.F(f, 0)), b = position(m.V, m.F(f, 1)),
+              c = position(m.V, m.F(f, 2));
     for (int64_t i = 0; i < n; ++i) {
       double u = uniform(), v = uniform();
       if (u + v > 1) {  // fold the unit square onto the triangle: uniform by area
@@ -74,13 +71,6 @@ OneSided one_sided(const std::vector<Vec>& samples, const detail::ClosestFaceGri
   return r;
 }
 
-double mean_edge(const TriMesh& m) {
-  double sum = 0;
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) sum += (m.V.row(m.F(f, k)) - m.V.row(m.F(f, (k + 1) % 3))).norm();
-  return m.F.rows() ? sum / static_cast<double>(3 * m.F.rows()) : 0.0;
-}
-
 }  // namespace
 
 SurfaceDistance surface_distance(const TriMesh& a, const TriMesh& b,
@@ -90,9 +80,11 @@ SurfaceDistance surface_distance(const TriMesh& a, const TriMesh& b,
   SurfaceDistance r;
   r.L = bounding_box(a).max_side();
   r.vertex_distance_b = Eigen::VectorXd::Zero(b.V.rows());
-  if (a.V == b.V && a.F == b.F) return r;  // the same surface: every distance is exactly 0
+  // The same surface: every distance is exactly 0. Eigen's == requires equal sizes.
+  if (a.V.rows() == b.V.rows() && a.F.rows() == b.F.rows() && a.V == b.V && a.F == b.F) return r;
 
-  const detail::ClosestFaceGrid grid_a(a, 2 * mean_edge(a)), grid_b(b, 2 * mean_edge(b));
+  const detail::ClosestFaceGrid grid_a(a, 2 * mean_face_side_length(a)),
+      grid_b(b, 2 * mean_face_side_length(b));
   const std::vector<Vec> sa = surface_samples(a, o.samples_per_vertex, o.seed);
   const std::vector<Vec> sb = surface_samples(b, o.samples_per_vertex, o.seed + 1);
   const OneSided ab = one_sided(sa, grid_b), ba = one_sided(sb, grid_a);
@@ -103,7 +95,7 @@ SurfaceDistance surface_distance(const TriMesh& a, const TriMesh& b,
   r.samples_a = static_cast<int64_t>(sa.size());
   r.samples_b = static_cast<int64_t>(sb.size());
   detail::parallel_for(b.V.rows(), [&](int64_t v) {
-    r.vertex_distance_b[v] = grid_a.distance(row(b.V, static_cast<int32_t>(v)));
+    r.vertex_distance_b[v] = grid_a.distance(position(b.V, static_cast<int32_t>(v)));
   });
   return r;
 }

@@ -13,6 +13,8 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
+#include "asperity/core/visit_stamp.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
 
@@ -30,55 +32,8 @@ constexpr std::array<std::pair<RoughnessMethod, std::string_view>, 6> kNames = {
 
 using Vec3 = Eigen::Vector3d;
 
-Vec3 row(const Positions& P, int32_t v) {
-  return P.row(v).transpose();
-}
-
 bool proper(const Triangles& F, Eigen::Index f) {
   return F(f, 0) != F(f, 1) && F(f, 1) != F(f, 2) && F(f, 0) != F(f, 2);
-}
-
-// The mesh centred on its bounding box and divided by L (as compute_roughness does, without
-// the spatial reordering): every length below is a fraction of L. Dividing by a power of two
-// times L gives the same bits, so scaling the input by 8 changes nothing.
-TriMesh unit_mesh(const TriMesh& mesh) {
-  const BoundingBox box = bounding_box(mesh);
-  const double L = box.max_side();
-  TriMesh unit;
-  unit.V.resize(mesh.V.rows(), 3);
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i)
-    unit.V.row(i) = (mesh.V.row(i) - box.center().transpose()) / L;
-  unit.F = mesh.F;
-  return unit;
-}
-
-// Faces incident to each vertex, CSR, in face order (a face with a repeated index is listed
-// once per distinct vertex).
-struct VertexFaces {
-  std::vector<int32_t> offsets, faces;
-  std::span<const int32_t> of(int32_t v) const {
-    return {faces.data() + offsets[v], faces.data() + offsets[v + 1]};
-  }
-};
-
-VertexFaces vertex_faces(const TriMesh& m) {
-  VertexFaces vf;
-  vf.offsets.assign(static_cast<size_t>(m.V.rows()) + 1, 0);
-  auto distinct = [&](Eigen::Index f, int k) {
-    for (int j = 0; j < k; ++j)
-      if (m.F(f, j) == m.F(f, k)) return false;
-    return true;
-  };
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (distinct(f, k)) ++vf.offsets[m.F(f, k) + 1];
-  for (size_t v = 1; v < vf.offsets.size(); ++v) vf.offsets[v] += vf.offsets[v - 1];
-  vf.faces.resize(static_cast<size_t>(vf.offsets.back()));
-  std::vector<int32_t> fill(vf.offsets.begin(), vf.offsets.end() - 1);
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (distinct(f, k)) vf.faces[fill[m.F(f, k)]++] = static_cast<int32_t>(f);
-  return vf;
 }
 
 // Edge id joining a and b, or -1.
@@ -94,8 +49,8 @@ Positions face_normals(const TriMesh& m) {
   Positions N = Positions::Zero(m.F.rows(), 3);
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
     if (!proper(m.F, f)) continue;
-    const Vec3 a = row(m.V, m.F(f, 0));
-    const Vec3 n = (row(m.V, m.F(f, 1)) - a).cross(row(m.V, m.F(f, 2)) - a);
+    const Vec3 a = position(m.V, m.F(f, 0));
+    const Vec3 n = (position(m.V, m.F(f, 1)) - a).cross(position(m.V, m.F(f, 2)) - a);
     const double len = n.norm();
     if (len > 0 && std::isfinite(len)) N.row(f) = (n / len).transpose();
   }
@@ -119,11 +74,11 @@ Eigen::VectorXd geometric_laplacian(const TriMesh& m, const Adjacency& adj) {
   Eigen::VectorXd out(m.V.rows());
   detail::parallel_for(m.V.rows(), [&](int64_t i) {
     const auto v = static_cast<int32_t>(i);
-    const Vec3 p = row(m.V, v);
+    const Vec3 p = position(m.V, v);
     Vec3 sum = Vec3::Zero();  // sum of (p_i - p) / l_i: p - centroid without cancellation
     double weight = 0;
     for (const int32_t n : adj.neighbors_of(v)) {
-      const Vec3 d = row(m.V, n) - p;
+      const Vec3 d = position(m.V, n) - p;
       const double l = d.norm();
       if (!(l > std::numeric_limits<double>::epsilon())) continue;  // MEPP's zero-distance skip
       sum += d / l;
@@ -144,13 +99,12 @@ Eigen::VectorXd dihedral_variance(const TriMesh& m, const Adjacency& adj, Dihedr
   detail::parallel_for(adj.num_edges(), [&](int64_t e) {
     if (adj.edge_face_count[e] != 2) return;
     const auto [a, b] = adj.edge_vertices[e];
-    if (!((row(m.V, a) - row(m.V, b)).norm() > 0)) return;
+    if (!((position(m.V, a) - position(m.V, b)).norm() > 0)) return;
     const auto [f, g] = adj.edge_faces[e];
     const Vec3 nf = N.row(f).transpose(), ng = N.row(g).transpose();
     if (nf.squaredNorm() == 0 || ng.squaredNorm() == 0) return;
     phi[e] = std::acos(std::clamp(nf.dot(ng), -1.0, 1.0));
   });
-  const VertexFaces vf = vertex_faces(m);
   Eigen::VectorXd out(m.V.rows());
   struct Scratch {
     std::vector<int32_t> edges;
@@ -162,7 +116,7 @@ Eigen::VectorXd dihedral_variance(const TriMesh& m, const Adjacency& adj, Dihedr
         const auto v = static_cast<int32_t>(i);
         s.edges.assign(adj.edges_of(v).begin(), adj.edges_of(v).end());
         if (star == DihedralStar::Closed) {
-          for (const int32_t f : vf.of(v)) {
+          for (const int32_t f : adj.faces_of(v)) {
             if (!proper(m.F, f)) continue;
             int32_t others[2], k = 0;
             for (int c = 0; c < 3; ++c)
@@ -185,70 +139,49 @@ Eigen::VectorXd dihedral_variance(const TriMesh& m, const Adjacency& adj, Dihedr
 
 // ---- §6.3 Corsini M2: multi-scale variance of the distance to a Taubin-smoothed mesh -------
 
-// One Jacobi umbrella pass: p += gamma (mean of the graph neighbours - p).
-void umbrella_pass(const Adjacency& adj, const Positions& from, Positions& to, double gamma) {
-  detail::parallel_for(from.rows(), [&](int64_t i) {
-    const auto v = static_cast<int32_t>(i);
-    const auto nb = adj.neighbors_of(v);
-    if (nb.empty()) {
-      to.row(v) = from.row(v);
-      return;
-    }
-    Vec3 mean = Vec3::Zero();
-    for (const int32_t n : nb) mean += row(from, n);
-    mean /= static_cast<double>(nb.size());
-    to.row(v) = (row(from, v) + gamma * (mean - row(from, v))).transpose();
-  });
-}
-
 Eigen::VectorXd distance_variance(const TriMesh& m, const Adjacency& adj,
                                   const EstimatorOptions& o) {
-  const VertexFaces vf = vertex_faces(m);
   const Eigen::Index n = m.V.rows();
   Positions smooth = m.V, scratch(n, 3);
   Eigen::VectorXd total = Eigen::VectorXd::Zero(n), d(n);
   struct Ring {
-    std::vector<uint32_t> stamp;
-    uint32_t current = 0;
+    VisitStamp seen;
     std::vector<int32_t> queue;
   };
   for (int s = 1; s <= o.m2_scales; ++s) {
     // Scale s has 5 s (lambda, mu) iterations in all: continue from scale s - 1.
     for (int it = 0; it < 5; ++it) {
-      umbrella_pass(adj, smooth, scratch, o.m2_lambda);
-      umbrella_pass(adj, scratch, smooth, o.m2_mu);
+      umbrella_step(adj, smooth, scratch, o.m2_lambda);
+      umbrella_step(adj, scratch, smooth, o.m2_mu);
     }
     // d_s(v) = (p - p_s) . n_s, n_s the area-weighted normal of the smoothed mesh.
     detail::parallel_for(n, [&](int64_t i) {
       const auto v = static_cast<int32_t>(i);
       Vec3 normal = Vec3::Zero();
-      for (const int32_t f : vf.of(v)) {
-        const Vec3 a = row(smooth, m.F(f, 0));
-        normal += (row(smooth, m.F(f, 1)) - a).cross(row(smooth, m.F(f, 2)) - a);
+      for (const int32_t f : adj.faces_of(v)) {
+        const Vec3 a = position(smooth, m.F(f, 0));
+        normal += (position(smooth, m.F(f, 1)) - a).cross(position(smooth, m.F(f, 2)) - a);
       }
       const double len = normal.norm();
-      d[v] = len > 0 ? (row(m.V, v) - row(smooth, v)).dot(normal / len) : 0.0;
+      d[v] = len > 0 ? (position(m.V, v) - position(smooth, v)).dot(normal / len) : 0.0;
     });
     // Variance of d_s over the s-ring of v (v included), by breadth-first search to depth s.
     detail::parallel_for(
         n,
         [&] {
-          return Ring{std::vector<uint32_t>(static_cast<size_t>(n), 0), 0, {}};
+          return Ring{VisitStamp(static_cast<size_t>(n)), {}};
         },
         [&](int64_t i, Ring& r) {
           const auto v = static_cast<int32_t>(i);
-          ++r.current;
+          r.seen.begin();
           r.queue.assign(1, v);
-          r.stamp[v] = r.current;
+          r.seen.mark(v);
           size_t begin = 0;
           for (int depth = 0; depth < s; ++depth) {
             const size_t end = r.queue.size();
             for (size_t q = begin; q < end; ++q)
               for (const int32_t nb : adj.neighbors_of(r.queue[q]))
-                if (r.stamp[nb] != r.current) {
-                  r.stamp[nb] = r.current;
-                  r.queue.push_back(nb);
-                }
+                if (r.seen.visit(nb)) r.queue.push_back(nb);
             begin = end;
           }
           double mean = 0;
@@ -285,16 +218,17 @@ Eigen::VectorXd curvature_variance(const TriMesh& m, const Adjacency& adj,
       [&](int64_t i, Scratch& s) {
         const auto v = static_cast<int32_t>(i);
         const Window& w = s.builder.build(m.V, v, o.cv_window);
-        const Vec3 centre = row(m.V, v);
+        const Vec3 centre = position(m.V, v);
         s.value.clear();
         s.weight.clear();
         // MSDM2-style samples (spec §3.2): centre, each member once, each edge point.
         for (const int32_t u : w.vertices) {
           s.value.push_back(c[u]);
-          s.weight.push_back(std::exp(-(row(m.V, u) - centre).squaredNorm() * inv_two_sigma2));
+          s.weight.push_back(std::exp(-(position(m.V, u) - centre).squaredNorm() * inv_two_sigma2));
         }
         for (const EdgePoint& e : w.edge_points) {
-          const Vec3 p = row(m.V, e.inside) + e.t * (row(m.V, e.outside) - row(m.V, e.inside));
+          const Vec3 p =
+              position(m.V, e.inside) + e.t * (position(m.V, e.outside) - position(m.V, e.inside));
           s.value.push_back((1 - e.t) * c[e.inside] + e.t * c[e.outside]);
           s.weight.push_back(std::exp(-(p - centre).squaredNorm() * inv_two_sigma2));
         }
@@ -326,7 +260,8 @@ constexpr double kFmpdMinLr = 0.0005, kFmpdMaxLr = 0.2, kFmpdExponent = 0.15;
 // faces have defined corner angles.
 bool fmpd_face(const TriMesh& m, Eigen::Index f) {
   if (!proper(m.F, f)) return false;
-  const Vec3 a = row(m.V, m.F(f, 0)), b = row(m.V, m.F(f, 1)), c = row(m.V, m.F(f, 2));
+  const Vec3 a = position(m.V, m.F(f, 0)), b = position(m.V, m.F(f, 1)),
+             c = position(m.V, m.F(f, 2));
   return (b - a).norm() > 0 && (c - b).norm() > 0 && (a - c).norm() > 0 &&
          (b - a).cross(c - a).norm() > 0;
 }
@@ -355,7 +290,7 @@ Eigen::VectorXd fmpd(const TriMesh& m, const Adjacency& adj) {
     for (int k = 0; k < 3; ++k) {
       const int32_t p = m.F(f, k), q = m.F(f, (k + 1) % 3), r = m.F(f, (k + 2) % 3);
       const int32_t e = find_edge(adj, q, r);
-      w[e] += 0.5 * corner_cot(row(m.V, p), row(m.V, q), row(m.V, r));
+      w[e] += 0.5 * corner_cot(position(m.V, p), position(m.V, q), position(m.V, r));
       has_w[e] = 1;
     }
   }
@@ -364,18 +299,17 @@ Eigen::VectorXd fmpd(const TriMesh& m, const Adjacency& adj) {
 
   // GC(v) = |2 pi - sum of the corner angles at v| (angle deficit, not area-normalised);
   // 0 for a vertex without a proper face.
-  const VertexFaces vf = vertex_faces(m);
   Eigen::VectorXd gc(m.V.rows());
   detail::parallel_for(m.V.rows(), [&](int64_t i) {
     const auto v = static_cast<int32_t>(i);
     double sum = 0;
     bool any = false;
-    for (const int32_t f : vf.of(v)) {
+    for (const int32_t f : adj.faces_of(v)) {
       if (!good[f]) continue;
       int k = 0;
       while (m.F(f, k) != v) ++k;
-      sum +=
-          corner_angle(row(m.V, v), row(m.V, m.F(f, (k + 1) % 3)), row(m.V, m.F(f, (k + 2) % 3)));
+      sum += corner_angle(position(m.V, v), position(m.V, m.F(f, (k + 1) % 3)),
+                          position(m.V, m.F(f, (k + 2) % 3)));
       any = true;
     }
     gc[v] = any ? std::abs(2 * std::numbers::pi - sum) : 0.0;
@@ -399,7 +333,7 @@ Eigen::VectorXd fmpd(const TriMesh& m, const Adjacency& adj) {
 }
 
 void check_options(const EstimatorOptions& o) {
-  auto fail = [](const std::string& what) { throw InvalidInput("compute_estimator: " + what); };
+  auto fail = [](const std::string& what) { throw InvalidInput("estimate_roughness: " + what); };
   if (o.m2_scales < 1 || o.m2_scales > 10)
     fail("m2_scales must be in [1, 10], got " + std::to_string(o.m2_scales));
   if (!(o.m2_lambda > 0 && o.m2_lambda < 1))
@@ -436,12 +370,12 @@ RoughnessMethod parse_method(std::string_view name) {
                      "'; valid: " + method_names());
 }
 
-Eigen::VectorXd compute_estimator(const TriMesh& mesh, RoughnessMethod method,
-                                  const EstimatorOptions& options) {
+Eigen::VectorXd estimate_roughness(const TriMesh& mesh, RoughnessMethod method,
+                                   const EstimatorOptions& options) {
   if (method == RoughnessMethod::Lavoue2009)
-    throw InvalidInput("compute_estimator: lavoue2009 is computed by compute_roughness");
+    return std::move(compute_roughness(mesh, options.lavoue2009).roughness);
   check_options(options);
-  const TriMesh unit = unit_mesh(mesh);
+  const TriMesh unit = unit_box_mesh(mesh);  // every length below is a fraction of L
   const Adjacency adj = build_adjacency(unit);
   switch (method) {
     case RoughnessMethod::GeometricLaplacian:
@@ -457,7 +391,7 @@ Eigen::VectorXd compute_estimator(const TriMesh& mesh, RoughnessMethod method,
     case RoughnessMethod::Lavoue2009:
       break;
   }
-  throw InvalidInput("compute_estimator: unknown method");
+  throw InvalidInput("estimate_roughness: unknown method");
 }
 
 }  // namespace asperity

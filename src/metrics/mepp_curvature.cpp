@@ -9,6 +9,8 @@
 #include <numbers>
 #include <vector>
 
+#include "asperity/core/toolkit.h"
+#include "asperity/core/visit_stamp.h"
 #include "core/parallel.h"
 
 namespace asperity {
@@ -17,24 +19,15 @@ namespace {
 
 using Vec = Eigen::Vector3d;
 
-Vec pos(const Positions& P, int32_t v) {
-  return P.row(v).transpose();
-}
-
 // Clips v (starting at p) to the sphere (o, r), the curvature walk's version (MEPP2
 // ClippingAndIntersection): a vector shorter than machine epsilon squared counts as inside,
 // a negative root is not guarded. Returns true when v was cut (or the root is missing).
 bool clip_curvature(const Vec& o, double r, const Vec& p, Vec& v) {
-  const Vec w = p - o;
-  const double a = v.dot(v);
-  if (std::abs(a) < std::numeric_limits<double>::epsilon()) return false;
-  const double b = 2.0 * v.dot(w);
-  const double c = w.dot(w) - r * r;
-  const double delta = b * b - 4. * a * c;
-  if (delta < 0.) return true;
-  const double t = (-b + std::sqrt(delta)) / (2.0 * a);
-  if (t >= 1.) return false;
-  v = v * t;
+  const MeppRoot root = mepp_sphere_root(o, r, p, v);
+  if (std::abs(root.a) < std::numeric_limits<double>::epsilon()) return false;
+  if (root.delta < 0.) return true;
+  if (root.t >= 1.) return false;
+  v = v * root.t;
   return true;
 }
 
@@ -50,21 +43,11 @@ std::array<int32_t, 2> faces_left_right(const TriMesh& m, const std::array<int32
   return f;
 }
 
-// Per-thread scratch of the walks: a visit stamp per vertex instead of a set.
+// Per-thread scratch of the walks: the visited vertices and the depth-first stack.
 struct Walk {
-  std::vector<int32_t> stamp;
-  int32_t current = 0;
+  VisitStamp seen;
   std::vector<int32_t> stack;
-  explicit Walk(Eigen::Index n) : stamp(n, -1) {}
-  void begin() {
-    ++current;
-    stack.clear();
-  }
-  bool visit(int32_t v) {  // true the first time v is seen in this walk
-    if (stamp[v] == current) return false;
-    stamp[v] = current;
-    return true;
-  }
+  explicit Walk(Eigen::Index n) : seen(static_cast<size_t>(n)) {}
 };
 
 // Eigenvalues as MEPP2 gets them: the diagonal when the matrix is already diagonal, else
@@ -95,7 +78,8 @@ bool sorted_eigenvalues(const Eigen::Matrix3d& T, Eigen::Vector3d& out) {
 Positions mepp_face_normals(const TriMesh& m) {
   Positions N(m.F.rows(), 3);
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-    const Vec p = pos(m.V, m.F(f, 0)), q = pos(m.V, m.F(f, 1)), r = pos(m.V, m.F(f, 2));
+    const Vec p = position(m.V, m.F(f, 0)), q = position(m.V, m.F(f, 1)),
+              r = position(m.V, m.F(f, 2));
     const Vec n = (q - p).cross(r - q);
     const double len = n.norm();
     const Vec unit = len > 0 ? Vec(n / len) : Vec(Vec::Zero());
@@ -113,20 +97,21 @@ MeppCurvature mepp_curvature(const TriMesh& m, const Adjacency& adj, const Posit
       n, [&] { return Walk(n); },
       [&](int64_t vi, Walk& walk) {
         const auto v = static_cast<int32_t>(vi);
-        const Vec o = pos(m.V, v);
+        const Vec o = position(m.V, v);
         Eigen::Matrix3d T = Eigen::Matrix3d::Zero();
-        walk.begin();
-        walk.visit(v);
+        walk.seen.begin();
+        walk.stack.clear();
+        walk.seen.mark(v);
         walk.stack.push_back(v);
         while (!walk.stack.empty()) {
           const int32_t P = walk.stack.back();
           walk.stack.pop_back();
-          const Vec p = pos(m.V, P);
+          const Vec p = position(m.V, P);
           const auto nb = adj.neighbors_of(P);
           const auto ed = adj.edges_of(P);
           for (size_t k = 0; k < nb.size(); ++k) {
             const int32_t w = nb[k];
-            Vec vec = pos(m.V, w) - p;
+            Vec vec = position(m.V, w) - p;
             // Only edges leaving the centre's 1-ring outwards (the MEPP "away" test).
             if (!(P == v || vec.dot(p - o) > 0.0)) continue;
             const bool cut = clip_curvature(o, rho, p, vec);
@@ -142,7 +127,7 @@ MeppCurvature mepp_curvature(const TriMesh& m, const Adjacency& adj, const Posit
                 T += (beta / len) * (vec * vec.transpose());
               }
             }
-            if (!cut && walk.visit(w)) walk.stack.push_back(w);
+            if (!cut && walk.seen.visit(w)) walk.stack.push_back(w);
           }
         }
         T /= area;

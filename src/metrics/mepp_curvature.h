@@ -7,11 +7,29 @@
 // of the reference values MSDM2 is compared against.
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
 
 namespace asperity::detail {
+
+/// MEPP2's segment / sphere intersection, shared by the curvature walk and the MSDM2 window
+/// (each applies its own guards, see their clip functions): for the segment p + s v and the
+/// sphere (o, r), a = |v|^2, the discriminant delta of a s^2 + b s + c = 0 and its larger
+/// root t (meaningless when a = 0 or delta < 0).
+struct MeppRoot {
+  double a, delta, t;
+};
+inline MeppRoot mepp_sphere_root(const Eigen::Vector3d& o, double r, const Eigen::Vector3d& p,
+                                 const Eigen::Vector3d& v) {
+  const Eigen::Vector3d w = p - o;
+  const double a = v.dot(v);
+  const double b = 2.0 * v.dot(w);
+  const double c = w.dot(w) - r * r;
+  const double delta = b * b - 4. * a * c;
+  return {a, delta, (-b + std::sqrt(delta)) / (2.0 * a)};
+}
 
 struct MeppCurvature {
   /// |lambda_1|: the eigenvalue of largest magnitude, always >= 0.

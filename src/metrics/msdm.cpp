@@ -6,6 +6,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
@@ -46,12 +47,8 @@ MsdmResult compute_msdm(const TriMesh& reference, const TriMesh& test, const Msd
 
   // Both meshes in the reference's L units (the same similarity for both).
   const BoundingBox box = bounding_box(reference);
-  const double L = box.max_side();
-  TriMesh x = reference, y = test;
-  for (TriMesh* m : {&x, &y}) {
-    m->V.rowwise() -= box.center().transpose();
-    m->V /= L;
-  }
+  const TriMesh x{unit_box_positions(reference.V, box), reference.F},
+      y{unit_box_positions(test.V, box), test.F};
   const Adjacency adj = build_adjacency(x);  // shared: same faces
   const CurvatureOptions copt{.radius_absolute = o.curvature_radius, .directions = false};
   auto field = [&](const TriMesh& m) {

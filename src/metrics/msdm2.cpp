@@ -11,6 +11,8 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
+#include "asperity/core/visit_stamp.h"
 #include "asperity/metrics/msdm2.h"
 #include "core/parallel.h"
 #include "metrics/closest_point.h"
@@ -21,22 +23,14 @@ namespace {
 
 using Vec = Eigen::Vector3d;
 
-Vec pos(const Positions& P, int32_t v) {
-  return P.row(v).transpose();
-}
-
 // Clips v (starting at p) to the sphere (o, r), the MSDM2 window's version (MEPP2 msdm2.h):
 // zero length, a missing or negative root count as "cut" without clipping; a parameter
 // below 1e-16 becomes 0.01.
 bool clip_window(const Vec& o, double r, const Vec& p, Vec& v) {
-  const Vec w = p - o;
-  const double a = v.dot(v);
-  const double b = 2.0 * v.dot(w);
-  const double c = w.dot(w) - r * r;
-  const double delta = b * b - 4 * a * c;
-  if (a == 0) return true;
-  if (delta < 0) return true;
-  double t = (-b + std::sqrt(delta)) / (2.0 * a);
+  const detail::MeppRoot root = detail::mepp_sphere_root(o, r, p, v);
+  if (root.a == 0) return true;
+  if (root.delta < 0) return true;
+  double t = root.t;
   if (t < 0.0) return true;
   if (t >= 1.0) return false;
   if (t < 1.e-16) t = 0.01;
@@ -52,61 +46,75 @@ struct Directed {
 };
 
 struct WindowScratch {
-  std::vector<int32_t> stamp;
-  int32_t current = 0;
+  VisitStamp seen;
   std::vector<int32_t> stack;
   std::vector<Vec> p1, p2;
   std::vector<double> c1, c2, w1, w2;
-  explicit WindowScratch(Eigen::Index n) : stamp(n, -1) {}
+  explicit WindowScratch(Eigen::Index n) : seen(static_cast<size_t>(n)) {}
 };
 
-Directed directed_msdm2(const TriMesh& a, const TriMesh& b, int scales) {
-  const Eigen::Index n = a.V.rows();
-  const double L = bounding_box(a).max_side();  // MEPP2: the evaluated mesh's box
-  const Adjacency adj_a = build_adjacency(a), adj_b = build_adjacency(b);
-  const Positions normals_a = detail::mepp_face_normals(a),
-                  normals_b = detail::mepp_face_normals(b);
+// What MSDM2 needs of one mesh, built once for both directions.
+struct Side {
+  explicit Side(const TriMesh& m)
+      : mesh(m),
+        L(bounding_box(m).max_side()),
+        adjacency(build_adjacency(m)),
+        normals(detail::mepp_face_normals(m)),
+        used(referenced_mask(m)) {}
+  const TriMesh& mesh;
+  double L;  ///< MEPP2 takes the curvature radii and windows from the evaluated mesh's box
+  Adjacency adjacency;
+  Positions normals;
+  std::vector<uint8_t> used;
+};
 
-  std::vector<char> used(n, 0);
-  for (Eigen::Index f = 0; f < a.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) used[a.F(f, k)] = 1;
+// Field c = (|kmax| + |kmin|) / 2 in units 1/L (kmax >= 0 already).
+Eigen::VectorXd curvature_field(const detail::MeppCurvature& k, double L) {
+  Eigen::VectorXd c(k.k_max.size());
+  for (Eigen::Index v = 0; v < c.size(); ++v)
+    c[v] = (k.k_max[v] * L + std::abs(k.k_min[v] * L)) / 2.;
+  return c;
+}
+
+// The fields of one scale for one direction: on the evaluated mesh a and on the other b,
+// both from curvatures at the radius given by a's box.
+struct ScaleFields {
+  Eigen::VectorXd a, b;
+};
+
+Directed directed_msdm2(const Side& sa, const Side& sb, const std::vector<ScaleFields>& fields) {
+  const TriMesh& a = sa.mesh;
+  const TriMesh& b = sb.mesh;
+  const Eigen::Index n = a.V.rows();
+  const double L = sa.L;
+  const Adjacency& adj_a = sa.adjacency;
+  const std::vector<uint8_t>& used = sa.used;
+  const auto scales = static_cast<int>(fields.size());
 
   // Matching, once: closest point of b's surface to every vertex of a, and its face.
-  double edge_sum = 0;
-  for (Eigen::Index f = 0; f < b.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      edge_sum += (b.V.row(b.F(f, k)) - b.V.row(b.F(f, (k + 1) % 3))).norm();
-  const double mean_edge_b = edge_sum / static_cast<double>(3 * b.F.rows());
-  const detail::ClosestFaceGrid grid(b, 2 * mean_edge_b);
+  const detail::ClosestFaceGrid grid(b, 2 * mean_face_side_length(b));
   Positions matched(n, 3);
   std::vector<int32_t> matched_face(n, -1);
   detail::parallel_for(n, [&](int64_t v) {
-    const detail::ClosestFacePoint c = grid.nearest(pos(a.V, static_cast<int32_t>(v)));
+    const detail::ClosestFacePoint c = grid.nearest(position(a.V, static_cast<int32_t>(v)));
     matched.row(v) = c.point.transpose();
     matched_face[v] = c.face;
   });
 
   Eigen::VectorXd acc = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd c_a(n), c_match(n);
+  Eigen::VectorXd c_match(n);
   double radius_curvature = 0.002;  // accumulated as in MEPP2: 0.002, +0.001 per scale
   for (int level = 0; level < scales; ++level) {
-    const double rho = L * radius_curvature;
-    const detail::MeppCurvature ka = detail::mepp_curvature(a, adj_a, normals_a, rho);
-    const detail::MeppCurvature kb = detail::mepp_curvature(b, adj_b, normals_b, rho);
-    // Field c = (|kmax| + |kmin|) / 2 in 1/L units (kmax >= 0 already).
-    auto field = [&](const detail::MeppCurvature& k, Eigen::Index v) {
-      return (k.k_max[v] * L + std::abs(k.k_min[v] * L)) / 2.;
-    };
-    for (Eigen::Index v = 0; v < n; ++v) c_a[v] = field(ka, v);
-    Eigen::VectorXd c_b(b.V.rows());
-    for (Eigen::Index v = 0; v < b.V.rows(); ++v) c_b[v] = field(kb, v);
+    const Eigen::VectorXd& c_a = fields[static_cast<size_t>(level)].a;
+    const Eigen::VectorXd& c_b = fields[static_cast<size_t>(level)].b;
 
     // c_b at the matched points: corner values weighted by the Heron areas of the three
     // sub-triangles formed with the *unprojected* vertex of a (MEPP2's quirk).
     detail::parallel_for(n, [&](int64_t v) {
       const int32_t f = matched_face[v];
-      const Vec p = pos(a.V, static_cast<int32_t>(v));
-      const Vec x1 = pos(b.V, b.F(f, 0)), x2 = pos(b.V, b.F(f, 1)), x3 = pos(b.V, b.F(f, 2));
+      const Vec p = position(a.V, static_cast<int32_t>(v));
+      const Vec x1 = position(b.V, b.F(f, 0)), x2 = position(b.V, b.F(f, 1)),
+                x3 = position(b.V, b.F(f, 2));
       const double l1 = std::sqrt((x3 - x2).dot(x3 - x2)), l2 = std::sqrt((x1 - x3).dot(x1 - x3)),
                    l3 = std::sqrt((x1 - x2).dot(x1 - x2));
       const double t1 = std::sqrt((x1 - p).dot(x1 - p)), t2 = std::sqrt((x2 - p).dot(x2 - p)),
@@ -141,14 +149,14 @@ Directed directed_msdm2(const TriMesh& a, const TriMesh& b, int scales) {
         [&](int64_t vi, WindowScratch& s) {
           const auto v = static_cast<int32_t>(vi);
           if (!used[v]) return;
-          const Vec o = pos(a.V, v), om = matched.row(v).transpose();
-          ++s.current;
+          const Vec o = position(a.V, v), om = matched.row(v).transpose();
+          s.seen.begin();
           s.stack.clear();
           s.p1.clear();
           s.p2.clear();
           s.c1.clear();
           s.c2.clear();
-          s.stamp[v] = s.current;
+          s.seen.mark(v);
           s.stack.push_back(v);
           s.c1.push_back(c_a[v]);
           s.p1.push_back(o);
@@ -157,9 +165,9 @@ Directed directed_msdm2(const TriMesh& a, const TriMesh& b, int scales) {
           while (!s.stack.empty()) {
             const int32_t P = s.stack.back();
             s.stack.pop_back();
-            const Vec p = pos(a.V, P), pm = matched.row(P).transpose();
+            const Vec p = position(a.V, P), pm = matched.row(P).transpose();
             for (const int32_t w : adj_a.neighbors_of(P)) {
-              const Vec pw = pos(a.V, w), pwm = matched.row(w).transpose();
+              const Vec pw = position(a.V, w), pwm = matched.row(w).transpose();
               Vec e = pw - p;
               const Vec em = pwm - pm;
               if (!(P == v || e.dot(p - o) > 0.0)) continue;
@@ -168,8 +176,7 @@ Directed directed_msdm2(const TriMesh& a, const TriMesh& b, int scales) {
               const bool cut = clip_window(o, h, p, e);
               const double len_edge = std::sqrt(e.dot(e));
               if (!cut) {
-                if (s.stamp[w] == s.current) continue;  // a second arrival is dropped
-                s.stamp[w] = s.current;
+                if (!s.seen.visit(w)) continue;  // a second arrival is dropped
                 s.stack.push_back(w);
               }
               if (len_old != 0 && cut) {
@@ -244,29 +251,61 @@ Directed directed_msdm2(const TriMesh& a, const TriMesh& b, int scales) {
   return out;
 }
 
-void require_manifold(const TriMesh& m, const char* which) {
+void require_manifold(const TriMesh& m, const MeshReport* report, const char* which) {
   require_valid(m);
-  const MeshReport r = analyze(m);
+  const MeshReport r = report ? *report : analyze(m);
   if (r.non_manifold_edges || r.non_manifold_vertices)
     throw InvalidInput(std::string("msdm2: the ") + which + " mesh is non-manifold (" +
                        std::to_string(r.non_manifold_edges) + " edges, " +
                        std::to_string(r.non_manifold_vertices) + " vertices)");
 }
 
+// Curvature fields of every scale for both directions. Each direction takes its radii from
+// its evaluated mesh's box (MEPP2), so a mesh's curvature is computed once per scale when
+// both boxes have the same largest side, and once per scale and direction otherwise.
+void scale_fields(const Side& ref, const Side& test, int scales, std::vector<ScaleFields>& t2r,
+                  std::vector<ScaleFields>& r2t) {
+  t2r.resize(static_cast<size_t>(scales));
+  r2t.resize(static_cast<size_t>(scales));
+  auto curvature = [](const Side& s, double rho) {
+    return detail::mepp_curvature(s.mesh, s.adjacency, s.normals, rho);
+  };
+  double radius_curvature = 0.002;  // accumulated as in directed_msdm2
+  for (size_t level = 0; level < static_cast<size_t>(scales); ++level) {
+    const double rho_t = test.L * radius_curvature;
+    t2r[level] = {curvature_field(curvature(test, rho_t), test.L),
+                  curvature_field(curvature(ref, rho_t), test.L)};
+    if (ref.L == test.L) {
+      r2t[level] = {t2r[level].b, t2r[level].a};
+    } else {
+      const double rho_r = ref.L * radius_curvature;
+      r2t[level] = {curvature_field(curvature(ref, rho_r), ref.L),
+                    curvature_field(curvature(test, rho_r), ref.L)};
+    }
+    radius_curvature += 0.001;
+  }
+}
+
 }  // namespace
 
-Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const Msdm2Options& o) {
+Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const Msdm2Options& o,
+                          const MeshReport* reference_report, const MeshReport* test_report) {
   if (o.scales < 1 || o.scales > 10)
     throw InvalidInput("msdm2: scales must be in [1, 10], got " + std::to_string(o.scales));
-  require_manifold(reference, "reference");
-  require_manifold(test, "test");
+  require_manifold(reference, reference_report, "reference");
+  require_manifold(test, test_report, "test");
   Msdm2Result r;
-  if (reference.V == test.V && reference.F == test.F) {  // shortcut; the arithmetic gives 0 too
+  // Shortcut (the arithmetic gives 0 too); Eigen's == requires equal sizes.
+  if (reference.V.rows() == test.V.rows() && reference.F.rows() == test.F.rows() &&
+      reference.V == test.V && reference.F == test.F) {
     r.local = Eigen::VectorXd::Zero(test.V.rows());
     return r;
   }
-  const Directed t2r = directed_msdm2(test, reference, o.scales);
-  const Directed r2t = directed_msdm2(reference, test, o.scales);
+  const Side ref_side(reference), test_side(test);
+  std::vector<ScaleFields> fields_t2r, fields_r2t;
+  scale_fields(ref_side, test_side, o.scales, fields_t2r, fields_r2t);
+  const Directed t2r = directed_msdm2(test_side, ref_side, fields_t2r);
+  const Directed r2t = directed_msdm2(ref_side, test_side, fields_r2t);
   r.test_to_reference = t2r.value;
   r.reference_to_test = r2t.value;
   r.local = t2r.local;

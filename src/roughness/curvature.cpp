@@ -8,37 +8,35 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
 
 namespace asperity {
 namespace {
 
-Eigen::Vector3d row(const Positions& P, int32_t i) {
-  return P.row(i).transpose();
-}
-
 // beta(e) / |e| for every edge, so that an edge contributes coef * frac * d dᵀ where d is the
 // edge vector and frac the fraction of it inside the ball: beta |e ∩ B| ê êᵀ.
 std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F,
-                                          const Adjacency& adj) {
+                                          const Adjacency& adj, detail::Threads threads) {
   const auto nf = F.rows();
   std::vector<Eigen::Vector3d> normal(nf);
-  detail::parallel_for(nf, [&](int64_t f) {
-    const Eigen::Vector3d a = row(P, F(f, 0)), b = row(P, F(f, 1)), c = row(P, F(f, 2));
+  detail::parallel_for(threads, nf, [&](int64_t f) {
+    const Eigen::Vector3d a = position(P, F(f, 0)), b = position(P, F(f, 1)),
+                          c = position(P, F(f, 2));
     const Eigen::Vector3d n = (b - a).cross(c - b);
     const double len = n.norm();
     normal[f] = len > 0 && std::isfinite(len) ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
   });
   std::vector<double> coef(adj.num_edges(), 0.0);
-  detail::parallel_for(adj.num_edges(), [&](int64_t e) {
+  detail::parallel_for(threads, adj.num_edges(), [&](int64_t e) {
     if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
     const auto [a, b] = adj.edge_vertices[e];
     const auto [f1, f2] = adj.edge_faces[e];
     const Eigen::Vector3d& n1 = normal[f1];
     const Eigen::Vector3d& n2 = normal[f2];
     if (n1.isZero() || n2.isZero()) return;
-    Eigen::Vector3d d = row(P, b) - row(P, a);
+    Eigen::Vector3d d = position(P, b) - position(P, a);
     const double len = d.norm();
     if (!(len > 0)) return;
     // Orient ê along the edge as it runs in f1's counter-clockwise order, so the sign of
@@ -55,7 +53,8 @@ std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F
 std::vector<Eigen::Vector3d> vertex_normals(const Positions& P, const Triangles& F) {
   std::vector<Eigen::Vector3d> n(P.rows(), Eigen::Vector3d::Zero());
   for (Eigen::Index f = 0; f < F.rows(); ++f) {  // serial: a fixed summation order
-    const Eigen::Vector3d a = row(P, F(f, 0)), b = row(P, F(f, 1)), c = row(P, F(f, 2));
+    const Eigen::Vector3d a = position(P, F(f, 0)), b = position(P, F(f, 1)),
+                          c = position(P, F(f, 2));
     const Eigen::Vector3d area_normal = (b - a).cross(c - a);
     if (!area_normal.allFinite()) continue;
     for (int k = 0; k < 3; ++k) n[F(f, k)] += area_normal;
@@ -65,13 +64,6 @@ std::vector<Eigen::Vector3d> vertex_normals(const Positions& P, const Triangles&
 
 }  // namespace
 
-double mean_edge_length(const Positions& V, const Adjacency& adjacency) {
-  if (adjacency.num_edges() == 0) return 0.0;
-  double sum = 0;
-  for (const auto& [a, b] : adjacency.edge_vertices) sum += (V.row(a) - V.row(b)).norm();
-  return sum / adjacency.num_edges();
-}
-
 double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
                         const CurvatureOptions& options) {
   if (options.radius_absolute != 0) {
@@ -79,10 +71,6 @@ double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
       throw InvalidInput("curvature: radius_absolute must be a positive finite length");
     return options.radius_absolute;
   }
-  if (options.rule == RadiusRule::HalfScale)
-    throw InvalidInput(
-        "curvature: RadiusRule::HalfScale needs a roughness scale (use compute_roughness, or "
-        "Fixed with radius = scale / 2)");
   if (!(options.radius > 0 && options.radius <= 1))
     throw InvalidInput("curvature: radius must be in (0, 1] (a fraction of L), got " +
                        std::to_string(options.radius));
@@ -93,10 +81,13 @@ double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
 
 Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
                             const CurvatureOptions& options) {
+  if (options.threads < 0)
+    throw InvalidInput("curvature: threads must be >= 0 (0: the process setting)");
   const double rho = curvature_radius(mesh, adjacency, options);
   const Positions& P = mesh.V;
   const auto nv = P.rows();
-  const std::vector<double> coef = dihedral_coefficients(P, mesh.F, adjacency);
+  const detail::Threads threads{options.threads};
+  const std::vector<double> coef = dihedral_coefficients(P, mesh.F, adjacency, threads);
   const std::vector<Eigen::Vector3d> normals = vertex_normals(P, mesh.F);
   const double inv_area = 1.0 / (std::numbers::pi * rho * rho);
 
@@ -109,7 +100,7 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
     out.dir_min.setZero(nv, 3);
   }
   detail::parallel_for(
-      nv, [&] { return WindowBuilder(adjacency); },
+      threads, nv, [&] { return WindowBuilder(adjacency); },
       [&](int64_t i, WindowBuilder& builder) {
         const auto v = static_cast<int32_t>(i);
         const Window& w = builder.build(P, v, rho, /*with_inner_edges=*/true);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
 #include "core/spatial_order.h"
@@ -20,11 +21,11 @@ double seconds_since(Clock::time_point t0) {
 
 // kav(v): mean of k_max over W_r(v) built on positions P (eq. 3 with eq. 2 edge values).
 Eigen::VectorXd window_average(const Positions& P, const Adjacency& adj,
-                               const Eigen::VectorXd& kmax, double r) {
+                               const Eigen::VectorXd& kmax, double r, detail::Threads threads) {
   Eigen::VectorXd out(P.rows());
   const std::span<const double> values(kmax.data(), static_cast<size_t>(kmax.size()));
   detail::parallel_for(
-      P.rows(), [&] { return WindowBuilder(adj); },
+      threads, P.rows(), [&] { return WindowBuilder(adj); },
       [&](int64_t v, WindowBuilder& builder) {
         out[v] = window_mean(builder.build(P, static_cast<int32_t>(v), r), values);
       },
@@ -38,6 +39,8 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   if (!(o.scale > 0 && o.scale <= 0.25))
     throw InvalidInput("roughness: scale must be in (0, 0.25] (a fraction of L), got " +
                        std::to_string(o.scale));
+  if (o.threads < 0) throw InvalidInput("roughness: threads must be >= 0 (0: the process setting)");
+  const detail::Threads threads{o.threads};
   const auto t_start = Clock::now();
   auto report = [&](const char* stage, double f) {
     if (o.progress) o.progress(stage, f);
@@ -46,14 +49,11 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   // Work on the mesh scaled to L = 1 (centred), so every length below is a fraction of L,
   // with its vertices in spatial order for cache-friendly windows (results are mapped back).
   const BoundingBox box = bounding_box(mesh);
-  const double L = box.max_side();
   const std::vector<int32_t> order = detail::spatial_order(mesh.V, box);
   std::vector<int32_t> rank(order.size());
   for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
   TriMesh unit;
-  unit.V.resize(mesh.V.rows(), 3);
-  for (Eigen::Index i = 0; i < unit.V.rows(); ++i)
-    unit.V.row(i) = (mesh.V.row(order[i]) - box.center().transpose()) / L;
+  unit.V = unit_box_positions(mesh.V, box, order);
   unit.F.resize(mesh.F.rows(), 3);
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int k = 0; k < 3; ++k) unit.F(f, k) = rank[mesh.F(f, k)];
@@ -61,15 +61,22 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
 
   Roughness r;
   r.mean_edge = mean_edge_length(unit.V, adjacency);
-  CurvatureOptions resolved = o.curvature;
-  if (resolved.rule == RadiusRule::HalfScale) {  // rho tied to eps (docs/experiments.md §2)
-    resolved.rule = RadiusRule::Fixed;
-    resolved.radius = o.scale / 2;
-    r.windows_below_ring = resolved.radius_absolute == 0 && r.mean_edge > 2 * o.scale;
+  // rho in the units of `unit` (L = 1): the rule resolved once, used on both meshes.
+  CurvatureOptions copt{.radius = o.curvature_radius, .directions = false, .threads = o.threads};
+  switch (o.radius_rule) {
+    case RoughnessRadiusRule::HalfScale:  // rho tied to eps (docs/experiments.md §2)
+      copt.radius = o.scale / 2;
+      copt.rule = RadiusRule::Fixed;
+      r.windows_below_ring = r.mean_edge > 2 * o.scale;
+      break;
+    case RoughnessRadiusRule::AtLeastMeanEdge:
+      copt.rule = RadiusRule::AtLeastMeanEdge;
+      break;
+    case RoughnessRadiusRule::Fixed:
+      copt.rule = RadiusRule::Fixed;
+      break;
   }
-  CurvatureOptions copt = resolved;
-  copt.directions = false;
-  copt.radius_absolute = curvature_radius(unit, adjacency, resolved);
+  copt.radius_absolute = curvature_radius(unit, adjacency, copt);
   r.curvature_radius = copt.radius_absolute;
 
   auto t0 = Clock::now();
@@ -82,6 +89,7 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   SmoothingOptions sopt = o.smoothing;
   sopt.scale = o.scale;
   sopt.scale_absolute = 0;
+  sopt.threads = o.threads;
   if (o.progress) sopt.progress = [&](double f) { report("smoothing", 0.15 + 0.45 * f); };
   SmoothingResult smoothed = smooth_adaptive(unit, adjacency, sopt);
   r.timings.smoothing = seconds_since(t0);
@@ -90,7 +98,7 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
 
   t0 = Clock::now();
   report("windows", 0.6);
-  r.kav = window_average(unit.V, adjacency, r.k_max, 2 * o.scale);
+  r.kav = window_average(unit.V, adjacency, r.k_max, 2 * o.scale, threads);
   r.timings.windows += seconds_since(t0);
 
   unit.V.swap(smoothed.V);  // from here on `unit` is the smoothed mesh
@@ -101,7 +109,7 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
 
   t0 = Clock::now();
   report("windows (smoothed)", 0.85);
-  r.kav_smoothed = window_average(unit.V, adjacency, r.k_max_smoothed, 2 * o.scale);
+  r.kav_smoothed = window_average(unit.V, adjacency, r.k_max_smoothed, 2 * o.scale, threads);
   r.timings.windows += seconds_since(t0);
 
   r.roughness = (r.kav - r.kav_smoothed).cwiseMax(0.0);

@@ -8,16 +8,13 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
 #include "roughness/window_geometry.h"
 
 namespace asperity {
 namespace {
-
-Eigen::Vector3d row(const Positions& P, int32_t i) {
-  return P.row(i).transpose();
-}
 
 // s(v) of eqs. 4-5 for the window `w` of the vertex at p, just built by `builder`.
 // Literal: the plain mean of the edge points. Curve-weighted: inside a face crossed by the
@@ -33,15 +30,15 @@ Eigen::Vector3d window_step(const Window& w, const WindowBuilder& builder, const
   const auto& ep = w.edge_points;
   if (ep.empty()) return Eigen::Vector3d::Zero();
   auto crossing_point = [&](int32_t inside, int32_t outside) {
-    const Eigen::Vector3d a = row(P, inside), d = row(P, outside) - a, f = a - p;
+    const Eigen::Vector3d a = position(P, inside), d = position(P, outside) - a, f = a - p;
     return Eigen::Vector3d(a +
                            detail::sphere_exit(f.x(), f.y(), f.z(), d.x(), d.y(), d.z(), r2) * d);
   };
   Eigen::Vector3d mean = Eigen::Vector3d::Zero(), weighted = Eigen::Vector3d::Zero();
   double total = 0;
   for (const EdgePoint& e : ep) {
-    const Eigen::Vector3d a = row(P, e.inside);
-    const Eigen::Vector3d x = a + e.t * (row(P, e.outside) - a);
+    const Eigen::Vector3d a = position(P, e.inside);
+    const Eigen::Vector3d x = a + e.t * (position(P, e.outside) - a);
     mean += x;
     if (!curve) continue;
     double weight = 0;
@@ -67,10 +64,10 @@ Eigen::Vector3d window_step(const Window& w, const WindowBuilder& builder, const
 double flipped_faces_fraction(const Triangles& F, const Positions& before, const Positions& after) {
   int64_t counted = 0, flipped = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d n0 = (row(before, F(f, 1)) - row(before, F(f, 0)))
-                                   .cross(row(before, F(f, 2)) - row(before, F(f, 0)));
-    const Eigen::Vector3d n1 = (row(after, F(f, 1)) - row(after, F(f, 0)))
-                                   .cross(row(after, F(f, 2)) - row(after, F(f, 0)));
+    const Eigen::Vector3d n0 = (position(before, F(f, 1)) - position(before, F(f, 0)))
+                                   .cross(position(before, F(f, 2)) - position(before, F(f, 0)));
+    const Eigen::Vector3d n1 = (position(after, F(f, 1)) - position(after, F(f, 0)))
+                                   .cross(position(after, F(f, 2)) - position(after, F(f, 0)));
     if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) continue;
     ++counted;
     flipped += n0.dot(n1) < 0;
@@ -94,6 +91,7 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
     throw InvalidInput("smoothing: iterations must be in [0, 1000]");
   if (!(o.lambda > 0 && o.lambda < 1) || !(o.mu < 0 && o.mu > -1))
     throw InvalidInput("smoothing: lambda must be in (0, 1) and mu in (-1, 0)");
+  if (o.threads < 0) throw InvalidInput("smoothing: threads must be >= 0 (0: the process setting)");
 
   const bool curve = o.variant == SmoothingVariant::Robust;
   const auto nv = mesh.V.rows();
@@ -108,10 +106,10 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
   for (int pass = 0; pass < 2 * o.iterations; ++pass) {
     const double gamma = pass % 2 == 0 ? o.lambda : o.mu;
     detail::parallel_for(
-        nv, [&] { return WindowBuilder(adjacency); },
+        detail::Threads{o.threads}, nv, [&] { return WindowBuilder(adjacency); },
         [&](int64_t i, WindowBuilder& builder) {
           const auto v = static_cast<int32_t>(i);
-          const Eigen::Vector3d p = row(current, v);
+          const Eigen::Vector3d p = position(current, v);
           Eigen::Vector3d step = Eigen::Vector3d::Zero();
           if (!fixed[v])
             step = window_step(builder.build(current, v, eps), builder, current, mesh.F, adjacency,

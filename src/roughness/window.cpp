@@ -7,15 +7,12 @@
 namespace asperity {
 
 WindowBuilder::WindowBuilder(const Adjacency& adjacency)
-    : adjacency_(adjacency), stamp_(static_cast<size_t>(adjacency.num_vertices()), 0) {}
+    : adjacency_(adjacency), members_(static_cast<size_t>(adjacency.num_vertices())) {}
 
 const Window& WindowBuilder::build(const Positions& P, int32_t center, double r,
                                    bool with_inner_edges) {
-  if (++current_ == 0) {  // stamps wrapped around: forget every old mark once in 2^32 builds
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    current_ = 1;
-  }
-  const uint32_t cur = current_;
+  members_.begin();
+  const uint32_t cur = members_.current();
   Window& w = window_;
   w.inner_edges.clear();
   const double r2 = r * r;
@@ -24,13 +21,13 @@ const Window& WindowBuilder::build(const Positions& P, int32_t center, double r,
   const int32_t* const offsets = adjacency_.offsets.data();
   const int32_t* const neighbors = adjacency_.neighbors.data();
   const int32_t* const edges = adjacency_.edge_of.data();
-  uint32_t* const stamp = stamp_.data();
+  uint32_t* const stamp = members_.data();
 
   // Breadth-first over members, written without data-dependent branches: whether a
   // neighbour is a member, a new member or beyond the sphere is unpredictable, so every
   // candidate is stored and the write position advances by the outcome. `queue_` doubles
   // as the member list; `crossing_` collects (member, outside, edge) for the edge points.
-  if (queue_.size() < stamp_.size() + 1) queue_.resize(stamp_.size() + 1);
+  if (queue_.size() < members_.size() + 1) queue_.resize(members_.size() + 1);
   int32_t* const queue = queue_.data();
   size_t tail = 0, crossings = 0;
   stamp[center] = cur;

@@ -1,5 +1,6 @@
 #pragma once
-// Segment / sphere intersection shared by windows and the curvature tensor.
+// Segment / sphere intersection shared by the window builder (its edge points, window.cpp)
+// and the robust smoothing step (the crossing points of its curve, smoothing.cpp).
 
 #include <algorithm>
 #include <cmath>

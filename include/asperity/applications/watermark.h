@@ -23,9 +23,11 @@ Mark mark_from_key(uint64_t key);
 /// computed once from the original mesh and used by both embedding and extraction.
 class SpectralBasis {
  public:
-  /// Builds one dense eigen-decomposition per region (in parallel over regions).
+  /// Builds one dense eigen-decomposition per region (in parallel over regions). `report`,
+  /// when given, is analyze(mesh) (a caller that has it saves the analysis; it is trusted).
   /// \throws InvalidInput for a non-manifold mesh or labels whose size is not #V.
-  SpectralBasis(const TriMesh& mesh, const Segmentation& segmentation);
+  SpectralBasis(const TriMesh& mesh, const Segmentation& segmentation,
+                const MeshReport* report = nullptr);
 
   int32_t regions() const { return static_cast<int32_t>(vertices_.size()); }
   /// Vertex indices of region j, ascending.

@@ -46,7 +46,9 @@ struct CodecOptions {
   /// (bits - rough_bits) t^gamma with t the roughness's position between the smooth and rough
   /// class centres, clamped to [0, 1] (see docs/compression.md). Default 1; range (0, 4].
   double masking_exponent = 1.0;
-  /// Worker threads for the roughness map (0 = all cores). The stream does not depend on it.
+  /// Worker threads for the roughness map; 0 = the process setting (set_thread_count, by
+  /// default all cores). encode_mesh never changes that setting. The stream does not depend
+  /// on it.
   int threads = 0;
 };
 
@@ -77,12 +79,6 @@ struct CodecReport {
 /// \pre require_valid(mesh). \throws InvalidInput for invalid options.
 std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options = {},
                                  CodecReport* report = nullptr);
-
-/// The per-vertex steps a mode gives, as integer multiples of the grid unit (exposed for the
-/// experiments and tests). `unit_bits` receives the grid exponent: unit = L / 2^unit_bits.
-/// `roughness` (#V values, 1/L) is used by the adaptive modes only.
-std::vector<int32_t> quantization_steps(const TriMesh& mesh, std::span<const double> roughness,
-                                        const CodecOptions& options, int* unit_bits);
 
 struct DecodeOptions {
   /// Check the stream's CRC-32 before decoding. The decoder is safe without it (the fuzzer

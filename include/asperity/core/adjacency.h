@@ -18,6 +18,8 @@ namespace asperity {
 /// `edge_vertices[e] = {a, b}` with a < b; `edge_faces[e]` holds its first two incident faces
 /// (-1 when absent) and `edge_face_count[e]` how many faces use it (1 = boundary, 2 = manifold,
 /// 3+ = non-manifold). A face with a repeated index contributes its one proper edge once.
+/// The faces using vertex v are `faces[face_offsets[v] .. face_offsets[v+1])`, in increasing
+/// order; a face with a repeated index is listed once at each of its distinct vertices.
 struct Adjacency {
   std::vector<int32_t> offsets;                       ///< #V+1
   std::vector<int32_t> neighbors;                     ///< 2 #E
@@ -25,6 +27,8 @@ struct Adjacency {
   std::vector<std::array<int32_t, 2>> edge_vertices;  ///< #E
   std::vector<std::array<int32_t, 2>> edge_faces;     ///< #E
   std::vector<int32_t> edge_face_count;               ///< #E
+  std::vector<int32_t> face_offsets;                  ///< #V+1
+  std::vector<int32_t> faces;                         ///< vertex -> face, <= 3 #F
 
   int32_t num_vertices() const { return static_cast<int32_t>(offsets.size()) - 1; }
   int32_t num_edges() const { return static_cast<int32_t>(edge_vertices.size()); }
@@ -34,9 +38,13 @@ struct Adjacency {
   std::span<const int32_t> edges_of(int32_t v) const {
     return {edge_of.data() + offsets[v], edge_of.data() + offsets[v + 1]};
   }
+  std::span<const int32_t> faces_of(int32_t v) const {
+    return {faces.data() + face_offsets[v], faces.data() + face_offsets[v + 1]};
+  }
 };
 
-/// Builds the adjacency by count, prefix sum and scatter; O(#F log valence).
+/// Builds the adjacency (edges and vertex -> face lists) by count, prefix sum and scatter;
+/// O(#F log valence).
 /// Requires indices in range (see require_valid).
 Adjacency build_adjacency(const TriMesh& mesh);
 

@@ -1,13 +1,29 @@
 #pragma once
 /// \file colormap.h
-/// \brief Per-vertex colours for viewing a scalar field in any mesh viewer.
+/// \brief Per-vertex colours for viewing a scalar field in any mesh viewer, and the colour
+/// maps the renderer shares.
 
 #include <span>
+#include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "asperity/io/mesh_io.h"
 
 namespace asperity {
+
+/// Colour maps: nine samples at t = 0, 1/8, ..., 1 of matplotlib's maps of the same names
+/// (perceptually uniform, colour-blind safe except gray's trivially), linearly interpolated.
+enum class Colormap { Viridis, Magma, Inferno, Plasma, Cividis, Gray };
+
+/// The names "viridis", "magma", "inferno", "plasma", "cividis", "gray", in enum order.
+std::span<const std::pair<std::string_view, Colormap>> colormap_names();
+/// Inverse of colormap_names(). \throws InvalidInput naming the valid names.
+Colormap parse_colormap(std::string_view name);
+
+/// The colour of t in [0, 1] (clamped; NaN gives the first colour).
+Rgb map_colour(double t, Colormap map = Colormap::Viridis);
 
 struct ColorOptions {
   /// Values at or below this percentile get the first colour. Default 1; range [0, 100).
@@ -15,10 +31,14 @@ struct ColorOptions {
   /// Values at or above this percentile get the last colour, so a few outliers cannot wash
   /// out the map. Default 99; range (low_percentile, 100].
   double high_percentile = 99.0;
+  Colormap map = Colormap::Viridis;
 };
 
-/// Viridis (perceptually uniform, colour-blind safe) over [low, high] percentiles.
-/// A constant field maps to the first colour.
+/// The value range [low, high] percentile of `values` that colorize() maps to [0, 1].
+std::pair<double, double> colour_range(std::span<const double> values,
+                                       const ColorOptions& options = {});
+
+/// One colour per value over colour_range() (a constant field maps to the first colour).
 std::vector<Rgb> colorize(std::span<const double> values, const ColorOptions& options = {});
 
 }  // namespace asperity

@@ -1,5 +1,5 @@
 #pragma once
-/// \file io.h
+/// \file mesh_io.h
 /// \brief Mesh readers (OFF, PLY, OBJ, STL) and writers (PLY with per-vertex fields, CSV).
 ///
 /// Every writer is atomic: it writes a temporary file beside the target and renames it
@@ -34,6 +34,22 @@ MeshFormat detect_format(const std::string& path);
 /// \throws IoError (cannot open/read), FormatError (malformed or truncated, out-of-range
 ///         index; the message names the path and, for text formats, the line).
 TriMesh read_mesh(const std::string& path);
+
+/// A named per-vertex value read from a file (one value per vertex).
+struct VertexField {
+  std::string name;
+  std::vector<double> values;
+};
+
+struct MeshWithFields {
+  TriMesh mesh;
+  std::vector<VertexField> fields;  ///< in the file's order
+};
+
+/// read_mesh() plus, for PLY, every scalar vertex property other than x, y, z (for example
+/// the `roughness`, `quality` and `red` of asperity's outputs), as doubles. Other formats
+/// have no fields. \throws as read_mesh().
+MeshWithFields read_mesh_with_fields(const std::string& path);
 
 /// Writes the mesh in the format of the path's extension (.off .ply .obj .stl). PLY is
 /// binary little-endian with float coordinates unless `ascii_ply`; other formats are written

@@ -16,11 +16,12 @@
 
 #include "asperity/core/mesh.h"
 #include "asperity/roughness/curvature.h"
+#include "asperity/roughness/roughness.h"
 
 namespace asperity {
 
-/// A roughness estimator. Lavoue2009 is compute_roughness() (roughness.h); the others are
-/// computed by compute_estimator().
+/// A roughness estimator: Lavoue2009 is compute_roughness() (roughness.h), the others are
+/// the rivals of spec §6. estimate_roughness() computes any of them.
 enum class RoughnessMethod { Lavoue2009, GeometricLaplacian, M1, M2, CurvatureVariance, Fmpd };
 
 /// The command-line name: "lavoue2009", "gl", "m1", "m2", "curvature-variance", "fmpd".
@@ -56,14 +57,18 @@ struct EstimatorOptions {
   /// Curvature variance: Gaussian sigma of the sample weights, fraction of L. Default
   /// 0.008; range (0, 1].
   double cv_sigma = 0.008;
+  /// Lavoue2009: the options of compute_roughness() (defaults of RoughnessOptions).
+  RoughnessOptions lavoue2009 = {};
 };
 
-/// Per-vertex values of a rival estimator (units in docs/estimators.md; all but FMPD are 0
-/// where the surface is smooth or flat, FMPD is in [0.0005^0.15, 0.2^0.15]). Isolated
-/// vertices get the estimator's "no roughness" value (0; the floor 0.0005^0.15 for FMPD).
+/// Per-vertex values of any estimator. Lavoue2009 is compute_roughness(mesh,
+/// options.lavoue2009).roughness (in 1/L; call compute_roughness() itself for its other
+/// fields). The rivals' units are in docs/estimators.md; all but FMPD are 0 where the surface
+/// is smooth or flat, FMPD is in [0.0005^0.15, 0.2^0.15]. Isolated vertices get the
+/// estimator's "no roughness" value (0; the floor 0.0005^0.15 for FMPD).
 /// \pre require_valid(mesh).
-/// \throws InvalidInput for Lavoue2009 (use compute_roughness) or invalid options.
-Eigen::VectorXd compute_estimator(const TriMesh& mesh, RoughnessMethod method,
-                                  const EstimatorOptions& options = {});
+/// \throws InvalidInput for invalid options.
+Eigen::VectorXd estimate_roughness(const TriMesh& mesh, RoughnessMethod method,
+                                   const EstimatorOptions& options = {});
 
 }  // namespace asperity

@@ -30,10 +30,14 @@ struct Msdm2Result {
   Eigen::VectorXd local;  ///< LMSDM2 per vertex of the test mesh (test -> reference)
 };
 
-/// MSDM2(reference, test). Identical meshes give exactly 0.
+/// MSDM2(reference, test). Identical meshes give exactly 0. `reference_report` and
+/// `test_report`, when given, are analyze() of the meshes (a caller that has them saves the
+/// analysis; they are trusted).
 /// \throws InvalidInput for non-manifold input (the reference implementation silently
 /// returns wrong numbers there) or invalid options.
 Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test,
-                          const Msdm2Options& options = {});
+                          const Msdm2Options& options = {},
+                          const MeshReport* reference_report = nullptr,
+                          const MeshReport* test_report = nullptr);
 
 }  // namespace asperity

@@ -15,6 +15,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/toolkit.h"  // mean_edge_length, the AtLeastMeanEdge rule
 
 namespace asperity {
 
@@ -26,10 +27,6 @@ enum class RadiusRule {
   AtLeastMeanEdge,
   /// rho = radius L exactly.
   Fixed,
-  /// rho = eps / 2, eps the roughness scale (RoughnessOptions::scale); `radius` is ignored.
-  /// Default of compute_roughness(), which resolves it; compute_curvature() and
-  /// curvature_radius() have no scale and reject it (InvalidInput).
-  HalfScale,
 };
 
 struct CurvatureOptions {
@@ -41,6 +38,9 @@ struct CurvatureOptions {
   RadiusRule rule = RadiusRule::AtLeastMeanEdge;
   /// Also return the principal directions (two #V by 3 arrays).
   bool directions = true;
+  /// Threads of the per-vertex loops; 0 (default) = the process setting (set_thread_count).
+  /// Results do not depend on it.
+  int threads = 0;
 };
 
 /// Per-vertex principal curvatures, in inverse units of the positions they were computed on.
@@ -66,8 +66,5 @@ double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
 /// \throws InvalidInput for invalid options.
 Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
                             const CurvatureOptions& options = {});
-
-/// Mean edge length over the undirected edges of the adjacency (0 when there are none).
-double mean_edge_length(const Positions& V, const Adjacency& adjacency);
 
 }  // namespace asperity

@@ -3,7 +3,10 @@
 /// \brief Lavoué 2009 local roughness: R(v) = max(0, kav(v) - kav(v_s)), where kav is the
 /// mean of k_max over the window W_2eps (eq. 3) and v_s is v on the mesh smoothed at scale
 /// eps (§3.4). Computed on the mesh translated and scaled to L = 1, so R and the curvature
-/// fields are in units of 1/L and invariant under rigid motion and uniform scaling.
+/// fields are in units of 1/L and invariant under translation and uniform scaling. L is the
+/// largest side of the axis-aligned bounding box, which a rotation changes: a rotated mesh
+/// gets the same R only up to that change of L (and of eps = scale L); rotations that
+/// permute the axes keep L.
 
 #include <Eigen/Core>
 #include <functional>
@@ -15,21 +18,34 @@
 
 namespace asperity {
 
+/// How compute_roughness() chooses the curvature ball radius rho (lengths: fractions of L).
+enum class RoughnessRadiusRule {
+  /// rho = scale / 2, tied to eps so that the map does not drift with the resolution
+  /// (docs/experiments.md §2). The default; deviates from the paper (docs/algorithms.md).
+  HalfScale,
+  /// rho = max(curvature_radius, mean edge length): the paper's rule (spec §14 item 3).
+  AtLeastMeanEdge,
+  /// rho = curvature_radius exactly.
+  Fixed,
+};
+
 struct RoughnessOptions {
   /// Scale eps as a fraction of L (largest bounding-box side): the smoothing window radius;
   /// the kav window radius is 2 eps. Default 0.01 (the paper's 1 %); range (0, 0.25].
   double scale = 0.01;
-  /// Curvature ball radius and rule. Default RadiusRule::HalfScale: rho = scale / 2, tied to
-  /// eps so that the map does not drift with the resolution (docs/experiments.md §2);
-  /// RadiusRule::AtLeastMeanEdge is the paper-faithful rho = max(radius, mean edge length)
-  /// and Fixed is rho = radius (fractions of L). The same absolute radius is used on the
-  /// original and the smoothed mesh.
-  CurvatureOptions curvature = {
-      .radius = 0.005, .rule = RadiusRule::HalfScale, .directions = false};
+  /// How the curvature ball radius rho follows eps and the mesh. Default HalfScale. The
+  /// same absolute radius is used on the original and the smoothed mesh.
+  RoughnessRadiusRule radius_rule = RoughnessRadiusRule::HalfScale;
+  /// R of AtLeastMeanEdge and Fixed, fraction of L; ignored by HalfScale. Default 0.005
+  /// (the paper's 0.5 %); range (0, 1].
+  double curvature_radius = 0.005;
   /// Smoothing parameters; its scale fields are ignored (eps comes from `scale`).
   SmoothingOptions smoothing = {};
   /// Called with (stage name, fraction done in [0, 1]) between stages; may be empty.
   std::function<void(const char*, double)> progress = {};
+  /// Threads of every per-vertex loop (also those of `smoothing`); 0 (default) = the process
+  /// setting (set_thread_count). Results do not depend on it.
+  int threads = 0;
 };
 
 struct RoughnessTimings {
@@ -46,7 +62,7 @@ struct Roughness {
   double mean_edge = 0;          ///< mean edge length h of the mesh, fraction of L
   /// True when the rule is HalfScale and h > 2 eps: the windows W_eps are smaller than one
   /// ring and rho = eps/2 < h/4 sees only the incident edges, so sharp edges may read as
-  /// rough (docs/experiments.md §2). Use a larger scale or RadiusRule::AtLeastMeanEdge.
+  /// rough (docs/experiments.md §2). Use a larger scale or RoughnessRadiusRule::AtLeastMeanEdge.
   bool windows_below_ring = false;
   double flipped_faces_fraction = 0;  ///< smoothing fold-over (see smoothing.h)
   double max_displacement = 0;        ///< largest smoothing move, fraction of L

@@ -43,6 +43,9 @@ struct SmoothingOptions {
   bool fix_boundary = false;
   /// Called after each pass with the fraction of passes done, in (0, 1]; may be empty.
   std::function<void(double)> progress = {};
+  /// Threads of the per-vertex loop; 0 (default) = the process setting (set_thread_count).
+  /// Results do not depend on it.
+  int threads = 0;
 };
 
 struct SmoothingResult {

@@ -10,6 +10,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/visit_stamp.h"
 
 namespace asperity {
 
@@ -45,15 +46,14 @@ class WindowBuilder {
   const Window& build(const Positions& P, int32_t center, double r, bool with_inner_edges = false);
 
   /// Whether v belongs to the window last built.
-  bool is_member(int32_t v) const { return stamp_[v] == current_; }
+  bool is_member(int32_t v) const { return members_.marked(v); }
 
  private:
   const Adjacency& adjacency_;
   struct Crossing {
     int32_t inside, outside, edge;
   };
-  std::vector<uint32_t> stamp_;
-  uint32_t current_ = 0;
+  VisitStamp members_;
   std::vector<int32_t> queue_;
   std::vector<Crossing> crossing_;
   Window window_;

@@ -1,0 +1,200 @@
+// `asperity render`: a PNG picture of a per-vertex field (render/render.h).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "asperity/core/errors.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/render/render.h"
+#include "asperity/roughness/roughness.h"
+#include "cli.h"
+#include "commands.h"
+
+namespace asperity::cli {
+namespace {
+
+std::string render_help() {
+  const RenderOptions d;
+  std::string views, maps;
+  for (const auto& [name, v] : view_names())
+    views += (views.empty() ? "" : "|") + std::string(name);
+  for (const auto& [name, m] : colormap_names())
+    maps += (maps.empty() ? "" : "|") + std::string(name);
+  return help_text(
+      R"(usage: asperity render INPUT -o OUT.png [options]
+
+A picture of a per-vertex field, lit and smooth-shaded, with a colour bar, rendered in
+software (no GPU or display needed; the same input gives the same PNG bytes). INPUT is a
+PLY written by asperity (or any PLY with the named float vertex property), or any mesh,
+whose roughness map is then computed first with the options of asperity roughness.
+
+options:
+  -o, --output FILE         output picture, must end in .png (required)
+  --field NAME              vertex property to show [default roughness]; computed when
+                            INPUT lacks it: roughness, kmax, kav, kmax_smoothed, kav_smoothed
+  --view V                  {views}|all, or a comma list [default front]; all = front,
+                            back, left, right, top, iso in a 3 x 2 grid
+  --size W[xH]              picture size in pixels [default {width}x{height}, 64-8192]
+  --range R                 auto (1st-99th percentile, as the PLY colours) or LO,HI
+                            [default auto]
+  --colormap M              {maps} [default viridis]
+  --supersample S           samples per pixel and axis (antialiasing) [default {ss}, 1-4]
+  --title TEXT              caption above the views [default: INPUT's name, the field, eps]
+  --scale E                 roughness scale eps when the map is computed, fraction of L
+                            [default {scale}, (0, 0.25]]; for a PLY that holds the field,
+                            the eps printed in the caption
+)" + radius_rule_help() +
+          R"(  --smoothing VARIANT       robust or literal (see asperity roughness --help)
+  --iterations N            Taubin iterations [default {iterations}]
+  --threads N               threads [default: all cores]
+  --quiet                   no summary or warnings on stderr
+)",
+      {{"views", views},
+       {"maps", maps},
+       {"width", num(d.width)},
+       {"height", num(d.height)},
+       {"ss", num(d.supersample)},
+       {"scale", num(RoughnessOptions{}.scale)},
+       {"iterations", num(RoughnessOptions{}.smoothing.iterations)}});
+}
+
+std::vector<View> parse_views(const std::string& text) {
+  if (text == "all") return all_views();
+  std::vector<View> out;
+  size_t at = 0;
+  while (at <= text.size()) {
+    const size_t comma = std::min(text.find(',', at), text.size());
+    const std::string one = text.substr(at, comma - at);
+    bool found = false;
+    for (const auto& [name, v] : view_names())
+      if (name == one) out.push_back(v), found = true;
+    if (!found)
+      throw UsageError("--view: unknown view '" + one +
+                       "' (front, back, left, right, top, bottom, iso or all)");
+    at = comma + 1;
+  }
+  return out;
+}
+
+// "W" or "WxH"; a single number keeps the default aspect ratio.
+void parse_size(const std::string& text, RenderOptions& o) {
+  const auto x = text.find('x');
+  auto number = [&](const std::string& s) {
+    const double v = to_number(s).value_or(0);
+    if (!(v >= 64 && v <= 8192 && v == std::floor(v)))
+      throw UsageError("--size must be W or WxH with W, H in [64, 8192], got '" + text + "'");
+    return static_cast<int>(v);
+  };
+  if (x == std::string::npos) {
+    const int w = number(text);
+    o.height = static_cast<int>(static_cast<long>(w) * o.height / o.width);
+    o.width = w;
+  } else {
+    o.width = number(text.substr(0, x));
+    o.height = number(text.substr(x + 1));
+  }
+}
+
+void parse_range(const std::string& text, RenderOptions& o) {
+  if (text == "auto") return;
+  const auto comma = text.find(',');
+  const auto lo = comma == std::string::npos ? std::nullopt : to_number(text.substr(0, comma));
+  const auto hi = comma == std::string::npos ? std::nullopt : to_number(text.substr(comma + 1));
+  if (!lo || !hi || !(*lo < *hi))
+    throw UsageError("--range must be auto or LO,HI with finite LO < HI, got '" + text + "'");
+  o.range_low = *lo;
+  o.range_high = *hi;
+}
+
+const std::vector<double>* find_field(const MeshWithFields& in, const std::string& name) {
+  for (const VertexField& f : in.fields)
+    if (f.name == name) return &f.values;
+  return nullptr;
+}
+
+}  // namespace
+
+int run_render(int argc, char** argv) {
+  if (wants_help(argc, argv)) return std::fputs(render_help().c_str(), stdout), 0;
+  const Args args(argc, argv, 2,
+                  {"-o", "--output", "--field", "--view", "--size", "--range", "--colormap",
+                   "--supersample", "--title", "--scale", "--radius-rule", "--curvature-radius",
+                   "--smoothing", "--iterations", "--threads"},
+                  {"--fix-boundary", "--quiet"});
+  const std::string input = args.input();
+  const std::string out = args.output("OUT.png");
+  if (out.size() < 4 || out.substr(out.size() - 4) != ".png")
+    throw UsageError("output '" + out + "' must end in .png");
+  const bool quiet = args.flag("--quiet");
+  RenderOptions ro;
+  ro.field = args.value("--field").value_or(ro.field);
+  if (const auto v = args.value("--view")) ro.views = parse_views(*v);
+  if (const auto s = args.value("--size")) parse_size(*s, ro);
+  if (const auto r = args.value("--range")) parse_range(*r, ro);
+  if (const auto m = args.value("--colormap")) {
+    try {
+      ro.colormap = parse_colormap(*m);
+    } catch (const InvalidInput& e) {
+      throw UsageError(std::string("--colormap: ") + e.what());
+    }
+  }
+  ro.supersample = args.integer("--supersample", ro.supersample, 1, 4);
+  const RoughnessArgs rough = roughness_args(args);
+  apply_threads(args);
+  Outputs outputs({input});
+  const std::string tmp = outputs.add(out);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  MeshWithFields in = read_mesh_with_fields(input);
+  require_valid(in.mesh);
+  const MeshReport report = analyze(in.mesh);
+  if (!quiet && !report.clean())
+    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", input.c_str(),
+                 report.warnings().c_str());
+  std::vector<double> values;
+  std::optional<double> scale;
+  if (args.value("--scale")) scale = rough.options.scale;
+  if (const std::vector<double>* field = find_field(in, ro.field)) {
+    values = *field;
+  } else {
+    const char* computed[] = {"roughness", "quality",       "kmax",
+                              "kav",       "kmax_smoothed", "kav_smoothed"};
+    if (std::find(std::begin(computed), std::end(computed), ro.field) == std::end(computed)) {
+      std::string have;
+      for (const VertexField& f : in.fields) have += (have.empty() ? "" : ", ") + f.name;
+      throw InvalidInput(
+          input + ": no vertex property '" + ro.field + "'" +
+          (have.empty() ? std::string(" (the file has none)") : " (it has: " + have + ")"));
+    }
+    const Roughness r = compute_roughness(in.mesh, rough.options);
+    warn_below_ring(input, r, rough.options.scale, quiet);
+    const Eigen::VectorXd& chosen = ro.field == "kmax"            ? r.k_max
+                                    : ro.field == "kav"           ? r.kav
+                                    : ro.field == "kmax_smoothed" ? r.k_max_smoothed
+                                    : ro.field == "kav_smoothed"  ? r.kav_smoothed
+                                                                  : r.roughness;
+    values.assign(chosen.data(), chosen.data() + chosen.size());
+    scale = rough.options.scale;
+  }
+  const bool curvature_like = ro.field == "roughness" || ro.field == "quality" ||
+                              ro.field.rfind("kmax", 0) == 0 || ro.field.rfind("kav", 0) == 0;
+  ro.unit = curvature_like ? "1/L" : "";
+  ro.title =
+      args.value("--title").value_or(std::filesystem::path(input).filename().string() + ": " +
+                                     ro.field + (scale ? ", \u03b5 = " + num(*scale) + " L" : ""));
+  const Image image = render_field(in.mesh, values, ro);
+  write_png(tmp, image);
+  outputs.commit();
+  if (!quiet)
+    std::fprintf(stderr, "asperity: %s: %s, %dx%d, %.2f s -> %s\n", input.c_str(), ro.field.c_str(),
+                 image.width, image.height, seconds_since(t0), out.c_str());
+  return 0;
+}
+
+}  // namespace asperity::cli

@@ -1,0 +1,84 @@
+#pragma once
+/// \file report.h
+/// \brief What every experiment shares: its inputs (read meshes with their names), progress
+/// and warning hooks, and the text of its report (report.md, results.json, SVG charts),
+/// returned as named files that the caller writes into one folder.
+///
+/// Each experiment (masking.h, simplification.h, estimators.h, watermark.h, compression.h)
+/// is a function `XResult run_x_experiment(inputs, XOptions, hooks)` returning plain data,
+/// and a function `Report x_report(const XResult&)` turning it into the files of the report.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "asperity/core/mesh.h"
+#include "asperity/io/json.h"
+#include "asperity/roughness/roughness.h"
+
+namespace asperity::experiments {
+
+/// One mesh of an experiment: where it came from, the name its tables and files use, the
+/// checked mesh (require_valid) and its analyze() report.
+struct ExperimentInput {
+  std::string path;
+  std::string name;  ///< see mesh_names()
+  TriMesh mesh;
+  MeshReport report;
+};
+
+/// Callbacks of a long run; each may be empty.
+struct ExperimentHooks {
+  /// Stage of the run ("masking: roughness of bimba") and fraction done, in [0, 1).
+  std::function<void(const std::string& stage, double fraction)> progress;
+  /// A roughness map was computed on `what` (a mesh name, or "NAME at LEVEL"); the caller
+  /// may warn about Roughness::windows_below_ring.
+  std::function<void(const std::string& what, const Roughness& roughness)> roughness;
+  /// Something went wrong but the run goes on (a failed codec variant).
+  std::function<void(const std::string& message)> warning;
+};
+
+/// One file of a report: its name inside the output folder, and its contents.
+struct ReportFile {
+  std::string name;
+  std::string text;
+};
+using Report = std::vector<ReportFile>;
+
+/// printf "%.*g" of x; "n/a" when x is not finite.
+std::string fmt(double x, int digits = 4);
+/// printf "%.*f" of x; "n/a" when x is not finite.
+std::string fixed(double x, int decimals);
+/// printf "%+.1f %%" of x; "n/a" when x is not finite.
+std::string signed_pct(double x);
+
+/// Mesh names for tables and file names: each path's stem (characters other than
+/// alphanumerics, '-' and '_' replaced by '_'), made unique with _2, _3...
+std::vector<std::string> mesh_names(const std::vector<std::string>& paths);
+
+/// A Markdown table row "| a | b |\n" and a header "| a | b |\n|---|---|\n".
+std::string markdown_row(const std::vector<std::string>& cells);
+std::string markdown_header(const std::vector<std::string>& cells);
+
+/// The command-line name of a curvature radius rule: "scale", "auto" or "fixed".
+std::string radius_rule_label(RoughnessRadiusRule rule);
+
+/// The report of an experiment: report.md, results.json (`results` closed by the run time
+/// `seconds` as "total_s" and the library version as "version"), then the charts.
+Report make_report(const std::string& markdown, Json results, double seconds, Report charts = {});
+
+/// What a command printed (stdout and stderr together) and its exit code (128 + signal when
+/// killed; -1 when it could not be started).
+struct ProcessResult {
+  int code = -1;
+  std::string out;
+};
+
+/// Runs `command` with /bin/sh (popen) and waits for it.
+ProcessResult run_process(const std::string& command);
+
+/// Comma-separated numbers ("%.4g" each), for help texts: {0.001, 0.002} -> "0.001,0.002".
+std::string number_list_text(const std::vector<double>& values);
+
+}  // namespace asperity::experiments

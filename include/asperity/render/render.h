@@ -1,0 +1,63 @@
+#pragma once
+/// \file render.h
+/// \brief Pictures of a per-vertex field on a mesh: a small deterministic software
+/// rasterizer (orthographic views, z-buffer, Phong-lit smooth shading of interpolated
+/// per-vertex colours, supersampled antialiasing) with a colour bar and captions drawn with
+/// FreeType. No GPU, no display: the same input gives the same pixels on every machine.
+
+#include <limits>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "asperity/core/mesh.h"
+#include "asperity/io/colormap.h"
+#include "asperity/io/image.h"
+
+namespace asperity {
+
+/// Where the camera looks from (the mesh's own axes, y up). Iso looks from (+1, +1, +1).
+enum class View { Front, Back, Left, Right, Top, Bottom, Iso };
+
+/// The names "front", "back", "left", "right", "top", "bottom", "iso", in enum order.
+std::span<const std::pair<std::string_view, View>> view_names();
+/// The six views of `--view all`: front, back, left, right, top, iso.
+std::vector<View> all_views();
+
+struct RenderOptions {
+  /// Size of the whole picture in pixels (views, colour bar and captions). Default
+  /// 1200 x 900; range 64-8192 each.
+  int width = 1200, height = 900;
+  /// The views, laid out in a near-square grid (3 x 2 for six). Default: front only.
+  std::vector<View> views = {View::Front};
+  /// Antialiasing: every pixel is the mean of supersample^2 samples. Default 3; range 1-4.
+  int supersample = 3;
+  Colormap colormap = Colormap::Viridis;
+  /// Values mapped to the ends of the colour map; NaN (default) takes the 1st and 99th
+  /// percentiles, as the PLY colours do. Values outside are clamped.
+  double range_low = std::numeric_limits<double>::quiet_NaN();
+  double range_high = std::numeric_limits<double>::quiet_NaN();
+  /// Colour bar label: "<field> (<unit>)"; title line above the views. Plain UTF-8 text.
+  std::string field = "roughness";
+  std::string unit = "1/L";
+  std::string title;
+  /// Phong lighting (a key light from the upper left of the viewer, ambient, a little
+  /// specular). false gives the colour map's colours exactly (flat, for checks).
+  bool lighting = true;
+  bool colour_bar = true;
+  Rgb background = {255, 255, 255};
+  /// Threads (0 = the process setting); the picture does not depend on it.
+  int threads = 0;
+};
+
+/// Renders `values` (one per vertex of `mesh`) coloured by options.colormap.
+/// Unreferenced vertices are ignored; faces are drawn from both sides.
+/// \pre require_valid(mesh).
+/// \throws InvalidInput when values.size() != #V, the mesh has no face, or an option is out
+/// of range; IoError when the font file is missing.
+Image render_field(const TriMesh& mesh, std::span<const double> values,
+                   const RenderOptions& options = {});
+
+}  // namespace asperity

@@ -1,0 +1,594 @@
+// The `asperity` Python module: numpy arrays in and out over the C++ library. Keyword
+// defaults are read from the library's options structs (one source of defaults); every
+// computation releases the GIL; library errors become ValueError (bad mesh, options or file
+// content) or OSError (files).
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "asperity/codec/codec.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/mesh.h"
+#include "asperity/core/stats.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/colormap.h"
+#include "asperity/io/image.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/metrics/distance.h"
+#include "asperity/metrics/estimators.h"
+#include "asperity/metrics/msdm.h"
+#include "asperity/metrics/msdm2.h"
+#include "asperity/render/render.h"
+#include "asperity/roughness/curvature.h"
+#include "asperity/roughness/roughness.h"
+
+namespace py = pybind11;
+using namespace asperity;
+
+namespace {
+
+// --------------------------------------------------------------------------- arrays
+
+// A (n, 3) array of real numbers as the library's positions (one copy: TriMesh owns its
+// arrays). Integer arrays are converted; anything else is refused with the argument's name.
+Positions to_positions(const py::array& a, const char* name) {
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw py::value_error(std::string(name) + " must have shape (n, 3), got " +
+                          std::string(py::str(py::tuple(
+                              py::cast(std::vector<ssize_t>(a.shape(), a.shape() + a.ndim()))))));
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::value_error(std::string(name) + " must hold real numbers, got dtype " +
+                          std::string(py::str(a.dtype())));
+  const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  Positions V(d.shape(0), 3);
+  if (d.size()) std::memcpy(V.data(), d.data(), sizeof(double) * static_cast<size_t>(d.size()));
+  return V;
+}
+
+// A (m, 3) array of integer vertex indices as int32 (refused when a value does not fit).
+Triangles to_triangles(const py::array& a, const char* name) {
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw py::value_error(std::string(name) + " must have shape (m, 3)");
+  const char kind = a.dtype().kind();
+  if (kind != 'i' && kind != 'u')
+    throw py::value_error(std::string(name) + " must hold integers, got dtype " +
+                          std::string(py::str(a.dtype())));
+  const auto d = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  Triangles F(d.shape(0), 3);
+  const int64_t* p = d.data();
+  for (ssize_t i = 0; i < d.size(); ++i) {
+    if (p[i] < 0 || p[i] > INT32_MAX)
+      throw py::value_error(std::string(name) + ": vertex index " + std::to_string(p[i]) +
+                            " out of range");
+    F.data()[i] = static_cast<int32_t>(p[i]);
+  }
+  return F;
+}
+
+// A checked mesh from V, F (require_valid's message as ValueError).
+TriMesh to_mesh(const py::array& V, const py::array& F) {
+  TriMesh m{to_positions(V, "V"), to_triangles(F, "F")};
+  require_valid(m);
+  return m;
+}
+
+std::vector<double> to_values(const py::array& a, Eigen::Index n, const char* name) {
+  const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!d || d.ndim() != 1 || d.shape(0) != n)
+    throw py::value_error(std::string(name) + " must be a 1-D array of " + std::to_string(n) +
+                          " values (one per vertex)");
+  return {d.data(), d.data() + d.size()};
+}
+
+// Moves an Eigen vector into a numpy array without copying its data.
+py::array_t<double> to_numpy(Eigen::VectorXd&& v) {
+  auto* owned = new Eigen::VectorXd(std::move(v));
+  py::capsule free_it(owned, [](void* p) { delete static_cast<Eigen::VectorXd*>(p); });
+  return py::array_t<double>({owned->size()}, {sizeof(double)}, owned->data(), free_it);
+}
+
+py::array_t<double> to_numpy(Positions&& V) {
+  auto* owned = new Positions(std::move(V));
+  py::capsule free_it(owned, [](void* p) { delete static_cast<Positions*>(p); });
+  return py::array_t<double>({owned->rows(), Eigen::Index{3}}, {3 * sizeof(double), sizeof(double)},
+                             owned->data(), free_it);
+}
+
+py::array_t<int32_t> to_numpy(Triangles&& F) {
+  auto* owned = new Triangles(std::move(F));
+  py::capsule free_it(owned, [](void* p) { delete static_cast<Triangles*>(p); });
+  return py::array_t<int32_t>({owned->rows(), Eigen::Index{3}},
+                              {3 * sizeof(int32_t), sizeof(int32_t)}, owned->data(), free_it);
+}
+
+py::tuple mesh_tuple(TriMesh&& m) {
+  return py::make_tuple(to_numpy(std::move(m.V)), to_numpy(std::move(m.F)));
+}
+
+py::dict stats_of(const Eigen::VectorXd& v) {
+  const std::span<const double> s(v.data(), static_cast<size_t>(v.size()));
+  py::dict d;
+  if (s.empty()) return d;
+  double sum = 0;
+  int64_t zeros = 0;
+  for (const double x : s) sum += x, zeros += x == 0;
+  d["min"] = v.minCoeff();
+  d["max"] = v.maxCoeff();
+  d["mean"] = sum / static_cast<double>(s.size());
+  d["median"] = percentile(s, 50);
+  d["p90"] = percentile(s, 90);
+  d["p99"] = percentile(s, 99);
+  d["zero_fraction"] = static_cast<double>(zeros) / static_cast<double>(s.size());
+  return d;
+}
+
+// ------------------------------------------------------------------------ options
+
+template <class E>
+E parse_enum(const std::string& value, const char* what,
+             std::initializer_list<std::pair<const char*, E>> names) {
+  std::string list;
+  for (const auto& [n, e] : names) {
+    if (value == n) return e;
+    list += (list.empty() ? "" : ", ") + std::string(n);
+  }
+  throw py::value_error(std::string(what) + " must be one of " + list + ", got '" + value + "'");
+}
+
+RoughnessOptions roughness_options(double scale, const std::string& radius_rule,
+                                   double curvature_radius, const std::string& smoothing,
+                                   int iterations, bool fix_boundary) {
+  RoughnessOptions o;
+  o.scale = scale;
+  o.radius_rule = parse_enum<RoughnessRadiusRule>(radius_rule, "radius_rule",
+                                                  {{"scale", RoughnessRadiusRule::HalfScale},
+                                                   {"auto", RoughnessRadiusRule::AtLeastMeanEdge},
+                                                   {"fixed", RoughnessRadiusRule::Fixed}});
+  o.curvature_radius = curvature_radius;
+  o.smoothing.variant = parse_enum<SmoothingVariant>(
+      smoothing, "smoothing",
+      {{"robust", SmoothingVariant::Robust}, {"literal", SmoothingVariant::Literal}});
+  o.smoothing.iterations = iterations;
+  o.smoothing.fix_boundary = fix_boundary;
+  return o;
+}
+
+// The process thread setting for one call (restored on return, also on error).
+struct ThreadScope {
+  int previous;
+  explicit ThreadScope(int threads) : previous(thread_count()) {
+    if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores)");
+    if (threads > 0) set_thread_count(threads);
+  }
+  ~ThreadScope() { set_thread_count(previous); }
+};
+
+struct PyRoughness {
+  py::array_t<double> roughness, kmax, kav, kmax_smoothed, kav_smoothed;
+  double curvature_radius = 0, mean_edge = 0, flipped_faces_fraction = 0, max_displacement = 0;
+  bool windows_below_ring = false;
+  py::dict stats, timings;
+};
+
+struct PyCurvature {
+  py::array_t<double> kmin, kmax;
+  double radius = 0;
+};
+
+struct PyComparison {
+  std::string metric;
+  double value = 0;
+  py::array_t<double> local;
+  py::dict details;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_asperity, m) {
+  m.doc() =
+      "asperity: local roughness of triangle meshes (Lavoue 2009), its rivals, MSDM/MSDM2, "
+      "a roughness-adaptive codec and pictures. Meshes are (V, F): V float64 (n, 3), F int32 "
+      "(m, 3). Lengths are fractions of L, the largest side of the bounding box, unless "
+      "named *_absolute.";
+  m.attr("__version__") = ASPERITY_VERSION;
+
+  static py::exception<InvalidInput> invalid(m, "InvalidInput", PyExc_ValueError);
+  static py::exception<FormatError> format(m, "FormatError", PyExc_ValueError);
+  static py::exception<IoError> io(m, "IoError", PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InvalidInput& e) {
+      invalid(e.what());
+    } catch (const FormatError& e) {
+      format(e.what());
+    } catch (const IoError& e) {
+      io(e.what());
+    }
+  });
+
+  const RoughnessOptions rd;
+  const CurvatureOptions cd;
+  const CodecOptions kd;
+  const Msdm2Options md;
+  const SurfaceDistanceOptions sd;
+  const RenderOptions gd;
+
+  py::dict defaults;
+  defaults["scale"] = rd.scale;
+  defaults["radius_rule"] = "scale";
+  defaults["curvature_radius"] = rd.curvature_radius;
+  defaults["smoothing"] = "robust";
+  defaults["iterations"] = rd.smoothing.iterations;
+  defaults["fix_boundary"] = rd.smoothing.fix_boundary;
+  m.attr("roughness_defaults") = defaults;
+
+  py::class_<PyRoughness>(m, "Roughness", "Per-vertex fields of a roughness map (1/L).")
+      .def_readonly("roughness", &PyRoughness::roughness, "R(v) >= 0, 1/L")
+      .def_readonly("kmax", &PyRoughness::kmax, "largest absolute curvature, 1/L")
+      .def_readonly("kav", &PyRoughness::kav, "mean kmax over the window of radius 2 eps")
+      .def_readonly("kmax_smoothed", &PyRoughness::kmax_smoothed)
+      .def_readonly("kav_smoothed", &PyRoughness::kav_smoothed)
+      .def_readonly("curvature_radius", &PyRoughness::curvature_radius, "rho, fraction of L")
+      .def_readonly("mean_edge", &PyRoughness::mean_edge, "fraction of L")
+      .def_readonly("windows_below_ring", &PyRoughness::windows_below_ring,
+                    "mean edge > 2 eps: sharp edges may read as rough")
+      .def_readonly("flipped_faces_fraction", &PyRoughness::flipped_faces_fraction)
+      .def_readonly("max_displacement", &PyRoughness::max_displacement, "fraction of L")
+      .def_readonly("stats", &PyRoughness::stats, "min, max, mean, median, p90, p99, zero_fraction")
+      .def_readonly("timings", &PyRoughness::timings, "seconds per stage");
+
+  py::class_<PyCurvature>(m, "Curvature", "Principal curvatures, inverse input units.")
+      .def_readonly("kmin", &PyCurvature::kmin)
+      .def_readonly("kmax", &PyCurvature::kmax)
+      .def_readonly("radius", &PyCurvature::radius, "ball radius used, input units");
+
+  py::class_<PyComparison>(m, "Comparison", "A distance between two meshes.")
+      .def_readonly("metric", &PyComparison::metric)
+      .def_readonly("value", &PyComparison::value)
+      .def_readonly("local", &PyComparison::local, "per vertex of the test mesh")
+      .def_readonly("details", &PyComparison::details)
+      .def("__float__", [](const PyComparison& c) { return c.value; })
+      .def("__repr__", [](const PyComparison& c) {
+        return "<asperity.Comparison " + c.metric + " " + std::to_string(c.value) + ">";
+      });
+
+  m.def(
+      "read_mesh",
+      [](const std::string& path) {
+        TriMesh mesh;
+        {
+          py::gil_scoped_release release;
+          mesh = read_mesh(path);
+        }
+        return mesh_tuple(std::move(mesh));
+      },
+      py::arg("path"),
+      "Reads an OFF, PLY, OBJ or STL file. Returns (V float64 (n, 3), F int32 (m, 3)). "
+      "Raises OSError (cannot read) or ValueError (malformed).");
+
+  m.def(
+      "read_fields",
+      [](const std::string& path) {
+        MeshWithFields in;
+        {
+          py::gil_scoped_release release;
+          in = read_mesh_with_fields(path);
+        }
+        py::dict fields;
+        for (VertexField& f : in.fields)
+          fields[py::str(f.name)] =
+              py::array_t<double>(static_cast<ssize_t>(f.values.size()), f.values.data());
+        return py::make_tuple(to_numpy(std::move(in.mesh.V)), to_numpy(std::move(in.mesh.F)),
+                              fields);
+      },
+      py::arg("path"),
+      "Like read_mesh, plus a dict of the PLY's scalar vertex properties (roughness, "
+      "quality, ...) as float64 arrays.");
+
+  m.def(
+      "write_mesh",
+      [](const std::string& path, const py::array& V, const py::array& F) {
+        const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
+        py::gil_scoped_release release;
+        write_mesh(path, mesh);
+      },
+      py::arg("path"), py::arg("V"), py::arg("F"),
+      "Writes .off, .obj, .ply or .stl (by extension), atomically.");
+
+  m.def(
+      "colorize",
+      [](const py::array& values, const std::string& colormap) {
+        const auto d =
+            py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(values);
+        if (!d || d.ndim() != 1) throw py::value_error("values must be a 1-D array");
+        ColorOptions o;
+        o.map = parse_colormap(colormap);
+        const std::vector<Rgb> c = colorize({d.data(), static_cast<size_t>(d.size())}, o);
+        py::array_t<uint8_t> out({static_cast<ssize_t>(c.size()), ssize_t{3}});
+        if (!c.empty()) std::memcpy(out.mutable_data(), c.data(), 3 * c.size());
+        return out;
+      },
+      py::arg("values"), py::arg("colormap") = "viridis",
+      "uint8 (n, 3) colours over the 1st-99th percentiles, as asperity's PLY outputs.");
+
+  m.def(
+      "write_ply",
+      [](const std::string& path, const py::array& V, const py::array& F, const py::dict& fields,
+         const py::object& colors) {
+        const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
+        std::vector<std::string> names;
+        std::vector<std::vector<double>> values;
+        for (const auto& [k, v] : fields) {
+          names.push_back(py::cast<std::string>(k));
+          values.push_back(to_values(py::cast<py::array>(v), mesh.V.rows(), names.back().c_str()));
+        }
+        std::vector<Rgb> rgb;
+        if (!colors.is_none()) {
+          const auto c =
+              py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(colors);
+          if (!c || c.ndim() != 2 || c.shape(0) != mesh.V.rows() || c.shape(1) != 3)
+            throw py::value_error("colors must be uint8 (n, 3), one row per vertex");
+          rgb.resize(static_cast<size_t>(c.shape(0)));
+          if (!rgb.empty()) std::memcpy(rgb.data(), c.data(), 3 * rgb.size());
+        }
+        std::vector<ScalarField> sf;
+        for (size_t i = 0; i < names.size(); ++i) sf.push_back({names[i], values[i]});
+        py::gil_scoped_release release;
+        write_ply(path, mesh, sf, rgb);
+      },
+      py::arg("path"), py::arg("V"), py::arg("F"), py::arg("fields") = py::dict(),
+      py::arg("colors") = py::none(),
+      "Binary PLY with float vertex properties from `fields` ({name: array}) and optional "
+      "uint8 (n, 3) colours, written atomically (as asperity roughness writes it).");
+
+  m.def(
+      "roughness",
+      [](const py::array& V, const py::array& F, double scale, const std::string& radius_rule,
+         double curvature_radius, const std::string& smoothing, int iterations, bool fix_boundary,
+         int threads) {
+        const TriMesh mesh = to_mesh(V, F);
+        const RoughnessOptions o = roughness_options(scale, radius_rule, curvature_radius,
+                                                     smoothing, iterations, fix_boundary);
+        Roughness r;
+        {
+          py::gil_scoped_release release;
+          const ThreadScope scope(threads);
+          r = compute_roughness(mesh, o);
+        }
+        PyRoughness out;
+        out.stats = stats_of(r.roughness);
+        out.timings["curvature"] = r.timings.curvature;
+        out.timings["smoothing"] = r.timings.smoothing;
+        out.timings["windows"] = r.timings.windows;
+        out.timings["total"] = r.timings.total;
+        out.roughness = to_numpy(std::move(r.roughness));
+        out.kmax = to_numpy(std::move(r.k_max));
+        out.kav = to_numpy(std::move(r.kav));
+        out.kmax_smoothed = to_numpy(std::move(r.k_max_smoothed));
+        out.kav_smoothed = to_numpy(std::move(r.kav_smoothed));
+        out.curvature_radius = r.curvature_radius;
+        out.mean_edge = r.mean_edge;
+        out.windows_below_ring = r.windows_below_ring;
+        out.flipped_faces_fraction = r.flipped_faces_fraction;
+        out.max_displacement = r.max_displacement;
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("scale") = rd.scale, py::arg("radius_rule") = "scale",
+      py::arg("curvature_radius") = rd.curvature_radius, py::arg("smoothing") = "robust",
+      py::arg("iterations") = rd.smoothing.iterations,
+      py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("threads") = 0,
+      R"(Lavoue 2009 local roughness R(v) = max(0, kav(v) - kav(v_s)), in 1/L.
+
+scale: eps, fraction of L, in (0, 0.25]: smoothing window eps, kav window 2 eps.
+radius_rule: 'scale' (rho = eps/2), 'auto' (the paper's max(curvature_radius, mean edge)),
+  'fixed' (rho = curvature_radius). curvature_radius: fraction of L, in (0, 1].
+smoothing: 'robust' or 'literal'; iterations: Taubin iterations, 0-1000.
+threads: 0 = all cores; the result does not depend on it.)");
+
+  m.def(
+      "estimate",
+      [](const py::array& V, const py::array& F, const std::string& method, int threads) {
+        const TriMesh mesh = to_mesh(V, F);
+        const RoughnessMethod which = parse_method(method);
+        Eigen::VectorXd r;
+        {
+          py::gil_scoped_release release;
+          const ThreadScope scope(threads);
+          r = estimate_roughness(mesh, which);
+        }
+        return to_numpy(std::move(r));
+      },
+      py::arg("V"), py::arg("F"), py::arg("method"), py::arg("threads") = 0,
+      "Per-vertex values of a roughness estimator: lavoue2009 (default options), gl, m1, m2, "
+      "curvature-variance or fmpd (docs/estimators.md).");
+
+  m.def(
+      "curvature",
+      [](const py::array& V, const py::array& F, double radius, double radius_absolute,
+         const std::string& rule, int threads) {
+        const TriMesh mesh = to_mesh(V, F);
+        CurvatureOptions o;
+        o.radius = radius;
+        o.radius_absolute = radius_absolute;
+        o.rule = parse_enum<RadiusRule>(
+            rule, "rule", {{"auto", RadiusRule::AtLeastMeanEdge}, {"fixed", RadiusRule::Fixed}});
+        o.directions = false;
+        Curvature c;
+        {
+          py::gil_scoped_release release;
+          const ThreadScope scope(threads);
+          c = compute_curvature(mesh, build_adjacency(mesh), o);
+        }
+        PyCurvature out;
+        out.radius = c.radius;
+        out.kmin = to_numpy(std::move(c.k_min));
+        out.kmax = to_numpy(std::move(c.k_max));
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("radius") = cd.radius,
+      py::arg("radius_absolute") = cd.radius_absolute, py::arg("rule") = "auto",
+      py::arg("threads") = 0,
+      "Normal-cycle principal curvatures over a ball (inverse input units). radius: fraction "
+      "of L, (0, 1]; radius_absolute > 0 overrides it in input units; rule: 'auto' (at least "
+      "the mean edge length) or 'fixed'.");
+
+  m.def(
+      "compare",
+      [](const py::array& V, const py::array& F, const py::array& V2, const py::array& F2,
+         const std::string& metric, int scales, const std::string& direction, double samples,
+         int threads) {
+        const TriMesh ref = to_mesh(V, F), test = to_mesh(V2, F2);
+        PyComparison out;
+        out.metric = metric;
+        Eigen::VectorXd local;
+        if (metric == "msdm") {
+          MsdmResult r;
+          {
+            py::gil_scoped_release release;
+            const ThreadScope scope(threads);
+            r = compute_msdm(ref, test);
+          }
+          out.value = r.value;
+          local = std::move(r.local);
+        } else if (metric == "msdm2") {
+          Msdm2Options o;
+          o.scales = scales;
+          o.direction =
+              parse_enum<Msdm2Direction>(direction, "direction",
+                                         {{"symmetric", Msdm2Direction::Symmetric},
+                                          {"test-to-reference", Msdm2Direction::TestToReference},
+                                          {"reference-to-test", Msdm2Direction::ReferenceToTest}});
+          Msdm2Result r;
+          {
+            py::gil_scoped_release release;
+            const ThreadScope scope(threads);
+            r = compute_msdm2(ref, test, o);
+          }
+          out.value = r.value;
+          out.details["test_to_reference"] = r.test_to_reference;
+          out.details["reference_to_test"] = r.reference_to_test;
+          local = std::move(r.local);
+        } else if (metric == "rms" || metric == "hausdorff") {
+          SurfaceDistance d;
+          {
+            py::gil_scoped_release release;
+            const ThreadScope scope(threads);
+            d = surface_distance(ref, test, {.samples_per_vertex = samples});
+          }
+          const bool rms = metric == "rms";
+          out.value = (rms ? d.rms() : d.hausdorff()) / d.L;
+          out.details["reference_to_test"] = (rms ? d.rms_ab : d.hausdorff_ab) / d.L;
+          out.details["test_to_reference"] = (rms ? d.rms_ba : d.hausdorff_ba) / d.L;
+          local = d.vertex_distance_b / d.L;
+        } else {
+          throw py::value_error("metric must be msdm, msdm2, rms or hausdorff, got '" + metric +
+                                "'");
+        }
+        out.local = to_numpy(std::move(local));
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("V2"), py::arg("F2"), py::arg("metric") = "msdm2",
+      py::arg("scales") = md.scales, py::arg("direction") = "symmetric",
+      py::arg("samples") = sd.samples_per_vertex, py::arg("threads") = 0,
+      "Distance from the reference (V, F) to the test (V2, F2): msdm (same connectivity) and "
+      "msdm2 in [0, 1); rms and hausdorff surface distances in units of L. 0 for identical "
+      "meshes. float(result) is the value; result.local is per vertex of the test mesh.");
+
+  m.def(
+      "compress",
+      [](const py::array& V, const py::array& F, const std::string& mode, int bits, int rough_bits,
+         double scale, const std::string& predictor, double beta, double masking_exponent,
+         int threads) {
+        const TriMesh mesh = to_mesh(V, F);
+        CodecOptions o;
+        o.mode = parse_enum<QuantizationMode>(mode, "mode",
+                                              {{"static", QuantizationMode::Static},
+                                               {"two-level", QuantizationMode::TwoLevel},
+                                               {"continuous", QuantizationMode::Continuous}});
+        o.bits = bits;
+        o.rough_bits = rough_bits;
+        o.scale = scale;
+        o.predictor = parse_enum<Predictor>(
+            predictor, "predictor",
+            {{"parallelogram", Predictor::Parallelogram}, {"previous", Predictor::Previous}});
+        o.mrf_beta = beta;
+        o.masking_exponent = masking_exponent;
+        o.threads = threads;
+        std::vector<uint8_t> bytes;
+        {
+          py::gil_scoped_release release;
+          bytes = encode_mesh(mesh, o);
+        }
+        return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+      },
+      py::arg("V"), py::arg("F"), py::arg("mode") = "static", py::arg("bits") = kd.bits,
+      py::arg("rough_bits") = kd.rough_bits, py::arg("scale") = kd.scale,
+      py::arg("predictor") = "parallelogram", py::arg("beta") = kd.mrf_beta,
+      py::arg("masking_exponent") = kd.masking_exponent, py::arg("threads") = 0,
+      "Encodes a mesh as an .asp stream (bytes), as `asperity compress`. mode: static, "
+      "two-level or continuous; bits: smooth precision L / 2^bits, 4-20; rough_bits: the "
+      "coarsest precision of the adaptive modes, 2-bits.");
+
+  m.def(
+      "decompress",
+      [](const py::bytes& blob) {
+        const std::string data = blob;
+        TriMesh mesh;
+        {
+          py::gil_scoped_release release;
+          mesh = decode_mesh({reinterpret_cast<const uint8_t*>(data.data()), data.size()});
+        }
+        return mesh_tuple(std::move(mesh));
+      },
+      py::arg("blob"), "Decodes an .asp stream. Returns (V, F); ValueError on a bad stream.");
+
+  m.def(
+      "render",
+      [](const std::string& path, const py::array& V, const py::array& F, const py::array& values,
+         const std::string& field, const std::vector<std::string>& views, int width, int height,
+         const std::string& colormap, const py::object& range, const std::string& title) {
+        const TriMesh mesh = to_mesh(V, F);
+        const std::vector<double> v = to_values(values, mesh.V.rows(), "values");
+        RenderOptions o;
+        o.field = field;
+        o.unit = "";
+        o.views.clear();
+        for (const std::string& name : views) {
+          if (name == "all") {
+            const auto all = all_views();
+            o.views.insert(o.views.end(), all.begin(), all.end());
+            continue;
+          }
+          bool found = false;
+          for (const auto& [n, view] : view_names())
+            if (n == name) o.views.push_back(view), found = true;
+          if (!found) throw py::value_error("unknown view '" + name + "'");
+        }
+        o.width = width;
+        o.height = height;
+        o.colormap = parse_colormap(colormap);
+        if (!range.is_none()) {
+          const auto r = py::cast<std::pair<double, double>>(range);
+          o.range_low = r.first;
+          o.range_high = r.second;
+        }
+        o.title = title;
+        py::gil_scoped_release release;
+        write_png(path, render_field(mesh, v, o));
+      },
+      py::arg("path"), py::arg("V"), py::arg("F"), py::arg("values"), py::arg("field") = gd.field,
+      py::arg("views") = std::vector<std::string>{"front"}, py::arg("width") = gd.width,
+      py::arg("height") = gd.height, py::arg("colormap") = "viridis", py::arg("range") = py::none(),
+      py::arg("title") = "",
+      "Writes a PNG picture of per-vertex `values` (as `asperity render`): views from front, "
+      "back, left, right, top, bottom, iso or all; range (low, high) or None for the 1st-99th "
+      "percentiles.");
+}

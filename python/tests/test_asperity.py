@@ -1,0 +1,210 @@
+"""Tests of the asperity Python module (run by `make test` with Debian's python3).
+
+The CLI (ASPERITY_CLI, default build/bin/asperity) and the module run the same library: the
+module's maps must equal the CLI's outputs byte for byte.
+"""
+
+import os
+import subprocess
+import tarfile
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import asperity
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CLI = os.environ.get("ASPERITY_CLI", os.path.join(ROOT, "build", "bin", "asperity"))
+CGAL_DATA = "/usr/share/doc/libcgal-dev/data.tar.gz"
+
+
+def icosphere(subdivisions=3, radius=1.0):
+    """A geodesic sphere made here (no file): the icosahedron, each face split in four."""
+    t = (1 + 5**0.5) / 2
+    V = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t),
+         (0, -1, -t), (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+    F = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    V = [np.array(v, float) / np.linalg.norm(v) for v in V]
+    for _ in range(subdivisions):
+        mid = {}
+
+        def middle(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mid:
+                m = V[a] + V[b]
+                V.append(m / np.linalg.norm(m))
+                mid[key] = len(V) - 1
+            return mid[key]
+
+        G = []
+        for a, b, c in F:
+            ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
+            G += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        F = G
+    return radius * np.array(V), np.array(F, dtype=np.int32)
+
+
+def bumpy_sphere(subdivisions=4, amplitude=0.02, seed=1):
+    V, F = icosphere(subdivisions)
+    rng = np.random.default_rng(seed)
+    V = V * (1 + amplitude * rng.uniform(-1, 1, size=(len(V), 1)) * (V[:, 1:2] > 0))
+    return V, F
+
+
+@pytest.fixture(scope="module")
+def dragon(tmp_path_factory):
+    """CGAL's ChineseDragon-10kv.off from Debian's libcgal-demo (installed by install-deps)."""
+    if not os.path.exists(CGAL_DATA):
+        pytest.skip("libcgal-demo not installed")
+    path = tmp_path_factory.mktemp("mesh") / "dragon.off"
+    with tarfile.open(CGAL_DATA) as archive:
+        data = archive.extractfile("data/meshes/ChineseDragon-10kv.off").read()
+    path.write_bytes(data)
+    return str(path)
+
+
+def cli(*args):
+    if not os.path.exists(CLI):
+        pytest.skip(f"no CLI at {CLI}")
+    return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, check=True)
+
+
+def test_maps_equal_the_cli_byte_for_byte(dragon, tmp_path):
+    out = tmp_path / "cli.ply"
+    cli("roughness", dragon, "-o", out, "--all-fields", "--scale", 0.02, "--quiet")
+    V, F = asperity.read_mesh(dragon)
+    r = asperity.roughness(V, F, scale=0.02)
+    mine = tmp_path / "py.ply"
+    fields = {"roughness": r.roughness, "quality": r.roughness, "kmax": r.kmax, "kav": r.kav,
+              "kmax_smoothed": r.kmax_smoothed, "kav_smoothed": r.kav_smoothed}
+    asperity.write_ply(str(mine), V, F, fields=fields, colors=asperity.colorize(r.roughness))
+    assert mine.read_bytes() == out.read_bytes()
+    # The PLY's float properties read back as the module's values rounded to float.
+    _, _, stored = asperity.read_fields(str(out))
+    assert np.array_equal(stored["roughness"], r.roughness.astype(np.float32).astype(np.float64))
+
+
+def test_compress_matches_the_cli_and_round_trips(dragon, tmp_path):
+    out = tmp_path / "cli.asp"
+    cli("compress", dragon, "-o", out, "--mode", "two-level", "--quiet")
+    V, F = asperity.read_mesh(dragon)
+    blob = asperity.compress(V, F, mode="two-level")
+    assert blob == out.read_bytes()
+    V2, F2 = asperity.decompress(blob)
+    assert F2.shape == F.shape
+    # Every coordinate within half the coarsest step (rough class at L / 2^9) of an input one.
+    L = (V.max(0) - V.min(0)).max()
+    assert np.abs(np.sort(V2, axis=0) - np.sort(V, axis=0)).max() <= L / 2**9 / 2 * 1.0001
+
+
+def test_analytic_values_and_defaults():
+    V, F = icosphere(5, radius=2.0)
+    c = asperity.curvature(V, F, radius_absolute=0.3)
+    assert c.radius == 0.3
+    # A sphere of radius 2: both principal curvatures 1/2, within the few per cent that the
+    # triangulation costs at this ball radius (tests/curvature_test.cpp has the C++ bound).
+    assert np.allclose(c.kmax, 0.5, rtol=0.03) and np.allclose(c.kmin, 0.5, rtol=0.03)
+    r = asperity.roughness(V, F)
+    assert r.roughness.shape == (len(V),) and r.roughness.dtype == np.float64
+    assert r.curvature_radius == pytest.approx(0.01 / 2)  # default scale 0.01, rho = eps/2
+    assert asperity.compare(V, F, V, F, metric="msdm2").value == 0.0
+    assert float(asperity.compare(V, F, V, F, metric="rms")) == 0.0
+
+
+def test_rough_region_is_rougher():
+    V, F = bumpy_sphere()
+    r = asperity.roughness(V, F, scale=0.03).roughness
+    top = V[:, 1] > 0.2
+    bottom = V[:, 1] < -0.2
+    assert r[top].mean() > 10 * max(r[bottom].mean(), 1e-12)
+    for method in ["gl", "m1", "m2", "curvature-variance", "fmpd"]:
+        values = asperity.estimate(V, F, method)
+        assert values.shape == (len(V),)
+
+
+def test_dtype_shape_and_order_are_converted_or_refused():
+    V, F = bumpy_sphere(3)
+    reference = asperity.roughness(V, F).roughness
+    fortran = np.asfortranarray(V)
+    assert np.array_equal(asperity.roughness(fortran, F).roughness, reference)
+    assert np.array_equal(asperity.roughness(V, F.astype(np.int64)).roughness, reference)
+    assert np.array_equal(asperity.roughness(V, F.astype(np.uint32)).roughness, reference)
+    strided = np.zeros((len(V), 6))
+    strided[:, ::2] = V
+    assert np.array_equal(asperity.roughness(strided[:, ::2], F).roughness, reference)
+    with pytest.raises(ValueError, match="integers"):
+        asperity.roughness(V, F.astype(np.float64))
+    with pytest.raises(ValueError, match="shape"):
+        asperity.roughness(V[:, :2], F)
+    with pytest.raises(ValueError, match="real numbers"):
+        asperity.roughness(V.astype(str), F)
+    bad = F.copy()
+    bad[0, 0] = -1
+    with pytest.raises(ValueError, match="out of range"):
+        asperity.roughness(V, bad)
+    big = F.copy()
+    big[0, 0] = len(V)
+    with pytest.raises(ValueError):
+        asperity.roughness(V, big)
+
+
+def test_errors_are_python_exceptions(tmp_path):
+    V, F = icosphere(2)
+    with pytest.raises(ValueError, match="scale"):
+        asperity.roughness(V, F, scale=2)
+    with pytest.raises(ValueError, match="radius_rule"):
+        asperity.roughness(V, F, radius_rule="nope")
+    nan = V.copy()
+    nan[3, 1] = np.nan
+    with pytest.raises(ValueError):
+        asperity.roughness(nan, F)
+    with pytest.raises(OSError):
+        asperity.read_mesh(str(tmp_path / "missing.off"))
+    broken = tmp_path / "broken.off"
+    broken.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n")
+    with pytest.raises(ValueError, match="broken.off"):
+        asperity.read_mesh(str(broken))
+    with pytest.raises(ValueError):
+        asperity.decompress(b"not a stream")
+    with pytest.raises(ValueError, match="metric"):
+        asperity.compare(V, F, V, F, metric="psnr")
+    assert issubclass(asperity.InvalidInput, ValueError)
+    assert issubclass(asperity.IoError, OSError)
+
+
+def test_computation_releases_the_gil():
+    V, F = icosphere(6)  # 41K vertices: a few tenths of a second
+    done = threading.Event()
+    ticks = 0
+
+    def work():
+        asperity.roughness(V, F, scale=0.03, threads=1)
+        done.set()
+
+    worker = threading.Thread(target=work)
+    start = time.perf_counter()
+    worker.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    elapsed = time.perf_counter() - start
+    # With the GIL held for the whole computation, this thread could not have run.
+    assert elapsed > 0.05
+    assert ticks > 10
+
+
+def test_render_writes_a_png(tmp_path):
+    V, F = bumpy_sphere(3)
+    r = asperity.roughness(V, F, scale=0.03)
+    path = tmp_path / "map.png"
+    asperity.render(str(path), V, F, r.roughness, views=["front", "top"], width=320, height=200)
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    again = tmp_path / "again.png"
+    asperity.render(str(again), V, F, r.roughness, views=["front", "top"], width=320, height=200)
+    assert again.read_bytes() == data

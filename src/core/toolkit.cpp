@@ -1,0 +1,66 @@
+#include "asperity/core/toolkit.h"
+
+#include "core/parallel.h"
+
+namespace asperity {
+
+Positions unit_box_positions(const Positions& V, const BoundingBox& box,
+                             std::span<const int32_t> order) {
+  const double L = box.max_side();
+  const Eigen::RowVector3d centre = box.center().transpose();
+  Positions unit(V.rows(), 3);
+  if (order.empty())
+    for (Eigen::Index i = 0; i < V.rows(); ++i) unit.row(i) = (V.row(i) - centre) / L;
+  else
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      unit.row(i) = (V.row(order[static_cast<size_t>(i)]) - centre) / L;
+  return unit;
+}
+
+TriMesh unit_box_mesh(const TriMesh& mesh) {
+  return {unit_box_positions(mesh.V, bounding_box(mesh)), mesh.F};
+}
+
+double mean_edge_length(const Positions& V, const Adjacency& adjacency) {
+  if (adjacency.num_edges() == 0) return 0.0;
+  double sum = 0;
+  for (const auto& [a, b] : adjacency.edge_vertices) sum += (V.row(a) - V.row(b)).norm();
+  return sum / adjacency.num_edges();
+}
+
+double mean_face_side_length(const TriMesh& m) {
+  double sum = 0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) sum += (m.V.row(m.F(f, k)) - m.V.row(m.F(f, (k + 1) % 3))).norm();
+  return m.F.rows() ? sum / static_cast<double>(3 * m.F.rows()) : 0.0;
+}
+
+std::vector<uint8_t> index_mask(std::span<const int32_t> indices, size_t n) {
+  std::vector<uint8_t> mask(n, 0);
+  for (const int32_t i : indices)
+    if (i >= 0 && static_cast<size_t>(i) < n) mask[static_cast<size_t>(i)] = 1;
+  return mask;
+}
+
+std::vector<uint8_t> referenced_mask(const TriMesh& mesh) {
+  return index_mask({mesh.F.data(), static_cast<size_t>(mesh.F.size())},
+                    static_cast<size_t>(mesh.V.rows()));
+}
+
+void umbrella_step(const Adjacency& adj, const Positions& from, Positions& to, double gamma) {
+  detail::parallel_for(from.rows(), [&](int64_t i) {
+    const auto v = static_cast<int32_t>(i);
+    const auto nb = adj.neighbors_of(v);
+    if (nb.empty()) {
+      to.row(v) = from.row(v);
+      return;
+    }
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const int32_t n : nb) mean += from.row(n).transpose();
+    mean /= static_cast<double>(nb.size());
+    const Eigen::Vector3d p = from.row(v).transpose();
+    to.row(v) = (p + gamma * (mean - p)).transpose();
+  });
+}
+
+}  // namespace asperity

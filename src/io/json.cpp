@@ -1,0 +1,72 @@
+#include "asperity/io/json.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace asperity {
+
+std::string json_quote(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+Json& Json::add(const std::string& key, double value) {
+  char buf[32];
+  if (std::isfinite(value))
+    std::snprintf(buf, sizeof buf, "%.9g", value);
+  else
+    std::snprintf(buf, sizeof buf, "null");  // JSON has no NaN/Inf
+  items_.push_back({key, buf});
+  return *this;
+}
+Json& Json::add(const std::string& key, int64_t value) {
+  items_.push_back({key, std::to_string(value)});
+  return *this;
+}
+Json& Json::add(const std::string& key, const std::string& value) {
+  items_.push_back({key, json_quote(value)});
+  return *this;
+}
+Json& Json::add(const std::string& key, const Json& object) {
+  objects_.push_back(object);
+  items_.push_back({key, "", static_cast<int>(objects_.size()) - 1});
+  return *this;
+}
+
+std::string Json::str(int indent) const {
+  const std::string pad(indent + 2, ' ');
+  std::string out = "{\n";
+  for (size_t i = 0; i < items_.size(); ++i) {
+    const Item& it = items_[i];
+    out += pad + json_quote(it.key) + ": ";
+    out += it.object < 0 ? it.scalar : objects_[it.object].str(indent + 2);
+    out += i + 1 < items_.size() ? ",\n" : "\n";
+  }
+  return out + std::string(indent, ' ') + "}";
+}
+
+}  // namespace asperity

@@ -1,0 +1,120 @@
+// No library call changes the process thread count: the codec (and the roughness loops it
+// runs) take their thread count as an option, and the process setting stays the caller's.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "asperity/codec/codec.h"
+#include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/roughness/roughness.h"
+#include "cli_runner.h"
+#include "core/parallel.h"
+#include "shapes.h"
+
+namespace asperity {
+namespace {
+
+// A process setting that no default can produce by accident (the machine may have 2 cores),
+// restored at the end of each test.
+constexpr int kProcessThreads = 3;
+
+class Threads : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#ifndef ASPERITY_WITH_OPENMP
+    GTEST_SKIP() << "built without OpenMP: the thread count is always 1";
+#endif
+    set_thread_count(kProcessThreads);
+    ASSERT_EQ(thread_count(), kProcessThreads);
+    mesh_ = shapes::geodesic_sphere(6, 1.0);
+    shapes::jitter(mesh_, 0.01, 5);
+  }
+  void TearDown() override {
+    set_thread_count(0);
+  }
+  TriMesh mesh_;
+};
+
+TEST_F(Threads, EncodeMeshKeepsTheProcessThreadCount) {
+  for (const QuantizationMode mode :
+       {QuantizationMode::Static, QuantizationMode::TwoLevel, QuantizationMode::Continuous}) {
+    CodecOptions o;
+    o.mode = mode;
+    o.threads = 1;
+    const std::vector<uint8_t> one = encode_mesh(mesh_, o);
+    EXPECT_EQ(thread_count(), kProcessThreads) << static_cast<int>(mode);
+    o.threads = 0;  // the process setting
+    EXPECT_EQ(encode_mesh(mesh_, o), one) << "the stream depends on the thread count";
+    EXPECT_EQ(thread_count(), kProcessThreads);
+  }
+}
+
+TEST_F(Threads, EncodeMeshThatThrowsKeepsTheProcessThreadCount) {
+  CodecOptions o;
+  o.mode = QuantizationMode::TwoLevel;
+  o.threads = 1;
+  o.scale = 0.5;  // out of range
+  EXPECT_THROW(encode_mesh(mesh_, o), InvalidInput);
+  EXPECT_EQ(thread_count(), kProcessThreads);
+  o.scale = 0.01;
+  TriMesh bad = mesh_;
+  bad.V(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(encode_mesh(bad, o), InvalidInput);
+  EXPECT_EQ(thread_count(), kProcessThreads);
+}
+
+TEST_F(Threads, RoughnessThreadsOptionIsHonouredAndLocal) {
+  RoughnessOptions o;
+  o.threads = 1;
+  const Roughness one = compute_roughness(mesh_, o);
+  EXPECT_EQ(thread_count(), kProcessThreads);
+  o.threads = 2;
+  const Roughness two = compute_roughness(mesh_, o);
+  EXPECT_EQ(thread_count(), kProcessThreads);
+  EXPECT_EQ(one.roughness, two.roughness);
+  o.threads = -1;
+  EXPECT_THROW(compute_roughness(mesh_, o), InvalidInput);
+}
+
+TEST_F(Threads, ParallelForRunsOnTheThreadsItIsGiven) {
+#ifdef ASPERITY_WITH_OPENMP
+  for (const int wanted : {1, 2}) {
+    std::atomic<int> widest{0};
+    detail::parallel_for(detail::Threads{wanted}, 100000, [&](int64_t) {
+      const int n = omp_get_num_threads();
+      int seen = widest.load();
+      while (n > seen && !widest.compare_exchange_weak(seen, n)) {
+      }
+    });
+    EXPECT_EQ(widest.load(), wanted);
+    EXPECT_EQ(thread_count(), kProcessThreads);
+  }
+#endif
+}
+
+TEST_F(Threads, CompressReportsTheThreadsItWasGiven) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("asperity_threads_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  write_mesh((dir / "in.off").string(), mesh_);
+  const std::string json = (dir / "out.json").string();
+  const auto r = test_support::run_cli("compress " + (dir / "in.off").string() + " -o " +
+                                       (dir / "out.asp").string() +
+                                       " --mode two-level --threads 1 --json " + json);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(test_support::slurp(json).find("\"threads\": 1"), std::string::npos)
+      << test_support::slurp(json);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace asperity
