@@ -142,6 +142,21 @@ TEST(Render, SamePngBytesTwiceAndAPngRoundTrip) {
   EXPECT_EQ(back.rgb, image.rgb);
 }
 
+TEST(Render, SamePixelsForOneAndTwoThreads) {
+#ifndef ASPERITY_WITH_OPENMP
+  GTEST_SKIP() << "built without OpenMP: one thread only";
+#endif
+  SphereScene s;
+  s.options.lighting = true;
+  s.options.supersample = 2;
+  s.options.views = all_views();
+  s.options.width = 330;
+  s.options.threads = 1;
+  const Image one = render_field(s.mesh, s.height, s.options);
+  s.options.threads = 2;
+  EXPECT_EQ(render_field(s.mesh, s.height, s.options).rgb, one.rgb);
+}
+
 TEST(Render, ColourBarAndCaptionAreDrawn) {
   SphereScene s;
   s.options.width = 300;
