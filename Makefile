@@ -42,14 +42,11 @@ test-python: python
 	  /usr/bin/python3 -m pytest -q -p no:cacheprovider $(CURDIR)/python/tests
 	scripts/check-install build
 
-# The suite again in a Debug build with ASan + UBSan (the `dev` preset, -O1 so that Eigen's
-# expression templates are inlined): Eigen's size and index assertions are on there. The
-# tests that take over 25 s in the optimised sanitizer build are left out here (their
-# properties need large shapes, they exercise no code the others do not, and at Debug speed
-# they would take most of CI's time); `make test` runs them.
-DEBUG_EXCLUDE := Roughness.DefaultRuleDriftsLessWithResolution|Roughness.RoughCapAtTwoResolutions|Smoothing.SameSurfaceAtTwoResolutions|Roughness.MonotoneInNoiseAmplitude|Roughness.NoisyFaceVersusSharpEdges|Roughness.InvariantToSimilarity|Msdm2.GrowsWithNoiseAmplitude
+# The whole suite again in a Debug build with ASan + UBSan (the `dev` preset): Eigen's size
+# and index assertions are on there; -O1 so that Eigen's expression templates are inlined
+# (at -O0 the suite would take hours), which keeps every assertion.
 test-debug: build-dev
-	ctest --preset dev -j $(JOBS) -E '$(DEBUG_EXCLUDE)'
+	ctest --preset dev -j $(JOBS)
 
 # Builds only the CLI (not the tests or the benchmarks), then maps and renders the demo mesh.
 demo: deps
