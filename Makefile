@@ -56,7 +56,7 @@ demo: deps
 	@tar -xzf $(DEMO_ARCHIVE) -O $(DEMO_MEMBER) > out/.dragon.off.tmp && mv out/.dragon.off.tmp out/chinese_dragon_10k.off
 	build/bin/asperity roughness out/chinese_dragon_10k.off -o out/chinese_dragon_roughness.ply \
 	  --csv out/chinese_dragon_roughness.csv --json out/chinese_dragon_roughness.json
-	build/bin/asperity render out/chinese_dragon_roughness.ply -o out/chinese_dragon_roughness.png \
+	build/bin/asperity render out/chinese_dragon_10k.off -o out/chinese_dragon_roughness.png \
 	  --view front,iso --size 1200x620
 	@echo
 	@echo "Demo outputs in out/:"
