@@ -5,6 +5,12 @@ foreach(tool subdivide roughness render)
   target_link_libraries(asperity_bench_${tool} PRIVATE asperity)
   asperity_set_warnings(asperity_bench_${tool})
 endforeach()
+# The shared window traversal against the one-window builder in one process (reads the
+# library's private header to force the SSE2 ball test).
+add_executable(asperity_bench_windows windows.cpp)
+target_include_directories(asperity_bench_windows PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(asperity_bench_windows PRIVATE asperity)
+asperity_set_warnings(asperity_bench_windows)
 # Decoder speed (was a test that asserted nothing); default input: a procedural sphere from
 # the tests' shapes.
 add_executable(asperity_bench_decode decode.cpp ${PROJECT_SOURCE_DIR}/tests/shapes.cpp)

@@ -34,6 +34,9 @@ endif()
 find_package(PNG REQUIRED)
 asperity_add_layer(io asperity_core PNG::PNG)
 asperity_add_layer(roughness asperity_core)
+# The shared window traversal's ball test has an AVX2 version behind runtime dispatch (a target
+# attribute, no FMA); no contraction either, so both versions give the same bits.
+set_source_files_properties(roughness/shared_window.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 asperity_add_layer(metrics asperity_roughness)
 asperity_add_layer(applications asperity_roughness)
 asperity_add_layer(codec asperity_roughness)
@@ -43,6 +46,41 @@ find_file(ASPERITY_FONT DejaVuSans.ttf PATHS /usr/share/fonts/truetype/dejavu RE
           NO_DEFAULT_PATH)
 asperity_add_layer(render asperity_io Freetype::Freetype)
 target_compile_definitions(asperity_render PRIVATE ASPERITY_FONT="${ASPERITY_FONT}")
+# The report page (render/report.h): zlib compresses its payload, and its viewer script is
+# web/src/viewer.js bundled with three.js from npm by esbuild (web/build.mjs) into a generated
+# source. Without node and npm the library still builds, and `asperity report` says why it
+# cannot write a page.
+find_package(ZLIB REQUIRED)
+target_link_libraries(asperity_render PRIVATE ZLIB::ZLIB)
+find_program(ASPERITY_NODE node)
+find_program(ASPERITY_NPM npm)
+set(viewer_cpp ${CMAKE_CURRENT_BINARY_DIR}/report_viewer_script.cpp)
+set(web ${PROJECT_SOURCE_DIR}/web)
+set(ASPERITY_WEB_MODULES ${PROJECT_BINARY_DIR}/web/node_modules CACHE INTERNAL
+    "node_modules of the report viewer (three.js, esbuild, and the browser test's drivers)")
+if(ASPERITY_NODE AND ASPERITY_NPM)
+  add_custom_command(
+    OUTPUT ${viewer_cpp}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/web
+    COMMAND ${CMAKE_COMMAND} -E copy ${web}/package.json ${web}/package-lock.json
+            ${PROJECT_BINARY_DIR}/web/
+    COMMAND ${ASPERITY_NPM} ci --prefix ${PROJECT_BINARY_DIR}/web --no-audit --no-fund
+            --loglevel=error
+    COMMAND ${ASPERITY_NODE} ${web}/build.mjs ${ASPERITY_WEB_MODULES} ${viewer_cpp}
+    DEPENDS ${web}/package.json ${web}/package-lock.json ${web}/build.mjs ${web}/src/viewer.js
+    COMMENT "Bundling the report viewer (web/src/viewer.js with three.js from npm)"
+    VERBATIM)
+else()
+  message(WARNING "node or npm not found: `asperity report` will be unavailable "
+                  "(scripts/install-deps installs them)")
+  file(WRITE ${viewer_cpp}
+       "#include <cstddef>\nnamespace asperity::detail {\n"
+       "extern const char kReportViewerScript[];\nextern const std::size_t kReportViewerScriptSize;\n"
+       "extern const char kReportViewerThreeVersion[];\n"
+       "const char kReportViewerScript[] = \"\";\nconst std::size_t kReportViewerScriptSize = 0;\n"
+       "const char kReportViewerThreeVersion[] = \"\";\n}\n")
+endif()
+target_sources(asperity_render PRIVATE ${viewer_cpp})
 # meshoptimizer: the simplifier of the simplification experiment and the rival codecs of the
 # compression experiment.
 find_package(meshoptimizer REQUIRED)

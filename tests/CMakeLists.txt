@@ -1,9 +1,10 @@
 # One GoogleTest binary, one <module>_test.cpp per module; procedural shapes in shapes.cpp.
 find_package(GTest REQUIRED)
+find_package(ZLIB REQUIRED)  # report_test decodes the pages
 include(GoogleTest)
 file(GLOB ASPERITY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(asperity_tests ${ASPERITY_TEST_SOURCES})
-target_link_libraries(asperity_tests PRIVATE asperity GTest::gtest GTest::gtest_main)
+target_link_libraries(asperity_tests PRIVATE asperity GTest::gtest GTest::gtest_main ZLIB::ZLIB)
 target_include_directories(asperity_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                                   ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(
@@ -14,3 +15,13 @@ asperity_set_warnings(asperity_tests)
 gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # The layering rule of docs/design.md: no include points to a layer above its own.
 add_test(NAME Layers.NoUpwardInclude COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layers)
+# The report page in a real browser: headless Chromium (software WebGL) opens the page from
+# disk, driven by playwright-core from the viewer's node_modules (web/test/report_test.mjs).
+# Skipped (exit 77) without Chromium, except under CI=true where that is a failure.
+if(ASPERITY_NODE AND ASPERITY_NPM)
+  add_test(NAME Report.OpensInChromium
+           COMMAND ${ASPERITY_NODE} ${PROJECT_SOURCE_DIR}/web/test/report_test.mjs
+                   $<TARGET_FILE:asperity_cli> ${CMAKE_CURRENT_BINARY_DIR}/report-browser)
+  set_tests_properties(Report.OpensInChromium PROPERTIES
+    ENVIRONMENT "ASPERITY_WEB_MODULES=${ASPERITY_WEB_MODULES}" SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

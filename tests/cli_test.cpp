@@ -12,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "asperity/io/mesh_io.h"
+#include "asperity/roughness/roughness.h"
 #include "cli_runner.h"
 #include "shapes.h"
 
@@ -248,6 +250,110 @@ TEST_F(Cli, CurvatureAndInfo) {
 }
 
 // Malformed, truncated and random files: exit code 2 with one line, no output left behind.
+// --scale auto: eps from suggest_scale, reported in the JSON with scale_auto; the default's
+// below-ring warning names it with its value; info prints h and the same value; passing the
+// printed value back gives the same map.
+TEST_F(Cli, ScaleAutoReportedAndSuggested) {
+  TriMesh coarse = shapes::geodesic_sphere(3, 1.0);
+  shapes::jitter(coarse, 0.02, 4);
+  write_mesh(path("coarse.off"), coarse);
+  const ScaleSuggestion s = suggest_scale(coarse);
+  char value[32];
+  std::snprintf(value, sizeof value, "%.3g", s.scale);
+  ASSERT_GT(s.mean_edge, 0.02);  // the default eps = 0.01 is below one ring here
+  EXPECT_GE(s.scale, s.ring_radius);
+  EXPECT_EQ(std::stod(value), s.scale);
+
+  Result r = run("roughness " + path("coarse.off") + " -o " + path("d.ply"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("--scale auto (" + std::string(value) + " here)"), std::string::npos)
+      << r.out;
+
+  r = run("roughness " + path("coarse.off") + " -o " + path("a.ply") + " --scale auto --csv " +
+          path("a.csv") + " --json " + path("a.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string json = slurp(path("a.json"));
+  EXPECT_NE(json.find("\"scale\": " + std::string(value)), std::string::npos) << json;
+  EXPECT_NE(json.find("\"scale_auto\": 1"), std::string::npos) << json;
+  r = run("roughness " + path("coarse.off") + " -o " + path("b.ply") + " --scale " + value +
+          " --csv " + path("b.csv") + " --json " + path("b.json") + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(slurp(path("a.csv")), slurp(path("b.csv")));
+  EXPECT_EQ(slurp(path("b.json")).find("scale_auto"), std::string::npos);
+
+  r = run("info " + path("coarse.off") + " --json " + path("i.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("mean edge length h"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("suggested scale       " + std::string(value)), std::string::npos) << r.out;
+  EXPECT_NE(slurp(path("i.json")).find("\"suggested_scale\": " + std::string(value)),
+            std::string::npos);
+  EXPECT_EQ(run("roughness " + path("coarse.off") + " -o " + path("c.ply") + " --scale autox").code,
+            2);
+}
+
+// Issue 12 §3 through the CLI: exit 2 with one line and no output for a count the file cannot
+// hold, an overflowing bounding box, a watermark of a sphere at 1e308, a stream beyond
+// --max-vertices; a coordinate beyond the float range comes back exactly from the PLY.
+TEST_F(Cli, ExtremeInputsExitTwoOrKeepEveryDigit) {
+  std::ofstream(path("counts.off")) << "OFF\n3 2305843009213693952 0\n";
+  std::ofstream(path("wide.obj")) << "v -1e308 0 0\nv 1e308 0 0\nv 0 1 0\nf 1 2 3\n";
+  TriMesh huge = shapes::geodesic_sphere(4, 1e308);
+  write_mesh(path("huge.off"), huge);
+  struct Case {
+    std::string args, needle;
+  };
+  const Case cases[] = {
+      {"info " + path("counts.off"), "2305843009213693952"},
+      {"roughness " + path("counts.off") + " -o " + path("x.ply"), "bytes"},
+      {"roughness " + path("wide.obj") + " -o " + path("x.ply"), "vertex 0"},
+      {"watermark embed " + path("huge.off") + " -o " + path("x.off") + " --key 3 --json " +
+           path("x.json"),
+       "double range"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.args << ": " << r.out;
+    EXPECT_NE(r.out.find(c.needle), std::string::npos) << c.args << ": " << r.out;
+    EXPECT_FALSE(fs::exists(path("x.ply")) || fs::exists(path("x.off")) ||
+                 fs::exists(path("x.json")))
+        << c.args;
+  }
+
+  ASSERT_EQ(run("compress " + path("sphere.off") + " -o " + path("s.asp") + " --quiet").code, 0);
+  Result r = run("decompress " + path("s.asp") + " -o " + path("s.ply") + " --max-vertices 100");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--max-vertices"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(path("s.ply")));
+  EXPECT_NE(run("decompress --help").out.find("--max-vertices N"), std::string::npos);
+  r = run("decompress " + path("s.asp") + " -o " + path("s.ply") + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(slurp(path("s.ply")).find("property double x"), std::string::npos);
+
+  // A clean sphere far from L = 1: watermark embed (MSDM2, the RMS) computes in range and
+  // writes finite numbers.
+  for (const double scale : {1e300, 1e-300}) {
+    TriMesh m = shapes::geodesic_sphere(4, scale);
+    write_mesh(path("far_sphere.off"), m);
+    r = run("watermark embed " + path("far_sphere.off") + " -o " + path("wm.off") +
+            " --key 3 --quiet --json " + path("wm.json"));
+    ASSERT_EQ(r.code, 0) << scale << ": " << r.out;
+    const std::string json = slurp(path("wm.json"));
+    for (const char* key : {"\"rms_displacement\": ", "\"msdm2\": "}) {
+      const size_t at = json.find(key);
+      ASSERT_NE(at, std::string::npos) << key;
+      EXPECT_NE(json.compare(at + std::strlen(key), 4, "null"), 0) << scale << ": " << json;
+    }
+    EXPECT_TRUE(read_mesh(path("wm.off")).V.allFinite()) << scale;
+  }
+
+  std::ofstream(path("far.obj")) << "v 3.67 1e150 -1.45\nv 1000000.001 2 3\nv 0 0 1\n"
+                                    "v 1 1 1\nf 1 2 3\nf 2 4 3\n";
+  r = run("roughness " + path("far.obj") + " -o " + path("far.ply") + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(read_mesh(path("far.ply")).V, read_mesh(path("far.obj")).V);
+}
+
 TEST_F(Cli, BrokenFilesExitTwo) {
   {
     std::ofstream f(path("garbage.ply"), std::ios::binary);

@@ -5,7 +5,11 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <chrono>
 #include <cmath>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "asperity/codec/codec.h"
@@ -171,6 +175,72 @@ TEST(Codec, ForgedCountsFailWithoutHugeAllocations) {
     put(forged, 52, faces);
     put(forged, 48, faces / 2 + 2);
     EXPECT_THROW(decode_mesh(forged, {.verify_checksum = false}), FormatError) << faces;
+  }
+}
+
+// The decompression bomb of issue 12: a forged 16 KB stream (real header, zero payload)
+// declaring 2^26 vertices and faces. Zero connectivity bytes decode as one cheap "new vertex"
+// operation after another, so before the bound the decoder built tens of millions of faces
+// (3.3 GB, over a minute). Each vertex costs its geometry stream >= 0.0034 bits, so 8 KB of
+// geometry cannot carry 2^26 of them: refused before anything is decoded.
+TEST(Codec, ForgedVertexCountBeyondTheGeometryStreamIsRefusedAtOnce) {
+  const auto real = encode_mesh(geodesic_sphere(2), {});
+  auto put = [](std::vector<uint8_t>& b, uint32_t v) {
+    for (int i = 0; i < 4; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
+  };
+  // Static stream: the counts start at byte 48 (docs/bitstream.md).
+  std::vector<uint8_t> forged(real.begin(), real.begin() + 48);
+  const uint32_t len = 8192;
+  for (const uint32_t v : {1u << 26, 1u << 26, 0u, 1u, len, 0u, len}) put(forged, v);
+  forged.resize(forged.size() + 2 * len + 4, 0);
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    decode_mesh(forged, {.verify_checksum = false, .max_vertices = 0});
+    ADD_FAILURE() << "decoded";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("geometry stream can encode"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+}
+
+// DecodeOptions::max_vertices (the CLI's --max-vertices): refused before decoding; 0 lifts it.
+TEST(Codec, MaxVerticesCeiling) {
+  const TriMesh m = geodesic_sphere(4);
+  const auto bytes = encode_mesh(m, {});
+  EXPECT_GT(DecodeOptions{}.max_vertices, 1'000'000);
+  EXPECT_EQ(decode_mesh(bytes).V.rows(), m.V.rows());
+  EXPECT_EQ(decode_mesh(bytes, {.max_vertices = 0}).V.rows(), m.V.rows());
+  EXPECT_EQ(decode_mesh(bytes, {.max_vertices = m.V.rows()}).V.rows(), m.V.rows());
+  try {
+    decode_mesh(bytes, {.max_vertices = m.V.rows() - 1});
+    ADD_FAILURE() << "decoded";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("limit of " + std::to_string(m.V.rows() - 1)),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Forged origin and L, each finite, whose grid points overflow: refused, never inf or NaN.
+TEST(Codec, ForgedGridNeverDecodesToNonFinite) {
+  const auto bytes = encode_mesh(geodesic_sphere(3), {});
+  auto put_f64 = [](std::vector<uint8_t>& b, size_t at, double x) {
+    const auto bits = std::bit_cast<uint64_t>(x);
+    for (int i = 0; i < 8; ++i)
+      b[at + static_cast<size_t>(i)] = static_cast<uint8_t>(bits >> (8 * i));
+  };
+  // Static stream: origin at bytes 16, 24, 32, L at 40.
+  for (const auto& [origin, L] :
+       {std::pair{1.7e308, 1.7e308}, std::pair{-1.7e308, 1e308}, std::pair{0.0, 1.79e308}}) {
+    auto forged = bytes;
+    for (int k = 0; k < 3; ++k) put_f64(forged, 16 + 8 * static_cast<size_t>(k), origin);
+    put_f64(forged, 40, L);
+    try {
+      const TriMesh out = decode_mesh(forged, {.verify_checksum = false});
+      EXPECT_TRUE(out.V.allFinite()) << origin << " " << L;
+    } catch (const FormatError&) {
+    }
   }
 }
 

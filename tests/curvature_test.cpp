@@ -92,6 +92,27 @@ TEST(Curvature, ScalingAndRigidMotion) {
   }
 }
 
+// Far from L = 1 (squared lengths overflow beyond 1e154, underflow below 1e-154) the tensor is
+// computed on the mesh scaled by a power of two: scaling the input by 2^k scales the
+// curvatures by 2^-k exactly, for k = +-600 as for k = 3.
+TEST(Curvature, ExtremeScalesArePowersOfTwoExact) {
+  TriMesh mesh = shapes::geodesic_sphere(6, 1.0);
+  shapes::jitter(mesh, 0.01, 3);
+  const double rho = 0.4;
+  const Curvature base = curvature_at(mesh, rho);
+  for (const int k : {600, -600, 3, -900}) {
+    TriMesh scaled = mesh;
+    scaled.V *= std::ldexp(1.0, k);
+    const Curvature c = curvature_at(scaled, std::ldexp(rho, k));
+    ASSERT_TRUE(c.k_max.allFinite()) << k;
+    EXPECT_EQ(c.radius, std::ldexp(rho, k)) << k;
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+      EXPECT_EQ(std::ldexp(c.k_max[v], k), base.k_max[v]) << k << " vertex " << v;
+      EXPECT_EQ(std::ldexp(c.k_min[v], k), base.k_min[v]) << k << " vertex " << v;
+    }
+  }
+}
+
 // Reversing every face's orientation flips the signed dihedral angles: k_max (an absolute
 // value) and k_min (signed relative to k_max) stay the same.
 TEST(Curvature, OrientationFlipKeepsValues) {

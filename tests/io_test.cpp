@@ -172,15 +172,33 @@ TEST_F(IoRoundTrip, AsciiPlyIsExact) {
   EXPECT_EQ(back.F, mesh_.F);
 }
 
-TEST_F(IoRoundTrip, BinaryPlyKeepsFloatPrecision) {
+// Binary PLY positions keep the input's precision: double for a double mesh (computed, or
+// read from text), float only for a float source whose values are all still floats.
+TEST_F(IoRoundTrip, BinaryPlyKeepsInputPrecision) {
   const std::string path = dir_.file("m.ply");
   write_mesh(path, mesh_);
   const std::string bytes = read_bytes(path);
   EXPECT_EQ(bytes.rfind("ply\nformat binary_little_endian 1.0\ncomment written by asperity\n", 0),
             0u);
+  EXPECT_NE(bytes.find("property double x\nproperty double y\nproperty double z\n"),
+            std::string::npos);
   const TriMesh back = read_mesh(path);
-  EXPECT_EQ(back.V, float_rounded(mesh_.V));
+  EXPECT_EQ(back.V, mesh_.V);
   EXPECT_EQ(back.F, mesh_.F);
+  EXPECT_EQ(back.precision, PositionPrecision::Double);
+
+  TriMesh floats = mesh_;
+  floats.V = float_rounded(mesh_.V);
+  floats.precision = PositionPrecision::Float;
+  write_mesh(path, floats);
+  EXPECT_NE(read_bytes(path).find("property float x\n"), std::string::npos);
+  const TriMesh back_float = read_mesh(path);
+  EXPECT_EQ(back_float.V, floats.V);
+  EXPECT_EQ(back_float.precision, PositionPrecision::Float);
+  // A Float tag on values that are not floats (a mesh moved by an algorithm) still gives double.
+  floats.V(3, 1) += 1e-12;
+  write_mesh(path, floats);
+  EXPECT_EQ(read_mesh(path).V, floats.V);
 }
 
 TEST_F(IoRoundTrip, StlRestoresSharedVertices) {
@@ -199,18 +217,30 @@ TEST_F(IoRoundTrip, StlRestoresSharedVertices) {
   EXPECT_EQ(back.F.row(0), Eigen::RowVector3i(0, 1, 2));
 }
 
-TEST_F(IoRoundTrip, NonFiniteCoordinatesSurviveText) {
-  mesh_.V(0, 0) = std::numeric_limits<double>::infinity();
-  mesh_.V(1, 1) = -std::numeric_limits<double>::infinity();
-  mesh_.V(2, 2) = std::numeric_limits<double>::quiet_NaN();
+// Readers keep inf and nan for require_valid to refuse; writers refuse them (a computed value
+// that is not finite is never written).
+TEST_F(IoRoundTrip, NonFiniteCoordinatesReadKeptWriteRefused) {
+  write_bytes(dir_.file("n.off"), "OFF\n4 1 0\ninf 0 0\n0 -inf 0\n0 0 nan\n1 2 3\n3 0 1 2\n");
+  write_bytes(dir_.file("n.obj"), "v inf 0 0\nv 0 -inf 0\nv 0 0 nan\nv 1 2 3\nf 1 2 3\n");
   for (const char* name : {"n.off", "n.obj"}) {
-    write_mesh(dir_.file(name), mesh_);
     const TriMesh back = read_mesh(dir_.file(name));
     EXPECT_EQ(back.V(0, 0), std::numeric_limits<double>::infinity()) << name;
     EXPECT_EQ(back.V(1, 1), -std::numeric_limits<double>::infinity()) << name;
     EXPECT_TRUE(std::isnan(back.V(2, 2))) << name;
-    EXPECT_EQ(back.V(3, 0), mesh_.V(3, 0)) << name;
+    EXPECT_EQ(back.V(3, 0), 1.0) << name;
   }
+  mesh_.V(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  const auto before = dir_.entries();
+  for (const char* name : {"w.off", "w.obj", "w.ply", "w.stl"}) {
+    try {
+      write_mesh(dir_.file(name), mesh_);
+      ADD_FAILURE() << name << ": written";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("vertex 2"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(write_ply(dir_.file("w.ply"), mesh_, {}), InvalidInput);
+  EXPECT_EQ(dir_.entries(), before);
 }
 
 TEST_F(IoRoundTrip, WritePlyFieldsAndColours) {
@@ -227,27 +257,104 @@ TEST_F(IoRoundTrip, WritePlyFieldsAndColours) {
   write_ply(path, mesh_, fields, colors);
 
   const TriMesh back = read_mesh(path);
-  EXPECT_EQ(back.V, float_rounded(mesh_.V));
+  EXPECT_EQ(back.V, mesh_.V);
   EXPECT_EQ(back.F, mesh_.F);
 
   const std::string bytes = read_bytes(path);
   const std::string expected_header =
       "ply\nformat binary_little_endian 1.0\ncomment written by asperity\nelement vertex 18\n"
-      "property float x\nproperty float y\nproperty float z\nproperty float roughness\n"
+      "property double x\nproperty double y\nproperty double z\nproperty float roughness\n"
       "property float curvature\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
       "element face 32\nproperty list uchar int vertex_indices\nend_header\n";
   ASSERT_EQ(bytes.substr(0, expected_header.size()), expected_header);
-  // Record of vertex 5: 5 floats then 3 bytes.
-  const char* record = bytes.data() + expected_header.size() + 5 * (5 * 4 + 3);
+  // Record of vertex 5: 3 doubles, 2 floats, then 3 bytes.
+  const char* record = bytes.data() + expected_header.size() + 5 * (3 * 8 + 2 * 4 + 3);
   float value;
-  std::memcpy(&value, record + 12, 4);
+  std::memcpy(&value, record + 24, 4);
   EXPECT_EQ(value, static_cast<float>(roughness[5]));
-  std::memcpy(&value, record + 16, 4);
+  std::memcpy(&value, record + 28, 4);
   EXPECT_EQ(value, static_cast<float>(curvature[5]));
-  EXPECT_EQ(static_cast<uint8_t>(record[20]), 5);
-  EXPECT_EQ(static_cast<uint8_t>(record[21]), 250);
-  EXPECT_EQ(static_cast<uint8_t>(record[22]), 7);
-  EXPECT_EQ(bytes.size(), expected_header.size() + n * 23 + 32 * 13);
+  EXPECT_EQ(static_cast<uint8_t>(record[32]), 5);
+  EXPECT_EQ(static_cast<uint8_t>(record[33]), 250);
+  EXPECT_EQ(static_cast<uint8_t>(record[34]), 7);
+  EXPECT_EQ(bytes.size(), expected_header.size() + n * 35 + 32 * 13);
+}
+
+// "Nothing lost" for the geometry: a text coordinate beyond the float range (1e150) and a
+// georeferenced one (1e6 m with millimetres) come back exactly from the PLY output; float
+// sources (binary STL, float PLY) stay float.
+TEST(IoPrecision, OutputPositionsInTheInputPrecision) {
+  TempDir dir;
+  write_bytes(dir.file("big.obj"),
+              "v 3.67 1e150 -1.45\nv 1000000.001 2 3\nv 0 0 1234567.891\nf 1 2 3\n");
+  write_bytes(dir.file("big.off"),
+              "OFF\n3 1 0\n3.67 1e150 -1.45\n1000000.001 2 3\n0 0 1.5\n3 0 1 2\n");
+  for (const char* name : {"big.obj", "big.off"}) {
+    const TriMesh in = read_mesh(dir.file(name));
+    EXPECT_EQ(in.precision, PositionPrecision::Double) << name;
+    const std::vector<double> values(3, 0.5);
+    const ScalarField fields[] = {{"roughness", values}};
+    write_ply(dir.file("out.ply"), in, fields);
+    const TriMesh back = read_mesh(dir.file("out.ply"));
+    EXPECT_EQ(back.V, in.V) << name;
+    EXPECT_TRUE(back.V.allFinite()) << name;
+    EXPECT_EQ(back.V(1, 0), 1000000.001) << name;
+  }
+  // ASCII PLY is text: double. Binary PLY with double coordinates: double.
+  write_bytes(dir.file("a.ply"),
+              "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+              "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+              "end_header\n1000000.001 0 0\n0 1 0\n0 0 1\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(dir.file("a.ply")).precision, PositionPrecision::Double);
+  ByteWriter body(false);
+  for (const double x : {1000000.001, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}) body.put(x);
+  body.put(uint8_t{3}).put(int32_t{0}).put(int32_t{1}).put(int32_t{2});
+  write_bytes(dir.file("d.ply"),
+              "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
+              "property double y\nproperty double z\nelement face 1\n"
+              "property list uchar int vertex_indices\nend_header\n" +
+                  body.str());
+  const TriMesh d = read_mesh(dir.file("d.ply"));
+  EXPECT_EQ(d.precision, PositionPrecision::Double);
+  write_mesh(dir.file("d2.ply"), d);
+  EXPECT_EQ(read_mesh(dir.file("d2.ply")).V(0, 0), 1000000.001);
+  // Float sources write float positions, bit for bit the same values.
+  TriMesh tri;
+  tri.V.resize(3, 3);
+  tri.V << 0.1, 0.2, 0.3, 1.7, 0, 0, 0, 2.9, 0;
+  tri.F.resize(1, 3);
+  tri.F << 0, 1, 2;
+  write_mesh(dir.file("t.stl"), tri);
+  const TriMesh stl = read_mesh(dir.file("t.stl"));
+  EXPECT_EQ(stl.precision, PositionPrecision::Float);
+  write_mesh(dir.file("t.ply"), stl);
+  EXPECT_NE(read_bytes(dir.file("t.ply")).find("property float x\n"), std::string::npos);
+  const TriMesh from_ply = read_mesh(dir.file("t.ply"));
+  EXPECT_EQ(from_ply.V, stl.V);
+  EXPECT_EQ(from_ply.precision, PositionPrecision::Float);
+}
+
+// Fields: non-finite values are refused (nothing written); finite values beyond the float
+// range are stored as double properties rather than turned into inf.
+TEST(IoPrecision, FieldsNeverWriteNonFinite) {
+  TempDir dir;
+  TriMesh tri;
+  tri.V.resize(3, 3);
+  tri.V << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  tri.F.resize(1, 3);
+  tri.F << 0, 1, 2;
+  const std::vector<double> bad = {0, std::numeric_limits<double>::quiet_NaN(), 1};
+  const ScalarField bad_fields[] = {{"kmax", bad}};
+  EXPECT_THROW(write_ply(dir.file("f.ply"), tri, bad_fields), InvalidInput);
+  EXPECT_THROW(write_csv(dir.file("f.csv"), bad_fields), InvalidInput);
+  EXPECT_TRUE(dir.entries().empty());
+  const std::vector<double> huge = {1e300, -2e250, 3};
+  const ScalarField huge_fields[] = {{"kmax", huge}};
+  write_ply(dir.file("h.ply"), tri, huge_fields);
+  EXPECT_NE(read_bytes(dir.file("h.ply")).find("property double kmax\n"), std::string::npos);
+  const MeshWithFields back = read_mesh_with_fields(dir.file("h.ply"));
+  ASSERT_EQ(back.fields.size(), 1u);
+  EXPECT_EQ(back.fields[0].values, huge);
 }
 
 TEST_F(IoRoundTrip, WritersRefuseBadInput) {
@@ -557,6 +664,26 @@ TEST(IoRobustness, HugeDeclaredCountsFailFast) {
       }
     }
   }
+  // OFF counts whose byte estimate passes 2^64 (nf * 8 wrapped to 0 before): refused up front
+  // with the count and the file size, never an allocation.
+  for (const std::string content :
+       {"OFF\n3 2305843009213693952 0\n", "OFF\n0 9223372036854775807 0\n",
+        "OFF\n9223372036854775807 1 0\n", "OFF\n3074457345618258603 0 0\n0 0 0\n"}) {
+    write_bytes(dir.file("wrap.off"), content);
+    try {
+      read_mesh(dir.file("wrap.off"));
+      ADD_FAILURE() << content << ": no exception";
+    } catch (const FormatError& e) {
+      const std::string what = e.what();
+      const std::string counts = content.substr(4, content.find(' ', 4) - 4);
+      EXPECT_NE(what.find(counts), std::string::npos) << what;
+      EXPECT_NE(what.find("the file of " + std::to_string(content.size()) + " bytes"),
+                std::string::npos)
+          << what;
+    } catch (const std::bad_alloc&) {
+      ADD_FAILURE() << content << ": tried to allocate";
+    }
+  }
   // A property-less element with an absurd count has nothing to read and must not loop.
   write_bytes(dir.file("empty_element.ply"),
               "ply\nformat binary_little_endian 1.0\nelement nothing 18446744073709551615\n"
@@ -630,7 +757,8 @@ TEST(IoErrors, OffMessages) {
       format_error_of(dir, "e.off", "OFF\n3 2 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n3 0 1 2\n"),
       p + ":6: truncated (expected 2 faces, got 1)");
   EXPECT_EQ(format_error_of(dir, "e.off", "OFF\n3 2 0\n0 0 0\n"),
-            p + ":2: truncated (header declares 3 vertices and 2 faces, only 6 bytes follow)");
+            p + ":2: truncated (header declares 3 vertices and 2 faces, only 6 bytes follow; "
+                "the file of 16 bytes cannot hold them)");
   EXPECT_EQ(format_error_of(dir, "e.off", "PLY\n"), p + ":1: not an OFF file (first word 'PLY')");
   EXPECT_EQ(format_error_of(dir, "e.off", "4OFF\n1 0 0\n0 0 0 1\n"),
             p + ":1: '4OFF' (other than 3-D vertices) is not supported");

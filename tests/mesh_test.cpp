@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <string>
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
@@ -97,6 +98,42 @@ TEST(RequireValid, RefusesBadMeshes) {
   TriMesh point = make({{1, 1, 1}, {1, 1, 1}, {1, 1, 1}}, {{0, 1, 2}});
   EXPECT_THROW(require_valid(point), InvalidInput);
   EXPECT_NO_THROW(require_valid(make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}})));
+}
+
+// Coordinates whose bounding box overflows (L = inf) are refused with the two vertices that
+// span it; so is a box too small to normalise (subnormal L).
+TEST(RequireValid, RefusesOverflowingAndSubnormalBoxes) {
+  const TriMesh wide = make({{0, 0, 0}, {-1e308, 1, 0}, {1e308, 0, 1}}, {{0, 1, 2}});
+  try {
+    require_valid(wide);
+    ADD_FAILURE() << "accepted";
+  } catch (const InvalidInput& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("vertex 1"), std::string::npos) << what;
+    EXPECT_NE(what.find("vertex 2"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW(require_valid(make({{0, 0, 0}, {-1e307, 1, 0}, {1e307, 0, 1}}, {{0, 1, 2}})));
+  EXPECT_THROW(require_valid(make({{0, 0, 0}, {4e-320, 0, 0}, {0, 4e-320, 0}}, {{0, 1, 2}})),
+               InvalidInput);
+}
+
+// Degeneracy is relative to L: a clean sphere scaled to 1e300, 1e-300 or 1e-160 (where areas
+// overflow or underflow in absolute units) gives the report of the unit sphere.
+TEST(MeshReport, ScaleInvariant) {
+  const TriMesh unit = shapes::geodesic_sphere(3);
+  const MeshReport expected = analyze(unit);
+  ASSERT_TRUE(expected.clean());
+  for (const double scale : {1e300, 1e-300, 1e-160, 1e154, 3.0}) {
+    TriMesh m = unit;
+    m.V *= scale;
+    require_valid(m);
+    const MeshReport r = analyze(m);
+    EXPECT_EQ(r.degenerate_faces, 0) << scale;
+    EXPECT_TRUE(r.clean()) << scale << ": " << r.warnings();
+    EXPECT_EQ(r.edges, expected.edges) << scale;
+    EXPECT_EQ(r.components, expected.components) << scale;
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "asperity/core/adjacency.h"
+#include "asperity/core/errors.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -122,6 +123,63 @@ TEST(Smoothing, ZeroIterationsIsIdentity) {
   const SmoothingResult s = smooth(g, {.iterations = 0});
   EXPECT_EQ(s.V, g.V);
   EXPECT_EQ(s.max_displacement, 0.0);
+}
+
+// Feature-preserving smoothing keeps the sharp edges of a clean cube: every prediction of an
+// edge vertex lies on a face plane through it, and the planes across an edge predict the
+// vertices beside it far from where they are. The robust variant rounds the edges.
+TEST(Smoothing, FeaturePreservingKeepsCubeEdges) {
+  const TriMesh box = shapes::cube(16);  // h = L / 16; eps = 0.1 L spans about 1.6 rings
+  const SmoothingResult robust = smooth(box, with(SmoothingVariant::Robust, 0.1));
+  const SmoothingResult feature = smooth(box, with(SmoothingVariant::FeaturePreserving, 0.1));
+  EXPECT_GT(robust.max_displacement, 0.01);
+  EXPECT_LT(feature.max_displacement, robust.max_displacement / 4);
+  // On the edges themselves (two coordinates at the box's side) the difference is largest.
+  double robust_edge = 0, feature_edge = 0;
+  for (Eigen::Index v = 0; v < box.V.rows(); ++v) {
+    if ((box.V.row(v).array().abs() > 0.5 - 1e-12).count() < 2) continue;
+    robust_edge = std::max(robust_edge, (robust.V.row(v) - box.V.row(v)).norm());
+    feature_edge = std::max(feature_edge, (feature.V.row(v) - box.V.row(v)).norm());
+  }
+  EXPECT_LT(feature_edge, robust_edge / 4);
+}
+
+// ...and still smooths noise on a flat part when the window spans more than a ring, but far
+// less than the robust variant (which divides it by more than 4, VertexNoiseShrinks): the
+// tangent planes of noisy edges, seen from eps away, predict p with errors of eps times the
+// normals' tilt (docs/algorithms.md §3.4b).
+TEST(Smoothing, FeaturePreservingSmoothsNoiseOnAPlane) {
+  TriMesh plane = shapes::grid(40);  // z = 0, h = L / 40
+  const double L = 1.0;
+  for (Eigen::Index v = 0; v < plane.V.rows(); ++v) plane.V(v, 2) = 0;
+  shapes::jitter(plane, 0.2 / 40 * L, 3);
+  auto spread = [&](const Positions& V) {
+    double sum = 0;
+    int64_t n = 0;
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      const double x = plane.V(v, 0), y = plane.V(v, 1);
+      if (std::abs(x - 0.5) > 0.35 || std::abs(y - 0.5) > 0.35) continue;  // away from the rim
+      sum += V(v, 2) * V(v, 2);
+      ++n;
+    }
+    return std::sqrt(sum / static_cast<double>(n));
+  };
+  const double before = spread(plane.V);
+  EXPECT_LT(spread(smooth(plane, with(SmoothingVariant::FeaturePreserving, 0.06)).V),
+            0.75 * before);
+}
+
+// Below one ring the variant cannot move anything (docs/algorithms.md §3.4b), and bad
+// influence widths are refused.
+TEST(Smoothing, FeaturePreservingBelowARingAndOptions) {
+  TriMesh sphere = shapes::geodesic_sphere(10, 0.5);
+  shapes::jitter(sphere, 0.004, 5);
+  const double h = shapes::mean_edge(sphere);
+  const SmoothingResult s = smooth(sphere, with(SmoothingVariant::FeaturePreserving, 0.4 * h));
+  EXPECT_LT(s.max_displacement, 1e-12);
+  SmoothingOptions bad = with(SmoothingVariant::FeaturePreserving, 0.05);
+  bad.influence = 0;
+  EXPECT_THROW(smooth(sphere, bad), InvalidInput);
 }
 
 }  // namespace

@@ -31,6 +31,16 @@ struct Fixture {
   Segmentation seg;
   std::unique_ptr<SpectralBasis> basis;
   static constexpr int kCap = 300;
+  static RoughnessOptions roughness_options() {
+    RoughnessOptions ro;
+    ro.scale = 0.05;
+    return ro;
+  }
+  static SegmentationOptions segmentation_options() {
+    SegmentationOptions so;
+    so.max_region_vertices = kCap;
+    return so;
+  }
 };
 
 const Fixture& fixture() {
@@ -41,17 +51,27 @@ const Fixture& fixture() {
         x->mesh, 0.01, shapes::bump_field(0.08, 3),
         [](const Eigen::Vector3d& p) { return p.normalized(); },
         [](const Eigen::Vector3d& p) { return p.z() > 0.0; });
-    RoughnessOptions ro;
-    ro.scale = 0.05;
-    x->roughness = compute_roughness(x->mesh, ro);
-    SegmentationOptions so;
-    so.max_region_vertices = Fixture::kCap;
-    const auto& r = x->roughness.roughness;
-    x->seg = segment_by_roughness(x->mesh, {r.data(), static_cast<size_t>(r.size())}, so);
-    x->basis = std::make_unique<SpectralBasis>(x->mesh, x->seg);
+    WatermarkAnalysis a = analyse_for_watermark(x->mesh, Fixture::roughness_options(),
+                                                Fixture::segmentation_options());
+    x->roughness = std::move(a.roughness);
+    x->seg = std::move(a.segmentation);
+    x->basis = std::move(a.basis);
     return x;
   }();
   return *f;
+}
+
+// The analysis is the three steps it names, with the given options.
+TEST(WatermarkAnalysis, IsRoughnessSegmentationAndBasis) {
+  const Fixture& f = fixture();
+  const Roughness r = compute_roughness(f.mesh, Fixture::roughness_options());
+  EXPECT_EQ(r.roughness, f.roughness.roughness);
+  const Segmentation s =
+      segment_by_roughness(f.mesh, {r.roughness.data(), static_cast<size_t>(r.roughness.size())},
+                           Fixture::segmentation_options());
+  EXPECT_EQ(s.vertex_region, f.seg.vertex_region);
+  ASSERT_NE(f.basis, nullptr);
+  EXPECT_EQ(f.basis->regions(), s.regions());
 }
 
 Eigen::VectorXd uniform(double alpha) {

@@ -3,11 +3,10 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
-#include "asperity/io/colormap.h"
+#include "asperity/experiments/report.h"
 #include "asperity/io/mesh_io.h"
 
 #include <sys/resource.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -102,6 +101,23 @@ std::string Args::output(const std::string& what) const {
   return *o;
 }
 
+std::string Args::output(const std::string& what, const std::string& extension) const {
+  std::string o = output(what);
+  require_extension("output", o, extension);
+  return o;
+}
+
+bool ends_with(const std::string& path, const std::string& suffix) {
+  return path.size() >= suffix.size() &&
+         path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void require_extension(const std::string& what, const std::string& path,
+                       const std::string& extension) {
+  if (!ends_with(path, extension))
+    throw UsageError(what + " '" + path + "' must end in " + extension);
+}
+
 std::optional<double> to_number(std::string_view text) {
   double x = 0;
   const char* end = text.data() + text.size();
@@ -137,55 +153,13 @@ std::string radius_rule_help() {
       {{"radius", num(RoughnessOptions{}.curvature_radius)}});
 }
 
-namespace {
-bool same_file(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
-  return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
-}
-}  // namespace
-
-std::string Outputs::add(const std::string& path) {
-  if (path.empty()) throw UsageError("empty output path");
-  for (const auto& in : inputs_)
-    if (same_file(in, path)) throw UsageError("output '" + path + "' would overwrite an input");
-  for (const auto& [tmp, final_path] : files_)
-    if (same_file(final_path, path)) throw UsageError("output '" + path + "' given twice");
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw UsageError("output '" + path + "' is a directory");
-  const fs::path p(path);
-  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir, ec))
-    throw UsageError("output directory '" + dir.string() + "' does not exist");
-  std::string name = ".";  // built piecewise: GCC 12 warns (-Wrestrict) on "." + string at -O3
-  name += p.filename().string();
-  name += ".asperity-" + std::to_string(getpid());
-  name += p.extension().string();  // writers that choose the format by extension see it
-  const std::string tmp = (dir / name).string();
-  files_.emplace_back(tmp, path);
-  return tmp;
-}
-
-void Outputs::commit() {
-  for (const auto& [tmp, final_path] : files_) {
-    std::error_code ec;
-    fs::rename(tmp, final_path, ec);
-    if (ec) throw IoError("cannot rename to '" + final_path + "': " + ec.message());
-  }
-  committed_ = true;
-}
-
-Outputs::~Outputs() {
-  if (committed_) return;
-  for (const auto& [tmp, final_path] : files_) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-  }
-}
-
 void Progress::operator()(const char* stage, double fraction) {
   if (quiet_ || seconds_since(start_) < 1.0) return;
   std::fprintf(stderr, "asperity: [%3.0f%%] %s\n", 100 * fraction, stage);
+}
+
+void write_json(const std::string& path, const Json& json) {
+  write_text_file(path, json.str() + "\n");
 }
 
 int64_t peak_rss_bytes() {
@@ -213,12 +187,17 @@ Loaded load(const std::string& path, bool quiet) {
   const auto t0 = std::chrono::steady_clock::now();
   in.mesh = read_mesh(path);
   in.read_seconds = seconds_since(t0);
-  require_valid(in.mesh);
-  in.report = analyze(in.mesh);
-  if (!quiet && !in.report.clean())
-    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
-                 in.report.warnings().c_str());
+  in.report = check(path, in.mesh, quiet);
   return in;
+}
+
+MeshReport check(const std::string& path, const TriMesh& mesh, bool quiet) {
+  require_valid(mesh);
+  MeshReport report = analyze(mesh);
+  if (!quiet && !report.clean())
+    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
+                 report.warnings().c_str());
+  return report;
 }
 
 void require_manifold(const std::string& path, const MeshReport& r, const std::string& why) {
@@ -236,7 +215,8 @@ RadiusRule radius_rule(const Args& args) {
   throw UsageError("--radius-rule must be auto or fixed, got '" + rule + "'");
 }
 
-std::string roughness_radius_options(const Args& args, RoughnessOptions& ro) {
+namespace {
+void roughness_radius_options(const Args& args, RoughnessOptions& ro) {
   const auto radius = args.value("--curvature-radius");
   const std::string rule = args.value("--radius-rule").value_or(radius ? "fixed" : "scale");
   if (rule == "scale") {
@@ -253,57 +233,48 @@ std::string roughness_radius_options(const Args& args, RoughnessOptions& ro) {
     throw UsageError("--radius-rule must be scale, auto or fixed, got '" + rule + "'");
   }
   ro.curvature_radius = args.number("--curvature-radius", ro.curvature_radius, 1e-6, 1.0);
-  return rule;
+}
+}  // namespace
+
+void scale_option(const Args& args, RoughnessOptions& o) {
+  o.auto_scale = args.value("--scale") == "auto";
+  if (!o.auto_scale) o.scale = args.number("--scale", o.scale, 1e-6, 0.25);
 }
 
 RoughnessArgs roughness_args(const Args& args, bool smoothing, bool scale) {
   RoughnessArgs r;
   RoughnessOptions& o = r.options;
-  if (scale) o.scale = args.number("--scale", o.scale, 1e-6, 0.25);
-  r.rule = roughness_radius_options(args, o);
-  const std::initializer_list<std::pair<std::string_view, SmoothingVariant>> variants = {
-      {"robust", SmoothingVariant::Robust}, {"literal", SmoothingVariant::Literal}};
+  if (scale) scale_option(args, o);
+  roughness_radius_options(args, o);
   if (smoothing) {
     o.smoothing.iterations = args.integer("--iterations", o.smoothing.iterations, 0, 1000);
     o.smoothing.fix_boundary = args.flag("--fix-boundary");
-    o.smoothing.variant = args.choice("--smoothing", o.smoothing.variant, variants);
+    o.smoothing.variant =
+        args.choice("--smoothing", o.smoothing.variant, smoothing_variant_names());
   }
-  r.smoothing = name_of(o.smoothing.variant, variants);
+  r.rule = experiments::radius_rule_label(o.radius_rule);
+  r.smoothing = experiments::smoothing_variant_label(o.smoothing.variant);
   return r;
 }
 
-void warn_below_ring(const std::string& input, const Roughness& r, double scale, bool quiet) {
+SegmentationOptions segmentation_args(const Args& args, SegmentationOptions so) {
+  so.regions = args.integer("--regions", so.regions, 1, 1000000);
+  so.iterations = args.integer("--iterations", so.iterations, 0, 1000);
+  so.max_region_vertices = args.integer("--max-region", so.max_region_vertices, 100, 100000);
+  return so;
+}
+
+void warn_below_ring(const std::string& input, const Roughness& r, double, bool quiet) {
   if (quiet || !r.windows_below_ring) return;
   std::fprintf(stderr,
                "asperity: warning: %s: mean edge length %.3g L exceeds 2 x scale (%.3g L): the "
-               "windows are smaller than one ring and sharp edges may read as rough; use a larger "
-               "--scale or --radius-rule auto\n",
-               input.c_str(), r.mean_edge, 2 * scale);
+               "windows are smaller than one ring and sharp edges may read as rough; use "
+               "--scale auto (%.3g here) or --radius-rule auto\n",
+               input.c_str(), r.mean_edge, 2 * r.scale, r.suggested_scale);
 }
 
 void apply_threads(const Args& args) {
   set_thread_count(args.integer("--threads", 0, 1, 1024));
-}
-
-Json stats(std::span<const double> x) {
-  Json j;
-  if (x.empty()) return j;
-  double lo = x[0], hi = x[0], sum = 0;
-  int64_t zeros = 0;
-  for (const double v : x) {
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-    sum += v;
-    zeros += v == 0;
-  }
-  j.add("min", lo)
-      .add("max", hi)
-      .add("mean", sum / static_cast<double>(x.size()))
-      .add("median", percentile(x, 50))
-      .add("p90", percentile(x, 90))
-      .add("p99", percentile(x, 99))
-      .add("zero_fraction", static_cast<double>(zeros) / static_cast<double>(x.size()));
-  return j;
 }
 
 OutputDir::OutputDir(const std::string& path) : path_(path) {

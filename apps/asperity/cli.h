@@ -11,11 +11,14 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "asperity/applications/segmentation.h"
 #include "asperity/core/mesh.h"
 #include "asperity/io/json.h"
+#include "asperity/io/output_files.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/roughness.h"
 
@@ -42,11 +45,13 @@ class Args {
   /// them all for anything else).
   template <class E>
   E choice(const std::string& name, E fallback,
-           std::initializer_list<std::pair<std::string_view, E>> names) const;
+           std::type_identity_t<std::span<const std::pair<std::string_view, E>>> names) const;
   /// The one positional INPUT of a command (usage error when there is none or several).
   std::string input() const;
   /// -o / --output FILE; `what` names it in the usage error when it is missing.
   std::string output(const std::string& what = "OUT") const;
+  /// output(what) that must end in `extension` (usage error otherwise).
+  std::string output(const std::string& what, const std::string& extension) const;
 
  private:
   std::vector<std::string> positional_;
@@ -54,22 +59,8 @@ class Args {
   std::map<std::string, bool> flags_;
 };
 
-/// Output files of one run: each is written to a temporary name, and all are renamed into
-/// place together by commit(); anything not committed is removed, so a failed run leaves
-/// nothing behind. Refuses an output that is an input or another output.
-class Outputs {
- public:
-  explicit Outputs(std::vector<std::string> inputs) : inputs_(std::move(inputs)) {}
-  ~Outputs();
-  /// Registers `path` and returns the temporary path to write it to.
-  std::string add(const std::string& path);
-  void commit();
-
- private:
-  std::vector<std::string> inputs_;
-  std::vector<std::pair<std::string, std::string>> files_;  // (temporary, final)
-  bool committed_ = false;
-};
+/// Output files of one run, renamed into place together by commit() (io/output_files.h).
+using Outputs = asperity::OutputFiles;
 
 /// Stage progress on stderr, shown only once a run has lasted about a second.
 class Progress {
@@ -83,10 +74,12 @@ class Progress {
 };
 
 using asperity::Json;  // asperity/io/json.h
+/// Writes `json` and a newline to `path` (a temporary path of Outputs).
+void write_json(const std::string& path, const Json& json);
 
 template <class E>
 E Args::choice(const std::string& name, E fallback,
-               std::initializer_list<std::pair<std::string_view, E>> names) const {
+               std::type_identity_t<std::span<const std::pair<std::string_view, E>>> names) const {
   const auto v = value(name);
   if (!v) return fallback;
   std::string list;
@@ -99,7 +92,8 @@ E Args::choice(const std::string& name, E fallback,
 
 /// The CLI name of an enumerated value (the inverse of Args::choice).
 template <class E>
-std::string name_of(E value, std::initializer_list<std::pair<std::string_view, E>> names) {
+std::string name_of(E value,
+                    std::type_identity_t<std::span<const std::pair<std::string_view, E>>> names) {
   for (const auto& [n, e] : names)
     if (e == value) return std::string(n);
   return "?";
@@ -122,6 +116,12 @@ std::string radius_rule_help();
 /// True when --help or -h is among argv[first..].
 bool wants_help(int argc, char** argv, int first = 2);
 
+/// `path` ends in `suffix` (case-sensitive).
+bool ends_with(const std::string& path, const std::string& suffix);
+/// A usage error unless `path` ends in `extension`: "WHAT 'PATH' must end in EXT".
+void require_extension(const std::string& what, const std::string& path,
+                       const std::string& extension);
+
 /// A read, checked mesh with its topology report and read time.
 struct Loaded {
   TriMesh mesh;
@@ -132,6 +132,8 @@ struct Loaded {
 /// Reads and checks a mesh (throws InvalidInput / FormatError / IoError); prints the
 /// one-line warning of MeshReport::warnings() unless quiet.
 Loaded load(const std::string& path, bool quiet);
+/// The checks and the warning of load() for a mesh read otherwise (with its fields).
+MeshReport check(const std::string& path, const TriMesh& mesh, bool quiet);
 
 /// Refuses a mesh with non-manifold edges or vertices (`why` ends the message).
 void require_manifold(const std::string& path, const MeshReport& report, const std::string& why);
@@ -139,16 +141,12 @@ void require_manifold(const std::string& path, const MeshReport& report, const s
 /// --radius-rule auto|fixed (the curvature command; no scale there).
 RadiusRule radius_rule(const Args& args);
 
-/// The lavoue2009 curvature radius of --radius-rule scale|auto|fixed and --curvature-radius R
-/// into ro. scale (rho = eps/2) is the default; an explicit --curvature-radius without
-/// --radius-rule means fixed; --curvature-radius with --radius-rule scale is a usage error.
-/// Returns the rule's CLI name.
-std::string roughness_radius_options(const Args& args, RoughnessOptions& ro);
-
 /// The lavoue2009 options of every command that computes a roughness map: --scale,
 /// --radius-rule, --curvature-radius, --smoothing, --iterations, --fix-boundary (the last
 /// three only when `smoothing`; --scale only when `scale`), with the defaults of
-/// RoughnessOptions.
+/// RoughnessOptions. The curvature radius: --radius-rule scale (rho = eps/2) is the default;
+/// an explicit --curvature-radius without --radius-rule means fixed; --curvature-radius with
+/// --radius-rule scale is a usage error.
 struct RoughnessArgs {
   RoughnessOptions options;
   std::string rule;       ///< CLI name of the radius rule
@@ -156,14 +154,19 @@ struct RoughnessArgs {
 };
 RoughnessArgs roughness_args(const Args& args, bool smoothing = true, bool scale = true);
 
-/// Prints the one-line stderr warning of Roughness::windows_below_ring (unless quiet).
+/// --scale EPS|auto into o.scale / o.auto_scale (auto: suggest_scale of the mesh).
+void scale_option(const Args& args, RoughnessOptions& o);
+
+/// --regions, --iterations, --max-region of the segmentation (segment, watermark, the
+/// watermark experiment), over `base`.
+SegmentationOptions segmentation_args(const Args& args, SegmentationOptions base = {});
+
+/// Prints the one-line stderr warning of Roughness::windows_below_ring (unless quiet), with
+/// the --scale auto value; the scale printed is Roughness::scale (the argument is unused).
 void warn_below_ring(const std::string& input, const Roughness& r, double scale, bool quiet);
 
 /// --threads N (1-1024; absent: all cores).
 void apply_threads(const Args& args);
-
-/// min, max, mean, median, p90, p99 and zero_fraction of a field.
-Json stats(std::span<const double> values);
 
 inline std::span<const double> span_of(const Eigen::VectorXd& v) {
   return {v.data(), static_cast<size_t>(v.size())};

@@ -19,7 +19,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/core/threads.h"
-#include "asperity/core/toolkit.h"
+#include "asperity/experiments/result_json.h"
 #include "asperity/io/mesh_io.h"
 #include "cli.h"
 #include "commands.h"
@@ -29,13 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-const std::initializer_list<std::pair<std::string_view, QuantizationMode>> kModes = {
-    {"static", QuantizationMode::Static},
-    {"two-level", QuantizationMode::TwoLevel},
-    {"continuous", QuantizationMode::Continuous}};
-const std::initializer_list<std::pair<std::string_view, Predictor>> kPredictors = {
-    {"parallelogram", Predictor::Parallelogram}, {"previous", Predictor::Previous}};
 
 std::string compress_help() {
   const CodecOptions d;
@@ -72,33 +65,34 @@ options:
   --quiet                   no summary, progress or warnings
 )",
                    {{"bits", num(d.bits)},
-                    {"mode", name_of(d.mode, kModes)},
+                    {"mode", mode_name(d.mode)},
                     {"rough", num(d.rough_bits)},
                     {"scale", num(d.scale)},
-                    {"predictor", name_of(d.predictor, kPredictors)},
+                    {"predictor", predictor_name(d.predictor)},
                     {"beta", num(d.mrf_beta)},
                     {"gamma", num(d.masking_exponent)}});
 }
 
-const char* kDecompressHelp =
-    R"(usage: asperity decompress IN.asp -o OUT.ply|OUT.off|OUT.obj [options]
+std::string decompress_help() {
+  return help_text(R"(usage: asperity decompress IN.asp -o OUT.ply|OUT.off|OUT.obj [options]
 
 Decodes a stream written by asperity compress. A malformed, truncated or corrupt stream is
 refused with a one-line error (exit code 2) and no output is written.
 
 options:
-  -o, --output FILE         output mesh (.ply binary float, .off or .obj) (required)
+  -o, --output FILE         output mesh (.ply binary with double positions, .off or .obj)
+                            (required)
+  --max-vertices N          refuse a stream that declares more than N vertices or more
+                            than 2N + 65536 faces, before decoding (decoding costs about
+                            130 bytes per vertex) [default {max}, 1-2^28]
   --json FILE               vertices, faces, bytes, timings
   --quiet                   no summary on stdout
-)";
+)",
+                   {{"max", std::to_string(DecodeOptions{}.max_vertices)}});
+}
 
 // ---------------------------------------------------------------------------------------
 // Small helpers
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 std::string read_binary(const std::string& path) {
   std::error_code ec;
@@ -117,7 +111,7 @@ std::span<const uint8_t> as_bytes(const std::string& s) {
 CodecOptions compress_options(const Args& args) {
   CodecOptions o;
   o.bits = args.integer("--bits", o.bits, 4, 20);
-  o.mode = args.choice("--mode", o.mode, kModes);
+  o.mode = args.choice("--mode", o.mode, mode_names());
   if (args.value("--rough-bits")) {
     o.rough_bits = args.integer("--rough-bits", o.rough_bits, 2, 24);
     if (o.rough_bits > o.bits)
@@ -126,7 +120,7 @@ CodecOptions compress_options(const Args& args) {
   } else {
     o.rough_bits = std::min(o.rough_bits, o.bits);
   }
-  o.predictor = args.choice("--predictor", o.predictor, kPredictors);
+  o.predictor = args.choice("--predictor", o.predictor, predictor_names());
   o.scale = args.number("--scale", o.scale, 1e-6, 0.25);
   o.mrf_beta = args.number("--beta", o.mrf_beta, 0.0, 100.0);
   o.masking_exponent = args.number("--masking-exponent", o.masking_exponent, 1e-6, 4.0);
@@ -150,17 +144,13 @@ int run_compress(int argc, char** argv) {
   CodecOptions opt = compress_options(args);
   apply_threads(args);
   opt.threads = args.integer("--threads", opt.threads, 1, 1024);
-  const std::string out = args.output("OUT.asp");
-  if (!ends_with(out, ".asp")) throw UsageError("output '" + out + "' must end in .asp");
+  const std::string out = args.output("OUT.asp", ".asp");
 
   Outputs outputs({input});
   const std::string tmp_out = outputs.add(out);
-  const auto json = args.value("--json");
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_json = outputs.add(args.value("--json"));
 
   const Loaded in = load(input, quiet);
-  const std::vector<uint8_t> used = referenced_mask(in.mesh);  // bpv counts these
-  const auto referenced = static_cast<int64_t>(std::count(used.begin(), used.end(), 1));
   CodecReport rep;
   const auto t0 = Clock::now();
   const std::vector<uint8_t> bytes = encode_mesh(in.mesh, opt, &rep);
@@ -168,42 +158,11 @@ int run_compress(int argc, char** argv) {
   const auto t1 = Clock::now();
   write_text_file(tmp_out, std::string(bytes.begin(), bytes.end()));
   const double t_write = seconds_since(t1);
-  const auto size = static_cast<int64_t>(bytes.size());
-  const double bpv =
-      referenced > 0 ? 8.0 * static_cast<double>(size) / static_cast<double>(referenced) : 0;
-  if (json) {
+  if (tmp_json) {
     Json j;
     j.add("input", input)
         .add("output", out)
-        .add("vertices", rep.vertices)
-        .add("faces", rep.faces)
-        .add("bytes", size)
-        .add("bytes_connectivity", rep.bytes_connectivity)
-        .add("bytes_geometry", rep.bytes_geometry)
-        .add("bytes_side_info", rep.bytes_side_info)
-        .add("bytes_header", rep.bytes_header)
-        .add("bpv", bpv)
-        .add("mode", name_of(opt.mode, kModes))
-        .add("bits", static_cast<int64_t>(opt.bits))
-        .add("rough_bits", static_cast<int64_t>(opt.rough_bits))
-        .add("predictor", name_of(opt.predictor, kPredictors))
-        .add("scale", opt.scale)
-        .add("beta", opt.mrf_beta)
-        .add("masking_exponent", opt.masking_exponent)
-        .add("max_error", rep.max_error)
-        .add("rms_error", rep.rms_error)
-        .add("error_units", std::string("L"))
-        .add("bbox_side", in.report.bbox.max_side())
-        .add("coarse_vertices", rep.coarse_vertices)
-        .add("input_vertices", rep.input_vertices)
-        .add("input_faces", rep.input_faces)
-        .add("referenced_vertices", referenced)
-        .add("dropped_vertices", rep.dropped_vertices)
-        .add("dropped_faces", rep.dropped_faces)
-        .add("cut_edges", rep.cut_edges)
-        .add("split_vertices", rep.split_vertices)
-        .add("components", rep.components)
-        .add("boundary_loops", rep.boundary_loops)
+        .merge(experiments::to_json(rep, opt, in.report.bbox.max_side()))
         .add("timings_s", Json()
                               .add("encode", t_encode)
                               .add("roughness", rep.seconds_roughness)
@@ -212,7 +171,7 @@ int run_compress(int argc, char** argv) {
                               .add("total", seconds_since(t_start)))
         .add("threads", static_cast<int64_t>(thread_count()))
         .add("version", std::string(ASPERITY_VERSION));
-    write_text_file(tmp_json, j.str() + "\n");
+    write_json(*tmp_json, j);
   }
   outputs.commit();
   if (!quiet) {
@@ -241,22 +200,25 @@ int run_compress(int argc, char** argv) {
       std::fprintf(stderr, "asperity: warning: %s: %s; the decoded mesh has %lld vertices\n",
                    input.c_str(), what.c_str(), static_cast<long long>(rep.vertices));
     }
-    std::string mode = name_of(opt.mode, kModes);
+    std::string mode = mode_name(opt.mode);
     mode += " " + std::to_string(opt.bits);
     if (opt.mode != QuantizationMode::Static) mode += "/" + std::to_string(opt.rough_bits);
     std::printf(
         "%s: %lld vertices, %lld faces -> %s: %lld bytes, %.3f bpv (%s bits), max error %.3g L, "
         "RMS %.3g L, %.3g s\n",
         input.c_str(), static_cast<long long>(rep.vertices), static_cast<long long>(rep.faces),
-        out.c_str(), static_cast<long long>(size), bpv, mode.c_str(), rep.max_error, rep.rms_error,
-        t_encode);
+        out.c_str(), static_cast<long long>(rep.bytes), rep.bits_per_vertex(), mode.c_str(),
+        rep.max_error, rep.rms_error, t_encode);
   }
   return 0;
 }
 
 int run_decompress(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(kDecompressHelp, stdout), 0;
-  const Args args(argc, argv, 2, {"-o", "--output", "--json"}, {"--quiet"});
+  if (wants_help(argc, argv)) return std::fputs(decompress_help().c_str(), stdout), 0;
+  const Args args(argc, argv, 2, {"-o", "--output", "--json", "--max-vertices"}, {"--quiet"});
+  DecodeOptions decode_options;
+  decode_options.max_vertices =
+      args.integer("--max-vertices", static_cast<int>(decode_options.max_vertices), 1, 1 << 28);
   const auto t_start = Clock::now();
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
@@ -267,8 +229,7 @@ int run_decompress(int argc, char** argv) {
     throw UsageError("output '" + out + "' must end in .ply, .off or .obj");
   Outputs outputs({input});
   const std::string tmp_out = outputs.add(out);
-  const auto json = args.value("--json");
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_json = outputs.add(args.value("--json"));
 
   const auto t0 = Clock::now();
   const std::string bytes = read_binary(input);
@@ -276,7 +237,7 @@ int run_decompress(int argc, char** argv) {
   const auto t1 = Clock::now();
   TriMesh mesh;
   try {
-    mesh = decode_mesh(as_bytes(bytes));
+    mesh = decode_mesh(as_bytes(bytes), decode_options);
   } catch (const FormatError& e) {
     std::string msg = input;
     msg += ": ";
@@ -287,7 +248,7 @@ int run_decompress(int argc, char** argv) {
   const auto t2 = Clock::now();
   write_mesh(tmp_out, mesh);
   const double t_write = seconds_since(t2);
-  if (json) {
+  if (tmp_json) {
     Json j;
     j.add("input", input)
         .add("output", out)
@@ -300,7 +261,7 @@ int run_decompress(int argc, char** argv) {
                               .add("write", t_write)
                               .add("total", seconds_since(t_start)))
         .add("version", std::string(ASPERITY_VERSION));
-    write_text_file(tmp_json, j.str() + "\n");
+    write_json(*tmp_json, j);
   }
   outputs.commit();
   if (!quiet)

@@ -9,9 +9,12 @@
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
+#include "asperity/experiments/result_json.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/metrics/compare.h"
 #include "asperity/metrics/distance.h"
 #include "asperity/metrics/estimators.h"
 #include "asperity/metrics/msdm.h"
@@ -42,11 +45,16 @@ options:
                             variance), curvature-variance (Lavoue 2006 MSDM sigma), fmpd
                             (Wang et al. 2012) [default lavoue2009]; the options from
                             --scale to --all-fields apply to lavoue2009 only
-  --scale E                 scale eps, fraction of L; smoothing window eps, kav window
-                            2 eps [default {scale}, range (0, 0.25]]
+  --scale E|auto            scale eps, fraction of L; smoothing window eps, kav window
+                            2 eps [default {scale}, range (0, 0.25]]; auto: the smallest
+                            eps whose windows span the 1-ring of 95 % of the vertices
+                            (asperity info prints it)
 )" + radius_rule_help() +
           R"(  --smoothing VARIANT       robust: edge points weighted by curve length, full 3-D step;
-                            literal: eqs. 4-5 of the paper as written [default robust]
+                            literal: eqs. 4-5 of the paper as written; feature: robust
+                            estimation on each edge point's tangent plane (Jones et al.
+                            2003), keeps sharp edges but also much real roughness
+                            (docs/algorithms.md §3.4b) [default robust]
   --iterations N            Taubin (lambda, mu) iterations [default {iterations}, range 0-1000]
   --fix-boundary            keep boundary vertices in place while smoothing [off]
   --all-fields              also write kmax, kav, kmax_smoothed, kav_smoothed
@@ -81,9 +89,11 @@ options:
 
 const char* kInfoHelp = R"(usage: asperity info INPUT [--json FILE]
 
-Prints the counts of vertices and faces, the bounding box, and what is unusual: unreferenced
-and duplicate vertices, degenerate and duplicate faces, boundary edges and loops,
-non-manifold edges and vertices, connected components, Euler characteristic.
+Prints the counts of vertices and faces, the bounding box, the mean edge length h (absolute
+and as a fraction of L) with the scale that --scale auto would choose, and what is unusual:
+unreferenced and duplicate vertices, degenerate and duplicate faces (relative to L),
+boundary edges and loops, non-manifold edges and vertices, connected components, Euler
+characteristic.
 )";
 
 std::string compare_help() {
@@ -133,7 +143,7 @@ options:
   --on CLASS                rough or smooth (required)
   --rms R                   RMS vertex displacement, fraction of L (required, (0, 0.1])
   --seed S                  noise seed [default {seed}]; the same seed gives the same output
-  --scale E                 roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
+  --scale E|auto            roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
 )" + radius_rule_help() +
           R"(  --json FILE               classes, amplitude, achieved RMS
   --threads N               threads [default: all cores]
@@ -142,11 +152,19 @@ options:
       {{"seed", num(static_cast<double>(d.seed))}, {"scale", num(RoughnessOptions{}.scale)}});
 }
 
-std::string output_path(const Args& args) {
-  const std::string o = args.output("OUT.ply");
-  if (o.size() < 4 || o.substr(o.size() - 4) != ".ply")
-    throw UsageError("output '" + o + "' must end in .ply");
-  return o;
+// The head and the tail of the roughness reports: the mesh, and what describes the run.
+Json mesh_json(const std::string& input, const std::string& method, const MeshReport& report) {
+  return Json()
+      .add("input", input)
+      .add("method", method)
+      .add("vertices", report.vertices)
+      .add("faces", report.faces)
+      .add("bbox_side", report.bbox.max_side());
+}
+Json& run_json(Json& j) {
+  return j.add("threads", static_cast<int64_t>(thread_count()))
+      .add("peak_rss_bytes", peak_rss_bytes())
+      .add("version", std::string(ASPERITY_VERSION));
 }
 
 // `roughness --method NAME` for the rival estimators: same outputs as lavoue2009 minus the
@@ -166,12 +184,10 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
   const std::string name(method_name(method));
 
   Outputs outputs({input});
-  const std::string out_ply = output_path(args);
+  const std::string out_ply = args.output("OUT.ply", ".ply");
   const std::string tmp_ply = outputs.add(out_ply);
-  const auto csv = args.value("--csv");
-  const auto json = args.value("--json");
-  const std::string tmp_csv = csv ? outputs.add(*csv) : "";
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_csv = outputs.add(args.value("--csv"));
+  const auto tmp_json = outputs.add(args.value("--json"));
 
   const Loaded in = load(input, quiet);
   const auto t0 = Clock::now();
@@ -180,24 +196,16 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
 
   const std::vector<ScalarField> fields = {{"roughness", span_of(r)}, {"quality", span_of(r)}};
   write_ply(tmp_ply, in.mesh, fields, colorize(span_of(r)));
-  if (csv) write_csv(tmp_csv, std::span(fields).first(1));
+  if (tmp_csv) write_csv(*tmp_csv, std::span(fields).first(1));
   const double total = seconds_since(t_start);
-  if (json) {
-    Json j;
-    j.add("input", input)
-        .add("method", name)
-        .add("vertices", in.report.vertices)
-        .add("faces", in.report.faces)
-        .add("bbox_side", in.report.bbox.max_side())
-        .add("roughness", stats(span_of(r)))
+  if (tmp_json) {
+    Json j = mesh_json(input, name, in.report);
+    j.add("roughness", to_json(summarize(span_of(r))))
         .add("timings_s", Json()
                               .add("read", in.read_seconds)
                               .add("estimator", estimator_seconds)
-                              .add("total", total))
-        .add("threads", static_cast<int64_t>(thread_count()))
-        .add("peak_rss_bytes", peak_rss_bytes())
-        .add("version", std::string(ASPERITY_VERSION));
-    write_text_file(tmp_json, j.str() + "\n");
+                              .add("total", total));
+    write_json(*tmp_json, run_json(j));
   }
   outputs.commit();
   if (!quiet) {
@@ -226,19 +234,14 @@ int run_roughness(int argc, char** argv) {
   if (method != RoughnessMethod::Lavoue2009) return run_rival_roughness(args, method, t_start);
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  RoughnessArgs parsed = roughness_args(args);
-  RoughnessOptions& opt = parsed.options;
-  const std::string& rule = parsed.rule;
-  const std::string& variant = parsed.smoothing;
+  RoughnessOptions opt = roughness_args(args).options;
   apply_threads(args);
 
   Outputs outputs({input});
-  const std::string out_ply = output_path(args);
+  const std::string out_ply = args.output("OUT.ply", ".ply");
   const std::string tmp_ply = outputs.add(out_ply);
-  const auto csv = args.value("--csv");
-  const auto json = args.value("--json");
-  const std::string tmp_csv = csv ? outputs.add(*csv) : "";
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_csv = outputs.add(args.value("--csv"));
+  const auto tmp_json = outputs.add(args.value("--json"));
 
   Progress progress(quiet);
   opt.progress = [&](const char* stage, double f) { progress(stage, f); };
@@ -255,42 +258,24 @@ int run_roughness(int argc, char** argv) {
     fields.push_back({"kav_smoothed", span_of(r.kav_smoothed)});
   }
   write_ply(tmp_ply, in.mesh, fields, colorize(span_of(r.roughness)));
-  if (csv) {
+  if (tmp_csv) {
     const std::vector<ScalarField> columns = {{"roughness", span_of(r.roughness)},
                                               {"kmax", span_of(r.k_max)},
                                               {"kav", span_of(r.kav)},
                                               {"kav_smoothed", span_of(r.kav_smoothed)}};
-    write_csv(tmp_csv, columns);
+    write_csv(*tmp_csv, columns);
   }
   const double total = seconds_since(t_start);
-  if (json) {
-    Json j;
-    const double L = in.report.bbox.max_side();
-    j.add("input", input)
-        .add("method", std::string(method_name(method)))
-        .add("vertices", in.report.vertices)
-        .add("faces", in.report.faces)
-        .add("bbox_side", L)
-        .add("scale", opt.scale)
-        .add("scale_absolute", opt.scale * L)
-        .add("curvature_radius", r.curvature_radius)
-        .add("radius_rule", rule)
-        .add("mean_edge", r.mean_edge)
-        .add("smoothing_variant", variant)
-        .add("roughness", stats(span_of(r.roughness)))
-        .add("smoothing", Json()
-                              .add("flipped_faces_fraction", r.flipped_faces_fraction)
-                              .add("max_displacement", r.max_displacement))
+  if (tmp_json) {
+    Json j = mesh_json(input, std::string(method_name(method)), in.report);
+    j.merge(experiments::to_json(r, opt, in.report.bbox.max_side()))
         .add("timings_s", Json()
                               .add("read", in.read_seconds)
                               .add("curvature", r.timings.curvature)
                               .add("smoothing", r.timings.smoothing)
                               .add("windows", r.timings.windows)
-                              .add("total", total))
-        .add("threads", static_cast<int64_t>(thread_count()))
-        .add("peak_rss_bytes", peak_rss_bytes())
-        .add("version", std::string(ASPERITY_VERSION));
-    write_text_file(tmp_json, j.str() + "\n");
+                              .add("total", total));
+    write_json(*tmp_json, run_json(j));
   }
   outputs.commit();
   if (!quiet) {
@@ -319,10 +304,9 @@ int run_curvature(int argc, char** argv) {
   apply_threads(args);
 
   Outputs outputs({input});
-  const std::string out_ply = output_path(args);
+  const std::string out_ply = args.output("OUT.ply", ".ply");
   const std::string tmp_ply = outputs.add(out_ply);
-  const auto csv = args.value("--csv");
-  const std::string tmp_csv = csv ? outputs.add(*csv) : "";
+  const auto tmp_csv = outputs.add(args.value("--csv"));
 
   const Loaded in = load(input, quiet);
   const Adjacency adj = build_adjacency(in.mesh);
@@ -330,7 +314,7 @@ int run_curvature(int argc, char** argv) {
   const std::vector<ScalarField> fields = {
       {"kmin", span_of(c.k_min)}, {"kmax", span_of(c.k_max)}, {"quality", span_of(c.k_max)}};
   write_ply(tmp_ply, in.mesh, fields, colorize(span_of(c.k_max)));
-  if (csv) write_csv(tmp_csv, std::span(fields).first(2));
+  if (tmp_csv) write_csv(*tmp_csv, std::span(fields).first(2));
   outputs.commit();
   if (!quiet)
     std::fprintf(stderr, "asperity: %s: radius %.4g, kmax max %.4g -> %s\n", input.c_str(),
@@ -343,11 +327,9 @@ int run_info(int argc, char** argv) {
   const Args args(argc, argv, 2, {"--json"}, {});
   const std::string input = args.input();
   Outputs outputs({input});
-  const auto json = args.value("--json");
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_json = outputs.add(args.value("--json"));
   const TriMesh mesh = read_mesh(input);
-  require_valid(mesh);
-  const MeshReport r = analyze(mesh);
+  const MeshReport r = check(input, mesh, true);
   const auto& b = r.bbox;
   std::printf("file                  %s\n", input.c_str());
   std::printf("vertices              %lld\n", static_cast<long long>(r.vertices));
@@ -356,32 +338,23 @@ int run_info(int argc, char** argv) {
   std::printf("bounding box          [%.6g %.6g %.6g] - [%.6g %.6g %.6g]\n", b.min.x(), b.min.y(),
               b.min.z(), b.max.x(), b.max.y(), b.max.z());
   std::printf("L (largest side)      %.6g\n", b.max_side());
-  const std::pair<const char*, int64_t> rows[] = {
-      {"unreferenced vertices", r.unreferenced_vertices},
-      {"duplicate vertices", r.duplicate_vertices},
-      {"degenerate faces", r.degenerate_faces},
-      {"duplicate faces", r.duplicate_faces},
-      {"boundary edges", r.boundary_edges},
-      {"boundary loops", r.boundary_loops},
-      {"non-manifold edges", r.non_manifold_edges},
-      {"non-manifold vertices", r.non_manifold_vertices},
-      {"components", r.components},
-      {"euler characteristic", r.euler_characteristic}};
-  for (const auto& [name, n] : rows) std::printf("%-21s %lld\n", name, static_cast<long long>(n));
+  const ScaleSuggestion scale = suggest_scale(mesh);
+  std::printf("mean edge length h    %.6g (%.4g L)\n", scale.mean_edge_absolute, scale.mean_edge);
+  std::printf(
+      "suggested scale       %.3g (--scale auto; the windows span the 1-ring of 95 %% of "
+      "the vertices)\n",
+      scale.scale);
+  for (const auto& [name, n] : r.counts())
+    std::printf("%-21s %lld\n", name, static_cast<long long>(n));
   std::printf("status                %s\n",
               r.clean() ? "clean" : ("unusual: " + r.warnings()).c_str());
-  if (json) {
-    Json j;
-    j.add("input", input).add("vertices", r.vertices).add("faces", r.faces).add("edges", r.edges);
-    j.add("bbox_side", b.max_side());
-    for (const auto& [name, n] : rows) {
-      std::string key = name;
-      for (char& ch : key)
-        if (ch == ' ' || ch == '-') ch = '_';
-      j.add(key, n);
-    }
-    write_text_file(tmp_json, j.str() + "\n");
-  }
+  if (tmp_json)
+    write_json(*tmp_json, Json()
+                              .add("input", input)
+                              .merge(to_json(r))
+                              .add("mean_edge", scale.mean_edge)
+                              .add("mean_edge_absolute", scale.mean_edge_absolute)
+                              .add("suggested_scale", scale.scale));
   outputs.commit();
   return 0;
 }
@@ -395,95 +368,48 @@ int run_compare(int argc, char** argv) {
   const auto t_start = Clock::now();
   if (args.positional().size() != 2) throw UsageError("expected REFERENCE and TEST");
   const std::string ref_path = args.positional()[0], test_path = args.positional()[1];
+  CompareOptions o;
   const std::string metric = args.value("--metric").value_or("");
-  if (metric != "msdm" && metric != "msdm2" && metric != "rms" && metric != "hausdorff")
+  bool known = false;
+  for (const auto& [name, m] : mesh_metric_names())
+    if (name == metric) o.metric = m, known = true;
+  if (!known)
     throw UsageError("--metric must be msdm, msdm2, rms or hausdorff" +
                      (metric.empty() ? std::string() : ", got '" + metric + "'"));
-  const double samples =
-      args.number("--samples", SurfaceDistanceOptions{}.samples_per_vertex, 0, 1000);
-  const std::initializer_list<std::pair<std::string_view, Msdm2Direction>> directions = {
-      {"symmetric", Msdm2Direction::Symmetric},
-      {"test-to-reference", Msdm2Direction::TestToReference},
-      {"reference-to-test", Msdm2Direction::ReferenceToTest}};
-  const Msdm2Direction msdm2_direction =
-      args.choice("--direction", Msdm2Options{}.direction, directions);
-  const std::string direction = name_of(msdm2_direction, directions);
-  const int scales = args.integer("--scales", Msdm2Options{}.scales, 1, 10);
+  o.distance.samples_per_vertex = args.number("--samples", o.distance.samples_per_vertex, 0, 1000);
+  o.msdm2.direction = args.choice("--direction", o.msdm2.direction, msdm2_direction_names());
+  o.msdm2.scales = args.integer("--scales", o.msdm2.scales, 1, 10);
   const bool quiet = args.flag("--quiet");
   apply_threads(args);
   Outputs outputs({ref_path, test_path});
-  const auto json = args.value("--json");
   const auto map = args.value("--map");
-  if (map && (map->size() < 4 || map->substr(map->size() - 4) != ".ply"))
-    throw UsageError("--map '" + *map + "' must end in .ply");
-  const std::string tmp_json = json ? outputs.add(*json) : "";
-  const std::string tmp_map = map ? outputs.add(*map) : "";
+  if (map) require_extension("--map", *map, ".ply");
+  const auto tmp_json = outputs.add(args.value("--json"));
+  const auto tmp_map = outputs.add(map);
 
   const Loaded ref = load(ref_path, quiet), test = load(test_path, quiet);
   require_manifold(ref_path, ref.report, "distances need a manifold surface");
   require_manifold(test_path, test.report, "distances need a manifold surface");
-  const double L = ref.report.bbox.max_side();
   const auto t0 = Clock::now();
-  double value = 0;
-  Eigen::VectorXd local;
-  Json parameters;
-  Json extra;
-  if (metric == "msdm") {
-    const MsdmOptions o;
-    const MsdmResult r = compute_msdm(ref.mesh, test.mesh, o);
-    value = r.value;
-    local = r.local;
-    parameters.add("curvature_radius", o.curvature_radius)
-        .add("window_radius", o.window_radius)
-        .add("sigma", o.sigma)
-        .add("stabilisers", static_cast<int64_t>(o.stabilisers));
-  } else if (metric == "msdm2") {
-    Msdm2Options o;
-    o.scales = scales;
-    o.direction = msdm2_direction;
-    const Msdm2Result r = compute_msdm2(ref.mesh, test.mesh, o, &ref.report, &test.report);
-    value = r.value;
-    local = r.local;
-    parameters.add("scales", static_cast<int64_t>(o.scales))
-        .add("direction", direction)
-        .add("test_to_reference", r.test_to_reference)
-        .add("reference_to_test", r.reference_to_test);
-  } else {
-    const SurfaceDistance d =
-        surface_distance(ref.mesh, test.mesh, {.samples_per_vertex = samples});
-    const bool rms = metric == "rms";
-    value = (rms ? d.rms() : d.hausdorff()) / L;
-    local = d.vertex_distance_b / L;
-    parameters.add("samples_per_vertex", samples)
-        .add("samples_reference", d.samples_a)
-        .add("samples_test", d.samples_b);
-    extra.add("reference_to_test", (rms ? d.rms_ab : d.hausdorff_ab) / L)
-        .add("test_to_reference", (rms ? d.rms_ba : d.hausdorff_ba) / L);
-  }
+  const Comparison c = compare_meshes(ref.mesh, test.mesh, o, &ref.report, &test.report);
   const double t_metric = seconds_since(t0);
-  if (map) {
-    const std::vector<ScalarField> fields = {{"distortion", span_of(local)},
-                                             {"quality", span_of(local)}};
-    write_ply(tmp_map, test.mesh, fields, colorize(span_of(local)));
+  if (tmp_map) {
+    const std::vector<ScalarField> fields = {{"distortion", span_of(c.local)},
+                                             {"quality", span_of(c.local)}};
+    write_ply(*tmp_map, test.mesh, fields, colorize(span_of(c.local)));
   }
-  if (json) {
-    Json j;
-    j.add("metric", metric).add("value", value);
-    const bool distance = metric == "rms" || metric == "hausdorff";
-    if (distance) j.add("value_absolute", value * L).add("units", std::string("L"));
-    j.add("reference", ref_path).add("test", test_path).add("bbox_side", L);
-    if (distance) j.add("one_sided", extra);
-    j.add("parameters", parameters)
-        .add("timings_s", Json()
-                              .add("read", ref.read_seconds + test.read_seconds)
-                              .add("metric", t_metric)
-                              .add("total", seconds_since(t_start)))
+  if (tmp_json) {
+    Json j = experiments::to_json(c, ref_path, test_path);
+    j.add("timings_s", Json()
+                           .add("read", ref.read_seconds + test.read_seconds)
+                           .add("metric", t_metric)
+                           .add("total", seconds_since(t_start)))
         .add("threads", static_cast<int64_t>(thread_count()))
         .add("version", std::string(ASPERITY_VERSION));
-    write_text_file(tmp_json, j.str() + "\n");
+    write_json(*tmp_json, j);
   }
   outputs.commit();
-  std::printf("%s %.9g\n", metric.c_str(), value);
+  std::printf("%s %.9g\n", mesh_metric_name(o.metric).c_str(), c.value);
   return 0;
 }
 
@@ -503,41 +429,20 @@ int run_mask_noise(int argc, char** argv) {
   mo.target = on == "rough" ? NoiseClass::Rough : NoiseClass::Smooth;
   mo.rms = args.number("--rms", mo.rms, 1e-12, 0.1);
   mo.seed = static_cast<uint64_t>(args.integer("--seed", static_cast<int>(mo.seed), 0, 2147483647));
-  RoughnessOptions ro;
-  ro.scale = args.number("--scale", ro.scale, 1e-6, 0.25);
-  const std::string rule = roughness_radius_options(args, ro);
+  const RoughnessOptions ro = roughness_args(args, false).options;
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp_out = outputs.add(out);
-  const auto json = args.value("--json");
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_json = outputs.add(args.value("--json"));
   const Loaded in = load(input, quiet);
   const Roughness r = compute_roughness(in.mesh, ro);
   warn_below_ring(input, r, ro.scale, quiet);
   const MaskNoiseResult noised = mask_noise(in.mesh, span_of(r.roughness), mo);
   write_mesh(tmp_out, TriMesh{noised.V, in.mesh.F});
-  if (json) {
-    const auto& c = noised.classes;
+  if (tmp_json) {
     Json j;
-    j.add("input", input)
-        .add("output", out)
-        .add("on", on)
-        .add("rms", mo.rms)
-        .add("achieved_rms", noised.achieved_rms)
-        .add("amplitude", noised.amplitude)
-        .add("seed", static_cast<int64_t>(mo.seed))
-        .add("scale", ro.scale)
-        .add("radius_rule", rule)
-        .add("curvature_radius", r.curvature_radius)
-        .add("vertices", in.report.vertices)
-        .add("noised_vertices", noised.noised_vertices)
-        .add("classes", Json()
-                            .add("rough", c.rough_count)
-                            .add("smooth", in.report.vertices - c.rough_count)
-                            .add("rough_centre", c.rough_centre)
-                            .add("smooth_centre", c.smooth_centre))
-        .add("version", std::string(ASPERITY_VERSION));
-    write_text_file(tmp_json, j.str() + "\n");
+    j.add("input", input).add("output", out).merge(experiments::to_json(noised, mo, r, ro));
+    write_json(*tmp_json, j.add("version", std::string(ASPERITY_VERSION)));
   }
   outputs.commit();
   if (!quiet)

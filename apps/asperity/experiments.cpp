@@ -290,12 +290,23 @@ std::vector<std::string> with(std::vector<std::string> a, const std::vector<std:
   return a;
 }
 
+// The roughness options of an experiment. An experiment compares meshes and levels at one
+// eps, so `--scale auto` (a different eps per mesh) is refused.
+RoughnessOptions experiment_roughness(const Args& args) {
+  RoughnessOptions o = roughness_args(args, false).options;
+  if (o.auto_scale)
+    throw UsageError(
+        "--scale auto is not available for experiments, which compare meshes at "
+        "one eps: give a number (asperity info prints each mesh's suggestion)");
+  return o;
+}
+
 int run_masking(int argc, char** argv) {
   if (wants_help(argc, argv, 3)) return std::fputs(masking_help().c_str(), stdout), 0;
   const Args args(argc, argv, 3, with(kRoughnessOptions, {"--levels", "--seed", "--samples"}),
                   {"--quiet"});
   ex::MaskingOptions o;
-  o.roughness = roughness_args(args, false).options;
+  o.roughness = experiment_roughness(args);
   o.levels = number_list(args, "--levels", o.levels, 1e-12, 0.1);
   o.seed = seed_option(args, o.seed);
   o.samples_per_vertex = args.number("--samples", o.samples_per_vertex, 0, 1000);
@@ -318,7 +329,7 @@ int run_simplification(int argc, char** argv) {
     for (const double t : number_list(args, "--targets", {}, 4, 1e9))
       o.targets.push_back(std::llround(t));
   }
-  o.estimators.lavoue2009 = roughness_args(args, false).options;
+  o.estimators.lavoue2009 = experiment_roughness(args);
   apply_threads(args);
   Run run(args, args.positional(), o.estimators.lavoue2009.scale);
   const auto result = ex::run_simplification_experiment(run.load_inputs(), o, run.hooks);
@@ -330,7 +341,7 @@ int run_estimators(int argc, char** argv) {
   const Args args(argc, argv, 3, kRoughnessOptions, {"--quiet"});
   if (args.positional().size() > 1) throw UsageError("expected one MESH");
   ex::EstimatorsOptions o;
-  o.estimators.lavoue2009 = roughness_args(args, false).options;
+  o.estimators.lavoue2009 = experiment_roughness(args);
   apply_threads(args);
   Run run(args, args.positional(), o.estimators.lavoue2009.scale);
   const auto inputs = run.load_inputs();
@@ -358,10 +369,8 @@ int run_watermark_experiment(int argc, char** argv) {
   o.adaptive_strength = args.number("--adaptive-strength", o.adaptive_strength, 0, 1);
   o.equal_msdm2 = args.flag("--equal-msdm2");
   o.seed = seed_option(args, o.seed);
-  o.roughness = roughness_args(args, false).options;
-  o.segmentation.regions = args.integer("--regions", o.segmentation.regions, 1, 1000000);
-  o.segmentation.max_region_vertices =
-      args.integer("--max-region", o.segmentation.max_region_vertices, 100, 100000);
+  o.roughness = experiment_roughness(args);
+  o.segmentation = segmentation_args(args, o.segmentation);  // no --iterations here
   apply_threads(args);
   Run run(args, args.positional(), o.roughness.scale);
   const auto result = ex::run_watermark_experiment(run.load_inputs(), o, run.hooks);

@@ -31,6 +31,7 @@ usage:
                                                   the 64 bits (non-blind)
   asperity attack INPUT -o OUT --noise E|...      seeded attacks on a watermarked mesh
   asperity render INPUT -o OUT.png [--view V]      picture of a map (PNG, colour bar)
+  asperity report INPUT... -o OUT.html             interactive page of the maps (three.js)
   asperity batch INPUT... -o DIR [--jobs N]       maps of many meshes, summary, resumable
   asperity compress INPUT -o OUT.asp [--mode M]   roughness-adaptive mesh codec
   asperity decompress IN.asp -o OUT.ply           decode an .asp stream
@@ -72,6 +73,7 @@ int main(int argc, char** argv) {
     if (command == "attack") return cli::run_attack(argc, argv);
     if (command == "compress") return cli::run_compress(argc, argv);
     if (command == "render") return cli::run_render(argc, argv);
+    if (command == "report") return cli::run_report(argc, argv);
     if (command == "batch") return cli::run_batch(argc, argv);
     if (command == "decompress") return cli::run_decompress(argc, argv);
     throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");

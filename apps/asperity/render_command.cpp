@@ -46,11 +46,11 @@ options:
   --colormap M              {maps} [default viridis]
   --supersample S           samples per pixel and axis (antialiasing) [default {ss}, 1-4]
   --title TEXT              caption above the views [default: INPUT's name, the field, eps]
-  --scale E                 roughness scale eps when the map is computed, fraction of L
+  --scale E|auto            roughness scale eps when the map is computed, fraction of L
                             [default {scale}, (0, 0.25]]; for a PLY that holds the field,
                             the eps printed in the caption
 )" + radius_rule_help() +
-          R"(  --smoothing VARIANT       robust or literal (see asperity roughness --help)
+          R"(  --smoothing VARIANT       robust, literal or feature (see asperity roughness --help)
   --iterations N            Taubin iterations [default {iterations}]
   --threads N               threads [default: all cores]
   --quiet                   no summary or warnings on stderr
@@ -128,9 +128,7 @@ int run_render(int argc, char** argv) {
                    "--smoothing", "--iterations", "--threads"},
                   {"--fix-boundary", "--quiet"});
   const std::string input = args.input();
-  const std::string out = args.output("OUT.png");
-  if (out.size() < 4 || out.substr(out.size() - 4) != ".png")
-    throw UsageError("output '" + out + "' must end in .png");
+  const std::string out = args.output("OUT.png", ".png");
   const bool quiet = args.flag("--quiet");
   RenderOptions ro;
   ro.field = args.value("--field").value_or(ro.field);
@@ -145,21 +143,17 @@ int run_render(int argc, char** argv) {
     }
   }
   ro.supersample = args.integer("--supersample", ro.supersample, 1, 4);
-  const RoughnessArgs rough = roughness_args(args);
+  const RoughnessOptions rough = roughness_args(args).options;
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp = outputs.add(out);
 
   const auto t0 = std::chrono::steady_clock::now();
   MeshWithFields in = read_mesh_with_fields(input);
-  require_valid(in.mesh);
-  const MeshReport report = analyze(in.mesh);
-  if (!quiet && !report.clean())
-    std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", input.c_str(),
-                 report.warnings().c_str());
+  check(input, in.mesh, quiet);
   std::vector<double> values;
   std::optional<double> scale;
-  if (args.value("--scale")) scale = rough.options.scale;
+  if (args.value("--scale")) scale = rough.scale;
   if (const std::vector<double>* field = find_field(in, ro.field)) {
     values = *field;
   } else {
@@ -172,15 +166,15 @@ int run_render(int argc, char** argv) {
           input + ": no vertex property '" + ro.field + "'" +
           (have.empty() ? std::string(" (the file has none)") : " (it has: " + have + ")"));
     }
-    const Roughness r = compute_roughness(in.mesh, rough.options);
-    warn_below_ring(input, r, rough.options.scale, quiet);
+    const Roughness r = compute_roughness(in.mesh, rough);
+    warn_below_ring(input, r, rough.scale, quiet);
     const Eigen::VectorXd& chosen = ro.field == "kmax"            ? r.k_max
                                     : ro.field == "kav"           ? r.kav
                                     : ro.field == "kmax_smoothed" ? r.k_max_smoothed
                                     : ro.field == "kav_smoothed"  ? r.kav_smoothed
                                                                   : r.roughness;
     values.assign(chosen.data(), chosen.data() + chosen.size());
-    scale = rough.options.scale;
+    scale = r.scale;
   }
   const bool curvature_like = ro.field == "roughness" || ro.field == "quality" ||
                               ro.field.rfind("kmax", 0) == 0 || ro.field.rfind("kav", 0) == 0;

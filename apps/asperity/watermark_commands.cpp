@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +14,9 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/core/threads.h"
+#include "asperity/core/toolkit.h"
+#include "asperity/experiments/result_json.h"
+#include "asperity/io/colormap.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/metrics/msdm.h"
 #include "asperity/metrics/msdm2.h"
@@ -41,7 +43,7 @@ options:
   --regions K               VSA proxies [default {regions}, >= 1]
   --iterations N            flooding + fitting iterations [default {iterations}, 0..1000]
   --max-region N            largest region, vertices [default {max}, 100..100000]
-  --scale E                 roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
+  --scale E|auto            roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
 )" + radius_rule_help() +
                        R"(  --threads N               threads [default: all cores]
   --quiet                   no warnings on stderr
@@ -78,7 +80,7 @@ common options:
   --regions K               VSA proxies [default {regions}]
   --iterations N            flooding + fitting iterations [default {iterations}, 0..1000]
   --max-region N            largest region, vertices [default {max}, 100..100000]
-  --scale E                 roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
+  --scale E|auto            roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
 )" + radius_rule_help() +
                        R"(  --threads N               threads [default: all cores]
   --quiet                   no warnings or summary on stderr
@@ -128,54 +130,14 @@ std::optional<Mark> parse_bits(const Args& args) {
   return std::stoull(h, nullptr, 16);
 }
 
-std::string hex(Mark m) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(m));
-  return buf;
-}
-
-SegmentationOptions segmentation_options(const Args& args) {
-  SegmentationOptions so;
-  so.regions = args.integer("--regions", so.regions, 1, 1000000);
-  so.iterations = args.integer("--iterations", so.iterations, 0, 1000);
-  so.max_region_vertices = args.integer("--max-region", so.max_region_vertices, 100, 100000);
-  return so;
-}
-
-// Roughness, segmentation and spectral basis of the original: what embed and extract share.
-struct Analysis {
-  Roughness roughness;
-  Segmentation segmentation;
-  std::unique_ptr<SpectralBasis> basis;
-  double seconds_roughness = 0, seconds_segment = 0, seconds_basis = 0;
-};
-
-Analysis analyse(const std::string& name, const TriMesh& mesh, const MeshReport& report,
-                 const Args& args, bool quiet) {
-  Analysis a;
-  RoughnessOptions ro;
-  ro.scale = args.number("--scale", ro.scale, 1e-6, 0.25);
-  roughness_radius_options(args, ro);
-  auto t = Clock::now();
-  a.roughness = compute_roughness(mesh, ro);
+// The roughness, segmentation and spectral basis of the original (what embed and extract
+// share), with the warning of a roughness map whose windows are below one ring.
+WatermarkAnalysis analyse(const std::string& name, const TriMesh& mesh, const MeshReport& report,
+                          const Args& args, bool quiet) {
+  const RoughnessOptions ro = roughness_args(args, false).options;
+  WatermarkAnalysis a = analyse_for_watermark(mesh, ro, segmentation_args(args), &report);
   warn_below_ring(name, a.roughness, ro.scale, quiet);
-  a.seconds_roughness = seconds_since(t);
-  t = Clock::now();
-  const auto& r = a.roughness.roughness;
-  a.segmentation = segment_by_roughness(mesh, {r.data(), static_cast<size_t>(r.size())},
-                                        segmentation_options(args));
-  a.seconds_segment = seconds_since(t);
-  t = Clock::now();
-  a.basis = std::make_unique<SpectralBasis>(mesh, a.segmentation, &report);
-  a.seconds_basis = seconds_since(t);
   return a;
-}
-
-Rgb region_colour(int32_t j) {
-  uint64_t z = static_cast<uint64_t>(j) * 0x9e3779b97f4a7c15ULL + 0x1234567ULL;
-  z = (z ^ (z >> 29)) * 0xbf58476d1ce4e5b9ULL;
-  return {static_cast<uint8_t>(64 + (z & 0xbf)), static_cast<uint8_t>(64 + ((z >> 8) & 0xbf)),
-          static_cast<uint8_t>(64 + ((z >> 16) & 0xbf))};
 }
 
 int run_embed(int argc, char** argv) {
@@ -195,33 +157,22 @@ int run_embed(int argc, char** argv) {
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp_out = outputs.add(out);
-  const auto json = args.value("--json");
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_json = outputs.add(args.value("--json"));
   const Loaded in = load(input, quiet);
   const TriMesh& mesh = in.mesh;
   const auto t0 = Clock::now();
-  const Analysis a = analyse(input, mesh, in.report, args, quiet);
+  const WatermarkAnalysis a = analyse(input, mesh, in.report, args, quiet);
   const Eigen::VectorXd strengths = region_strengths(a.segmentation, a.roughness.roughness, wo);
   const TriMesh marked{embed_watermark(mesh, *a.basis, bits, strengths, wo.key), mesh.F};
   const double seconds_embed = seconds_since(t0);
   write_mesh(tmp_out, marked);
-  const double L = bounding_box(mesh).max_side();
-  const double rms =
-      std::sqrt((marked.V - mesh.V).squaredNorm() / static_cast<double>(mesh.V.rows())) / L;
-  if (json) {
+  const double rms = rms_displacement(mesh.V, marked.V) / bounding_box(mesh).max_side();
+  if (tmp_json) {
     const double msdm2 = compute_msdm2(mesh, marked, {}, &in.report).value;
-    Json s;
-    for (int32_t j = 0; j < strengths.size(); ++j)
-      s.add(std::to_string(j),
-            Json()
-                .add("strength", strengths[j])
-                .add("roughness", a.segmentation.region_roughness[j])
-                .add("vertices", static_cast<int64_t>(a.segmentation.region_vertices[j]))
-                .add("chip_rate", static_cast<int64_t>(a.basis->chip_rate(j))));
     Json j;
     j.add("input", input)
         .add("output", out)
-        .add("bits", hex(bits))
+        .add("bits", mark_hex(bits))
         .add("key", std::to_string(wo.key))
         .add("strength", wo.strength)
         .add("adaptive", std::string(wo.adaptive ? "true" : "false"))
@@ -231,18 +182,18 @@ int run_embed(int argc, char** argv) {
         .add("msdm2", msdm2)
         .add("seconds", Json()
                             .add("roughness", a.seconds_roughness)
-                            .add("segmentation", a.seconds_segment)
+                            .add("segmentation", a.seconds_segmentation)
                             .add("eigen", a.seconds_basis)
                             .add("embed_total", seconds_embed))
-        .add("region", s)
+        .add("region", experiments::region_table(a.segmentation, *a.basis, strengths))
         .add("version", std::string(ASPERITY_VERSION));
-    write_text_file(tmp_json, j.str() + "\n");
+    write_json(*tmp_json, j);
   }
   outputs.commit();
   if (!quiet)
     std::fprintf(stderr, "asperity: %s: mark %s in %d regions, RMS %.4g L, %.2f s -> %s\n",
-                 input.c_str(), hex(bits).c_str(), a.segmentation.regions(), rms, seconds_embed,
-                 out.c_str());
+                 input.c_str(), mark_hex(bits).c_str(), a.segmentation.regions(), rms,
+                 seconds_embed, out.c_str());
   return 0;
 }
 
@@ -258,8 +209,7 @@ int run_extract(int argc, char** argv) {
   const auto truth = parse_bits(args);
   apply_threads(args);
   Outputs outputs({original, suspect_path});
-  const auto json = args.value("--json");
-  const std::string tmp_json = json ? outputs.add(*json) : "";
+  const auto tmp_json = outputs.add(args.value("--json"));
   const Loaded in = load(original, quiet);
   const TriMesh& mesh = in.mesh;
   TriMesh suspect = load(suspect_path, quiet).mesh;
@@ -268,22 +218,22 @@ int run_extract(int argc, char** argv) {
                        " (extraction is non-blind: same vertices and faces needed)");
   const auto t0 = Clock::now();
   if (args.flag("--register")) suspect.V = register_similarity(mesh, suspect);
-  const Analysis a = analyse(original, mesh, in.report, args, quiet);
+  const WatermarkAnalysis a = analyse(original, mesh, in.report, args, quiet);
   const Extraction e = extract_watermark(mesh, suspect, *a.basis, key);
   const double seconds = seconds_since(t0);
-  std::printf("%s\n", hex(e.bits).c_str());
+  std::printf("%s\n", mark_hex(e.bits).c_str());
   Json j;
-  j.add("original", original).add("suspect", suspect_path).add("bits", hex(e.bits));
+  j.add("original", original).add("suspect", suspect_path).add("bits", mark_hex(e.bits));
   if (truth) {
     const double corr = mark_correlation(*truth, e.bits), ber = bit_error_rate(*truth, e.bits);
     std::printf("correlation %.2f %%\nbit error rate %.4f\n", corr, ber);
-    j.add("true_bits", hex(*truth)).add("correlation", corr).add("bit_error_rate", ber);
+    j.add("true_bits", mark_hex(*truth)).add("correlation", corr).add("bit_error_rate", ber);
   }
   j.add("regions", static_cast<int64_t>(a.segmentation.regions()))
       .add("registered", std::string(args.flag("--register") ? "true" : "false"))
       .add("seconds", seconds)
       .add("version", std::string(ASPERITY_VERSION));
-  if (json) write_text_file(tmp_json, j.str() + "\n");
+  if (tmp_json) write_json(*tmp_json, j);
   outputs.commit();
   if (!quiet) std::fprintf(stderr, "asperity: extracted in %.2f s\n", seconds);
   return 0;
@@ -299,27 +249,19 @@ int run_segment(int argc, char** argv) {
                   {"--quiet"});
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  const std::string out = args.output();
-  if (out.size() < 4 || out.substr(out.size() - 4) != ".ply")
-    throw UsageError("output '" + out + "' must end in .ply");
-  const SegmentationOptions so = segmentation_options(args);
-  RoughnessOptions ro;
-  ro.scale = args.number("--scale", ro.scale, 1e-6, 0.25);
-  roughness_radius_options(args, ro);
+  const std::string out = args.output("OUT", ".ply");
+  const SegmentationOptions so = segmentation_args(args);
+  const RoughnessOptions ro = roughness_args(args, false).options;
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp = outputs.add(out);
   const TriMesh mesh = load(input, quiet).mesh;
   const Roughness r = compute_roughness(mesh, ro);
   warn_below_ring(input, r, ro.scale, quiet);
-  const Segmentation s =
-      segment_by_roughness(mesh, {r.roughness.data(), static_cast<size_t>(r.roughness.size())}, so);
-  std::vector<double> region(s.vertex_region.begin(), s.vertex_region.end());
-  std::vector<Rgb> colours;
-  for (const int32_t j : s.vertex_region)
-    colours.push_back(j < 0 ? Rgb{0, 0, 0} : region_colour(j));
+  const Segmentation s = segment_by_roughness(mesh, span_of(r.roughness), so);
+  const std::vector<double> region(s.vertex_region.begin(), s.vertex_region.end());
   const ScalarField fields[] = {{"region", region}};
-  write_ply(tmp, mesh, fields, colours);
+  write_ply(tmp, mesh, fields, label_colours(s.vertex_region));
   outputs.commit();
   if (!quiet)
     std::fprintf(stderr, "asperity: %s: %d regions (%d from VSA) -> %s\n", input.c_str(),

@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <cstring>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,9 +18,11 @@
 #include "asperity/core/mesh.h"
 #include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
+#include "asperity/experiments/batch.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/image.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/metrics/compare.h"
 #include "asperity/metrics/distance.h"
 #include "asperity/metrics/estimators.h"
 #include "asperity/metrics/msdm.h"
@@ -112,34 +115,38 @@ py::tuple mesh_tuple(TriMesh&& m) {
   return py::make_tuple(to_numpy(std::move(m.V)), to_numpy(std::move(m.F)));
 }
 
+// The CLI's JSON "roughness" object (core/stats.h summarize) as a dict, in the same order.
 py::dict stats_of(const Eigen::VectorXd& v) {
-  const std::span<const double> s(v.data(), static_cast<size_t>(v.size()));
+  const Summary s = summarize({v.data(), static_cast<size_t>(v.size())});
   py::dict d;
-  if (s.empty()) return d;
-  double sum = 0;
-  int64_t zeros = 0;
-  for (const double x : s) sum += x, zeros += x == 0;
-  d["min"] = v.minCoeff();
-  d["max"] = v.maxCoeff();
-  d["mean"] = sum / static_cast<double>(s.size());
-  d["median"] = percentile(s, 50);
-  d["p90"] = percentile(s, 90);
-  d["p99"] = percentile(s, 99);
-  d["zero_fraction"] = static_cast<double>(zeros) / static_cast<double>(s.size());
+  if (s.count == 0) return d;
+  d["min"] = s.min;
+  d["max"] = s.max;
+  d["mean"] = s.mean;
+  d["median"] = s.median;
+  d["p90"] = s.p90;
+  d["p99"] = s.p99;
+  d["zero_fraction"] = s.zero_fraction;
   return d;
 }
 
 // ------------------------------------------------------------------------ options
 
+// `value` among a name table (e.g. smoothing_variant_names()); ValueError naming them all.
 template <class E>
 E parse_enum(const std::string& value, const char* what,
-             std::initializer_list<std::pair<const char*, E>> names) {
+             std::span<const std::pair<std::string_view, E>> names) {
   std::string list;
   for (const auto& [n, e] : names) {
     if (value == n) return e;
     list += (list.empty() ? "" : ", ") + std::string(n);
   }
   throw py::value_error(std::string(what) + " must be one of " + list + ", got '" + value + "'");
+}
+template <class E>
+E parse_enum(const std::string& value, const char* what,
+             std::initializer_list<std::pair<std::string_view, E>> names) {
+  return parse_enum(value, what, std::span(names.begin(), names.size()));
 }
 
 RoughnessOptions roughness_options(double scale, const std::string& radius_rule,
@@ -152,9 +159,7 @@ RoughnessOptions roughness_options(double scale, const std::string& radius_rule,
                                                    {"auto", RoughnessRadiusRule::AtLeastMeanEdge},
                                                    {"fixed", RoughnessRadiusRule::Fixed}});
   o.curvature_radius = curvature_radius;
-  o.smoothing.variant = parse_enum<SmoothingVariant>(
-      smoothing, "smoothing",
-      {{"robust", SmoothingVariant::Robust}, {"literal", SmoothingVariant::Literal}});
+  o.smoothing.variant = parse_enum(smoothing, "smoothing", smoothing_variant_names());
   o.smoothing.iterations = iterations;
   o.smoothing.fix_boundary = fix_boundary;
   return o;
@@ -173,7 +178,8 @@ struct ThreadScope {
 struct PyRoughness {
   py::array_t<double> roughness, kmax, kav, kmax_smoothed, kav_smoothed;
   double curvature_radius = 0, mean_edge = 0, flipped_faces_fraction = 0, max_displacement = 0;
-  bool windows_below_ring = false;
+  double scale = 0;  ///< the eps used, fraction of L
+  bool scale_auto = false, windows_below_ring = false;
   py::dict stats, timings;
 };
 
@@ -237,6 +243,8 @@ PYBIND11_MODULE(_asperity, m) {
       .def_readonly("kmax_smoothed", &PyRoughness::kmax_smoothed)
       .def_readonly("kav_smoothed", &PyRoughness::kav_smoothed)
       .def_readonly("curvature_radius", &PyRoughness::curvature_radius, "rho, fraction of L")
+      .def_readonly("scale", &PyRoughness::scale, "the eps used, fraction of L")
+      .def_readonly("scale_auto", &PyRoughness::scale_auto, "True when scale='auto' chose it")
       .def_readonly("mean_edge", &PyRoughness::mean_edge, "fraction of L")
       .def_readonly("windows_below_ring", &PyRoughness::windows_below_ring,
                     "mean edge > 2 eps: sharp edges may read as rough")
@@ -351,12 +359,20 @@ PYBIND11_MODULE(_asperity, m) {
 
   m.def(
       "roughness",
-      [](const py::array& V, const py::array& F, double scale, const std::string& radius_rule,
-         double curvature_radius, const std::string& smoothing, int iterations, bool fix_boundary,
-         int threads) {
+      [](const py::array& V, const py::array& F, const py::object& scale,
+         const std::string& radius_rule, double curvature_radius, const std::string& smoothing,
+         int iterations, bool fix_boundary, int threads) {
         const TriMesh mesh = to_mesh(V, F);
-        const RoughnessOptions o = roughness_options(scale, radius_rule, curvature_radius,
-                                                     smoothing, iterations, fix_boundary);
+        // scale: a number, or "auto" (suggest_scale: the finest eps whose windows hold the
+        // 1-ring of 95 % of the vertices).
+        const bool automatic =
+            py::isinstance<py::str>(scale) && scale.cast<std::string>() == "auto";
+        if (!automatic && !py::isinstance<py::float_>(scale) && !py::isinstance<py::int_>(scale))
+          throw py::value_error("scale must be a number in (0, 0.25] or 'auto'");
+        RoughnessOptions o =
+            roughness_options(automatic ? RoughnessOptions{}.scale : scale.cast<double>(),
+                              radius_rule, curvature_radius, smoothing, iterations, fix_boundary);
+        o.auto_scale = automatic;
         Roughness r;
         {
           py::gil_scoped_release release;
@@ -375,6 +391,8 @@ PYBIND11_MODULE(_asperity, m) {
         out.kmax_smoothed = to_numpy(std::move(r.k_max_smoothed));
         out.kav_smoothed = to_numpy(std::move(r.kav_smoothed));
         out.curvature_radius = r.curvature_radius;
+        out.scale = r.scale;
+        out.scale_auto = r.scale_auto;
         out.mean_edge = r.mean_edge;
         out.windows_below_ring = r.windows_below_ring;
         out.flipped_faces_fraction = r.flipped_faces_fraction;
@@ -387,10 +405,11 @@ PYBIND11_MODULE(_asperity, m) {
       py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("threads") = 0,
       R"(Lavoue 2009 local roughness R(v) = max(0, kav(v) - kav(v_s)), in 1/L.
 
-scale: eps, fraction of L, in (0, 0.25]: smoothing window eps, kav window 2 eps.
+scale: eps, fraction of L, in (0, 0.25]: smoothing window eps, kav window 2 eps; or 'auto':
+  the finest eps whose windows hold the 1-ring of 95 % of the vertices (.scale tells it).
 radius_rule: 'scale' (rho = eps/2), 'auto' (the paper's max(curvature_radius, mean edge)),
   'fixed' (rho = curvature_radius). curvature_radius: fraction of L, in (0, 1].
-smoothing: 'robust' or 'literal'; iterations: Taubin iterations, 0-1000.
+smoothing: 'robust', 'literal' or 'feature' (docs/algorithms.md); iterations: Taubin iterations, 0-1000.
 threads: 0 = all cores; the result does not depend on it.)");
 
   m.def(
@@ -446,53 +465,35 @@ threads: 0 = all cores; the result does not depend on it.)");
          const std::string& metric, int scales, const std::string& direction, double samples,
          int threads) {
         const TriMesh ref = to_mesh(V, F), test = to_mesh(V2, F2);
-        PyComparison out;
-        out.metric = metric;
-        Eigen::VectorXd local;
-        if (metric == "msdm") {
-          MsdmResult r;
-          {
-            py::gil_scoped_release release;
-            const ThreadScope scope(threads);
-            r = compute_msdm(ref, test);
-          }
-          out.value = r.value;
-          local = std::move(r.local);
-        } else if (metric == "msdm2") {
-          Msdm2Options o;
-          o.scales = scales;
-          o.direction =
-              parse_enum<Msdm2Direction>(direction, "direction",
-                                         {{"symmetric", Msdm2Direction::Symmetric},
-                                          {"test-to-reference", Msdm2Direction::TestToReference},
-                                          {"reference-to-test", Msdm2Direction::ReferenceToTest}});
-          Msdm2Result r;
-          {
-            py::gil_scoped_release release;
-            const ThreadScope scope(threads);
-            r = compute_msdm2(ref, test, o);
-          }
-          out.value = r.value;
-          out.details["test_to_reference"] = r.test_to_reference;
-          out.details["reference_to_test"] = r.reference_to_test;
-          local = std::move(r.local);
-        } else if (metric == "rms" || metric == "hausdorff") {
-          SurfaceDistance d;
-          {
-            py::gil_scoped_release release;
-            const ThreadScope scope(threads);
-            d = surface_distance(ref, test, {.samples_per_vertex = samples});
-          }
-          const bool rms = metric == "rms";
-          out.value = (rms ? d.rms() : d.hausdorff()) / d.L;
-          out.details["reference_to_test"] = (rms ? d.rms_ab : d.hausdorff_ab) / d.L;
-          out.details["test_to_reference"] = (rms ? d.rms_ba : d.hausdorff_ba) / d.L;
-          local = d.vertex_distance_b / d.L;
-        } else {
+        CompareOptions o;
+        bool known = false;
+        for (const auto& [name, value] : mesh_metric_names())
+          if (name == metric) o.metric = value, known = true;
+        if (!known)
           throw py::value_error("metric must be msdm, msdm2, rms or hausdorff, got '" + metric +
                                 "'");
+        if (o.metric == MeshMetric::Msdm2) {
+          o.msdm2.scales = scales;
+          o.msdm2.direction = parse_enum(direction, "direction", msdm2_direction_names());
         }
-        out.local = to_numpy(std::move(local));
+        o.distance.samples_per_vertex = samples;
+        Comparison c;
+        {
+          py::gil_scoped_release release;
+          const ThreadScope scope(threads);
+          c = compare_meshes(ref, test, o);
+        }
+        PyComparison out;
+        out.metric = metric;
+        out.value = c.value;
+        if (o.metric == MeshMetric::Msdm2) {
+          out.details["test_to_reference"] = c.test_to_reference;
+          out.details["reference_to_test"] = c.reference_to_test;
+        } else if (c.is_distance()) {
+          out.details["reference_to_test"] = c.reference_to_test;
+          out.details["test_to_reference"] = c.test_to_reference;
+        }
+        out.local = to_numpy(std::move(c.local));
         return out;
       },
       py::arg("V"), py::arg("F"), py::arg("V2"), py::arg("F2"), py::arg("metric") = "msdm2",
@@ -501,6 +502,61 @@ threads: 0 = all cores; the result does not depend on it.)");
       "Distance from the reference (V, F) to the test (V2, F2): msdm (same connectivity) and "
       "msdm2 in [0, 1); rms and hausdorff surface distances in units of L. 0 for identical "
       "meshes. float(result) is the value; result.local is per vertex of the test mesh.");
+
+  const experiments::BatchOptions bd;
+  m.def(
+      "batch",
+      [](const std::vector<std::string>& inputs, const std::string& output_dir,
+         const std::vector<double>& scales, const std::string& radius_rule, double curvature_radius,
+         const std::string& smoothing, int iterations, bool fix_boundary, int jobs, int threads) {
+        experiments::BatchOptions o;
+        o.output_dir = output_dir;
+        o.roughness = roughness_options(RoughnessOptions{}.scale, radius_rule, curvature_radius,
+                                        smoothing, iterations, fix_boundary);
+        o.scales = scales;
+        o.jobs = jobs;
+        o.threads = threads;
+        experiments::BatchResult r;
+        {
+          py::gil_scoped_release release;
+          r = experiments::run_batch(inputs, o);
+        }
+        py::list out;
+        for (const experiments::BatchMesh& mesh : r.meshes) {
+          py::dict d;
+          d["input"] = mesh.input;
+          d["name"] = mesh.name;
+          d["status"] = std::string(experiments::batch_status_name(mesh.status));
+          d["error"] = mesh.error;
+          d["seconds"] = mesh.seconds;
+          d["vertices"] = mesh.vertices;
+          d["faces"] = mesh.faces;
+          py::list per_scale;
+          for (const experiments::BatchScale& x : mesh.scales) {
+            py::dict e;
+            e["scale"] = x.scale;
+            e["max"] = x.max;
+            e["mean"] = x.mean;
+            e["p99"] = x.p99;
+            per_scale.append(e);
+          }
+          d["scales"] = per_scale;
+          out.append(d);
+        }
+        return out;
+      },
+      py::arg("inputs"), py::arg("output_dir"), py::arg("scales") = std::vector<double>{rd.scale},
+      py::arg("radius_rule") = "scale", py::arg("curvature_radius") = rd.curvature_radius,
+      py::arg("smoothing") = "robust", py::arg("iterations") = rd.smoothing.iterations,
+      py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("jobs") = bd.jobs,
+      py::arg("threads") = bd.threads,
+      R"(The roughness maps of many mesh files into output_dir, as `asperity batch`: NAME.ply and
+NAME.json per mesh, summary.csv and summary.jsonl; a mesh that fails is reported and the
+others go on; meshes done by an earlier run with the same options are skipped.
+
+Returns one dict per input, in order: input, name, status ('ok', 'skipped' or 'failed'),
+error, seconds, vertices, faces, scales (a list of {scale, max, mean, p99}).
+jobs: meshes computed at once (the threads are shared between them); threads: 0 = all cores.)");
 
   m.def(
       "compress",

@@ -4,6 +4,7 @@ The CLI (ASPERITY_CLI, default build/bin/asperity) and the module run the same l
 module's maps must equal the CLI's outputs byte for byte.
 """
 
+import json
 import os
 import subprocess
 import tarfile
@@ -99,6 +100,36 @@ def test_compress_matches_the_cli_and_round_trips(dragon, tmp_path):
     # Every coordinate within half the coarsest step (rough class at L / 2^9) of an input one.
     L = (V.max(0) - V.min(0)).max()
     assert np.abs(np.sort(V2, axis=0) - np.sort(V, axis=0)).max() <= L / 2**9 / 2 * 1.0001
+
+
+def test_batch_equals_the_cli_and_resumes(tmp_path):
+    V, F = icosphere(3)
+    a, b = tmp_path / "a.off", tmp_path / "b.ply"
+    asperity.write_mesh(str(a), V, F)
+    asperity.write_mesh(str(b), *bumpy_sphere(3))
+    broken = tmp_path / "broken.off"
+    broken.write_text("OFF\n3 1 0\n0 0 0\n")
+    inputs = [str(a), str(broken), str(b)]
+    out = tmp_path / "py"
+    first = asperity.batch(inputs, str(out), scales=[0.05, 0.1], jobs=2)
+    assert [m["status"] for m in first] == ["ok", "failed", "ok"]
+    assert first[1]["error"] and [len(m["scales"]) for m in first] == [2, 0, 2]
+    again = asperity.batch(inputs, str(out), scales=[0.05, 0.1])
+    assert [m["status"] for m in again] == ["skipped", "failed", "skipped"]
+    assert again[2]["scales"][1]["max"] == pytest.approx(first[2]["scales"][1]["max"], rel=1e-8)
+    if not os.path.exists(CLI):
+        pytest.skip(f"no CLI at {CLI}")
+    subprocess.run([CLI, "batch", *inputs, "-o", str(tmp_path / "cli"), "--scale", "0.05,0.1",
+                    "--quiet"], capture_output=True, check=False)
+    for name in ("a.ply", "b.ply"):
+        assert (out / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+
+    def rows(path):  # without the seconds and error columns
+        return [r.rsplit(",", 2)[0] for r in (path / "summary.csv").read_text().splitlines()]
+
+    first_rows = rows(tmp_path / "cli")
+    asperity.batch(inputs, str(tmp_path / "py2"), scales=[0.05, 0.1])
+    assert rows(tmp_path / "py2") == first_rows
 
 
 def test_analytic_values_and_defaults():
@@ -208,3 +239,17 @@ def test_render_writes_a_png(tmp_path):
     again = tmp_path / "again.png"
     asperity.render(str(again), V, F, r.roughness, views=["front", "top"], width=320, height=200)
     assert again.read_bytes() == data
+
+
+def test_scale_auto_is_the_clis(dragon, tmp_path):
+    out = tmp_path / "cli.json"
+    cli("roughness", dragon, "-o", tmp_path / "cli.ply", "--csv", tmp_path / "cli.csv",
+        "--json", out, "--scale", "auto", "--quiet")
+    V, F = asperity.read_mesh(dragon)
+    r = asperity.roughness(V, F, scale="auto")
+    assert r.scale_auto and not asperity.roughness(V, F, scale=0.02).scale_auto
+    assert r.scale == json.loads(out.read_text())["scale"]
+    cli_r = np.loadtxt(tmp_path / "cli.csv", delimiter=",", skiprows=1, usecols=1)
+    assert np.allclose(cli_r, r.roughness, rtol=1e-8, atol=1e-12)
+    with pytest.raises(ValueError, match="scale"):
+        asperity.roughness(V, F, scale="coarse")

@@ -3,7 +3,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "asperity/core/adjacency.h"
@@ -44,6 +46,12 @@ void for_each_region(int64_t n, Body&& body) {
 Mark mark_from_key(uint64_t key) {
   detail::SplitMix64 g{key ^ 0x6d61726b5f626974ULL};  // a different stream from the PN chips
   return g.next();
+}
+
+std::string mark_hex(Mark mark) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(mark));
+  return buf;
 }
 
 SpectralBasis::SpectralBasis(const TriMesh& mesh, const Segmentation& seg,
@@ -184,6 +192,28 @@ double mark_correlation(Mark a, Mark b) {
 
 double bit_error_rate(Mark a, Mark b) {
   return static_cast<double>(std::popcount(a ^ b)) / kMarkBits;
+}
+
+WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness,
+                                        const SegmentationOptions& segmentation,
+                                        const MeshReport* report) {
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  WatermarkAnalysis a;
+  auto t = Clock::now();
+  a.roughness = compute_roughness(mesh, roughness);
+  a.seconds_roughness = seconds_since(t);
+  t = Clock::now();
+  const Eigen::VectorXd& r = a.roughness.roughness;
+  a.segmentation =
+      segment_by_roughness(mesh, {r.data(), static_cast<size_t>(r.size())}, segmentation);
+  a.seconds_segmentation = seconds_since(t);
+  t = Clock::now();
+  a.basis = std::make_unique<SpectralBasis>(mesh, a.segmentation, report);
+  a.seconds_basis = seconds_since(t);
+  return a;
 }
 
 }  // namespace asperity

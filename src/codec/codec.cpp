@@ -181,14 +181,46 @@ std::vector<uint8_t> levels_for(const TriMesh& mesh, std::span<const double> rou
   return level;
 }
 
+constexpr std::pair<std::string_view, QuantizationMode> kModeNames[] = {
+    {"static", QuantizationMode::Static},
+    {"two-level", QuantizationMode::TwoLevel},
+    {"continuous", QuantizationMode::Continuous}};
+constexpr std::pair<std::string_view, Predictor> kPredictorNames[] = {
+    {"parallelogram", Predictor::Parallelogram}, {"previous", Predictor::Previous}};
+
+template <class E>
+std::string name_in(std::span<const std::pair<std::string_view, E>> names, E value) {
+  for (const auto& [name, e] : names)
+    if (e == value) return std::string(name);
+  return "?";
+}
+
 struct Grid {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   double L = 1;
   int unit_bits = 0;
   double unit() const { return L / std::exp2(unit_bits); }
+  // Grid coordinate q of axis k in input units: the decoder's output and, in the encoder, the
+  // reconstruction its error report measures.
+  double coordinate(int k, int32_t q, double unit, double centre) const {
+    return origin[k] + (q + centre) * unit;
+  }
 };
 
 }  // namespace
+
+std::span<const std::pair<std::string_view, QuantizationMode>> mode_names() {
+  return kModeNames;
+}
+std::span<const std::pair<std::string_view, Predictor>> predictor_names() {
+  return kPredictorNames;
+}
+std::string mode_name(QuantizationMode mode) {
+  return name_in(mode_names(), mode);
+}
+std::string predictor_name(Predictor predictor) {
+  return name_in(predictor_names(), predictor);
+}
 
 std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options,
                                  CodecReport* report) {
@@ -201,6 +233,10 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
   rep = CodecReport{};
   rep.input_vertices = mesh.V.rows();
   rep.input_faces = mesh.F.rows();
+  {
+    const std::vector<uint8_t> used = referenced_mask(mesh);
+    rep.referenced_vertices = static_cast<int64_t>(std::count(used.begin(), used.end(), 1));
+  }
 
   int unit_bits = 0;
   const std::vector<int32_t> table = step_table(options, &unit_bits);
@@ -301,7 +337,7 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     if (coded_level[static_cast<size_t>(i)] > 0) ++rep.coarse_vertices;
     double d2 = 0;
     for (int k = 0; k < 3; ++k) {
-      const double x = grid.origin[k] + (Q(i, k) + centre) * unit;
+      const double x = grid.coordinate(k, Q(i, k), unit, centre);
       d2 += (x - mesh.V(src, k)) * (x - mesh.V(src, k));
     }
     sum_sq += d2;
@@ -360,6 +396,21 @@ TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options
   // A highly compressible stream can still hold at most a few thousand symbols per byte;
   // refusing counts beyond that bounds what a forged header can make the decoder allocate.
   if (static_cast<uint64_t>(nf) > 4096 * (payload + 1)) bad("counts too large for the stream");
+  // Tighter for the vertices: each one costs the geometry stream at least three bucket
+  // symbols of IntModel (52-symbol adaptive model whose counts stay >= 1 with a total of at
+  // most 65535, so its likeliest symbol has probability <= 1 - 51/65535: >= 0.001123 bits
+  // each), and the decoder fails once it needs more than 4 bytes past the end. So len_geom
+  // bytes carry at most 8 (len_geom + 5) / 0.00337 < 2400 (len_geom + 8) vertices.
+  if (static_cast<uint64_t>(nv) > 2400 * (static_cast<uint64_t>(len_geom) + 8))
+    bad(("declares " + std::to_string(nv) + " vertices, more than its " + std::to_string(len_geom) +
+         "-byte geometry stream can encode")
+            .c_str());
+  if (options.max_vertices > 0 && (nv > static_cast<uint64_t>(options.max_vertices) ||
+                                   nf > 2 * static_cast<uint64_t>(options.max_vertices) + 65536))
+    bad(("declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+         " faces, beyond the limit of " + std::to_string(options.max_vertices) +
+         " vertices (--max-vertices)")
+            .c_str());
 
   const size_t start = r.pos();
   const auto conn = bytes.subspan(start, len_conn);
@@ -376,8 +427,11 @@ TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options
       out.F, static_cast<int32_t>(nv), params, geom_dec, side_dec, nullptr, conn_out.opposite);
   const double unit = grid.unit(), centre = 0.5 * table[0];
   out.V.resize(nv, 3);
-  for (uint32_t i = 0; i < nv; ++i)
-    for (int k = 0; k < 3; ++k) out.V(i, k) = grid.origin[k] + (Q(i, k) + centre) * unit;
+  for (uint32_t i = 0; i < nv; ++i) {
+    for (int k = 0; k < 3; ++k) out.V(i, k) = grid.coordinate(k, Q(i, k), unit, centre);
+    // A forged origin and L can be finite and still put a grid point beyond the double range.
+    if (!out.V.row(i).allFinite()) bad("grid origin and L put a vertex outside the double range");
+  }
   return out;
 }
 

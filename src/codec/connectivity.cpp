@@ -52,6 +52,153 @@ struct OpCoder {
   IntModel split_offset, merge_index, merge_offset;
 };
 
+// The cut border that both directions maintain: loops of elements (the border's edges in
+// order, each an `Elem` with `next` and `prev` links), the stack of loops that splits put
+// aside, and the current loop `cur` (-1 once a component is done). Each operation's relinking
+// is written once here; the encoder and the decoder differ only in what an element carries
+// (a half-edge and a loop label, or a vertex and an owner corner), in how they learn the
+// operation (discovered, or read from an untrusted stream and validated first), and in which
+// of two loops keeps which slot (the encoder relabels the smaller part; slot numbers never
+// reach the stream, only stack positions do).
+template <class Elem>
+class CutBorder {
+ public:
+  struct Loop {
+    int32_t gate, size;
+  };
+
+  Elem& operator[](int32_t e) { return el_[static_cast<size_t>(e)]; }
+  int32_t add(const Elem& e) {
+    el_.push_back(e);
+    return static_cast<int32_t>(el_.size()) - 1;
+  }
+  void reserve(size_t n) { el_.reserve(n); }
+  int32_t next(int32_t e) const { return el_[static_cast<size_t>(e)].next; }
+  int32_t prev(int32_t e) const { return el_[static_cast<size_t>(e)].prev; }
+  Loop& loop(int32_t i) { return loops_[static_cast<size_t>(i)]; }
+  Loop& current() { return loop(cur); }
+  int32_t gate() const { return loops_[static_cast<size_t>(cur)].gate; }
+  std::vector<int32_t>& stack() { return stack_; }
+
+  // The element k steps after e, and the number of steps from e to t (t on e's loop).
+  int32_t walk(int32_t e, int32_t k) const {
+    for (int32_t i = 0; i < k; ++i) e = next(e);
+    return e;
+  }
+  int32_t offset(int32_t e, int32_t t) const {
+    int32_t k = 0;
+    for (; e != t; e = next(e)) ++k;
+    return k;
+  }
+
+  // A component's first face: its three elements form the current loop.
+  void start(int32_t e0, int32_t e1, int32_t e2) {
+    cur = static_cast<int32_t>(loops_.size());
+    link(e0, e1);
+    link(e1, e2);
+    link(e2, e0);
+    loops_.push_back({e0, 3});
+  }
+  // C and D, the face (y, x, z) with z new: the gate x -> y becomes a = x -> z, b = z -> y;
+  // b is the new gate.
+  void grow(int32_t a, int32_t b) {
+    Loop& L = current();
+    const int32_t g = L.gate;
+    link(prev(g), a);
+    link(a, b);
+    link(b, next(g));
+    L.size += 1;
+    L.gate = b;
+  }
+  // R, z after y: the gate and the next element become a = x -> z, the new gate.
+  void close_next(int32_t a) {
+    Loop& L = current();
+    const int32_t g = L.gate;
+    link(prev(g), a);
+    link(a, next(next(g)));
+    L.size -= 1;
+    L.gate = a;
+  }
+  // L, z before x: the previous element and the gate become b = z -> y, the new gate.
+  void close_prev(int32_t b) {
+    Loop& L = current();
+    const int32_t g = L.gate;
+    link(prev(prev(g)), b);
+    link(b, next(g));
+    L.size -= 1;
+    L.gate = b;
+  }
+  // E: the face closes the gate and both neighbours. A loop of three ends and the loop on top
+  // of the stack (if any) becomes current.
+  void close_both() {
+    Loop& L = current();
+    if (L.size == 3) {
+      if (stack_.empty()) {
+        cur = -1;
+      } else {
+        cur = stack_.back();
+        stack_.pop_back();
+      }
+      return;
+    }
+    const int32_t g = L.gate, nn = next(next(g));
+    link(prev(prev(g)), nn);
+    L.size -= 3;
+    L.gate = nn;
+  }
+  // S, z the start of t, k elements after the gate on the current loop: a = x -> z and
+  // b = z -> y cut it into A (b and the k - 1 elements after the gate), which is processed
+  // next, and B (a and the elements from t on), pushed on the stack. `a_in_new_slot` puts A
+  // into a new slot rather than the current one; returns the new slot.
+  int32_t split(int32_t t, int32_t k, int32_t a, int32_t b, bool a_in_new_slot) {
+    const int32_t g = gate(), size = current().size;
+    const int32_t p = prev(g), n = next(g), u = prev(t);
+    link(u, b);
+    link(b, n);
+    link(p, a);
+    link(a, t);
+    const Loop part_a{b, k}, part_b{a, size - k + 1};
+    const auto fresh = static_cast<int32_t>(loops_.size());
+    if (a_in_new_slot) {
+      current() = part_b;
+      stack_.push_back(cur);
+      loops_.push_back(part_a);
+      cur = fresh;
+    } else {
+      current() = part_a;
+      loops_.push_back(part_b);
+      stack_.push_back(fresh);
+    }
+    return fresh;
+  }
+  // M, z the start of t on the loop at stack position `pos`: a = x -> z and b = z -> y join
+  // that loop into the current one, of `size` elements (both sizes + 1), b the new gate.
+  // `into_other` keeps the other loop's slot instead of the current one.
+  void merge(size_t pos, int32_t t, int32_t a, int32_t b, int32_t size, bool into_other) {
+    const int32_t other = stack_[pos];
+    stack_.erase(stack_.begin() + static_cast<std::ptrdiff_t>(pos));
+    const int32_t g = gate();
+    const int32_t p = prev(g), n = next(g), u = prev(t);
+    link(p, a);
+    link(a, t);
+    link(u, b);
+    link(b, n);
+    if (into_other) cur = other;
+    current() = {b, size};
+  }
+
+  int32_t cur = -1;
+
+ private:
+  void link(int32_t a, int32_t b) {
+    el_[static_cast<size_t>(a)].next = b;
+    el_[static_cast<size_t>(b)].prev = a;
+  }
+  std::vector<Elem> el_;
+  std::vector<Loop> loops_;
+  std::vector<int32_t> stack_;
+};
+
 }  // namespace
 
 ClosedMesh close_mesh(const Triangles& F, int64_t input_vertices) {
@@ -185,15 +332,10 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
   struct Elem {
     int32_t he, next, prev, loop;
   };
-  struct Loop {
-    int32_t gate, size;
-  };
-  std::vector<Elem> el;
-  el.reserve(static_cast<size_t>(total_faces) * 2 + 16);
+  CutBorder<Elem> border;
+  border.reserve(static_cast<size_t>(total_faces) * 2 + 16);
   std::vector<int32_t> he_elem(static_cast<size_t>(total_faces) * 3, -1);
   std::vector<uint8_t> face_done(static_cast<size_t>(total_faces), 0);
-  std::vector<Loop> loops;
-  std::vector<int32_t> stack;
   const int32_t all_vertices = mesh.real_vertices + mesh.dummy_vertices;
   std::vector<int32_t> id(static_cast<size_t>(all_vertices), -1);
 
@@ -203,19 +345,15 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
   coded.reserve(static_cast<size_t>(mesh.real_faces));
   int32_t next_dummy = 0;
 
-  auto make = [&](int32_t he, int32_t loop) {
-    el.push_back({he, -1, -1, loop});
-    he_elem[static_cast<size_t>(he)] = static_cast<int32_t>(el.size()) - 1;
-    return static_cast<int32_t>(el.size()) - 1;
+  auto make = [&](int32_t he) {
+    const int32_t e = border.add({he, -1, -1, border.cur});
+    he_elem[static_cast<size_t>(he)] = e;
+    return e;
   };
-  auto link = [&](int32_t a, int32_t b) {
-    el[static_cast<size_t>(a)].next = b;
-    el[static_cast<size_t>(b)].prev = a;
-  };
-  auto drop = [&](int32_t e) { he_elem[static_cast<size_t>(el[static_cast<size_t>(e)].he)] = -1; };
-  auto relabel = [&](int32_t start, int32_t count, int32_t loop) {
-    for (int32_t e = start, i = 0; i < count; ++i, e = el[static_cast<size_t>(e)].next)
-      el[static_cast<size_t>(e)].loop = loop;
+  auto drop = [&](int32_t e) { he_elem[static_cast<size_t>(border[e].he)] = -1; };
+  auto relabel = [&](int32_t slot) {
+    const auto& L = border.loop(slot);
+    for (int32_t e = L.gate, i = 0; i < L.size; ++i, e = border.next(e)) border[e].loop = slot;
   };
   auto assign = [&](int32_t v) {
     if (v < mesh.real_vertices) {
@@ -257,17 +395,14 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
     emit_face(3 * f0, 3 * f0 + 1, 3 * f0 + 2);
     count_face(faces[static_cast<size_t>(f0)][0], faces[static_cast<size_t>(f0)][1],
                faces[static_cast<size_t>(f0)][2]);
-    int32_t cur = static_cast<int32_t>(loops.size());
-    const int32_t e0 = make(3 * f0, cur), e1 = make(3 * f0 + 1, cur), e2 = make(3 * f0 + 2, cur);
-    link(e0, e1);
-    link(e1, e2);
-    link(e2, e0);
-    loops.push_back({e0, 3});
+    const int32_t e0 = make(3 * f0), e1 = make(3 * f0 + 1), e2 = make(3 * f0 + 2);
+    border.start(e0, e1, e2);
+    for (const int32_t e : {e0, e1, e2}) border[e].loop = border.cur;  // the new loop's label
 
-    while (true) {
-      Loop& L = loops[static_cast<size_t>(cur)];
-      const int32_t g = L.gate;
-      const int32_t hg = el[static_cast<size_t>(g)].he;
+    while (border.cur >= 0) {
+      const int32_t cur = border.cur;
+      const int32_t g = border.gate();
+      const int32_t hg = border[g].he;
       const int32_t x = from(hg), y = to(hg);
       const int32_t o = opp[static_cast<size_t>(hg)];
       const int32_t face = o / 3;
@@ -277,7 +412,7 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
       const int32_t z = to(h1);
       const bool closes_prev = face_done[static_cast<size_t>(opp[static_cast<size_t>(h1)] / 3)];
       const bool closes_next = face_done[static_cast<size_t>(opp[static_cast<size_t>(h2)] / 3)];
-      const int32_t p = el[static_cast<size_t>(g)].prev, n1 = el[static_cast<size_t>(g)].next;
+      const int32_t p = border.prev(g), n1 = border.next(g);
       int op;
       int32_t t = -1;  // S and M: the loop element leaving z that bounds the face's wedge
       if (closes_prev && closes_next) {
@@ -285,9 +420,6 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
         check(he_elem[static_cast<size_t>(opp[static_cast<size_t>(h1)])] == p &&
                   he_elem[static_cast<size_t>(opp[static_cast<size_t>(h2)])] == n1,
               "E does not close its neighbours");
-        drop(p);
-        drop(g);
-        drop(n1);
       } else if (closes_next) {
         op = kR;
         check(he_elem[static_cast<size_t>(opp[static_cast<size_t>(h2)])] == n1, "R mismatch");
@@ -311,7 +443,7 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
           out_he = q;
         }
         check(t >= 0, "no loop element around a coded vertex");
-        op = el[static_cast<size_t>(t)].loop == cur ? kS : kM;
+        op = border[t].loop == cur ? kS : kM;
       }
       coder.model(coded_faces_at[static_cast<size_t>(x)], coded_faces_at[static_cast<size_t>(y)])
           .encode(enc, op);
@@ -319,121 +451,66 @@ CodedConnectivity encode_connectivity(const ClosedMesh& mesh, RangeEncoder& enc)
       emit_face(o, h1, h2);
       count_face(x, y, z);
 
+      drop(g);
       switch (op) {
         case kC:
         case kD: {
-          const int32_t a = make(h1, cur), b = make(h2, cur);
-          drop(g);
-          link(p, a);
-          link(a, b);
-          link(b, n1);
-          L.size += 1;
-          L.gate = b;
+          const int32_t a = make(h1), b = make(h2);
+          border.grow(a, b);
           break;
         }
-        case kR: {
-          const int32_t nn = el[static_cast<size_t>(n1)].next;
-          drop(g);
+        case kR:
           drop(n1);
-          const int32_t a = make(h1, cur);
-          link(p, a);
-          link(a, nn);
-          L.size -= 1;
-          L.gate = a;
+          border.close_next(make(h1));
           break;
-        }
-        case kL: {
-          const int32_t pp = el[static_cast<size_t>(p)].prev;
-          drop(g);
+        case kL:
           drop(p);
-          const int32_t b = make(h2, cur);
-          link(pp, b);
-          link(b, n1);
-          L.size -= 1;
-          L.gate = b;
+          border.close_prev(make(h2));
           break;
-        }
-        case kE: {
-          if (L.size == 3) {
-            if (stack.empty()) {
-              cur = -1;
-            } else {
-              cur = stack.back();
-              stack.pop_back();
-            }
-          } else {
-            const int32_t pp = el[static_cast<size_t>(p)].prev;
-            const int32_t nn = el[static_cast<size_t>(n1)].next;
-            link(pp, nn);
-            L.size -= 3;
-            L.gate = nn;
-          }
+        case kE:
+          drop(p);
+          drop(n1);
+          border.close_both();
           break;
-        }
         case kS: {
-          int32_t k = 0;
-          for (int32_t e = g; e != t; e = el[static_cast<size_t>(e)].next) ++k;
-          check(k >= 2 && k <= L.size - 1, "split offset out of range");
+          const int32_t size = border.current().size;
+          const int32_t k = border.offset(g, t);
+          check(k >= 2 && k <= size - 1, "split offset out of range");
           coder.split_offset.encode(enc, k - 2);
-          const int32_t u = el[static_cast<size_t>(t)].prev;
-          const int32_t size = L.size;
-          drop(g);
-          const int32_t ea = make(h2, cur), eb = make(h1, cur);  // z -> y closes A, x -> z B
-          link(u, ea);
-          link(ea, n1);
-          link(p, eb);
-          link(eb, t);
-          const int32_t size_a = k, size_b = size - k + 1;
-          const int32_t fresh = static_cast<int32_t>(loops.size());
+          const int32_t b = make(h2), a = make(h1);  // z -> y closes A, x -> z B
           // Relabel the smaller part so the total relabelling cost stays O(n log n).
-          if (size_a <= size_b) {
-            relabel(n1, size_a, fresh);
-            loops[static_cast<size_t>(cur)] = {eb, size_b};
-            stack.push_back(cur);
-            loops.push_back({ea, size_a});
-            cur = fresh;
-          } else {
-            relabel(t, size_b, fresh);
-            loops[static_cast<size_t>(cur)] = {ea, size_a};
-            loops.push_back({eb, size_b});
-            stack.push_back(fresh);
-          }
+          const int32_t size_a = k, size_b = size - k + 1;
+          relabel(border.split(t, k, a, b, size_a <= size_b));
           break;
         }
         case kM: {
-          const int32_t other = el[static_cast<size_t>(t)].loop;
+          auto& stack = border.stack();
+          const int32_t other = border[t].loop;
           const auto pos = std::find(stack.begin(), stack.end(), other) - stack.begin();
           check(pos < static_cast<std::ptrdiff_t>(stack.size()), "merge loop not on the stack");
           const int32_t index = static_cast<int32_t>(stack.size()) - 1 - static_cast<int32_t>(pos);
-          const Loop o_loop = loops[static_cast<size_t>(other)];
-          int32_t k = 0;
-          for (int32_t e = o_loop.gate; e != t; e = el[static_cast<size_t>(e)].next) ++k;
+          const auto o_loop = border.loop(other);
           coder.merge_index.encode(enc, index);
-          coder.merge_offset.encode(enc, k);
-          stack.erase(stack.begin() + pos);
-          const int32_t u = el[static_cast<size_t>(t)].prev;
-          const int32_t size_cur = loops[static_cast<size_t>(cur)].size;
-          drop(g);
-          const int32_t a = make(h1, cur), b = make(h2, cur);
-          link(p, a);
-          link(a, t);
-          link(u, b);
-          link(b, n1);
-          if (size_cur - 1 >= o_loop.size) {
-            relabel(t, o_loop.size, cur);
+          coder.merge_offset.encode(enc, border.offset(o_loop.gate, t));
+          const int32_t size_cur = border.current().size;
+          const int32_t a = make(h1), b = make(h2);
+          // Relabel the smaller loop, as for S.
+          const bool into_other = size_cur - 1 < o_loop.size;
+          if (!into_other) {
+            for (int32_t e = t, i = 0; i < o_loop.size; ++i, e = border.next(e))
+              border[e].loop = cur;
           } else {
-            relabel(n1, size_cur - 1, other);
-            el[static_cast<size_t>(a)].loop = other;
-            el[static_cast<size_t>(b)].loop = other;
-            cur = other;
+            for (int32_t e = n1, i = 0; i < size_cur - 1; ++i, e = border.next(e))
+              border[e].loop = other;
+            border[a].loop = other;
+            border[b].loop = other;
           }
-          loops[static_cast<size_t>(cur)] = {b, size_cur + o_loop.size + 1};
+          border.merge(static_cast<size_t>(pos), t, a, b, size_cur + o_loop.size + 1, into_other);
           break;
         }
         default:
           break;
       }
-      if (cur < 0) break;
     }
   }
   check(static_cast<int32_t>(out.vertex_of.size()) == mesh.real_vertices &&
@@ -467,13 +544,8 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
   struct Elem {
     int32_t v, next, prev, owner;
   };
-  struct Loop {
-    int32_t gate, size;
-  };
-  std::vector<Elem> el;
-  el.reserve(static_cast<size_t>(std::min<int64_t>(F, 1 << 20)) * 2 + 16);
-  std::vector<Loop> loops;
-  std::vector<int32_t> stack;
+  CutBorder<Elem> border;
+  border.reserve(static_cast<size_t>(std::min<int64_t>(F, 1 << 20)) * 2 + 16);
   // Faces and the opposite table grow as faces are decoded (nothing is sized from the header
   // up front, so a forged face count cannot make the decoder allocate what it never decodes).
   std::vector<int32_t> tri;
@@ -481,10 +553,7 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
   int32_t faces_out = 0, next_real = 0, next_dummy = 0;
   int64_t faces_seen = 0;
 
-  auto make = [&](int32_t v, int32_t owner) {
-    el.push_back({v, -1, -1, owner});
-    return static_cast<int32_t>(el.size()) - 1;
-  };
+  auto make = [&](int32_t v, int32_t owner) { return border.add({v, -1, -1, owner}); };
   std::vector<int32_t> opposite;
   opposite.reserve(tri.capacity());
   // The face just made: its first corner's index when real, else -1.
@@ -493,14 +562,10 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
   // Pairs the corner `c` of the new face (c = corner0 + k) with the owner of element e, the
   // corner across the same edge.
   auto pair_across = [&](int k, int32_t e) {
-    const int32_t o = el[static_cast<size_t>(e)].owner;
+    const int32_t o = border[e].owner;
     if (corner0 < 0 || o < 0) return;
     opposite[static_cast<size_t>(corner0 + k)] = tri[static_cast<size_t>(o)];
     opposite[static_cast<size_t>(o)] = tri[static_cast<size_t>(corner0 + k)];
-  };
-  auto link = [&](int32_t a, int32_t b) {
-    el[static_cast<size_t>(a)].next = b;
-    el[static_cast<size_t>(b)].prev = a;
   };
   // Coded faces per vertex, real and dummy, appended as the vertices appear (so a forged
   // header cannot make the decoder allocate more than the stream decodes).
@@ -529,28 +594,20 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
       ++faces_out;
     }
   };
-  auto walk = [&](int32_t e, int32_t k) {
-    for (int32_t i = 0; i < k; ++i) e = el[static_cast<size_t>(e)].next;
-    return e;
-  };
 
   OpCoder coder;
   for (int32_t comp = 0; comp < counts.components; ++comp) {
     const int32_t a = new_real(), b = new_real(), c = new_real();
     face(a, b, c);
-    int32_t cur = static_cast<int32_t>(loops.size());
     // a -> b is opposite corner c (2), b -> c corner a (0), c -> a corner b (1).
     const int32_t e0 = make(a, corner0 + 2), e1 = make(b, corner0), e2 = make(c, corner0 + 1);
-    link(e0, e1);
-    link(e1, e2);
-    link(e2, e0);
-    loops.push_back({e0, 3});
-    while (cur >= 0) {
+    border.start(e0, e1, e2);
+    while (border.cur >= 0) {
       if (dec.overrun()) fail("truncated");
-      Loop& L = loops[static_cast<size_t>(cur)];
-      const int32_t g = L.gate;
-      const int32_t p = el[static_cast<size_t>(g)].prev, n1 = el[static_cast<size_t>(g)].next;
-      const int32_t x = el[static_cast<size_t>(g)].v, y = el[static_cast<size_t>(n1)].v;
+      const int32_t size = border.current().size;
+      const int32_t g = border.gate();
+      const int32_t p = border.prev(g), n1 = border.next(g);
+      const int32_t x = border[g].v, y = border[n1].v;
       const int op = coder.model(count_of(x), count_of(y)).decode(dec);
       coder.push(op);
       switch (op) {
@@ -567,109 +624,66 @@ DecodedConnectivity decode_connectivity(RangeDecoder& dec, const ConnectivityCou
           face(y, x, z);
           pair_across(2, g);
           const int32_t ea = make(x, own(0)), eb = make(z, own(1));
-          link(p, ea);
-          link(ea, eb);
-          link(eb, n1);
-          L.size += 1;
-          L.gate = eb;
+          border.grow(ea, eb);
           break;
         }
         case kR: {
-          if (L.size < 3) fail("R on a short loop");
-          const int32_t nn = el[static_cast<size_t>(n1)].next;
-          const int32_t z = el[static_cast<size_t>(nn)].v;
-          face(y, x, z);
+          if (size < 3) fail("R on a short loop");
+          face(y, x, border[border.next(n1)].v);
           pair_across(2, g);
           pair_across(1, n1);
-          const int32_t ea = make(x, own(0));
-          link(p, ea);
-          link(ea, nn);
-          L.size -= 1;
-          L.gate = ea;
+          border.close_next(make(x, own(0)));
           break;
         }
         case kL: {
-          if (L.size < 3) fail("L on a short loop");
-          const int32_t z = el[static_cast<size_t>(p)].v;
+          if (size < 3) fail("L on a short loop");
+          const int32_t z = border[p].v;
           face(y, x, z);
           pair_across(2, g);
           pair_across(0, p);
-          const int32_t pp = el[static_cast<size_t>(p)].prev;
-          const int32_t eb = make(z, own(1));
-          link(pp, eb);
-          link(eb, n1);
-          L.size -= 1;
-          L.gate = eb;
+          border.close_prev(make(z, own(1)));
           break;
         }
         case kE: {
-          if (L.size < 3) fail("E on a short loop");
-          const int32_t z = el[static_cast<size_t>(p)].v;
-          const int32_t nn = el[static_cast<size_t>(n1)].next;
-          if (el[static_cast<size_t>(nn)].v != z) fail("E does not close");
+          if (size < 3) fail("E on a short loop");
+          const int32_t z = border[p].v;
+          if (border[border.next(n1)].v != z) fail("E does not close");
           face(y, x, z);
           pair_across(2, g);
           pair_across(1, n1);
           pair_across(0, p);
-          if (L.size == 3) {
-            if (stack.empty()) {
-              cur = -1;
-            } else {
-              cur = stack.back();
-              stack.pop_back();
-            }
-          } else {
-            const int32_t pp = el[static_cast<size_t>(p)].prev;
-            link(pp, nn);
-            L.size -= 3;
-            L.gate = nn;
-          }
+          border.close_both();
           break;
         }
         case kS: {
           const int64_t k = coder.split_offset.decode(dec) + 2;
-          if (k < 2 || k > L.size - 1) fail("split offset out of range");
+          if (k < 2 || k > size - 1) fail("split offset out of range");
           const auto k32 = static_cast<int32_t>(k);
-          const int32_t t = walk(g, k32);
-          const int32_t z = el[static_cast<size_t>(t)].v;
+          const int32_t t = border.walk(g, k32);
+          const int32_t z = border[t].v;
           face(y, x, z);
-          const int32_t u = el[static_cast<size_t>(t)].prev;
-          const int32_t size = L.size;
           pair_across(2, g);
           const int32_t ea = make(z, own(1)), eb = make(x, own(0));
-          link(u, ea);
-          link(ea, n1);
-          link(p, eb);
-          link(eb, t);
-          loops[static_cast<size_t>(cur)] = {ea, k32};
-          stack.push_back(static_cast<int32_t>(loops.size()));
-          loops.push_back({eb, size - k32 + 1});
+          border.split(t, k32, eb, ea, false);
           break;
         }
         case kM: {
           const int64_t index = coder.merge_index.decode(dec);
           const int64_t k = coder.merge_offset.decode(dec);
+          const auto& stack = border.stack();
           if (index < 0 || index >= static_cast<int64_t>(stack.size()))
             fail("merge index out of range");
           const auto pos = static_cast<int64_t>(stack.size()) - 1 - index;
-          const int32_t other = stack[static_cast<size_t>(pos)];
-          const Loop o_loop = loops[static_cast<size_t>(other)];
+          const auto o_loop = border.loop(stack[static_cast<size_t>(pos)]);
           if (k < 0 || k >= o_loop.size) fail("merge offset out of range");
-          const int32_t t = walk(o_loop.gate, static_cast<int32_t>(k));
-          const int32_t z = el[static_cast<size_t>(t)].v;
+          const int32_t t = border.walk(o_loop.gate, static_cast<int32_t>(k));
+          const int32_t z = border[t].v;
           face(y, x, z);
-          stack.erase(stack.begin() + pos);
-          const int32_t u = el[static_cast<size_t>(t)].prev;
           pair_across(2, g);
           const int32_t ea = make(x, own(0)), eb = make(z, own(1));
-          link(p, ea);
-          link(ea, t);
-          link(u, eb);
-          link(eb, n1);
-          const int64_t size =
-              static_cast<int64_t>(loops[static_cast<size_t>(cur)].size) + o_loop.size + 1;
-          if (size > 4 * static_cast<int64_t>(F) + 8) fail("loop too long");
-          loops[static_cast<size_t>(cur)] = {eb, static_cast<int32_t>(size)};
+          const int64_t merged = static_cast<int64_t>(size) + o_loop.size + 1;
+          if (merged > 4 * static_cast<int64_t>(F) + 8) fail("loop too long");
+          border.merge(static_cast<size_t>(pos), t, ea, eb, static_cast<int32_t>(merged), false);
           break;
         }
         default:

@@ -236,6 +236,13 @@ struct Models {
         sb)];
   }
 
+  // The model of v's level, in the context of its decoded neighbours' levels (gathered here,
+  // so the prediction reuses them).
+  SymbolModel& level_model(Neighbourhood& nb, int32_t v, const uint8_t* levels) {
+    nb.gather(v);
+    return level[static_cast<size_t>(nb.level_context(levels, num_levels))];
+  }
+
   int num_levels;
   std::vector<IntModel> residual;
   std::vector<SymbolModel> level;  // one per level context (num_levels = no neighbour)
@@ -311,10 +318,7 @@ IntPositions encode_geometry(const Triangles& F, const Positions& U, std::span<c
   for (int32_t v = 0; v < V; ++v) {
     const int lvl = level[static_cast<size_t>(v)];
     const int64_t s = params.steps[static_cast<size_t>(lvl)];
-    if (num_levels > 1) nb.gather(v);
-    if (num_levels > 1)
-      models.level[static_cast<size_t>(nb.level_context(level.data(), num_levels))].encode(side,
-                                                                                           lvl);
+    if (num_levels > 1) models.level_model(nb, v, level.data()).encode(side, lvl);
     int64_t q[3];
     for (int x = 0; x < 3; ++x) {
       const double u = U(v, x);
@@ -358,9 +362,7 @@ IntPositions decode_geometry(const Triangles& F, int32_t num_vertices, const Geo
   for (int32_t v = 0; v < V; ++v) {
     int lvl = 0;
     if (num_levels > 1) {
-      nb.gather(v);
-      lvl = models.level[static_cast<size_t>(nb.level_context(levels.data(), num_levels))].decode(
-          side);
+      lvl = models.level_model(nb, v, levels.data()).decode(side);
       if (lvl < 0 || lvl >= num_levels) throw FormatError("corrupt geometry side info: level");
       levels[static_cast<size_t>(v)] = static_cast<uint8_t>(lvl);
     }

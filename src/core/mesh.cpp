@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <vector>
@@ -50,8 +51,32 @@ void require_valid(const TriMesh& mesh) {
             << ')';
         throw InvalidInput(msg.str());
       }
-  const double L = bounding_box(mesh).max_side();
+  const BoundingBox box = bounding_box(mesh);
+  for (int k = 0; k < 3; ++k) {
+    if (std::isfinite(box.max[k] - box.min[k])) continue;
+    // The side overflows: name the vertices at both ends of it.
+    Eigen::Index lo = -1, hi = -1;
+    const std::vector<uint8_t> used = referenced_mask(mesh);
+    for (Eigen::Index v = 0; v < nv; ++v) {
+      if (!used[static_cast<size_t>(v)]) continue;
+      if (lo < 0 && mesh.V(v, k) == box.min[k]) lo = v;
+      if (hi < 0 && mesh.V(v, k) == box.max[k]) hi = v;
+    }
+    std::ostringstream msg;
+    msg.precision(17);
+    msg << "coordinates out of range: the bounding box side along "
+        << "xyz"[k] << " from vertex " << lo << " (" << box.min[k] << ") to vertex " << hi << " ("
+        << box.max[k] << ") exceeds the double range";
+    throw InvalidInput(msg.str());
+  }
+  const double L = box.max_side();
   if (!(L > 0)) throw InvalidInput("degenerate mesh: all referenced vertices coincide (L = 0)");
+  if (L < std::numeric_limits<double>::min()) {
+    std::ostringstream msg;
+    msg << "mesh too small: L = " << L
+        << " is below the smallest normal double (2.2e-308), lengths relative to it are lost";
+    throw InvalidInput(msg.str());
+  }
 }
 
 MeshReport analyze(const TriMesh& mesh) {
@@ -81,14 +106,18 @@ MeshReport analyze(const TriMesh& mesh) {
   }
 
   {  // Degenerate faces (repeated index, or area below a tiny fraction of L^2) and duplicates.
+    // The sides are divided by L first, so the test is the same at every scale (a sphere of
+    // radius 1e300 or 1e-300 neither overflows nor underflows).
     std::vector<std::array<int32_t, 3>> sorted(nf);
-    const double area_eps = 1e-14 * L * L;
+    constexpr double kAreaEps = 1e-14;  // fraction of L^2
+    const double inv_L = L > 0 && std::isfinite(L) ? 1 / L : 1;
     for (int32_t f = 0; f < nf; ++f) {
       const int32_t a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
       bool degenerate = a == b || b == c || a == c;
       if (!degenerate) {
         const Eigen::Vector3d pa = mesh.V.row(a), pb = mesh.V.row(b), pc = mesh.V.row(c);
-        degenerate = !((pb - pa).cross(pc - pa).norm() > 2 * area_eps);
+        const Eigen::Vector3d u = (pb - pa) * inv_L, w = (pc - pa) * inv_L;
+        degenerate = !(u.cross(w).norm() > 2 * kAreaEps);
       }
       r.degenerate_faces += degenerate;
       sorted[f] = {a, b, c};
@@ -169,6 +198,19 @@ std::string MeshReport::warnings() const {
   item(non_manifold_edges, "non-manifold edges");
   item(non_manifold_vertices, "non-manifold vertices");
   return out.str();
+}
+
+std::vector<std::pair<const char*, int64_t>> MeshReport::counts() const {
+  return {{"unreferenced vertices", unreferenced_vertices},
+          {"duplicate vertices", duplicate_vertices},
+          {"degenerate faces", degenerate_faces},
+          {"duplicate faces", duplicate_faces},
+          {"boundary edges", boundary_edges},
+          {"boundary loops", boundary_loops},
+          {"non-manifold edges", non_manifold_edges},
+          {"non-manifold vertices", non_manifold_vertices},
+          {"components", components},
+          {"euler characteristic", euler_characteristic}};
 }
 
 }  // namespace asperity

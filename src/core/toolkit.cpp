@@ -1,5 +1,7 @@
 #include "asperity/core/toolkit.h"
 
+#include <cmath>
+
 #include "core/parallel.h"
 
 namespace asperity {
@@ -40,6 +42,16 @@ std::vector<uint8_t> index_mask(std::span<const int32_t> indices, size_t n) {
   for (const int32_t i : indices)
     if (i >= 0 && static_cast<size_t>(i) < n) mask[static_cast<size_t>(i)] = 1;
   return mask;
+}
+
+double rms_displacement(const Positions& a, const Positions& b) {
+  const double plain = std::sqrt((b - a).squaredNorm() / static_cast<double>(a.rows()));
+  if (std::isfinite(plain) && plain > 1e-140) return plain;
+  // Squares beyond the double range (coordinates near 1e300 or 1e-300): divide by the
+  // largest displacement first.
+  const double m = (b - a).cwiseAbs().maxCoeff();
+  if (!(m > 0) || !std::isfinite(m)) return plain;
+  return m * std::sqrt(((b - a) / m).squaredNorm() / static_cast<double>(a.rows()));
 }
 
 std::vector<uint8_t> referenced_mask(const TriMesh& mesh) {

@@ -57,16 +57,14 @@ EstimatorsResult run_estimators_experiment(const ExperimentInput& in,
     const auto t0 = std::chrono::steady_clock::now();
     e.values = estimate(in.mesh, e.method, options.estimators, hooks, in.path);
     e.seconds = seconds_since(t0);
-    const Eigen::VectorXd& v = e.values;
-    const auto x = span_of(v);
-    e.min = v.size() ? v.minCoeff() : 0;
-    e.max = v.size() ? v.maxCoeff() : 0;
-    e.zero_fraction =
-        v.size() ? static_cast<double>((v.array() == 0).count()) / static_cast<double>(v.size())
-                 : 0;
-    e.median = percentile(x, 50);
-    e.p90 = percentile(x, 90);
-    e.p99 = percentile(x, 99);
+    const auto x = span_of(e.values);
+    const Summary s = summarize(x);
+    e.min = s.min;
+    e.max = s.max;
+    e.zero_fraction = s.zero_fraction;
+    e.median = s.median;
+    e.p90 = s.p90;
+    e.p99 = s.p99;
     if (k > 0)
       e.spearman_with_lavoue2009 = spearman_correlation(span_of(result.estimators[0].values), x);
     result.estimators.push_back(std::move(e));

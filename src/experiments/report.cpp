@@ -69,6 +69,10 @@ std::string radius_rule_label(RoughnessRadiusRule rule) {
   return "?";
 }
 
+std::string smoothing_variant_label(SmoothingVariant variant) {
+  return std::string(smoothing_variant_names()[static_cast<size_t>(variant)].first);
+}
+
 Report make_report(const std::string& markdown, Json results, double seconds, Report charts) {
   results.add("total_s", seconds).add("version", std::string(ASPERITY_VERSION));
   charts.insert(charts.begin(), {{"report.md", markdown}, {"results.json", results.str() + "\n"}});

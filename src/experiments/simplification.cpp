@@ -34,11 +34,10 @@ void summarise(EstimatorOverLevels& e, const std::vector<SimplificationLevel>& l
     const auto& x = e.values[l].values;
     EstimatorLevel s;
     s.vertices = levels[l].vertices;
-    s.max = x.empty() ? 0 : *std::max_element(x.begin(), x.end());
-    s.p99 = x.empty() ? 0 : percentile(x, 99);
-    s.zero_fraction = x.empty() ? 0
-                                : static_cast<double>(std::count(x.begin(), x.end(), 0.0)) /
-                                      static_cast<double>(x.size());
+    const Summary summary = summarize(x);
+    s.max = summary.max;
+    s.p99 = summary.p99;
+    s.zero_fraction = summary.zero_fraction;
     if (l == 0) max_first = s.max, p99_first = s.p99;
     s.max_variation_pct = variation_pct(s.max, max_first);
     s.p99_variation_pct = variation_pct(s.p99, p99_first);

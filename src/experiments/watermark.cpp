@@ -7,6 +7,7 @@
 
 #include "asperity/applications/attacks.h"
 #include "asperity/applications/watermark.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/experiments/charts.h"
 #include "asperity/metrics/msdm2.h"
 #include "core/random.h"
@@ -86,13 +87,15 @@ WatermarkExperimentResult run_watermark_experiment(const std::vector<ExperimentI
     WatermarkMesh out = describe<WatermarkMesh>(in);
     const double L = out.bbox_side;
     const auto rms_of = [&](const TriMesh& marked) {
-      return std::sqrt((marked.V - mesh.V).squaredNorm() / static_cast<double>(mesh.V.rows())) / L;
+      return rms_displacement(mesh.V, marked.V) / L;
     };
     progress(hooks, "watermark: analysis of " + in.name, step++ / n_steps);
-    const Roughness r = compute_roughness(mesh, options.roughness);
+    const WatermarkAnalysis analysis =
+        analyse_for_watermark(mesh, options.roughness, options.segmentation, &in.report);
+    const Roughness& r = analysis.roughness;
     if (hooks.roughness) hooks.roughness(in.path, r);
-    const Segmentation seg = segment_by_roughness(mesh, span_of(r.roughness), options.segmentation);
-    const SpectralBasis basis(mesh, seg);
+    const Segmentation& seg = analysis.segmentation;
+    const SpectralBasis& basis = *analysis.basis;
     const Eigen::VectorXd ratio =
         region_strengths(seg, r.roughness, {.strength = 1, .adaptive = true});
     out.regions = static_cast<int64_t>(seg.regions());

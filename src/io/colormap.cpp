@@ -137,4 +137,21 @@ std::vector<Rgb> colorize(std::span<const double> values, const ColorOptions& o)
   return out;
 }
 
+std::vector<Rgb> label_colours(std::span<const int32_t> labels) {
+  std::vector<Rgb> out;
+  out.reserve(labels.size());
+  for (const int32_t j : labels) {
+    if (j < 0) {
+      out.push_back({0, 0, 0});
+      continue;
+    }
+    uint64_t z = static_cast<uint64_t>(j) * 0x9e3779b97f4a7c15ULL + 0x1234567ULL;
+    z = (z ^ (z >> 29)) * 0xbf58476d1ce4e5b9ULL;
+    out.push_back({static_cast<uint8_t>(64 + (z & 0xbf)),
+                   static_cast<uint8_t>(64 + ((z >> 8) & 0xbf)),
+                   static_cast<uint8_t>(64 + ((z >> 16) & 0xbf))});
+  }
+  return out;
+}
+
 }  // namespace asperity

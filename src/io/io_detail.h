@@ -573,6 +573,8 @@ TriMesh parse_stl(std::string_view data, const std::string& path);
 /// \throws InvalidInput when a face index is outside [0, #V): writers must never emit a file
 /// that its own reader would refuse, and the STL writer would read out of bounds.
 void check_faces_for_writing(const TriMesh& mesh, const char* function);
+/// \throws InvalidInput naming the first vertex with an inf or NaN coordinate.
+void check_finite_for_writing(const TriMesh& mesh, const char* function);
 
 void write_off(AtomicFile& out, const TriMesh& mesh);
 void write_obj(AtomicFile& out, const TriMesh& mesh);

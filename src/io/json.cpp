@@ -57,6 +57,16 @@ Json& Json::add(const std::string& key, const Json& object) {
   return *this;
 }
 
+Json& Json::merge(const Json& other) {
+  for (const Item& it : other.items_) {
+    if (it.object < 0)
+      items_.push_back(it);
+    else
+      add(it.key, other.objects_[static_cast<size_t>(it.object)]);
+  }
+  return *this;
+}
+
 std::string Json::str(int indent) const {
   const std::string pad(indent + 2, ' ');
   std::string out = "{\n";
@@ -67,6 +77,31 @@ std::string Json::str(int indent) const {
     out += i + 1 < items_.size() ? ",\n" : "\n";
   }
   return out + std::string(indent, ' ') + "}";
+}
+
+Json to_json(const Summary& s) {
+  Json j;
+  if (s.count == 0) return j;
+  return j.add("min", s.min)
+      .add("max", s.max)
+      .add("mean", s.mean)
+      .add("median", s.median)
+      .add("p90", s.p90)
+      .add("p99", s.p99)
+      .add("zero_fraction", s.zero_fraction);
+}
+
+Json to_json(const MeshReport& r) {
+  Json j;
+  j.add("vertices", r.vertices).add("faces", r.faces).add("edges", r.edges);
+  j.add("bbox_side", r.bbox.max_side());
+  for (const auto& [name, n] : r.counts()) {
+    std::string key = name;
+    for (char& ch : key)
+      if (ch == ' ' || ch == '-') ch = '_';
+    j.add(key, n);
+  }
+  return j;
 }
 
 }  // namespace asperity

@@ -61,16 +61,20 @@ class OffParser {
     if (!at_line_end()) read_count("edge count");  // unused, but must be a number if present
     end_line();
 
-    if (nv > std::numeric_limits<int32_t>::max())
-      fail("too many vertices (" + std::to_string(nv) + ")");
     // Every vertex line holds at least "0 0 0\n", every face line "3 0 0 0\n": a larger
-    // claim cannot be true, and believing it would allocate before failing.
+    // claim cannot be true, and believing it would allocate before failing. Compared by
+    // division, since nv * 6 + nf * 8 can pass 2^64 for counts near the int64 range.
     const auto remaining = static_cast<uint64_t>(end_ - p_);
-    if (static_cast<uint64_t>(nv) * 6 + static_cast<uint64_t>(nf) * 8 > remaining + 1)
+    const uint64_t room = remaining + 1;
+    const auto unv = static_cast<uint64_t>(nv), unf = static_cast<uint64_t>(nf);
+    if (unv > room / 6 || unf > (room - unv * 6) / 8)
       throw_format(path_, counts_line,
                    "truncated (header declares " + std::to_string(nv) + " vertices and " +
                        std::to_string(nf) + " faces, only " + std::to_string(remaining) +
-                       " bytes follow)");
+                       " bytes follow; the file of " + std::to_string(end_ - begin_) +
+                       " bytes cannot hold them)");
+    if (nv > std::numeric_limits<int32_t>::max())
+      fail("too many vertices (" + std::to_string(nv) + ")");
 
     TriMesh mesh;
     mesh.V.resize(nv, 3);

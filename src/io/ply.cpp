@@ -1,4 +1,5 @@
 // PLY (Stanford polygon format): ASCII and binary of either byte order.
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -179,6 +180,7 @@ class PlyParser {
     }
     if (ascii) mesh.V = ascii_vertices_.take();
     mesh.F = faces_.take();
+    mesh.precision = position_precision();
     return mesh;
   }
 
@@ -195,6 +197,25 @@ class PlyParser {
                              element.plural() + ", got " + std::to_string(got) + ")";
     if (encoding_ != Encoding::kAscii) fail(what);
     throw_format(path_, at_end ? last_line(begin_, end_) : line_, what);
+  }
+
+  /// Float when every coordinate is stored in a binary type that a float holds exactly
+  /// (float, 8- and 16-bit integers); ASCII values are text, int32 and double need a double.
+  PositionPrecision position_precision() const {
+    if (encoding_ == Encoding::kAscii || vertex_ < 0) return PositionPrecision::Double;
+    for (const int k : xyz_) {
+      switch (elements_[vertex_].properties[static_cast<size_t>(k)].type) {
+        case PlyType::kFloat32:
+        case PlyType::kInt8:
+        case PlyType::kUInt8:
+        case PlyType::kInt16:
+        case PlyType::kUInt16:
+          break;
+        default:
+          return PositionPrecision::Double;
+      }
+    }
+    return PositionPrecision::Float;
   }
 
   // ---------------------------------------------------------------------------------- header
@@ -712,23 +733,54 @@ void write_ply_ascii(AtomicFile& out, const TriMesh& mesh) {
   write_text_rows(out, mesh, "", "3 ", 0);
 }
 
+bool positions_fit_float(const TriMesh& mesh) {
+  if (mesh.precision != PositionPrecision::Float) return false;
+  const double* v = mesh.V.data();
+  for (Eigen::Index i = 0; i < mesh.V.size(); ++i)
+    if (static_cast<double>(static_cast<float>(v[i])) != v[i] && !std::isnan(v[i])) return false;
+  return true;
+}
+
 void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const ScalarField> fields,
                       std::span<const Rgb> colors) {
+  // Positions in the input's precision ("nothing lost"): float only for a float source whose
+  // values are all floats still, double otherwise.
+  const bool float_positions = positions_fit_float(mesh);
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by asperity\n";
   header += "element vertex " + std::to_string(mesh.V.rows()) + "\n";
-  header += "property float x\nproperty float y\nproperty float z\n";
-  for (const ScalarField& field : fields) header += "property float " + field.name + "\n";
+  header += float_positions ? "property float x\nproperty float y\nproperty float z\n"
+                            : "property double x\nproperty double y\nproperty double z\n";
+  // A field is float unless a value is beyond the float range (it would turn into inf).
+  std::vector<uint8_t> double_field(fields.size(), 0);
+  size_t field_bytes = 0;
+  for (size_t k = 0; k < fields.size(); ++k) {
+    for (const double x : fields[k].values)
+      if (std::abs(x) > std::numeric_limits<float>::max()) double_field[k] = 1;
+    header += (double_field[k] ? "property double " : "property float ") + fields[k].name + "\n";
+    field_bytes += double_field[k] ? 8 : 4;
+  }
   if (!colors.empty()) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out.write(header);
   write_header_end(out, mesh);
 
-  const size_t record = 4 * (3 + fields.size()) + (colors.empty() ? 0 : 3);
+  const size_t position_bytes = float_positions ? 12 : 24;
+  const size_t record = position_bytes + field_bytes + (colors.empty() ? 0 : 3);
   for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
     char* p = out.reserve(record);
-    for (int c = 0; c < 3; ++c, p += 4) store_le(p, static_cast<float>(mesh.V(i, c)));
-    for (const ScalarField& field : fields) {
-      store_le(p, static_cast<float>(field.values[static_cast<size_t>(i)]));
-      p += 4;
+    if (float_positions) {
+      for (int c = 0; c < 3; ++c, p += 4) store_le(p, static_cast<float>(mesh.V(i, c)));
+    } else {
+      for (int c = 0; c < 3; ++c, p += 8) store_le(p, mesh.V(i, c));
+    }
+    for (size_t k = 0; k < fields.size(); ++k) {
+      const double x = fields[k].values[static_cast<size_t>(i)];
+      if (double_field[k]) {
+        store_le(p, x);
+        p += 8;
+      } else {
+        store_le(p, static_cast<float>(x));
+        p += 4;
+      }
     }
     if (!colors.empty()) {
       const Rgb& rgb = colors[static_cast<size_t>(i)];

@@ -52,6 +52,7 @@ TriMesh parse_binary(std::string_view data, const std::string& path) {
     }
   }
   mesh.V = merger.take();
+  mesh.precision = PositionPrecision::Float;
   return mesh;
 }
 

@@ -1,5 +1,7 @@
 // Writers. Every one validates its input before creating anything, then writes through
 // AtomicFile so that a failure midway leaves no partial file.
+#include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 
@@ -23,9 +25,34 @@ void check_faces_for_writing(const TriMesh& mesh, const char* function) {
   }
 }
 
+void check_finite_for_writing(const TriMesh& mesh, const char* function) {
+  const Eigen::Index nv = mesh.V.rows();
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    if (mesh.V.row(v).allFinite()) continue;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s: vertex %lld has a non-finite coordinate (%g %g %g)",
+                  function, static_cast<long long>(v), mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2));
+    throw InvalidInput(buf);
+  }
+}
+
 }  // namespace detail
 
 namespace {
+
+/// Computed values that are not finite are refused, never written.
+void check_finite_fields(std::span<const ScalarField> fields, const char* function) {
+  for (const ScalarField& field : fields) {
+    for (size_t i = 0; i < field.values.size(); ++i) {
+      if (std::isfinite(field.values[i])) continue;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", field.values[i]);
+      throw InvalidInput(std::string(function) + ": field '" + field.name + "' is " + buf +
+                         " at vertex " + std::to_string(i) +
+                         " (non-finite values are not written)");
+    }
+  }
+}
 
 void check_field_sizes(std::span<const ScalarField> fields, size_t expected, const char* function,
                        const char* expected_what) {
@@ -71,6 +98,7 @@ void write_mesh(const std::string& path, const TriMesh& mesh, bool ascii_ply) {
     throw InvalidInput("write_mesh: unknown extension of '" + path +
                        "' (expected .off, .ply, .obj or .stl)");
   detail::check_faces_for_writing(mesh, "write_mesh");
+  detail::check_finite_for_writing(mesh, "write_mesh");
   if (*format == MeshFormat::Stl &&
       mesh.F.rows() > static_cast<Eigen::Index>(std::numeric_limits<uint32_t>::max()))
     throw InvalidInput("write_mesh: too many faces for STL");
@@ -104,7 +132,9 @@ void write_ply(const std::string& path, const TriMesh& mesh, std::span<const Sca
     throw InvalidInput("write_ply: " + std::to_string(colors.size()) + " colours for " +
                        std::to_string(nv) + " vertices");
   check_ply_names(fields);
+  check_finite_fields(fields, "write_ply");
   detail::check_faces_for_writing(mesh, "write_ply");
+  detail::check_finite_for_writing(mesh, "write_ply");
   detail::AtomicFile out(path);
   detail::write_ply_binary(out, mesh, fields, colors);
   out.commit();
@@ -113,6 +143,7 @@ void write_ply(const std::string& path, const TriMesh& mesh, std::span<const Sca
 void write_csv(const std::string& path, std::span<const ScalarField> fields) {
   const size_t rows = fields.empty() ? 0 : fields[0].values.size();
   check_field_sizes(fields, rows, "write_csv", "as many as the first field");
+  check_finite_fields(fields, "write_csv");
   detail::AtomicFile out(path);
   std::string header = "vertex";
   for (const ScalarField& field : fields) {

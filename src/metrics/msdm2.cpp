@@ -294,6 +294,20 @@ Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const M
     throw InvalidInput("msdm2: scales must be in [1, 10], got " + std::to_string(o.scales));
   require_manifold(reference, reference_report, "reference");
   require_manifold(test, test_report, "test");
+  {
+    // MSDM2 is a ratio of curvatures, so scaling both meshes alike changes nothing; far from
+    // L = 1 (squared distances overflow beyond about 1e154 and underflow below 1e-154, where
+    // the closest-point search then never settles) both are scaled by a power of two, which
+    // is exact.
+    int e = 0;
+    std::frexp(bounding_box(reference).max_side(), &e);
+    if (e > 256 || e < -256) {
+      TriMesh ref = reference, tst = test;
+      ref.V *= std::ldexp(1.0, -e);
+      tst.V *= std::ldexp(1.0, -e);
+      return compute_msdm2(ref, tst, o, reference_report, test_report);
+    }
+  }
   Msdm2Result r;
   // Shortcut (the arithmetic gives 0 too); Eigen's == requires equal sizes.
   if (reference.V.rows() == test.V.rows() && reference.F.rows() == test.F.rows() &&

@@ -83,6 +83,26 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
                             const CurvatureOptions& options) {
   if (options.threads < 0)
     throw InvalidInput("curvature: threads must be >= 0 (0: the process setting)");
+  {
+    // The tensor sums squared lengths, which overflow beyond about 1e154 and lose precision
+    // below 1e-154: far from L = 1 the mesh is scaled by a power of two 2^-e (exact, so the
+    // result is that of the unscaled computation wherever that one is representable) and the
+    // curvatures and radius scaled back.
+    int e = 0;
+    std::frexp(bounding_box(mesh).max_side(), &e);
+    if (e > 256 || e < -256) {
+      TriMesh scaled;
+      scaled.V = mesh.V * std::ldexp(1.0, -e);
+      scaled.F = mesh.F;
+      CurvatureOptions o = options;
+      o.radius_absolute = std::ldexp(o.radius_absolute, -e);
+      Curvature c = compute_curvature(scaled, adjacency, o);
+      c.k_max *= std::ldexp(1.0, -e);
+      c.k_min *= std::ldexp(1.0, -e);
+      c.radius = std::ldexp(c.radius, e);
+      return c;
+    }
+  }
   const double rho = curvature_radius(mesh, adjacency, options);
   const Positions& P = mesh.V;
   const auto nv = P.rows();

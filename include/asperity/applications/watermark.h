@@ -5,10 +5,13 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "asperity/applications/segmentation.h"
 #include "asperity/core/mesh.h"
+#include "asperity/roughness/roughness.h"
 
 namespace asperity {
 
@@ -18,6 +21,8 @@ inline constexpr int kMarkBits = 64;
 
 /// A reproducible mark drawn from a key (used when the user gives no bits).
 Mark mark_from_key(uint64_t key);
+/// The mark as 16 lowercase hex digits (bit k of the mark = bit k of the number).
+std::string mark_hex(Mark mark);
 
 /// Per-region Kirchhoff Laplacians K = D - A and their eigenvectors (ascending eigenvalues),
 /// computed once from the original mesh and used by both embedding and extraction.
@@ -45,6 +50,23 @@ class SpectralBasis {
   std::vector<std::vector<int32_t>> vertices_;
   std::vector<Eigen::MatrixXd> eigenvectors_;
 };
+
+/// What embedding and extraction share for one original mesh: its roughness map, the
+/// segmentation of that map into regions and the regions' spectral basis, with the seconds
+/// of each step (`asperity watermark`, the watermark experiment).
+struct WatermarkAnalysis {
+  Roughness roughness;
+  Segmentation segmentation;
+  std::unique_ptr<SpectralBasis> basis;  ///< of `segmentation`; never null on return
+  double seconds_roughness = 0, seconds_segmentation = 0, seconds_basis = 0;
+};
+
+/// compute_roughness(mesh, roughness), segment_by_roughness on its map, and the
+/// SpectralBasis of the regions. `report`, when given, is analyze(mesh) (trusted).
+/// 	hrows InvalidInput as those three (a non-manifold mesh, invalid options).
+WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness = {},
+                                        const SegmentationOptions& segmentation = {},
+                                        const MeshReport* report = nullptr);
 
 struct WatermarkOptions {
   /// Global strength alpha in units of L (coefficient offset per chip and axis on the mesh

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "asperity/core/mesh.h"
@@ -26,6 +28,13 @@ enum class Predictor : uint8_t {
   Parallelogram = 0,  ///< mean of every parallelogram a + b - c available (Draco's "multi")
   Previous = 1,       ///< the previous vertex in decoding order (the paper's delta coding)
 };
+
+/// The names of the modes and predictors: the CLI's --mode and --predictor values, the
+/// reports' "mode" and "predictor".
+std::span<const std::pair<std::string_view, QuantizationMode>> mode_names();
+std::span<const std::pair<std::string_view, Predictor>> predictor_names();
+std::string mode_name(QuantizationMode mode);
+std::string predictor_name(Predictor predictor);
 
 struct CodecOptions {
   /// Precision of smooth regions: step L / 2^bits, L the largest bounding-box side. Default
@@ -55,6 +64,7 @@ struct CodecOptions {
 /// What the encoder did, for reports and tests.
 struct CodecReport {
   int64_t input_vertices = 0, input_faces = 0;
+  int64_t referenced_vertices = 0;  ///< input vertices some face uses: the bpv denominator
   int64_t vertices = 0, faces = 0;  ///< coded (after dropping and cutting)
   int64_t dropped_vertices = 0;     ///< referenced by no face
   int64_t dropped_faces = 0;        ///< with a repeated vertex index
@@ -70,6 +80,12 @@ struct CodecReport {
   std::vector<int32_t> source_vertex;
   /// Per decoded vertex, its quantization step as a fraction of L.
   std::vector<double> step;
+  /// Bits per vertex, 8 bytes / referenced_vertices (0 without referenced vertices).
+  double bits_per_vertex() const {
+    return referenced_vertices > 0
+               ? 8.0 * static_cast<double>(bytes) / static_cast<double>(referenced_vertices)
+               : 0;
+  }
 };
 
 /// Encodes a mesh. Faces with a repeated index and unreferenced vertices are dropped; edges
@@ -85,10 +101,20 @@ struct DecodeOptions {
   /// turns it off to reach the inner decoders); corruption is then detected later or not at
   /// all.
   bool verify_checksum = true;
+  /// Refuses, before decoding, a stream whose header declares more than this many vertices
+  /// or more than 2 max_vertices + 65536 faces (Euler: a closed mesh of genus g has
+  /// 2V + 4g - 4 faces), so that a small file cannot make the decoder allocate gigabytes.
+  /// Decoding costs about 130 bytes per vertex, so the default 10M bounds it near 1.3 GB; the
+  /// CLI's --max-vertices. 0: no limit beyond what the stream's length can carry (a stream is
+  /// always refused whose counts its bytes could not encode: at most 2400 vertices per byte of
+  /// its geometry stream).
+  int64_t max_vertices = 10'000'000;
 };
 
-/// Decodes a stream written by encode_mesh.
-/// \throws FormatError with a one-line message on any malformed, truncated or corrupt input.
+/// Decodes a stream written by encode_mesh. Every decoded coordinate is finite (a forged
+/// origin or L that would overflow is refused).
+/// \throws FormatError with a one-line message on any malformed, truncated or corrupt input,
+/// or counts beyond options.max_vertices.
 TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options = {});
 
 }  // namespace asperity

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace asperity {
 
@@ -13,10 +15,20 @@ using Positions = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 /// #F by 3 vertex indices (0-based), counter-clockwise seen from outside.
 using Triangles = Eigen::Matrix<int32_t, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
+/// The precision in which a mesh's positions were stored where they came from: a writer
+/// that keeps it loses nothing.
+enum class PositionPrecision : uint8_t {
+  Double,  ///< text formats, PLY with double (or int32) coordinates, computed positions
+  Float,   ///< STL, PLY with float (or 8/16-bit integer) coordinates
+};
+
 /// A triangle mesh: plain data, no hidden state. Treated as immutable once checked.
 struct TriMesh {
   Positions V;
   Triangles F;
+  /// Set by the readers; write_ply and write_mesh(.ply) store float positions only when it is
+  /// Float and every coordinate is exactly a float, double positions otherwise.
+  PositionPrecision precision = PositionPrecision::Double;
 };
 
 /// Axis-aligned bounding box.
@@ -34,7 +46,9 @@ struct BoundingBox {
 BoundingBox bounding_box(const TriMesh& mesh);
 
 /// Checks the preconditions of every algorithm: at least one face, every index in range,
-/// every coordinate finite, a bounding box of non-zero size.
+/// every coordinate finite, a bounding box of non-zero size whose sides are finite (a box
+/// from -1e308 to 1e308 overflows: the message names the two vertices) and at least
+/// DBL_MIN (smaller boxes cannot be normalised to L = 1 without losing precision).
 /// \throws InvalidInput naming the first offending element.
 void require_valid(const TriMesh& mesh);
 
@@ -63,6 +77,9 @@ struct MeshReport {
   }
   /// One line naming what is off ("" when clean()).
   std::string warnings() const;
+  /// The counts from unreferenced vertices to the Euler characteristic with their names, in
+  /// the order of `asperity info` (its table and its JSON keys both read them from here).
+  std::vector<std::pair<const char*, int64_t>> counts() const;
 };
 
 /// Computes the report. Requires indices in range (see require_valid).

@@ -2,11 +2,26 @@
 /// \file stats.h
 /// \brief Order statistics and summaries of per-vertex scalar fields.
 
+#include <cstdint>
 #include <span>
 
 namespace asperity {
 
 /// Value at percentile p in [0, 100] (linear interpolation between order statistics).
 double percentile(std::span<const double> values, double p);
+
+/// The summary of a field that every report prints: the CLI's JSON, `asperity batch`'s
+/// tables, the Python module's `stats` and the experiments' tables read it from here.
+struct Summary {
+  int64_t count = 0;
+  double min = 0, max = 0;
+  double mean = 0;    ///< summed in index order
+  double median = 0;  ///< percentile 50, as percentile()
+  double p90 = 0, p99 = 0;
+  double zero_fraction = 0;  ///< fraction of values exactly 0
+};
+
+/// Summary of `values` (all zero when empty); one sort for the three percentiles.
+Summary summarize(std::span<const double> values);
 
 }  // namespace asperity

@@ -43,6 +43,10 @@ std::vector<uint8_t> index_mask(std::span<const int32_t> indices, size_t n);
 /// index_mask of the face indices: 1 for each vertex referenced by at least one face.
 std::vector<uint8_t> referenced_mask(const TriMesh& mesh);
 
+/// Root mean square of the displacements |b_v - a_v| over all rows (input units; a and b of
+/// the same size): the watermark's distortion, in the CLI and the experiment.
+double rms_displacement(const Positions& a, const Positions& b);
+
 /// One Jacobi pass of the uniform umbrella operator: to(v) = from(v) + gamma (mean of the
 /// graph neighbours' from - from(v)); a vertex without neighbours is copied. `to` must have
 /// the size of `from` and be another array. Parallel over vertices, bit-identical for any

@@ -63,6 +63,8 @@ std::string markdown_header(const std::vector<std::string>& cells);
 
 /// The command-line name of a curvature radius rule: "scale", "auto" or "fixed".
 std::string radius_rule_label(RoughnessRadiusRule rule);
+/// The command-line name of a smoothing variant: "robust" or "literal".
+std::string smoothing_variant_label(SmoothingVariant variant);
 
 /// The report of an experiment: report.md, results.json (`results` closed by the run time
 /// `seconds` as "total_s" and the library version as "version"), then the charts.

@@ -41,4 +41,8 @@ std::pair<double, double> colour_range(std::span<const double> values,
 /// One colour per value over colour_range() (a constant field maps to the first colour).
 std::vector<Rgb> colorize(std::span<const double> values, const ColorOptions& options = {});
 
+/// One colour per label (region ids of `asperity segment`): a hash of the label into
+/// [64, 255] per channel, so neighbouring ids differ; black for a negative label.
+std::vector<Rgb> label_colours(std::span<const int32_t> labels);
+
 }  // namespace asperity

@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "asperity/core/mesh.h"
+#include "asperity/core/stats.h"
+
 namespace asperity {
 
 class Json {
@@ -16,6 +19,8 @@ class Json {
   Json& add(const std::string& key, int64_t value);
   Json& add(const std::string& key, const std::string& value);
   Json& add(const std::string& key, const Json& object);
+  /// Appends the members of `other` after this object's own (a report made of parts).
+  Json& merge(const Json& other);
   /// The object as text; `indent` spaces before the closing brace (nested objects).
   std::string str(int indent = 0) const;
 
@@ -31,5 +36,11 @@ class Json {
 
 /// `s` as a JSON string literal: quotes, backslashes and control characters escaped.
 std::string json_quote(const std::string& s);
+
+/// min, max, mean, median, p90, p99 and zero_fraction; an empty object for an empty field.
+Json to_json(const Summary& summary);
+/// vertices, faces, edges, bbox_side and every MeshReport::counts() entry, its name with
+/// spaces and dashes as underscores ("non_manifold_edges").
+Json to_json(const MeshReport& report);
 
 }  // namespace asperity

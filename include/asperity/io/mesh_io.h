@@ -29,8 +29,9 @@ MeshFormat detect_format(const std::string& path);
 /// with any extra vertex/face properties skipped; STL ASCII and binary with exactly equal
 /// corner positions merged into one vertex (numbered in order of first appearance; +0 and -0
 /// are equal). Coordinates are read as written (no repair: inf and nan are kept for
-/// require_valid to refuse); unreferenced vertices are kept; a file without faces gives a
-/// mesh with 0 faces. Faces with fewer than 3 corners are malformed.
+/// require_valid to refuse) and TriMesh::precision says whether they were floats (binary
+/// STL, PLY with float or 8/16-bit integer coordinates) or not; unreferenced vertices are kept; a
+/// file without faces gives a mesh with 0 faces. Faces with fewer than 3 corners are malformed.
 /// \throws IoError (cannot open/read), FormatError (malformed or truncated, out-of-range
 ///         index; the message names the path and, for text formats, the line).
 TriMesh read_mesh(const std::string& path);
@@ -52,10 +53,13 @@ struct MeshWithFields {
 MeshWithFields read_mesh_with_fields(const std::string& path);
 
 /// Writes the mesh in the format of the path's extension (.off .ply .obj .stl). PLY is
-/// binary little-endian with float coordinates unless `ascii_ply`; other formats are written
-/// with 17 significant digits so that a text round trip is exact. STL is binary (float
-/// coordinates, one record per face: shared vertices are recovered by read_mesh's merging).
-/// \throws IoError, InvalidInput (unknown extension, a face index outside [0, #V)).
+/// binary little-endian unless `ascii_ply`, its coordinates in the mesh's precision (float
+/// when mesh.precision is Float and every coordinate is a float, double otherwise: nothing
+/// lost); other formats are written with 17 significant digits so that a text round trip is
+/// exact. STL is binary (float coordinates, the format's only type; one record per face:
+/// shared vertices are recovered by read_mesh's merging).
+/// \throws IoError, InvalidInput (unknown extension, a face index outside [0, #V), a
+///         coordinate that is inf or NaN: nothing is written).
 void write_mesh(const std::string& path, const TriMesh& mesh, bool ascii_ply = false);
 
 /// A named per-vertex value, written as a float property (PLY) or a column (CSV).
@@ -66,16 +70,18 @@ struct ScalarField {
 
 using Rgb = std::array<uint8_t, 3>;
 
-/// Binary little-endian PLY: float x y z, then each field as a float vertex property, then
+/// Binary little-endian PLY: x y z in the mesh's precision (as write_mesh), then each field as
+/// a float vertex property (double when a value is beyond the float range), then
 /// uchar red green blue when `colors` is not empty; faces as `list uchar int vertex_indices`.
 /// \throws IoError, InvalidInput (a field or colour array whose size is not #V, a field name
-///         that is empty, holds blanks or non-ASCII, repeats or is x/y/z/red/green/blue).
+///         that is empty, holds blanks or non-ASCII, repeats or is x/y/z/red/green/blue, a
+///         coordinate or field value that is inf or NaN).
 void write_ply(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
                std::span<const Rgb> colors = {});
 
 /// CSV: header `vertex,<name>,...` then one row per vertex (index, then the fields with
 /// 9 significant digits).
-/// \throws IoError, InvalidInput (sizes differ).
+/// \throws IoError, InvalidInput (sizes differ, a value that is inf or NaN).
 void write_csv(const std::string& path, std::span<const ScalarField> fields);
 
 /// Writes `text` to `path` atomically (JSON reports and the like). \throws IoError.

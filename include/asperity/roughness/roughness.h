@@ -12,6 +12,7 @@
 #include <functional>
 #include <string>
 
+#include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/smoothing.h"
@@ -32,7 +33,12 @@ enum class RoughnessRadiusRule {
 struct RoughnessOptions {
   /// Scale eps as a fraction of L (largest bounding-box side): the smoothing window radius;
   /// the kav window radius is 2 eps. Default 0.01 (the paper's 1 %); range (0, 0.25].
+  /// Ignored when `auto_scale`.
   double scale = 0.01;
+  /// Choose eps from the mesh instead (suggest_scale(mesh).scale, the CLI's `--scale auto`):
+  /// the smallest eps whose windows W_eps span the whole 1-ring of 95 % of the vertices.
+  /// Default false. Roughness::scale reports the eps used.
+  bool auto_scale = false;
   /// How the curvature ball radius rho follows eps and the mesh. Default HalfScale. The
   /// same absolute radius is used on the original and the smoothed mesh.
   RoughnessRadiusRule radius_rule = RoughnessRadiusRule::HalfScale;
@@ -46,6 +52,10 @@ struct RoughnessOptions {
   /// Threads of every per-vertex loop (also those of `smoothing`); 0 (default) = the process
   /// setting (set_thread_count). Results do not depend on it.
   int threads = 0;
+  /// Shared traversals for the smoothing and kav windows (also those of `smoothing`;
+  /// SmoothingOptions::shared_windows). Default true; false runs the one-window-at-a-time
+  /// builder, which gives the same windows and sums them in another order.
+  bool shared_windows = true;
 };
 
 struct RoughnessTimings {
@@ -60,6 +70,9 @@ struct Roughness {
   Eigen::VectorXd kav_smoothed;  ///< same on the smoothed mesh
   double curvature_radius = 0;   ///< rho used, fraction of L
   double mean_edge = 0;          ///< mean edge length h of the mesh, fraction of L
+  double scale = 0;              ///< eps used, fraction of L (options.scale unless auto)
+  bool scale_auto = false;       ///< eps was chosen by suggest_scale (options.auto_scale)
+  double suggested_scale = 0;    ///< suggest_scale(mesh).scale, what `--scale auto` would use
   /// True when the rule is HalfScale and h > 2 eps: the windows W_eps are smaller than one
   /// ring and rho = eps/2 < h/4 sees only the incident edges, so sharp edges may read as
   /// rough (docs/experiments.md §2). Use a larger scale or RoughnessRadiusRule::AtLeastMeanEdge.
@@ -68,6 +81,24 @@ struct Roughness {
   double max_displacement = 0;        ///< largest smoothing move, fraction of L
   RoughnessTimings timings;
 };
+
+/// The automatic scale of a mesh and what it derives from (docs/algorithms.md §1).
+struct ScaleSuggestion {
+  double mean_edge = 0;           ///< h, mean length of the undirected edges, fraction of L
+  double mean_edge_absolute = 0;  ///< h in the mesh's units (h times L)
+  /// The 95th percentile, over the vertices with an edge, of each vertex's longest incident
+  /// edge (fraction of L): W_eps holds the whole 1-ring of 95 % of the vertices from there.
+  double ring_radius = 0;
+  /// eps of `--scale auto`: ring_radius rounded up to 3 significant digits (so that the printed
+  /// value, passed back as --scale, gives the same map), clamped to [1e-6, 0.25]; 0.01 (the
+  /// default) for a mesh without edges.
+  double scale = 0.01;
+};
+
+/// \pre require_valid(mesh). Linear time (one adjacency).
+ScaleSuggestion suggest_scale(const TriMesh& mesh);
+/// The same from positions already in the unit box (unit_box_positions) and their adjacency.
+ScaleSuggestion suggest_scale(const Positions& unit_positions, const Adjacency& adjacency);
 
 /// Computes the roughness of every vertex. Isolated vertices and components with no edge
 /// point get R = 0 from the definition (no smoothing move, equal kav). Never returns NaN.

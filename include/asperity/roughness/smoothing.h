@@ -10,6 +10,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
+#include <string_view>
+#include <utility>
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
@@ -25,7 +28,22 @@ enum class SmoothingVariant {
   /// for (half of each adjacent curve segment), so the mean is an integral over the curve
   /// rather than a count of crossed edges: no drift towards densely triangulated sides.
   Robust,
+  /// Feature-preserving (after Jones, Durand and Desbrun 2003, as the paper's §3.4 proposes):
+  /// each edge point x, with the normal n of its crossed edge, predicts p on its own tangent
+  /// plane, p + ((x - p).n) n; the step is the mean of these predictions weighted by the
+  /// curve weights of Robust and by the influence weight exp(-((x - p).n)^2 / (2 sigma^2)),
+  /// sigma = influence * eps. Points across a sharp edge predict p far from where it is and
+  /// are ignored, so edges are not rounded; noise whose planes pass near p is averaged away.
+  /// Opt-in: on real CAD meshes it does not make edges read as smooth as flat parts, and it
+  /// also keeps much real roughness (docs/algorithms.md §3.4b has the measurements). Needs
+  /// eps above the edge length: when the window is inside the one-ring, every edge point
+  /// lies on a face through p and predicts p itself, so nothing moves.
+  FeaturePreserving,
 };
+
+/// The names "literal", "robust", "feature" (FeaturePreserving), in enum order: the CLI's
+/// --smoothing, the Python module's `smoothing=` and the reports use these.
+std::span<const std::pair<std::string_view, SmoothingVariant>> smoothing_variant_names();
 
 struct SmoothingOptions {
   /// Window radius eps as a fraction of L (largest bounding-box side). Default 0.01;
@@ -38,6 +56,9 @@ struct SmoothingOptions {
   double lambda = 0.6307;  ///< shrinking factor, in (0, 1)
   double mu = -0.6732;     ///< inflating factor, in (-1, 0), |mu| > lambda
   SmoothingVariant variant = SmoothingVariant::Robust;
+  /// FeaturePreserving only: the influence width sigma as a fraction of eps. Default 0.4
+  /// (the most even trade-off of docs/algorithms.md §3.4b); range (0, 10].
+  double influence = 0.4;
   /// Keep boundary vertices (on an edge used by one face) in place. Default false: the
   /// paper does not treat boundaries.
   bool fix_boundary = false;
@@ -46,6 +67,10 @@ struct SmoothingOptions {
   /// Threads of the per-vertex loop; 0 (default) = the process setting (set_thread_count).
   /// Results do not depend on it.
   int threads = 0;
+  /// Build the windows of 32 consecutive vertices in one shared traversal (default true);
+  /// false builds each window alone (the earlier code, kept for benchmarks and tests). The
+  /// windows are the same; the sums differ only in order (docs/algorithms.md §3).
+  bool shared_windows = true;
 };
 
 struct SmoothingResult {

@@ -1,0 +1,201 @@
+// `asperity report`: one self-contained HTML page with an interactive viewer of the maps of
+// one or several meshes (render/report.h).
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "asperity/core/errors.h"
+#include "asperity/experiments/result_json.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/render/report.h"
+#include "asperity/roughness/roughness.h"
+#include "cli.h"
+#include "commands.h"
+
+namespace asperity::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string report_help() {
+  std::string maps;
+  for (const auto& [name, m] : colormap_names())
+    maps += (maps.empty() ? "" : "|") + std::string(name);
+  return help_text(
+      R"(usage: asperity report INPUT... -o OUT.html [options]
+
+One HTML file that opens from disk in any browser with WebGL, with no network and no server:
+an interactive 3-D view of each mesh coloured by its maps (drag to rotate, wheel to zoom;
+choice of mesh, field, eps and colour map), the histogram and colour bar of the shown field,
+its statistics, and the parameters and timings of the run. Each INPUT is a PLY written by
+asperity (all its scalar vertex properties are shown, and NAME.json beside NAME.ply, as
+`asperity roughness --json` writes it, fills the run table), or any mesh, whose roughness map
+is then computed with the options below (fields roughness, kmax, kav, kmax_smoothed,
+kav_smoothed; with several scales, one field roughness_EPS per scale). Positions and values
+are stored with 16 bits each and compressed: about 11 bytes per vertex for the mesh and one
+field.
+
+options:
+  -o, --output FILE         output page, must end in .html (required)
+  --title TEXT              the page's title [default: the input names]
+  --colormap M              initial colour map, {maps} [default viridis]
+  --scale E[,E...]          roughness scales eps when maps are computed, fractions of L
+                            [default {scale}, each in (0, 0.25]]
+)" + radius_rule_help() +
+          R"(  --smoothing VARIANT       robust, literal or feature (see asperity roughness --help)
+  --iterations N            Taubin iterations [default {iterations}]
+  --fix-boundary            keep boundary vertices in place while smoothing
+  --threads N               threads [default: all cores]
+  --quiet                   no summary or warnings on stderr
+)",
+      {{"maps", maps},
+       {"scale", num(RoughnessOptions{}.scale)},
+       {"iterations", num(RoughnessOptions{}.smoothing.iterations)}});
+}
+
+bool is_curvature_like(const std::string& name) {
+  for (const char* prefix : {"roughness", "quality", "kmax", "kmin", "kav"})
+    if (name.rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
+// The vertex properties of a PLY that are not maps: colours, normals, texture coordinates;
+// `quality` is asperity's copy of `roughness` for MeshLab.
+bool is_map(const std::string& name, bool has_roughness) {
+  static const char* const skip[] = {"red", "green", "blue", "alpha", "nx",        "ny",       "nz",
+                                     "s",   "t",     "u",    "v",     "texture_u", "texture_v"};
+  for (const char* s : skip)
+    if (name == s) return false;
+  return !(name == "quality" && has_roughness);
+}
+
+// "roughness_0.02" -> the scale 0.02 (NaN when the name carries none).
+double scale_of(const std::string& name) {
+  const auto underscore = name.rfind('_');
+  if (underscore == std::string::npos || underscore == 0) return std::nan("");
+  const auto v = to_number(std::string_view(name).substr(underscore + 1));
+  return v && *v > 0 ? *v : std::nan("");
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<double> values_of(const Eigen::VectorXd& v) {
+  return {v.data(), v.data() + v.size()};
+}
+
+struct Input {
+  std::string path;
+  TriMesh mesh;
+  std::vector<ReportField> fields;
+  std::string details;
+};
+
+}  // namespace
+
+int run_report(int argc, char** argv) {
+  if (wants_help(argc, argv)) return std::fputs(report_help().c_str(), stdout), 0;
+  const Args args(argc, argv, 2,
+                  {"-o", "--output", "--title", "--colormap", "--scale", "--radius-rule",
+                   "--curvature-radius", "--smoothing", "--iterations", "--threads"},
+                  {"--fix-boundary", "--quiet"});
+  if (args.positional().empty()) throw UsageError("report: no INPUT given");
+  const std::string out = args.output("OUT.html");
+  if (out.size() < 5 || out.substr(out.size() - 5) != ".html")
+    throw UsageError("output '" + out + "' must end in .html");
+  if (!report_viewer_available())
+    throw UsageError(
+        "this asperity was built without the report viewer: node and npm were not found when "
+        "it was built (scripts/install-deps installs them; then rebuild)");
+  const bool quiet = args.flag("--quiet");
+  ReportOptions ro;
+  if (const auto m = args.value("--colormap")) {
+    try {
+      ro.colormap = parse_colormap(*m);
+    } catch (const InvalidInput& e) {
+      throw UsageError(std::string("--colormap: ") + e.what());
+    }
+  }
+  const std::vector<double> scales = parse_scales(args, RoughnessOptions{}.scale);
+  RoughnessArgs rough = roughness_args(args, true, false);
+  apply_threads(args);
+  Outputs outputs(args.positional());
+  const std::string tmp = outputs.add(out);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Input> inputs;
+  std::string names;
+  for (const std::string& path : args.positional()) {
+    MeshWithFields in = read_mesh_with_fields(path);
+    require_valid(in.mesh);
+    const MeshReport report = analyze(in.mesh);
+    if (!quiet && !report.clean())
+      std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
+                   report.warnings().c_str());
+    Input one{path, std::move(in.mesh), {}, {}};
+    bool has_roughness = false;
+    for (const VertexField& f : in.fields) has_roughness |= f.name == "roughness";
+    for (VertexField& f : in.fields)
+      if (is_map(f.name, has_roughness))
+        one.fields.push_back({f.name, is_curvature_like(f.name) ? "1/L" : "", scale_of(f.name),
+                              std::move(f.values)});
+    if (!one.fields.empty()) {
+      // A map written by asperity: its run's JSON, when it lies beside it.
+      const fs::path json = fs::path(path).replace_extension(".json");
+      if (fs::is_regular_file(json)) one.details = read_text(json);
+    } else {
+      Json runs;
+      for (const double scale : scales) {
+        rough.options.scale = scale;
+        const auto t1 = std::chrono::steady_clock::now();
+        const Roughness r = compute_roughness(one.mesh, rough.options);
+        warn_below_ring(path, r, scale, quiet);
+        const bool several = scales.size() > 1;
+        one.fields.push_back({several ? "roughness_" + num(scale) : "roughness", "1/L",
+                              several ? scale : std::nan(""), values_of(r.roughness)});
+        if (!several) {
+          one.fields.push_back({"kmax", "1/L", std::nan(""), values_of(r.k_max)});
+          one.fields.push_back({"kav", "1/L", std::nan(""), values_of(r.kav)});
+          one.fields.push_back({"kmax_smoothed", "1/L", std::nan(""), values_of(r.k_max_smoothed)});
+          one.fields.push_back({"kav_smoothed", "1/L", std::nan(""), values_of(r.kav_smoothed)});
+        }
+        // The same fields as `asperity roughness --json`, with this run's timings.
+        runs.add(several ? "eps " + num(scale) : "run",
+                 experiments::to_json(r, rough.options, bounding_box(one.mesh).max_side())
+                     .add("timings_s", Json()
+                                           .add("curvature", r.timings.curvature)
+                                           .add("smoothing", r.timings.smoothing)
+                                           .add("windows", r.timings.windows)
+                                           .add("total", seconds_since(t1))));
+      }
+      one.details = runs.str();
+    }
+    names += (names.empty() ? "" : ", ") + fs::path(path).filename().string();
+    inputs.push_back(std::move(one));
+  }
+  ro.title = args.value("--title").value_or("asperity report: " + names);
+  std::vector<ReportMesh> meshes;
+  for (const Input& in : inputs)
+    meshes.push_back({fs::path(in.path).filename().string(), &in.mesh, in.fields, in.details});
+  const std::string page = report_html(meshes, ro);
+  write_text_file(tmp, page);
+  outputs.commit();
+  if (!quiet)
+    std::fprintf(stderr, "asperity: report of %zu mesh%s, %.1f MB, %.2f s -> %s\n", inputs.size(),
+                 inputs.size() == 1 ? "" : "es", static_cast<double>(page.size()) / 1e6,
+                 seconds_since(t0), out.c_str());
+  return 0;
+}
+
+}  // namespace asperity::cli

@@ -1,0 +1,86 @@
+#pragma once
+/// \file batch.h
+/// \brief The roughness maps of many meshes into one folder (`asperity batch`): one PLY and
+/// one JSON per mesh, a summary table of all of them, failures recorded without stopping the
+/// run, and resumption of a run that was killed.
+///
+/// For every input, DIR/NAME.ply (as `asperity roughness` writes it: float `roughness` and
+/// `quality`, viridis colours; with several scales one field roughness_EPS per scale, and
+/// `quality` and the colours follow the first) and DIR/NAME.json (statistics per scale,
+/// timings), NAME from mesh_names() (report.h). Both files of a mesh are committed together
+/// (OutputFiles); then its record DIR/.asperity-batch/NAME (the fingerprint of everything
+/// that changes the outputs, its summary row and line) is written, so a later run with the
+/// same options skips it, and a kill before the record makes the next run redo it. Last,
+/// DIR/summary.csv and DIR/summary.jsonl list every mesh in input order.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "asperity/roughness/roughness.h"
+
+namespace asperity::experiments {
+
+struct BatchOptions {
+  /// The output folder (required); created with its parents when missing.
+  std::string output_dir;
+  /// The options of every map (defaults of RoughnessOptions). `auto_scale` is refused (the
+  /// field names carry the scale); `scale` is the scale when `scales` is empty.
+  RoughnessOptions roughness = {};
+  /// Scales eps, fractions of L, each in (0, 0.25] and distinct, in the order of the fields
+  /// and summary columns. Default empty: {roughness.scale}.
+  std::vector<double> scales = {};
+  /// Meshes computed at once, >= 1. Default 1. The threads are shared between them
+  /// (max(1, threads / jobs) each); the outputs do not depend on it.
+  int jobs = 1;
+  /// Threads in all; 0 (default) = the calling thread's thread_count(). The calling thread's
+  /// thread count is restored on return.
+  int threads = 0;
+};
+
+enum class BatchStatus {
+  Ok,       ///< computed by this run
+  Skipped,  ///< done by an earlier run with the same options (its record and outputs exist)
+  Failed,   ///< `error` says why; the other meshes went on
+};
+/// "ok", "skipped" or "failed" (the summaries' status column).
+std::string_view batch_status_name(BatchStatus status);
+
+/// The summary of one scale's map.
+struct BatchScale {
+  double scale = 0;                   ///< eps, fraction of L
+  double max = 0, mean = 0, p99 = 0;  ///< of R(v), 1/L (core/stats.h summarize)
+};
+
+struct BatchMesh {
+  std::string input;
+  std::string name;  ///< NAME of the outputs (mesh_names())
+  BatchStatus status = BatchStatus::Failed;
+  std::string error;   ///< Failed: the exception's message ("out of memory" for bad_alloc)
+  double seconds = 0;  ///< Ok: read, maps and writes of this mesh
+  int64_t vertices = 0, faces = 0;  ///< Ok and Skipped
+  std::vector<BatchScale> scales;   ///< Ok and Skipped, one per scale
+};
+
+struct BatchResult {
+  std::vector<BatchMesh> meshes;  ///< in input order
+  std::string summary_csv;        ///< path of DIR/summary.csv
+  int failed() const;             ///< meshes with status Failed
+};
+
+struct BatchHooks {
+  /// A mesh is done (any status): `done` meshes of `total` so far. Called from the worker
+  /// that ran it, one call at a time.
+  std::function<void(const BatchMesh& mesh, size_t done, size_t total)> finished;
+};
+
+/// Runs the batch over `inputs` (mesh files, any format read_mesh reads).
+/// \throws InvalidInput for invalid options (no input, no output folder, a scale outside
+/// (0, 0.25] or repeated, jobs < 1, auto_scale), IoError when the folder cannot be created
+/// or a summary cannot be written. A mesh that fails is recorded in the result, not thrown.
+BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions& options,
+                      const BatchHooks& hooks = {});
+
+}  // namespace asperity::experiments

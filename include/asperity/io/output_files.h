@@ -1,0 +1,38 @@
+#pragma once
+/// \file output_files.h
+/// \brief Output files written together: each to a temporary name beside its target, all
+/// renamed into place by one commit(), so that a run that fails half-way leaves none of them
+/// (the CLI's transaction over the outputs of a command, and each mesh of run_batch).
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace asperity {
+
+/// The outputs of one run. Refuses an output that is one of the inputs or another output
+/// (the same file by path or by identity), a directory, or in a folder that does not exist.
+/// Files not committed are removed when the object is destroyed.
+class OutputFiles {
+ public:
+  explicit OutputFiles(std::vector<std::string> inputs) : inputs_(std::move(inputs)) {}
+  ~OutputFiles();
+  OutputFiles(const OutputFiles&) = delete;
+  OutputFiles& operator=(const OutputFiles&) = delete;
+  /// Registers `path` and returns the temporary path to write it to ("DIR/.NAME.asperity-PID.EXT":
+  /// writers that choose the format by the extension see it). \throws InvalidInput.
+  std::string add(const std::string& path);
+  /// add() for an optional output (--json FILE): nullopt when it is not asked for.
+  std::optional<std::string> add(const std::optional<std::string>& path);
+  /// Renames every temporary file to its target, in the order of add().
+  /// \throws IoError when a rename fails.
+  void commit();
+
+ private:
+  std::vector<std::string> inputs_;
+  std::vector<std::pair<std::string, std::string>> files_;  // (temporary, final)
+  bool committed_ = false;
+};
+
+}  // namespace asperity

@@ -1,0 +1,296 @@
+// The shared traversal (SharedWindowBuilder: up to 32 windows in one walk) against the
+// one-centre WindowBuilder: the same members and the same edge points, bit for bit, for every
+// lane; and the pipeline on top of it equal to the one-centre pipeline up to summation order,
+// bit-identical across thread counts and across the dispatched instruction sets.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <tuple>
+#include <vector>
+
+#include "asperity/core/adjacency.h"
+#include "asperity/roughness/roughness.h"
+#include "asperity/roughness/smoothing.h"
+#include "asperity/roughness/window.h"
+#include "core/spatial_order.h"
+#include "roughness/shared_window.h"
+#include "shapes.h"
+#include "threads_support.h"
+
+namespace asperity {
+namespace {
+
+using detail::SharedWindowBuilder;
+using detail::WindowIsa;
+
+uint64_t bits(double x) {
+  uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+using PointKey = std::tuple<int32_t, int32_t, int32_t, uint64_t>;  // inside, outside, edge, t
+std::vector<PointKey> keys(std::span<const EdgePoint> ep) {
+  std::vector<PointKey> k;
+  for (const EdgePoint& e : ep) k.emplace_back(e.inside, e.outside, e.edge, bits(e.t));
+  std::sort(k.begin(), k.end());
+  return k;
+}
+
+// Every lane of a shared build equals WindowBuilder's window of its centre: members (as
+// sets, the centre first), edge points (the same (inside, outside, edge) triples with the same
+// t to the bit), membership queries; and each lane's edge points come grouped by member.
+void expect_same_windows(const TriMesh& mesh, const Adjacency& adj, std::span<const int32_t> c,
+                         double r, SharedWindowBuilder& shared) {
+  WindowBuilder one(adj);
+  shared.build(mesh.V, c, r);
+  ASSERT_EQ(shared.lanes(), static_cast<int>(c.size()));
+  std::vector<int32_t> got;
+  for (int l = 0; l < shared.lanes(); ++l) {
+    const Window& w = one.build(mesh.V, c[l], r);
+    shared.members(l, got);
+    ASSERT_EQ(got.front(), c[l]);
+    std::vector<int32_t> want = w.vertices;
+    std::sort(want.begin(), want.end());
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, want) << "lane " << l << ", centre " << c[l] << ", r " << r;
+    const auto ep = shared.edge_points(l);
+    ASSERT_EQ(keys(ep), keys(w.edge_points)) << "lane " << l << ", centre " << c[l];
+    std::vector<int32_t> groups;  // the member of each run of edge points: no member twice
+    for (size_t i = 0; i < ep.size(); ++i)
+      if (i == 0 || ep[i].inside != ep[i - 1].inside) groups.push_back(ep[i].inside);
+    std::sort(groups.begin(), groups.end());
+    ASSERT_TRUE(std::adjacent_find(groups.begin(), groups.end()) == groups.end());
+    for (Eigen::Index v = 0; v < mesh.V.rows(); v += 7)
+      ASSERT_EQ(shared.is_member(l, static_cast<int32_t>(v)),
+                one.is_member(static_cast<int32_t>(v)));
+  }
+}
+
+// Every group of 32 consecutive vertices of the mesh in Morton order (as compute_roughness
+// builds them), and a few scattered and partial groups, at each radius.
+void expect_same_windows_everywhere(TriMesh mesh, std::initializer_list<double> radii,
+                                    int max_groups = 1 << 30) {
+  const std::vector<int32_t> order = detail::spatial_order(mesh.V, bounding_box(mesh));
+  std::vector<int32_t> rank(order.size());
+  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
+  Positions V(mesh.V.rows(), 3);
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) V.row(rank[v]) = mesh.V.row(v);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) mesh.F(f, k) = rank[mesh.F(f, k)];
+  mesh.V = V;
+  const Adjacency adj = build_adjacency(mesh);
+  SharedWindowBuilder shared(adj);
+  const auto nv = static_cast<int32_t>(mesh.V.rows());
+  const int32_t groups = (nv + 31) / 32, step = std::max(1, groups / max_groups);
+  std::vector<int32_t> c;
+  for (const double r : radii) {
+    for (int32_t g = 0; g < groups; g += step) {
+      c.clear();
+      for (int32_t v = 32 * g; v < std::min(nv, 32 * g + 32); ++v) c.push_back(v);
+      expect_same_windows(mesh, adj, c, r, shared);
+    }
+    c = {nv - 1, 0, nv / 2, nv / 3};  // far apart, fewer than 32 lanes
+    expect_same_windows(mesh, adj, c, r, shared);
+  }
+}
+
+TriMesh concatenated(const std::vector<TriMesh>& parts) {
+  TriMesh m;
+  Eigen::Index nv = 0, nf = 0;
+  for (const TriMesh& p : parts) nv += p.V.rows(), nf += p.F.rows();
+  m.V.resize(nv, 3);
+  m.F.resize(nf, 3);
+  nv = nf = 0;
+  for (const TriMesh& p : parts) {
+    m.V.middleRows(nv, p.V.rows()) = p.V;
+    m.F.middleRows(nf, p.F.rows()) = (p.F.array() + static_cast<int32_t>(nv)).matrix();
+    nv += p.V.rows();
+    nf += p.F.rows();
+  }
+  return m;
+}
+
+TEST(SharedWindow, SameWindowsOnAJitteredSphere) {
+  TriMesh mesh = shapes::geodesic_sphere(12, 1.0);
+  shapes::jitter(mesh, 0.01, 11);
+  expect_same_windows_everywhere(mesh, {0.05, 0.2, 0.6}, 12);
+}
+
+// Three components close together (a second sheet just above a grid, a small cube), so that
+// balls reach vertices they are not connected to; open boundaries on the grids and cylinder.
+TEST(SharedWindow, SameWindowsOnSeveralComponentsWithBoundaries) {
+  TriMesh a = shapes::grid(24, 1.0), b = shapes::grid(17, 1.0);
+  b.V.col(2).array() += 0.03;
+  TriMesh cube = shapes::cube(3, 0.1), cyl = shapes::cylinder(0.2, 0.5, 16, 9);
+  cube.V.rowwise() += Eigen::RowVector3d(0.5, 0.5, -0.08);
+  cyl.V.rowwise() += Eigen::RowVector3d(1.2, 0.5, 0.0);
+  const TriMesh mesh = concatenated({a, b, cube, cyl});
+  expect_same_windows_everywhere(mesh, {0.04, 0.1, 0.3});
+}
+
+// A ball larger than the mesh: every window is its whole component and has no edge point.
+TEST(SharedWindow, WindowIsTheWholeMesh) {
+  const TriMesh mesh = concatenated({shapes::geodesic_sphere(4, 1.0), shapes::grid(6, 0.5)});
+  expect_same_windows_everywhere(mesh, {10.0});
+  const Adjacency adj = build_adjacency(mesh);
+  SharedWindowBuilder shared(adj);
+  const std::vector<int32_t> c = {0, 5, 161};
+  shared.build(mesh.V, c, 10.0);
+  std::vector<int32_t> members;
+  shared.members(0, members);
+  EXPECT_EQ(members.size(), 162u);  // the sphere, 10 * 4^2 + 2 vertices
+  EXPECT_TRUE(shared.edge_points(0).empty());
+}
+
+// Degenerate input: a duplicated vertex (zero-length edge), an isolated vertex, a face with a
+// repeated index, a non-manifold edge shared by three faces.
+TriMesh degenerate_grid() {
+  TriMesh m = shapes::grid(8, 1.0);
+  const auto n = static_cast<int32_t>(m.V.rows());
+  m.V.conservativeResize(n + 3, 3);
+  m.V.row(n) = m.V.row(40);          // twin of vertex 40
+  m.V.row(n + 1) << 0.5, 0.5, 0.0;   // isolated (coincides with a grid vertex)
+  m.V.row(n + 2) << 0.45, 0.5, 0.2;  // apex of a third face on edge (40, 41)
+  m.F.conservativeResize(m.F.rows() + 3, 3);
+  m.F.row(m.F.rows() - 3) << 40, n, 41;      // uses the zero-length edge (40, n)
+  m.F.row(m.F.rows() - 2) << 40, 41, n + 2;  // non-manifold edge (40, 41)
+  m.F.row(m.F.rows() - 1) << 30, 30, 31;     // repeated index
+  return m;
+}
+
+TEST(SharedWindow, SameWindowsOnDegenerateInput) {
+  expect_same_windows_everywhere(degenerate_grid(), {0.07, 0.2, 0.5});
+}
+
+// Smoothing with the shared windows against the one-centre path: the same up to summation
+// order, and a real move. Returns the shared result.
+SmoothingResult expect_same_smoothing(const TriMesh& mesh, SmoothingOptions o) {
+  const Adjacency adj = build_adjacency(mesh);
+  o.shared_windows = false;
+  const SmoothingResult a = smooth_adaptive(mesh, adj, o);
+  o.shared_windows = true;
+  SmoothingResult b = smooth_adaptive(mesh, adj, o);
+  EXPECT_LT((a.V - b.V).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_GT((b.V - mesh.V).cwiseAbs().maxCoeff(), 1e-4);
+  return b;
+}
+
+// The curve weights there too: the third face of the non-manifold edge is listed by only one
+// of its crossing edges, so its segment is recomputed rather than paired.
+TEST(SharedWindow, SmoothingOnDegenerateInputEqualsTheOneCentrePath) {
+  TriMesh m = degenerate_grid();
+  shapes::jitter(m, 0.01, 4);
+  for (const SmoothingVariant variant :
+       {SmoothingVariant::Robust, SmoothingVariant::FeaturePreserving})
+    expect_same_smoothing(m, {.scale = 0.15, .variant = variant});
+}
+
+// Tiny radius: every window is its centre alone, every edge leaving it an edge point.
+TEST(SharedWindow, RadiusBelowEveryEdge) {
+  expect_same_windows_everywhere(shapes::geodesic_sphere(3, 1.0), {1e-6});
+}
+
+Roughness roughness_with(const TriMesh& mesh, bool shared, int threads = 0,
+                         SmoothingVariant variant = SmoothingVariant::Robust) {
+  RoughnessOptions o;
+  o.scale = 0.05;
+  o.shared_windows = shared;
+  o.threads = threads;
+  o.smoothing.variant = variant;
+  return compute_roughness(mesh, o);
+}
+
+bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<size_t>(a.size())) == 0;
+}
+
+double relative_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const double scale = a.cwiseAbs().maxCoeff();
+  return scale > 0 ? (a - b).cwiseAbs().maxCoeff() / scale : (a - b).cwiseAbs().maxCoeff();
+}
+
+TriMesh bumpy_sphere(int n) {
+  TriMesh mesh = shapes::geodesic_sphere(n, 0.5);
+  shapes::displace(
+      mesh, 0.01, shapes::bump_field(0.08, 5),
+      [](const Eigen::Vector3d& p) { return p.normalized(); },
+      [](const Eigen::Vector3d&) { return true; });
+  shapes::jitter(mesh, 0.002, 3);
+  return mesh;
+}
+
+// The fields of the shared path equal the one-centre path's up to summation order (the bound
+// of docs/algorithms.md §3: 1e-12 of the field's maximum, of kav_s's for R), with the robust and
+// the feature-preserving smoothing (the literal one in the next test).
+TEST(SharedWindow, RoughnessEqualsTheOneCentrePathUpToSummationOrder) {
+  const TriMesh mesh = bumpy_sphere(9);
+  for (const SmoothingVariant variant :
+       {SmoothingVariant::Robust, SmoothingVariant::FeaturePreserving}) {
+    const Roughness a = roughness_with(mesh, false, 0, variant);
+    const Roughness b = roughness_with(mesh, true, 0, variant);
+    EXPECT_LT(relative_difference(a.kav, b.kav), 1e-12);
+    EXPECT_LT(relative_difference(a.kav_smoothed, b.kav_smoothed), 1e-12);
+    EXPECT_LT(relative_difference(a.k_max_smoothed, b.k_max_smoothed), 1e-12);
+    // R = max(0, kav - kav_s) cancels where the surface is smooth, so its difference is
+    // bounded by those of kav and kav_s, not by a fraction of R itself.
+    EXPECT_LT((a.roughness - b.roughness).cwiseAbs().maxCoeff(),
+              1e-12 * a.kav_smoothed.cwiseAbs().maxCoeff());
+    EXPECT_GT(a.roughness.maxCoeff(), 0.0);
+  }
+}
+
+TEST(SharedWindow, SmoothingWithFixedBoundaryEqualsTheOneCentrePath) {
+  TriMesh mesh = shapes::grid(20, 1.0);
+  shapes::jitter(mesh, 0.006, 9);
+  for (const SmoothingVariant variant : {SmoothingVariant::Robust, SmoothingVariant::Literal}) {
+    const SmoothingResult b =
+        expect_same_smoothing(mesh, {.scale = 0.08, .variant = variant, .fix_boundary = true});
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
+      if (mesh.V(v, 0) == 0 || mesh.V(v, 1) == 0) {
+        ASSERT_TRUE(b.V.row(v) == mesh.V.row(v));
+      }
+  }
+}
+
+TEST(SharedWindow, BitIdenticalAcrossThreadCounts) {
+  if (!test_support::two_threads_available()) GTEST_SKIP() << test_support::kNoTwoThreads;
+  const TriMesh mesh = bumpy_sphere(8);
+  const Roughness one = roughness_with(mesh, true, 1), two = roughness_with(mesh, true, 2);
+  EXPECT_TRUE(same_bits(one.roughness, two.roughness));
+  EXPECT_TRUE(same_bits(one.kav_smoothed, two.kav_smoothed));
+}
+
+// The SSE2 ball test and sphere exits forced against the dispatched ones (AVX2 where the CPU
+// has it): the same windows and the same fields, bit for bit.
+TEST(SharedWindow, BitIdenticalAcrossInstructionSets) {
+  const TriMesh mesh = bumpy_sphere(8);
+  const WindowIsa best = detail::window_isa();
+  if (best != WindowIsa::Avx2) GTEST_SKIP() << "the CPU has no AVX2: only the SSE2 path runs";
+  const Roughness avx2 = roughness_with(mesh, true);
+  const WindowIsa before = detail::force_window_isa(WindowIsa::Sse2);
+  ASSERT_EQ(detail::window_isa(), WindowIsa::Sse2);
+  const Roughness sse2 = roughness_with(mesh, true);
+  const Adjacency adj = build_adjacency(mesh);
+  SharedWindowBuilder shared(adj);
+  std::vector<int32_t> c(32);
+  for (int32_t l = 0; l < 32; ++l) c[l] = 20 * l;
+  shared.build(mesh.V, c, 0.1);
+  std::vector<std::vector<PointKey>> sse2_points;
+  for (int l = 0; l < 32; ++l) sse2_points.push_back(keys(shared.edge_points(l)));
+  detail::force_window_isa(before);
+  EXPECT_EQ(detail::window_isa(), WindowIsa::Avx2);
+  shared.build(mesh.V, c, 0.1);
+  for (int l = 0; l < 32; ++l) EXPECT_EQ(keys(shared.edge_points(l)), sse2_points[l]);
+  EXPECT_TRUE(same_bits(avx2.roughness, sse2.roughness));
+  EXPECT_TRUE(same_bits(avx2.kav, sse2.kav));
+  EXPECT_TRUE(same_bits(avx2.kav_smoothed, sse2.kav_smoothed));
+  EXPECT_TRUE(same_bits(avx2.k_max_smoothed, sse2.k_max_smoothed));
+}
+
+}  // namespace
+}  // namespace asperity
