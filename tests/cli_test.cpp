@@ -142,6 +142,43 @@ TEST_F(Cli, RoughnessWritesPlyCsvJson) {
   EXPECT_EQ(file_count(), 4u) << "temporary files left behind";
 }
 
+// --scale E1,E2: one map per scale in one PLY/CSV/JSON, each equal to the single-scale run's.
+TEST_F(Cli, RoughnessAtSeveralScalesEqualsSingleRuns) {
+  const Result r =
+      run("roughness " + path("sphere.off") + " -o " + path("m.ply") + " --scale 0.1,0.2 --csv " +
+          path("m.csv") + " --json " + path("m.json") + " --all-fields --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const MeshWithFields several = read_mesh_with_fields(path("m.ply"));
+  for (const char* scale : {"0.1", "0.2"}) {
+    ASSERT_EQ(run("roughness " + path("sphere.off") + " -o " + path("one.ply") + " --scale " +
+                  scale + " --all-fields --quiet")
+                  .code,
+              0);
+    const MeshWithFields one = read_mesh_with_fields(path("one.ply"));
+    for (const char* field : {"roughness", "kmax", "kav_smoothed"}) {
+      const std::vector<double>* a = nullptr;
+      const std::vector<double>* b = nullptr;
+      for (const VertexField& f : several.fields)
+        if (f.name == std::string(field) + "_" + scale) a = &f.values;
+      for (const VertexField& f : one.fields)
+        if (f.name == field) b = &f.values;
+      ASSERT_TRUE(a && b) << field << " at " << scale;
+      EXPECT_EQ(*a, *b) << field << " at " << scale;
+    }
+  }
+  EXPECT_EQ(slurp(path("m.csv"))
+                .rfind("vertex,roughness_0.1,kmax_0.1,kav_0.1,kav_smoothed_0.1,"
+                       "roughness_0.2,",
+                       0),
+            0u);
+  const std::string json = slurp(path("m.json"));
+  EXPECT_NE(json.find("\"roughness_0.1\""), std::string::npos);
+  EXPECT_NE(json.find("\"roughness_0.2\""), std::string::npos);
+  EXPECT_EQ(
+      run("roughness " + path("sphere.off") + " -o " + path("x.ply") + " --scale 0.1,0.1").code,
+      2);  // the same scale twice
+}
+
 // --radius-rule: scale (rho = eps/2) by default; --curvature-radius alone means fixed; auto is
 // the paper's rule. A mesh whose mean edge (0.075 L here) exceeds 2 eps gets a warning under
 // the default rule only.

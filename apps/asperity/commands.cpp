@@ -45,10 +45,13 @@ options:
                             variance), curvature-variance (Lavoue 2006 MSDM sigma), fmpd
                             (Wang et al. 2012) [default lavoue2009]; the options from
                             --scale to --all-fields apply to lavoue2009 only
-  --scale E|auto            scale eps, fraction of L; smoothing window eps, kav window
+  --scale E|auto|E1,E2,..   scale eps, fraction of L; smoothing window eps, kav window
                             2 eps [default {scale}, range (0, 0.25]]; auto: the smallest
                             eps whose windows span the 1-ring of 95 % of the vertices
-                            (asperity info prints it)
+                            (asperity info prints it); a comma list: one map per scale in
+                            the same files (fields roughness_E, kmax_E, ...; columns
+                            roughness_E, kmax_E, kav_E, kav_smoothed_E; `quality` and the
+                            colours follow the first scale)
 )" + radius_rule_help() +
           R"(  --smoothing VARIANT       robust: edge points weighted by curve length, full 3-D step;
                             literal: eqs. 4-5 of the paper as written; feature: robust
@@ -218,6 +221,85 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
 
 }  // namespace
 
+namespace {
+
+// `roughness --scale E1,E2,...`: the mesh is read once and mapped at every scale; field and
+// column names carry the scale (roughness_0.01, kmax_0.01, ...), `quality` and the colours
+// follow the first scale, and the JSON holds one object per scale.
+int run_roughness_scales(const Args& args, const std::string& input, RoughnessOptions opt,
+                         const std::vector<double>& scales, Clock::time_point t_start) {
+  const bool quiet = args.flag("--quiet");
+  Outputs outputs({input});
+  const std::string out_ply = args.output("OUT.ply", ".ply");
+  const std::string tmp_ply = outputs.add(out_ply);
+  const auto tmp_csv = outputs.add(args.value("--csv"));
+  const auto tmp_json = outputs.add(args.value("--json"));
+  Progress progress(quiet);
+  opt.progress = [&](const char* stage, double f) { progress(stage, f); };
+  const Loaded in = load(input, quiet);
+  std::vector<Roughness> maps;
+  std::vector<std::string> suffix;
+  for (const double scale : scales) {
+    opt.scale = scale;
+    maps.push_back(compute_roughness(in.mesh, opt));
+    warn_below_ring(input, maps.back(), scale, quiet);
+    suffix.push_back("_" + num(scale));
+  }
+  const bool all = args.flag("--all-fields");
+  std::vector<std::string> names;  // owned by this scope: ScalarField holds views
+  std::vector<const Eigen::VectorXd*> values;
+  auto add = [&](const std::string& name, const Eigen::VectorXd& v) {
+    names.push_back(name);
+    values.push_back(&v);
+  };
+  for (size_t k = 0; k < maps.size(); ++k) add("roughness" + suffix[k], maps[k].roughness);
+  add("quality", maps[0].roughness);
+  for (size_t k = 0; all && k < maps.size(); ++k) {
+    add("kmax" + suffix[k], maps[k].k_max);
+    add("kav" + suffix[k], maps[k].kav);
+    add("kmax_smoothed" + suffix[k], maps[k].k_max_smoothed);
+    add("kav_smoothed" + suffix[k], maps[k].kav_smoothed);
+  }
+  std::vector<ScalarField> fields;
+  for (size_t i = 0; i < names.size(); ++i) fields.push_back({names[i], span_of(*values[i])});
+  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(maps[0].roughness)));
+  if (tmp_csv) {
+    std::vector<std::string> column_names;
+    for (size_t k = 0; k < maps.size(); ++k)
+      for (const char* c : {"roughness", "kmax", "kav", "kav_smoothed"})
+        column_names.push_back(c + suffix[k]);
+    std::vector<ScalarField> columns;
+    for (size_t k = 0; k < maps.size(); ++k) {
+      const Eigen::VectorXd* v[] = {&maps[k].roughness, &maps[k].k_max, &maps[k].kav,
+                                    &maps[k].kav_smoothed};
+      for (int c = 0; c < 4; ++c) columns.push_back({column_names[4 * k + c], span_of(*v[c])});
+    }
+    write_csv(*tmp_csv, columns);
+  }
+  const double total = seconds_since(t_start);
+  if (tmp_json) {
+    Json j = mesh_json(input, "lavoue2009", in.report);
+    for (size_t k = 0; k < maps.size(); ++k) {
+      opt.scale = scales[k];
+      j.add("roughness" + suffix[k],
+            experiments::to_json(maps[k], opt, in.report.bbox.max_side())
+                .add("timings_s", Json()
+                                      .add("curvature", maps[k].timings.curvature)
+                                      .add("smoothing", maps[k].timings.smoothing)
+                                      .add("windows", maps[k].timings.windows)));
+    }
+    j.add("timings_s", Json().add("read", in.read_seconds).add("total", total));
+    write_json(*tmp_json, run_json(j));
+  }
+  outputs.commit();
+  if (!quiet)
+    std::fprintf(stderr, "asperity: %s: %lld vertices, %zu scales, %.2f s -> %s\n", input.c_str(),
+                 static_cast<long long>(in.report.vertices), scales.size(), total, out_ply.c_str());
+  return 0;
+}
+
+}  // namespace
+
 int run_roughness(int argc, char** argv) {
   if (wants_help(argc, argv)) return std::fputs(roughness_help().c_str(), stdout), 0;
   const Args args(argc, argv, 2,
@@ -234,8 +316,13 @@ int run_roughness(int argc, char** argv) {
   if (method != RoughnessMethod::Lavoue2009) return run_rival_roughness(args, method, t_start);
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  RoughnessOptions opt = roughness_args(args).options;
+  // --scale E1,E2,...: one map per scale in the same outputs (fields roughness_E).
+  const auto scale_text = args.value("--scale");
+  const bool several = scale_text && scale_text->find(',') != std::string::npos;
+  RoughnessOptions opt = roughness_args(args, true, !several).options;
   apply_threads(args);
+  if (several)
+    return run_roughness_scales(args, input, opt, parse_scales(args, opt.scale), t_start);
 
   Outputs outputs({input});
   const std::string out_ply = args.output("OUT.ply", ".ply");
