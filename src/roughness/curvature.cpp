@@ -15,26 +15,28 @@
 namespace asperity {
 namespace {
 
+// Unit normal of face f (zero where it is undefined).
+Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F, int32_t f) {
+  const Eigen::Vector3d a = position(P, F(f, 0)), b = position(P, F(f, 1)),
+                        c = position(P, F(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - b);
+  const double len = n.norm();
+  return len > 0 && std::isfinite(len) ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+}
+
 // beta(e) / |e| for every edge, so that an edge contributes coef * frac * d dᵀ where d is the
-// edge vector and frac the fraction of it inside the ball: beta |e ∩ B| ê êᵀ.
+// edge vector and frac the fraction of it inside the ball: beta |e ∩ B| ê êᵀ. The two face
+// normals are recomputed per edge rather than stored (48 bytes per vertex less at the
+// roughness pipeline's memory peak; the same arithmetic, so the same bits).
 std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F,
                                           const Adjacency& adj, detail::Threads threads) {
-  const auto nf = F.rows();
-  std::vector<Eigen::Vector3d> normal(nf);
-  detail::parallel_for(threads, nf, [&](int64_t f) {
-    const Eigen::Vector3d a = position(P, F(f, 0)), b = position(P, F(f, 1)),
-                          c = position(P, F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - b);
-    const double len = n.norm();
-    normal[f] = len > 0 && std::isfinite(len) ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-  });
   std::vector<double> coef(adj.num_edges(), 0.0);
   detail::parallel_for(threads, adj.num_edges(), [&](int64_t e) {
     if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
     const auto [a, b] = adj.edge_vertices[e];
     const auto [f1, f2] = adj.edge_faces[e];
-    const Eigen::Vector3d& n1 = normal[f1];
-    const Eigen::Vector3d& n2 = normal[f2];
+    const Eigen::Vector3d n1 = unit_face_normal(P, F, f1);
+    const Eigen::Vector3d n2 = unit_face_normal(P, F, f2);
     if (n1.isZero() || n2.isZero()) return;
     Eigen::Vector3d d = position(P, b) - position(P, a);
     const double len = d.norm();
@@ -50,14 +52,17 @@ std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F
   return coef;
 }
 
-std::vector<Eigen::Vector3d> vertex_normals(const Positions& P, const Triangles& F) {
-  std::vector<Eigen::Vector3d> n(P.rows(), Eigen::Vector3d::Zero());
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {  // serial: a fixed summation order
+// Sum of the area normals of the faces around v, in increasing face order (the order of
+// Adjacency::faces_of), computed where it is needed rather than stored for every vertex. A
+// face listing v twice has a zero area normal, so listing it once changes nothing.
+Eigen::Vector3d vertex_normal(const Positions& P, const Triangles& F, const Adjacency& adj,
+                              int32_t v) {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (const int32_t f : adj.faces_of(v)) {
     const Eigen::Vector3d a = position(P, F(f, 0)), b = position(P, F(f, 1)),
                           c = position(P, F(f, 2));
     const Eigen::Vector3d area_normal = (b - a).cross(c - a);
-    if (!area_normal.allFinite()) continue;
-    for (int k = 0; k < 3; ++k) n[F(f, k)] += area_normal;
+    if (area_normal.allFinite()) n += area_normal;
   }
   return n;
 }
@@ -108,13 +113,12 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
   const auto nv = P.rows();
   const detail::Threads threads{options.threads};
   const std::vector<double> coef = dihedral_coefficients(P, mesh.F, adjacency, threads);
-  const std::vector<Eigen::Vector3d> normals = vertex_normals(P, mesh.F);
   const double inv_area = 1.0 / (std::numbers::pi * rho * rho);
 
   Curvature out;
   out.radius = rho;
   out.k_max.resize(nv);
-  out.k_min.resize(nv);
+  if (options.k_min) out.k_min.resize(nv);
   if (options.directions) {
     out.dir_max.setZero(nv, 3);
     out.dir_min.setZero(nv, 3);
@@ -151,7 +155,7 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
           // The normal direction: the eigenvector closest to the vertex normal (falls back
           // to the eigenvalue of least magnitude where the normal is undefined).
           int normal_index = 0;
-          const Eigen::Vector3d& n = normals[v];
+          const Eigen::Vector3d n = vertex_normal(P, mesh.F, adjacency, v);
           if (n.squaredNorm() > 0) {
             const Eigen::Vector3d align = (vec.transpose() * n).cwiseAbs();
             align.maxCoeff(&normal_index);
@@ -166,7 +170,7 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
           dmax = vec.col(small);  // direction of minimum curvature
         }
         out.k_max[v] = kmax;
-        out.k_min[v] = kmin;
+        if (options.k_min) out.k_min[v] = kmin;
         if (options.directions) {
           out.dir_max.row(v) = dmax.transpose();
           out.dir_min.row(v) = dmin.transpose();

@@ -105,6 +105,7 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   unit.F.resize(mesh.F.rows(), 3);
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int k = 0; k < 3; ++k) unit.F(f, k) = rank[mesh.F(f, k)];
+  std::vector<int32_t>().swap(rank);  // memory: nothing below needs it
   const Adjacency adjacency = build_adjacency(unit);
 
   Roughness r;
@@ -115,7 +116,8 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   r.scale = o.auto_scale ? suggestion.scale : o.scale;
   const double eps = r.scale;
   // rho in the units of `unit` (L = 1): the rule resolved once, used on both meshes.
-  CurvatureOptions copt{.radius = o.curvature_radius, .directions = false, .threads = o.threads};
+  CurvatureOptions copt{
+      .radius = o.curvature_radius, .directions = false, .k_min = false, .threads = o.threads};
   switch (o.radius_rule) {
     case RoughnessRadiusRule::HalfScale:  // rho tied to eps (docs/experiments.md §2)
       copt.radius = eps / 2;
@@ -155,7 +157,8 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   r.kav = window_average(unit.V, adjacency, r.k_max, 2 * eps, threads, o.shared_windows);
   r.timings.windows += seconds_since(t0);
 
-  unit.V.swap(smoothed.V);  // from here on `unit` is the smoothed mesh
+  unit.V.swap(smoothed.V);       // from here on `unit` is the smoothed mesh
+  Positions().swap(smoothed.V);  // memory: the unsmoothed positions are no longer needed
   t0 = Clock::now();
   report("curvature (smoothed)", 0.75);
   r.k_max_smoothed = compute_curvature(unit, adjacency, copt).k_max;

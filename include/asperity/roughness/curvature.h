@@ -38,6 +38,8 @@ struct CurvatureOptions {
   RadiusRule rule = RadiusRule::AtLeastMeanEdge;
   /// Also return the principal directions (two #V by 3 arrays).
   bool directions = true;
+  /// Also return k_min (the roughness pipeline needs only k_max; without it k_min is empty).
+  bool k_min = true;
   /// Threads of the per-vertex loops; 0 (default) = the process setting (set_thread_count).
   /// Results do not depend on it.
   int threads = 0;
