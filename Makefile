@@ -59,12 +59,11 @@ demo: deps
 	build/bin/asperity render out/chinese_dragon_10k.off -o out/chinese_dragon_roughness.png \
 	  --view front,iso --size 1200x620
 	build/bin/asperity report out/chinese_dragon_roughness.ply -o out/chinese_dragon_report.html
-	@echo "demo: picture  $(CURDIR)/out/chinese_dragon_roughness.png"
-	@echo "demo: report   $(CURDIR)/out/chinese_dragon_report.html (open it in a browser)"
 	@echo
 	@echo "Demo outputs in out/:"
-	@ls -l out/chinese_dragon_roughness.*
+	@ls -l out/chinese_dragon_roughness.* out/chinese_dragon_report.html
 	@echo "Picture: out/chinese_dragon_roughness.png (the map, front and iso views, colour bar)."
+	@echo "Report:  out/chinese_dragon_report.html (open it in a browser: 3-D view, histogram, statistics)."
 	@echo "Mesh:    meshlab out/chinese_dragon_roughness.ply (vertex colours; Render > Color > Per Vertex),"
 	@echo "         CloudCompare or ParaView (colour by the 'roughness' scalar field)."
 
