@@ -25,12 +25,17 @@ build-dev: deps
 	cmake --preset dev >/dev/null
 	cmake --build --preset dev -j $(JOBS)
 
-# The whole suite, built with ASan + UBSan and warnings as errors; then the Python module's
-# tests and a project built against an installed asperity (both on the release build: an
-# extension cannot load the sanitizer runtimes into Debian's python3).
+# The whole suite, built with ASan + UBSan and warnings as errors; then, on the same build,
+# the Python module's tests (Debian's python3 with the sanitizer runtimes preloaded, which an
+# instrumented extension needs: they must come first in the process) and a project built
+# against the installed asperity. One build only, so that `make test` stays quick.
+SAN_PRELOAD = $(shell $(CXX) -print-file-name=libasan.so) $(shell $(CXX) -print-file-name=libubsan.so)
 test: build-ci
 	ctest --preset ci -j $(JOBS)
-	$(MAKE) --no-print-directory test-python
+	cd build-ci && LD_PRELOAD="$(SAN_PRELOAD)" ASAN_OPTIONS=detect_leaks=0 \
+	  ASPERITY_CLI=$(CURDIR)/build-ci/bin/asperity PYTHONPATH=$(CURDIR)/build-ci/python \
+	  /usr/bin/python3 -m pytest -q -p no:cacheprovider $(CURDIR)/python/tests
+	scripts/check-install build-ci
 
 # The release CLI and the Python module (build/python/asperity), for Debian's python3.
 python: deps

@@ -62,17 +62,18 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
   }
   const double t_one = since(t0);
   asperity::detail::SharedWindowBuilder shared(adj);
-  double expansions = 0, shared_scans = 0, shared_edges = 0;
+  double expansions = 0, shared_scans = 0, shared_edges = 0, crossings = 0;
   t0 = Clock::now();
   std::vector<int32_t> centres;
   for (int32_t g = 0; g < nv; g += 32) {
     centres.clear();
     for (int32_t v = g; v < std::min(nv, g + 32); ++v) centres.push_back(v);
-    shared.build(unit.V, centres, r);
+    shared.build(unit.V, centres, r, false);
     expansions += static_cast<double>(shared.expansions());
     shared_scans += static_cast<double>(shared.scans());
+    crossings += static_cast<double>(shared.crossings().size());
     for (int l = 0; l < shared.lanes(); ++l)
-      shared_edges += static_cast<double>(shared.edge_points(l).size());
+      shared_edges += static_cast<double>(shared.edge_point_count(l));
   }
   const double t_shared = since(t0);
   // Member and edge-point counts of every window, shared against one-centre.
@@ -85,15 +86,18 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
     for (int l = 0; l < shared.lanes(); ++l) {
       shared.members(l, got);
       const auto v = static_cast<size_t>(g + l);
-      differ += got.size() != one_members[v] || shared.edge_points(l).size() != one_edges[v];
+      differ += got.size() != one_members[v] || shared.edge_points(l).size() != one_edges[v] ||
+                shared.edge_point_count(l) != one_edges[v];
     }
   }
   std::printf(
       "r = %g: per window %.1f members, %.1f edge points (shared: %.1f), %.1f scans; "
-      "shared: %.2f expansions and %.1f scans per window; build time one-centre %.3f s, "
-      "shared %.3f s (1 thread); windows whose member or edge-point count differs: %lld\n",
+      "shared: %.2f expansions and %.1f scans per window, %.1f crossed edges per group "
+      "(%.2f edge points each); build time one-centre %.3f s, shared %.3f s (1 thread); "
+      "windows whose member or edge-point count differs: %lld\n",
       r, members / nv, edge_points / nv, shared_edges / nv, scans / nv, expansions / nv,
-      shared_scans / nv, t_one, t_shared, static_cast<long long>(differ));
+      shared_scans / nv, crossings / ((nv + 31) / 32), shared_edges / crossings, t_one, t_shared,
+      static_cast<long long>(differ));
 }
 
 double cpu_seconds() {

@@ -33,7 +33,11 @@ endif()
 # libpng writes the pictures of `asperity render` (io/image.h).
 find_package(PNG REQUIRED)
 asperity_add_layer(io asperity_core PNG::PNG)
+# meshoptimizer: the simplifier of the proxy scale path (roughness/proxy.cpp), of the
+# simplification experiment, and the rival codecs of the compression experiment.
+find_package(meshoptimizer REQUIRED)
 asperity_add_layer(roughness asperity_core)
+target_link_libraries(asperity_roughness PRIVATE meshoptimizer::meshoptimizer)
 # The shared window traversal's ball test has an AVX2 version behind runtime dispatch (a target
 # attribute, no FMA); no contraction either, so both versions give the same bits.
 set_source_files_properties(roughness/shared_window.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
@@ -81,9 +85,6 @@ else()
        "const char kReportViewerThreeVersion[] = \"\";\n}\n")
 endif()
 target_sources(asperity_render PRIVATE ${viewer_cpp})
-# meshoptimizer: the simplifier of the simplification experiment and the rival codecs of the
-# compression experiment.
-find_package(meshoptimizer REQUIRED)
 asperity_add_layer(experiments asperity_io asperity_metrics asperity_applications asperity_codec
                    meshoptimizer::meshoptimizer)
 

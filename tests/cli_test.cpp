@@ -179,6 +179,25 @@ TEST_F(Cli, RoughnessAtSeveralScalesEqualsSingleRuns) {
       2);  // the same scale twice
 }
 
+// --path: exact by default and said so in the JSON; proxy runs on a mesh much finer than its
+// proxy (642 vertices against a proxy of about 60 at eps = 0.25 L, edge 1 eps) and falls back
+// to exact, saying so, on one that is not; bad values are usage errors.
+TEST_F(Cli, RoughnessPathIsChosenAndReported) {
+  const std::string in = path("sphere.off"), json = path("p.json");
+  const std::string base = "roughness " + in + " -o " + path("p.ply") + " --json " + json;
+  ASSERT_EQ(run(base + " --scale 0.25 --quiet").code, 0);
+  EXPECT_NE(slurp(json).find("\"path\": \"exact\""), std::string::npos);
+  ASSERT_EQ(run(base + " --scale 0.25 --path proxy --proxy-edge 1 --quiet").code, 0);
+  EXPECT_NE(slurp(json).find("\"path\": \"proxy\""), std::string::npos) << slurp(json);
+  EXPECT_NE(slurp(json).find("\"proxy_vertices\""), std::string::npos);
+  ASSERT_EQ(run(base + " --scale 0.02 --path proxy --quiet").code, 0);  // not fine enough
+  EXPECT_NE(slurp(json).find("\"path\": \"exact\""), std::string::npos);
+  EXPECT_EQ(run(base + " --path fast").code, 2);
+  EXPECT_EQ(run(base + " --proxy-edge 0.5").code, 2);  // only with --path proxy
+  EXPECT_EQ(run(base + " --path proxy --proxy-edge 2").code, 2);
+  EXPECT_EQ(run(base + " --method gl --path proxy").code, 2);
+}
+
 // --radius-rule: scale (rho = eps/2) by default; --curvature-radius alone means fixed; auto is
 // the paper's rule. A mesh whose mean edge (0.075 L here) exceeds 2 eps gets a warning under
 // the default rule only.

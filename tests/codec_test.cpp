@@ -278,5 +278,33 @@ TEST(Clustering, MrfMakesClassesCoherent) {
   EXPECT_EQ(wrong(mrf_two_classes(g, y, {.beta = 0})), wrong(km));
 }
 
+// The report says, in words, what the coder changed; nothing when it changed nothing. The
+// numbers come from an encode: two unreferenced vertices and one face repeating an index.
+TEST(Codec, ReportWarningsSayWhatChanged) {
+  TriMesh m = shapes::geodesic_sphere(4, 1.0);
+  CodecReport clean;
+  encode_mesh(m, {}, &clean);
+  EXPECT_TRUE(clean.warnings().empty());
+  const auto nv = m.V.rows();
+  m.V.conservativeResize(nv + 2, 3);
+  m.V.row(nv) << 2, 0, 0;
+  m.V.row(nv + 1) << 0, 2, 0;
+  m.F.conservativeResize(m.F.rows() + 1, 3);
+  m.F.row(m.F.rows() - 1) << 0, 0, 1;
+  CodecReport changed;
+  encode_mesh(m, {}, &changed);
+  const std::vector<std::string> w = changed.warnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0], "dropped 2 unreferenced vertices and 1 faces with a repeated vertex");
+  CodecReport cut;
+  cut.cut_edges = 3;
+  cut.split_vertices = 1;
+  cut.vertices = 10;
+  ASSERT_EQ(cut.warnings().size(), 1u);
+  EXPECT_EQ(cut.warnings()[0],
+            "cut 3 non-manifold or inconsistently oriented edges open and split 1 non-manifold "
+            "vertices; the decoded mesh has 10 vertices");
+}
+
 }  // namespace
 }  // namespace asperity

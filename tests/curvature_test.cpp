@@ -135,5 +135,34 @@ TEST(Curvature, RadiusRuleFollowsMeanEdgeOnCoarseMeshes) {
   EXPECT_DOUBLE_EQ(curvature_radius(coarse, adj, {.radius = 0.5}), 1.0);
 }
 
+// Without the vertex -> face table (compute_roughness drops it) the vertex normals come from
+// the edges' faces: the same faces in the same order, so the same bits, on a closed mesh,
+// an open one (boundary edges have one face) and one with a face that repeats an index.
+TEST(Curvature, SameWithoutTheVertexFaceTable) {
+  TriMesh open = shapes::grid(12);
+  shapes::jitter(open, 0.01, 3);
+  TriMesh degenerate = shapes::geodesic_sphere(6, 1.0);
+  const auto nv = static_cast<int32_t>(degenerate.V.rows());
+  degenerate.V.conservativeResize(nv + 1, 3);
+  degenerate.V.row(nv) = 1.1 * degenerate.V.row(0);
+  degenerate.F.conservativeResize(degenerate.F.rows() + 1, 3);
+  degenerate.F.row(degenerate.F.rows() - 1) << 0, 0, nv;  // a new edge with one face
+  for (const TriMesh& m : {shapes::geodesic_sphere(8, 1.0), open, degenerate}) {
+    const Adjacency full = build_adjacency(m);
+    Adjacency lean = full;
+    ASSERT_FALSE(lean.has_non_manifold_edges());
+    lean.drop_vertex_faces();
+    ASSERT_FALSE(lean.has_vertex_faces());
+    CurvatureOptions o;
+    o.radius = 0.2;
+    o.directions = true;
+    const Curvature a = compute_curvature(m, full, o), b = compute_curvature(m, lean, o);
+    EXPECT_EQ(a.k_max, b.k_max);
+    EXPECT_EQ(a.k_min, b.k_min);
+    EXPECT_EQ(a.dir_max, b.dir_max);
+    EXPECT_EQ(a.dir_min, b.dir_min);
+  }
+}
+
 }  // namespace
 }  // namespace asperity

@@ -269,5 +269,44 @@ TEST(Roughness, DegenerateInputIsDefined) {
   EXPECT_EQ(r.roughness[nv], 0.0);
 }
 
+// Several scales in one call: the shared order, adjacency and (where rho repeats) k_max of
+// the original give each map bit for bit as its own call, under both kinds of radius rule.
+TEST(Roughness, SeveralScalesEqualSingleRuns) {
+  const TriMesh m = rough_cap_sphere(12, 0.01, 5);
+  const std::vector<double> scales = {0.04, 0.02, 0.04 * 1.5};
+  for (const RoughnessRadiusRule rule :
+       {RoughnessRadiusRule::HalfScale, RoughnessRadiusRule::Fixed}) {
+    RoughnessOptions o;
+    o.radius_rule = rule;
+    o.curvature_radius = 0.02;
+    const std::vector<Roughness> maps = compute_roughness(m, o, scales);
+    ASSERT_EQ(maps.size(), scales.size());
+    for (size_t k = 0; k < scales.size(); ++k) {
+      o.scale = scales[k];
+      const Roughness one = compute_roughness(m, o);
+      EXPECT_EQ(maps[k].scale, scales[k]);
+      EXPECT_EQ(maps[k].curvature_radius, one.curvature_radius);
+      EXPECT_EQ(maps[k].roughness, one.roughness) << "scale " << scales[k];
+      EXPECT_EQ(maps[k].k_max, one.k_max);
+      EXPECT_EQ(maps[k].kav, one.kav);
+      EXPECT_EQ(maps[k].k_max_smoothed, one.k_max_smoothed);
+      EXPECT_EQ(maps[k].kav_smoothed, one.kav_smoothed);
+      EXPECT_EQ(maps[k].max_displacement, one.max_displacement);
+    }
+    // Different scales give different maps (the list is not one map repeated).
+    EXPECT_NE(maps[0].roughness, maps[1].roughness);
+  }
+}
+
+TEST(Roughness, SeveralScalesRefuseBadLists) {
+  const TriMesh m = rough_cap_sphere(6, 0.01);
+  RoughnessOptions o;
+  EXPECT_THROW(compute_roughness(m, o, std::vector<double>{}), InvalidInput);
+  EXPECT_THROW(compute_roughness(m, o, std::vector<double>{0.01, 0.3}), InvalidInput);
+  EXPECT_THROW(compute_roughness(m, o, std::vector<double>{0.0}), InvalidInput);
+  o.auto_scale = true;
+  EXPECT_THROW(compute_roughness(m, o, std::vector<double>{0.01}), InvalidInput);
+}
+
 }  // namespace
 }  // namespace asperity

@@ -17,6 +17,7 @@
 #include "asperity/roughness/window.h"
 #include "core/spatial_order.h"
 #include "roughness/shared_window.h"
+#include "roughness/window_geometry.h"
 #include "shapes.h"
 #include "threads_support.h"
 
@@ -59,6 +60,7 @@ void expect_same_windows(const TriMesh& mesh, const Adjacency& adj, std::span<co
     ASSERT_EQ(got, want) << "lane " << l << ", centre " << c[l] << ", r " << r;
     const auto ep = shared.edge_points(l);
     ASSERT_EQ(keys(ep), keys(w.edge_points)) << "lane " << l << ", centre " << c[l];
+    ASSERT_EQ(shared.edge_point_count(l), ep.size());
     std::vector<int32_t> groups;  // the member of each run of edge points: no member twice
     for (size_t i = 0; i < ep.size(); ++i)
       if (i == 0 || ep[i].inside != ep[i - 1].inside) groups.push_back(ep[i].inside);
@@ -67,6 +69,96 @@ void expect_same_windows(const TriMesh& mesh, const Adjacency& adj, std::span<co
     for (Eigen::Index v = 0; v < mesh.V.rows(); v += 7)
       ASSERT_EQ(shared.is_member(l, static_cast<int32_t>(v)),
                 one.is_member(static_cast<int32_t>(v)));
+  }
+}
+
+// The crossings of a build hold the lane lists' edge points, in their order: lane l's edge
+// points are, crossing by crossing, those whose mask has bit l, with the t at point_index;
+// point_lanes and point_crossings name each one's lane and crossing; crossing_index finds
+// every crossing from its two ends and nothing else.
+void expect_consistent_crossings(const Adjacency& adj, const SharedWindowBuilder& shared) {
+  const auto crossings = shared.crossings();
+  const auto t = shared.exits();
+  std::vector<std::vector<EdgePoint>> lanes(static_cast<size_t>(shared.lanes()));
+  size_t points = 0;
+  for (size_t u = 0; u < crossings.size(); ++u) {
+    const detail::SharedCrossing& cr = crossings[u];
+    ASSERT_NE(cr.lanes, 0u);
+    ASSERT_EQ(cr.first, static_cast<int32_t>(points));
+    ASSERT_EQ(shared.crossing_index(cr.inside, cr.outside), static_cast<int32_t>(u));
+    for (int l = 0; l < shared.lanes(); ++l) {
+      if (((cr.lanes >> l) & 1u) == 0) continue;
+      const auto p = static_cast<size_t>(SharedWindowBuilder::point_index(cr, l));
+      ASSERT_EQ(shared.point_lanes()[p], l);
+      ASSERT_EQ(shared.point_crossings()[p], static_cast<int32_t>(u));
+      lanes[static_cast<size_t>(l)].push_back({cr.inside, cr.outside, cr.edge, t[p]});
+      ++points;
+    }
+  }
+  ASSERT_EQ(points, t.size());
+  for (int l = 0; l < shared.lanes(); ++l) {
+    const auto ep = shared.edge_points(l);
+    ASSERT_EQ(lanes[static_cast<size_t>(l)].size(), ep.size());
+    for (size_t i = 0; i < ep.size(); ++i) {
+      const EdgePoint &a = lanes[static_cast<size_t>(l)][i], &b = ep[i];
+      ASSERT_TRUE(a.inside == b.inside && a.outside == b.outside && a.edge == b.edge &&
+                  bits(a.t) == bits(b.t));
+    }
+  }
+  // A member's edge to a neighbour that no window crosses from its side, and a non-edge.
+  for (int32_t v = 0; v < adj.num_vertices(); v += 5) {
+    if (shared.member_mask(v) == 0) continue;
+    for (const int32_t b : adj.neighbors_of(v)) {
+      const int32_t u = shared.crossing_index(v, b);
+      if (u >= 0) {
+        ASSERT_EQ(crossings[static_cast<size_t>(u)].inside, v);
+        ASSERT_EQ(crossings[static_cast<size_t>(u)].outside, b);
+      }
+    }
+    ASSERT_EQ(shared.crossing_index(v, v), -1);
+  }
+}
+
+// The curve weights the smoothing computes by crossing (each face's topology found once for
+// all the windows crossing an edge, the other end of a segment read from the window's own
+// edge points) equal, bit for bit, the per-window ones of the one-centre smoothing: for each
+// face of the edge point's edge, half the distance to the sphere's crossing of the face's
+// other crossing edge, recomputed.
+void expect_same_curve_weights(const TriMesh& mesh, const Adjacency& adj,
+                               const SharedWindowBuilder& shared, double r) {
+  std::vector<double> got;
+  detail::shared_curve_weights(shared, mesh.V, mesh.F, adj, r, got);
+  ASSERT_EQ(got.size(), shared.exits().size());
+  WindowBuilder one(adj);
+  const double r2 = r * r;
+  auto crossing_point = [&](const Eigen::Vector3d& p, int32_t a, int32_t b) {
+    const Eigen::Vector3d pa = mesh.V.row(a).transpose(), d = mesh.V.row(b).transpose() - pa,
+                          f = pa - p;
+    return Eigen::Vector3d(pa +
+                           detail::sphere_exit(f.x(), f.y(), f.z(), d.x(), d.y(), d.z(), r2) * d);
+  };
+  for (int l = 0; l < shared.lanes(); ++l) {
+    const int32_t centre = shared.centre(l);
+    one.build(mesh.V, centre, r);
+    const Eigen::Vector3d p = mesh.V.row(centre).transpose();
+    for (size_t i = 0; i < got.size(); ++i) {
+      if (shared.point_lanes()[i] != l) continue;
+      const detail::SharedCrossing& cr =
+          shared.crossings()[static_cast<size_t>(shared.point_crossings()[i])];
+      const Eigen::Vector3d a = mesh.V.row(cr.inside).transpose();
+      const Eigen::Vector3d x = a + shared.exits()[i] * (mesh.V.row(cr.outside).transpose() - a);
+      double want = 0;
+      for (const int32_t f : adj.edge_faces[cr.edge]) {
+        if (f < 0) continue;
+        const int32_t c = mesh.F(f, 0) + mesh.F(f, 1) + mesh.F(f, 2) - cr.inside - cr.outside;
+        if (c == cr.inside || c == cr.outside) continue;
+        const Eigen::Vector3d y =
+            one.is_member(c) ? crossing_point(p, c, cr.outside) : crossing_point(p, cr.inside, c);
+        want += 0.5 * (y - x).norm();
+      }
+      ASSERT_EQ(bits(got[i]), bits(want)) << "lane " << l << ", centre " << centre << ", edge "
+                                          << cr.inside << " -> " << cr.outside;
+    }
   }
 }
 
@@ -92,9 +184,13 @@ void expect_same_windows_everywhere(TriMesh mesh, std::initializer_list<double> 
       c.clear();
       for (int32_t v = 32 * g; v < std::min(nv, 32 * g + 32); ++v) c.push_back(v);
       expect_same_windows(mesh, adj, c, r, shared);
+      expect_consistent_crossings(adj, shared);
+      expect_same_curve_weights(mesh, adj, shared, r);
     }
     c = {nv - 1, 0, nv / 2, nv / 3};  // far apart, fewer than 32 lanes
     expect_same_windows(mesh, adj, c, r, shared);
+    expect_consistent_crossings(adj, shared);
+    expect_same_curve_weights(mesh, adj, shared, r);
   }
 }
 

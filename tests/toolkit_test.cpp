@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "asperity/core/adjacency.h"
+#include "asperity/core/stats.h"
 #include "asperity/core/visit_stamp.h"
 #include "core/union_find.h"
 #include "shapes.h"
@@ -126,6 +127,17 @@ TEST(Toolkit, UnionFindReset) {
   for (int32_t i = 0; i < 6; ++i) EXPECT_EQ(sets.find(i), i);
   sets.unite(5, 4);
   EXPECT_EQ(sets.find(5), 4);
+}
+
+TEST(Stats, PearsonCorrelation) {
+  const std::vector<double> a = {1, 2, 3, 4}, b = {1, 3, 2, 4}, c = {5, 7, 9, 11};
+  const std::vector<double> d = {-1, -2, -3, -4}, k = {2, 2, 2, 2}, k2 = {3, 3, 3, 3};
+  EXPECT_DOUBLE_EQ(pearson_correlation(a, b), 0.8);  // sum of products 4 over sqrt(5 * 5)
+  EXPECT_DOUBLE_EQ(pearson_correlation(a, c), 1.0);  // c = 2a + 3
+  EXPECT_DOUBLE_EQ(pearson_correlation(a, d), -1.0);
+  EXPECT_EQ(pearson_correlation(k, k), 1.0);  // undefined: equal constants count as 1
+  EXPECT_EQ(pearson_correlation(k, k2), 0.0);
+  EXPECT_EQ(pearson_correlation(a, std::vector<double>{1, 2}), 0.0);
 }
 
 }  // namespace

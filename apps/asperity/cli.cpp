@@ -264,7 +264,7 @@ SegmentationOptions segmentation_args(const Args& args, SegmentationOptions so) 
   return so;
 }
 
-void warn_below_ring(const std::string& input, const Roughness& r, double, bool quiet) {
+void warn_below_ring(const std::string& input, const Roughness& r, bool quiet) {
   if (quiet || !r.windows_below_ring) return;
   std::fprintf(stderr,
                "asperity: warning: %s: mean edge length %.3g L exceeds 2 x scale (%.3g L): the "

@@ -162,8 +162,8 @@ void scale_option(const Args& args, RoughnessOptions& o);
 SegmentationOptions segmentation_args(const Args& args, SegmentationOptions base = {});
 
 /// Prints the one-line stderr warning of Roughness::windows_below_ring (unless quiet), with
-/// the --scale auto value; the scale printed is Roughness::scale (the argument is unused).
-void warn_below_ring(const std::string& input, const Roughness& r, double scale, bool quiet);
+/// the --scale auto value and Roughness::scale.
+void warn_below_ring(const std::string& input, const Roughness& r, bool quiet);
 
 /// --threads N (1-1024; absent: all cores).
 void apply_threads(const Args& args);

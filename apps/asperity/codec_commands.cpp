@@ -175,31 +175,8 @@ int run_compress(int argc, char** argv) {
   }
   outputs.commit();
   if (!quiet) {
-    if (rep.dropped_vertices || rep.dropped_faces) {
-      std::string what;
-      if (rep.dropped_vertices)
-        what = std::to_string(rep.dropped_vertices) + " unreferenced vertices";
-      if (rep.dropped_vertices && rep.dropped_faces) what += " and ";
-      if (rep.dropped_faces)
-        what += std::to_string(rep.dropped_faces) + " faces with a repeated vertex";
-      std::fprintf(stderr, "asperity: warning: %s: dropped %s\n", input.c_str(), what.c_str());
-    }
-    if (rep.cut_edges || rep.split_vertices) {
-      std::string what;
-      if (rep.cut_edges) {
-        what += "cut ";
-        what += std::to_string(rep.cut_edges);
-        what += " non-manifold or inconsistently oriented edges open";
-      }
-      if (rep.cut_edges && rep.split_vertices) what += " and ";
-      if (rep.split_vertices) {
-        what += "split ";
-        what += std::to_string(rep.split_vertices);
-        what += " non-manifold vertices";
-      }
-      std::fprintf(stderr, "asperity: warning: %s: %s; the decoded mesh has %lld vertices\n",
-                   input.c_str(), what.c_str(), static_cast<long long>(rep.vertices));
-    }
+    for (const std::string& w : rep.warnings())
+      std::fprintf(stderr, "asperity: warning: %s: %s\n", input.c_str(), w.c_str());
     std::string mode = mode_name(opt.mode);
     mode += " " + std::to_string(opt.bits);
     if (opt.mode != QuantizationMode::Static) mode += "/" + std::to_string(opt.rough_bits);

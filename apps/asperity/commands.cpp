@@ -12,6 +12,7 @@
 #include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
 #include "asperity/experiments/result_json.h"
+#include "asperity/experiments/roughness_maps.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/metrics/compare.h"
@@ -59,6 +60,12 @@ options:
                             2003), keeps sharp edges but also much real roughness
                             (docs/algorithms.md §3.4b) [default robust]
   --iterations N            Taubin (lambda, mu) iterations [default {iterations}, range 0-1000]
+  --path exact|proxy        exact: the definition at every vertex [default]; proxy: for meshes
+                            much finer than eps, kav and the smoothing on a simplified proxy
+                            with edges of {edge} eps, interpolated to every vertex (faster,
+                            approximate: docs/algorithms.md §8); runs exact when the mesh is
+                            less than {reduction}x finer than the proxy (the JSON's "path")
+  --proxy-edge X            proxy edge length, fraction of eps [default {edge}, 0.1-1]
   --fix-boundary            keep boundary vertices in place while smoothing [off]
   --all-fields              also write kmax, kav, kmax_smoothed, kav_smoothed
   --csv FILE                CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods:
@@ -67,7 +74,10 @@ options:
   --threads N               threads [default: all cores]; results do not depend on it
   --quiet                   no progress or warnings on stderr
 )",
-      {{"scale", num(d.scale)}, {"iterations", num(d.smoothing.iterations)}});
+      {{"scale", num(d.scale)},
+       {"iterations", num(d.smoothing.iterations)},
+       {"edge", num(d.proxy.edge)},
+       {"reduction", num(d.proxy.min_reduction)}});
 }
 
 std::string curvature_help() {
@@ -176,8 +186,8 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   // Options of the Lavoue 2009 pipeline would be silently ignored: refuse them.
-  for (const char* only :
-       {"--scale", "--curvature-radius", "--radius-rule", "--smoothing", "--iterations"})
+  for (const char* only : {"--scale", "--curvature-radius", "--radius-rule", "--smoothing",
+                           "--iterations", "--path", "--proxy-edge"})
     if (args.value(only))
       throw UsageError(std::string(only) + " applies only to --method lavoue2009");
   for (const char* only : {"--fix-boundary", "--all-fields"})
@@ -221,91 +231,13 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
 
 }  // namespace
 
-namespace {
-
-// `roughness --scale E1,E2,...`: the mesh is read once and mapped at every scale; field and
-// column names carry the scale (roughness_0.01, kmax_0.01, ...), `quality` and the colours
-// follow the first scale, and the JSON holds one object per scale.
-int run_roughness_scales(const Args& args, const std::string& input, RoughnessOptions opt,
-                         const std::vector<double>& scales, Clock::time_point t_start) {
-  const bool quiet = args.flag("--quiet");
-  Outputs outputs({input});
-  const std::string out_ply = args.output("OUT.ply", ".ply");
-  const std::string tmp_ply = outputs.add(out_ply);
-  const auto tmp_csv = outputs.add(args.value("--csv"));
-  const auto tmp_json = outputs.add(args.value("--json"));
-  Progress progress(quiet);
-  opt.progress = [&](const char* stage, double f) { progress(stage, f); };
-  const Loaded in = load(input, quiet);
-  std::vector<Roughness> maps;
-  std::vector<std::string> suffix;
-  for (const double scale : scales) {
-    opt.scale = scale;
-    maps.push_back(compute_roughness(in.mesh, opt));
-    warn_below_ring(input, maps.back(), scale, quiet);
-    suffix.push_back("_" + num(scale));
-  }
-  const bool all = args.flag("--all-fields");
-  std::vector<std::string> names;  // owned by this scope: ScalarField holds views
-  std::vector<const Eigen::VectorXd*> values;
-  auto add = [&](const std::string& name, const Eigen::VectorXd& v) {
-    names.push_back(name);
-    values.push_back(&v);
-  };
-  for (size_t k = 0; k < maps.size(); ++k) add("roughness" + suffix[k], maps[k].roughness);
-  add("quality", maps[0].roughness);
-  for (size_t k = 0; all && k < maps.size(); ++k) {
-    add("kmax" + suffix[k], maps[k].k_max);
-    add("kav" + suffix[k], maps[k].kav);
-    add("kmax_smoothed" + suffix[k], maps[k].k_max_smoothed);
-    add("kav_smoothed" + suffix[k], maps[k].kav_smoothed);
-  }
-  std::vector<ScalarField> fields;
-  for (size_t i = 0; i < names.size(); ++i) fields.push_back({names[i], span_of(*values[i])});
-  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(maps[0].roughness)));
-  if (tmp_csv) {
-    std::vector<std::string> column_names;
-    for (size_t k = 0; k < maps.size(); ++k)
-      for (const char* c : {"roughness", "kmax", "kav", "kav_smoothed"})
-        column_names.push_back(c + suffix[k]);
-    std::vector<ScalarField> columns;
-    for (size_t k = 0; k < maps.size(); ++k) {
-      const Eigen::VectorXd* v[] = {&maps[k].roughness, &maps[k].k_max, &maps[k].kav,
-                                    &maps[k].kav_smoothed};
-      for (int c = 0; c < 4; ++c) columns.push_back({column_names[4 * k + c], span_of(*v[c])});
-    }
-    write_csv(*tmp_csv, columns);
-  }
-  const double total = seconds_since(t_start);
-  if (tmp_json) {
-    Json j = mesh_json(input, "lavoue2009", in.report);
-    for (size_t k = 0; k < maps.size(); ++k) {
-      opt.scale = scales[k];
-      j.add("roughness" + suffix[k],
-            experiments::to_json(maps[k], opt, in.report.bbox.max_side())
-                .add("timings_s", Json()
-                                      .add("curvature", maps[k].timings.curvature)
-                                      .add("smoothing", maps[k].timings.smoothing)
-                                      .add("windows", maps[k].timings.windows)));
-    }
-    j.add("timings_s", Json().add("read", in.read_seconds).add("total", total));
-    write_json(*tmp_json, run_json(j));
-  }
-  outputs.commit();
-  if (!quiet)
-    std::fprintf(stderr, "asperity: %s: %lld vertices, %zu scales, %.2f s -> %s\n", input.c_str(),
-                 static_cast<long long>(in.report.vertices), scales.size(), total, out_ply.c_str());
-  return 0;
-}
-
-}  // namespace
-
 int run_roughness(int argc, char** argv) {
   if (wants_help(argc, argv)) return std::fputs(roughness_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--method", "--scale", "--curvature-radius", "--radius-rule",
-                   "--smoothing", "--iterations", "--csv", "--json", "--threads"},
-                  {"--fix-boundary", "--all-fields", "--quiet"});
+  const Args args(
+      argc, argv, 2,
+      {"-o", "--output", "--method", "--scale", "--curvature-radius", "--radius-rule",
+       "--smoothing", "--iterations", "--path", "--proxy-edge", "--csv", "--json", "--threads"},
+      {"--fix-boundary", "--all-fields", "--quiet"});
   const auto t_start = Clock::now();
   RoughnessMethod method = RoughnessMethod::Lavoue2009;
   try {
@@ -316,13 +248,18 @@ int run_roughness(int argc, char** argv) {
   if (method != RoughnessMethod::Lavoue2009) return run_rival_roughness(args, method, t_start);
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
-  // --scale E1,E2,...: one map per scale in the same outputs (fields roughness_E).
+  // --scale E1,E2,...: one map per scale in the same outputs (fields roughness_E, JSON
+  // objects roughness_E); one scale: plain field names and a flat JSON.
   const auto scale_text = args.value("--scale");
   const bool several = scale_text && scale_text->find(',') != std::string::npos;
   RoughnessOptions opt = roughness_args(args, true, !several).options;
+  opt.path = args.choice("--path", opt.path, roughness_path_names());
+  opt.proxy.edge = args.number("--proxy-edge", opt.proxy.edge, 0.1, 1.0);
+  if (args.value("--proxy-edge") && opt.path != RoughnessPath::Proxy)
+    throw UsageError("--proxy-edge applies only to --path proxy");
+  const std::vector<double> scales =
+      several ? parse_scales(args, opt.scale) : std::vector<double>{opt.scale};
   apply_threads(args);
-  if (several)
-    return run_roughness_scales(args, input, opt, parse_scales(args, opt.scale), t_start);
 
   Outputs outputs({input});
   const std::string out_ply = args.output("OUT.ply", ".ply");
@@ -333,42 +270,41 @@ int run_roughness(int argc, char** argv) {
   Progress progress(quiet);
   opt.progress = [&](const char* stage, double f) { progress(stage, f); };
   const Loaded in = load(input, quiet);
-  const Roughness r = compute_roughness(in.mesh, opt);
-  warn_below_ring(input, r, opt.scale, quiet);
+  const std::vector<Roughness> maps = several
+                                          ? compute_roughness(in.mesh, opt, scales)
+                                          : std::vector<Roughness>{compute_roughness(in.mesh, opt)};
+  for (const Roughness& r : maps) warn_below_ring(input, r, quiet);
 
-  std::vector<ScalarField> fields = {{"roughness", span_of(r.roughness)},
-                                     {"quality", span_of(r.roughness)}};
-  if (args.flag("--all-fields")) {
-    fields.push_back({"kmax", span_of(r.k_max)});
-    fields.push_back({"kav", span_of(r.kav)});
-    fields.push_back({"kmax_smoothed", span_of(r.k_max_smoothed)});
-    fields.push_back({"kav_smoothed", span_of(r.kav_smoothed)});
-  }
-  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(r.roughness)));
-  if (tmp_csv) {
-    const std::vector<ScalarField> columns = {{"roughness", span_of(r.roughness)},
-                                              {"kmax", span_of(r.k_max)},
-                                              {"kav", span_of(r.kav)},
-                                              {"kav_smoothed", span_of(r.kav_smoothed)}};
-    write_csv(*tmp_csv, columns);
-  }
+  write_ply(tmp_ply, in.mesh, experiments::roughness_fields(maps, args.flag("--all-fields")),
+            colorize(span_of(maps[0].roughness)));
+  if (tmp_csv) write_csv(*tmp_csv, experiments::roughness_columns(maps));
   const double total = seconds_since(t_start);
   if (tmp_json) {
+    const double L = in.report.bbox.max_side();
     Json j = mesh_json(input, std::string(method_name(method)), in.report);
-    j.merge(experiments::to_json(r, opt, in.report.bbox.max_side()))
-        .add("timings_s", Json()
-                              .add("read", in.read_seconds)
-                              .add("curvature", r.timings.curvature)
-                              .add("smoothing", r.timings.smoothing)
-                              .add("windows", r.timings.windows)
-                              .add("total", total));
-    write_json(*tmp_json, run_json(j));
+    Json timings = Json().add("read", in.read_seconds);
+    if (several) {
+      for (size_t k = 0; k < maps.size(); ++k) {
+        opt.scale = scales[k];
+        j.add("roughness" + experiments::map_suffix(maps, k),
+              experiments::to_json(maps[k], opt, L)
+                  .add("timings_s", experiments::to_json(maps[k].timings)));
+      }
+    } else {
+      j.merge(experiments::to_json(maps[0], opt, L));
+      timings.merge(experiments::to_json(maps[0].timings));
+    }
+    write_json(*tmp_json, run_json(j.add("timings_s", timings.add("total", total))));
   }
   outputs.commit();
   if (!quiet) {
-    std::fprintf(stderr, "asperity: %s: %lld vertices, roughness max %.4g (1/L), %.2f s -> %s\n",
-                 input.c_str(), static_cast<long long>(in.report.vertices), r.roughness.maxCoeff(),
-                 total, out_ply.c_str());
+    std::fprintf(stderr, "asperity: %s: %lld vertices, ", input.c_str(),
+                 static_cast<long long>(in.report.vertices));
+    if (several)
+      std::fprintf(stderr, "%zu scales", scales.size());
+    else
+      std::fprintf(stderr, "roughness max %.4g (1/L)", maps[0].roughness.maxCoeff());
+    std::fprintf(stderr, ", %.2f s -> %s\n", total, out_ply.c_str());
   }
   return 0;
 }
@@ -523,7 +459,7 @@ int run_mask_noise(int argc, char** argv) {
   const auto tmp_json = outputs.add(args.value("--json"));
   const Loaded in = load(input, quiet);
   const Roughness r = compute_roughness(in.mesh, ro);
-  warn_below_ring(input, r, ro.scale, quiet);
+  warn_below_ring(input, r, quiet);
   const MaskNoiseResult noised = mask_noise(in.mesh, span_of(r.roughness), mo);
   write_mesh(tmp_out, TriMesh{noised.V, in.mesh.F});
   if (tmp_json) {

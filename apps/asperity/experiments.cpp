@@ -219,7 +219,7 @@ uint64_t seed_option(const Args& args, uint64_t fallback) {
 // and the hooks that print progress and warnings.
 class Run {
  public:
-  Run(const Args& args, std::vector<std::string> inputs, double scale)
+  Run(const Args& args, std::vector<std::string> inputs)
       : inputs_(nonempty(std::move(inputs))),
         quiet_(args.flag("--quiet")),
         dir_path_(args.output("DIR")),
@@ -230,8 +230,8 @@ class Run {
     hooks.progress = [this](const std::string& stage, double fraction) {
       progress_(stage.c_str(), fraction);
     };
-    hooks.roughness = [this, scale](const std::string& what, const Roughness& r) {
-      warn_below_ring(what, r, scale, quiet_);
+    hooks.roughness = [this](const std::string& what, const Roughness& r) {
+      warn_below_ring(what, r, quiet_);
     };
     hooks.warning = [this](const std::string& message) {
       if (!quiet_) std::fprintf(stderr, "asperity: warning: %s\n", message.c_str());
@@ -311,7 +311,7 @@ int run_masking(int argc, char** argv) {
   o.seed = seed_option(args, o.seed);
   o.samples_per_vertex = args.number("--samples", o.samples_per_vertex, 0, 1000);
   apply_threads(args);
-  Run run(args, args.positional(), o.roughness.scale);
+  Run run(args, args.positional());
   const auto result = ex::run_masking_experiment(run.load_inputs(), o, run.hooks);
   return run.finish("masking", ex::masking_report(result));
 }
@@ -331,7 +331,7 @@ int run_simplification(int argc, char** argv) {
   }
   o.estimators.lavoue2009 = experiment_roughness(args);
   apply_threads(args);
-  Run run(args, args.positional(), o.estimators.lavoue2009.scale);
+  Run run(args, args.positional());
   const auto result = ex::run_simplification_experiment(run.load_inputs(), o, run.hooks);
   return run.finish("simplification", ex::simplification_report(result));
 }
@@ -343,7 +343,7 @@ int run_estimators(int argc, char** argv) {
   ex::EstimatorsOptions o;
   o.estimators.lavoue2009 = experiment_roughness(args);
   apply_threads(args);
-  Run run(args, args.positional(), o.estimators.lavoue2009.scale);
+  Run run(args, args.positional());
   const auto inputs = run.load_inputs();
   const auto result = ex::run_estimators_experiment(inputs[0], o, run.hooks);
   for (const ex::EstimatorMap& e : result.estimators) {
@@ -372,7 +372,7 @@ int run_watermark_experiment(int argc, char** argv) {
   o.roughness = experiment_roughness(args);
   o.segmentation = segmentation_args(args, o.segmentation);  // no --iterations here
   apply_threads(args);
-  Run run(args, args.positional(), o.roughness.scale);
+  Run run(args, args.positional());
   const auto result = ex::run_watermark_experiment(run.load_inputs(), o, run.hooks);
   return run.finish("watermark", ex::watermark_report(result));
 }
@@ -393,7 +393,7 @@ int run_compression_experiment(int argc, char** argv) {
   o.draco = ex::find_draco(args.value("--draco"));
   if (args.value("--draco") && !o.draco.available() && o.draco.note.front() == '\'')
     o.draco.note = "--draco " + o.draco.note;  // "'PATH' is not an executable"
-  Run run(args, args.positional(), o.codec.scale);
+  Run run(args, args.positional());
   if (!o.draco.available() && !args.flag("--quiet"))
     std::fprintf(stderr, "asperity: warning: %s; Draco is left out of the comparison\n",
                  o.draco.note.c_str());

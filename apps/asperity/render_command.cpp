@@ -167,7 +167,7 @@ int run_render(int argc, char** argv) {
           (have.empty() ? std::string(" (the file has none)") : " (it has: " + have + ")"));
     }
     const Roughness r = compute_roughness(in.mesh, rough);
-    warn_below_ring(input, r, rough.scale, quiet);
+    warn_below_ring(input, r, quiet);
     const Eigen::VectorXd& chosen = ro.field == "kmax"            ? r.k_max
                                     : ro.field == "kav"           ? r.kav
                                     : ro.field == "kmax_smoothed" ? r.k_max_smoothed

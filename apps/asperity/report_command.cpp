@@ -13,6 +13,7 @@
 
 #include "asperity/core/errors.h"
 #include "asperity/experiments/result_json.h"
+#include "asperity/experiments/roughness_maps.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/render/report.h"
 #include "asperity/roughness/roughness.h"
@@ -91,10 +92,6 @@ std::string read_text(const fs::path& path) {
   return s.str();
 }
 
-std::vector<double> values_of(const Eigen::VectorXd& v) {
-  return {v.data(), v.data() + v.size()};
-}
-
 struct Input {
   std::string path;
   TriMesh mesh;
@@ -155,29 +152,24 @@ int run_report(int argc, char** argv) {
       const fs::path json = fs::path(path).replace_extension(".json");
       if (fs::is_regular_file(json)) one.details = read_text(json);
     } else {
+      const std::vector<Roughness> maps = compute_roughness(one.mesh, rough.options, scales);
+      const bool several = maps.size() > 1;
+      for (const Roughness& r : maps) warn_below_ring(path, r, quiet);
+      // The fields of `asperity roughness --all-fields` (one scale) or of its roughness_E
+      // fields (several), without `quality`, a copy of the first roughness.
+      for (const ScalarField& f : experiments::roughness_fields(maps, !several))
+        if (f.name != "quality")
+          one.fields.push_back({f.name, "1/L", scale_of(f.name),
+                                std::vector<double>(f.values.begin(), f.values.end())});
+      // The same fields as `asperity roughness --json`, with this run's timings.
       Json runs;
-      for (const double scale : scales) {
-        rough.options.scale = scale;
-        const auto t1 = std::chrono::steady_clock::now();
-        const Roughness r = compute_roughness(one.mesh, rough.options);
-        warn_below_ring(path, r, scale, quiet);
-        const bool several = scales.size() > 1;
-        one.fields.push_back({several ? "roughness_" + num(scale) : "roughness", "1/L",
-                              several ? scale : std::nan(""), values_of(r.roughness)});
-        if (!several) {
-          one.fields.push_back({"kmax", "1/L", std::nan(""), values_of(r.k_max)});
-          one.fields.push_back({"kav", "1/L", std::nan(""), values_of(r.kav)});
-          one.fields.push_back({"kmax_smoothed", "1/L", std::nan(""), values_of(r.k_max_smoothed)});
-          one.fields.push_back({"kav_smoothed", "1/L", std::nan(""), values_of(r.kav_smoothed)});
-        }
-        // The same fields as `asperity roughness --json`, with this run's timings.
-        runs.add(several ? "eps " + num(scale) : "run",
-                 experiments::to_json(r, rough.options, bounding_box(one.mesh).max_side())
-                     .add("timings_s", Json()
-                                           .add("curvature", r.timings.curvature)
-                                           .add("smoothing", r.timings.smoothing)
-                                           .add("windows", r.timings.windows)
-                                           .add("total", seconds_since(t1))));
+      for (size_t k = 0; k < maps.size(); ++k) {
+        rough.options.scale = maps[k].scale;
+        runs.add(
+            several ? "eps " + num(maps[k].scale) : "run",
+            experiments::to_json(maps[k], rough.options, bounding_box(one.mesh).max_side())
+                .add("timings_s",
+                     experiments::to_json(maps[k].timings).add("total", maps[k].timings.total)));
       }
       one.details = runs.str();
     }

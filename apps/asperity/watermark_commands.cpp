@@ -136,7 +136,7 @@ WatermarkAnalysis analyse(const std::string& name, const TriMesh& mesh, const Me
                           const Args& args, bool quiet) {
   const RoughnessOptions ro = roughness_args(args, false).options;
   WatermarkAnalysis a = analyse_for_watermark(mesh, ro, segmentation_args(args), &report);
-  warn_below_ring(name, a.roughness, ro.scale, quiet);
+  warn_below_ring(name, a.roughness, quiet);
   return a;
 }
 
@@ -257,7 +257,7 @@ int run_segment(int argc, char** argv) {
   const std::string tmp = outputs.add(out);
   const TriMesh mesh = load(input, quiet).mesh;
   const Roughness r = compute_roughness(mesh, ro);
-  warn_below_ring(input, r, ro.scale, quiet);
+  warn_below_ring(input, r, quiet);
   const Segmentation s = segment_by_roughness(mesh, span_of(r.roughness), so);
   const std::vector<double> region(s.vertex_region.begin(), s.vertex_region.end());
   const ScalarField fields[] = {{"region", region}};

@@ -65,7 +65,8 @@ def process(path, name, outdir, scales, options):
     start = time.perf_counter()
     try:
         V, F = asperity.read_mesh(path)
-        maps = [asperity.roughness(V, F, scale=e, threads=1, **options) for e in scales]
+        # One call for all scales: the order, the adjacency and a repeated rho are shared.
+        maps = asperity.roughness(V, F, scale=list(scales), threads=1, **options)
         names = field_names(scales)
         fields = {n: m.roughness for n, m in zip(names, maps)}
         fields["quality"] = maps[0].roughness

@@ -180,8 +180,32 @@ struct PyRoughness {
   double curvature_radius = 0, mean_edge = 0, flipped_faces_fraction = 0, max_displacement = 0;
   double scale = 0;  ///< the eps used, fraction of L
   bool scale_auto = false, windows_below_ring = false;
+  std::string path;  ///< "exact" or "proxy", the path that ran
   py::dict stats, timings;
 };
+
+PyRoughness to_python(Roughness&& r) {
+  PyRoughness out;
+  out.stats = stats_of(r.roughness);
+  out.timings["curvature"] = r.timings.curvature;
+  out.timings["smoothing"] = r.timings.smoothing;
+  out.timings["windows"] = r.timings.windows;
+  out.timings["total"] = r.timings.total;
+  out.roughness = to_numpy(std::move(r.roughness));
+  out.kmax = to_numpy(std::move(r.k_max));
+  out.kav = to_numpy(std::move(r.kav));
+  out.kmax_smoothed = to_numpy(std::move(r.k_max_smoothed));
+  out.kav_smoothed = to_numpy(std::move(r.kav_smoothed));
+  out.curvature_radius = r.curvature_radius;
+  out.scale = r.scale;
+  out.scale_auto = r.scale_auto;
+  out.mean_edge = r.mean_edge;
+  out.windows_below_ring = r.windows_below_ring;
+  out.flipped_faces_fraction = r.flipped_faces_fraction;
+  out.max_displacement = r.max_displacement;
+  out.path = roughness_path_name(r.path);
+  return out;
+}
 
 struct PyCurvature {
   py::array_t<double> kmin, kmax;
@@ -251,7 +275,8 @@ PYBIND11_MODULE(_asperity, m) {
       .def_readonly("flipped_faces_fraction", &PyRoughness::flipped_faces_fraction)
       .def_readonly("max_displacement", &PyRoughness::max_displacement, "fraction of L")
       .def_readonly("stats", &PyRoughness::stats, "min, max, mean, median, p90, p99, zero_fraction")
-      .def_readonly("timings", &PyRoughness::timings, "seconds per stage");
+      .def_readonly("timings", &PyRoughness::timings, "seconds per stage")
+      .def_readonly("path", &PyRoughness::path, "'exact' or 'proxy': the path that ran");
 
   py::class_<PyCurvature>(m, "Curvature", "Principal curvatures, inverse input units.")
       .def_readonly("kmin", &PyCurvature::kmin)
@@ -361,55 +386,60 @@ PYBIND11_MODULE(_asperity, m) {
       "roughness",
       [](const py::array& V, const py::array& F, const py::object& scale,
          const std::string& radius_rule, double curvature_radius, const std::string& smoothing,
-         int iterations, bool fix_boundary, int threads) {
+         int iterations, bool fix_boundary, const std::string& path, int threads) {
         const TriMesh mesh = to_mesh(V, F);
-        // scale: a number, or "auto" (suggest_scale: the finest eps whose windows hold the
-        // 1-ring of 95 % of the vertices).
+        // scale: a number, "auto" (suggest_scale: the finest eps whose windows hold the
+        // 1-ring of 95 % of the vertices), or a list of numbers (one map each, sharing the
+        // order, the adjacency and, where rho repeats, the curvature: a list comes back).
         const bool automatic =
             py::isinstance<py::str>(scale) && scale.cast<std::string>() == "auto";
-        if (!automatic && !py::isinstance<py::float_>(scale) && !py::isinstance<py::int_>(scale))
-          throw py::value_error("scale must be a number in (0, 0.25] or 'auto'");
-        RoughnessOptions o =
-            roughness_options(automatic ? RoughnessOptions{}.scale : scale.cast<double>(),
-                              radius_rule, curvature_radius, smoothing, iterations, fix_boundary);
+        const bool several = py::isinstance<py::list>(scale) || py::isinstance<py::tuple>(scale);
+        std::vector<double> scales;
+        if (several) {
+          for (const py::handle& e : scale) {
+            if (!py::isinstance<py::float_>(e) && !py::isinstance<py::int_>(e))
+              throw py::value_error("scale: every element of the list must be a number");
+            scales.push_back(e.cast<double>());
+          }
+        } else if (!automatic && !py::isinstance<py::float_>(scale) &&
+                   !py::isinstance<py::int_>(scale)) {
+          throw py::value_error("scale must be a number in (0, 0.25], 'auto' or a list of numbers");
+        }
+        RoughnessOptions o = roughness_options(
+            automatic || several ? RoughnessOptions{}.scale : scale.cast<double>(), radius_rule,
+            curvature_radius, smoothing, iterations, fix_boundary);
         o.auto_scale = automatic;
-        Roughness r;
+        o.path = parse_enum(path, "path", roughness_path_names());
+        std::vector<Roughness> maps;
         {
           py::gil_scoped_release release;
           const ThreadScope scope(threads);
-          r = compute_roughness(mesh, o);
+          if (several)
+            maps = compute_roughness(mesh, o, scales);
+          else
+            maps.push_back(compute_roughness(mesh, o));
         }
-        PyRoughness out;
-        out.stats = stats_of(r.roughness);
-        out.timings["curvature"] = r.timings.curvature;
-        out.timings["smoothing"] = r.timings.smoothing;
-        out.timings["windows"] = r.timings.windows;
-        out.timings["total"] = r.timings.total;
-        out.roughness = to_numpy(std::move(r.roughness));
-        out.kmax = to_numpy(std::move(r.k_max));
-        out.kav = to_numpy(std::move(r.kav));
-        out.kmax_smoothed = to_numpy(std::move(r.k_max_smoothed));
-        out.kav_smoothed = to_numpy(std::move(r.kav_smoothed));
-        out.curvature_radius = r.curvature_radius;
-        out.scale = r.scale;
-        out.scale_auto = r.scale_auto;
-        out.mean_edge = r.mean_edge;
-        out.windows_below_ring = r.windows_below_ring;
-        out.flipped_faces_fraction = r.flipped_faces_fraction;
-        out.max_displacement = r.max_displacement;
-        return out;
+        py::list results;
+        for (Roughness& r : maps) results.append(to_python(std::move(r)));
+        return several ? py::object(results) : results[0];
       },
       py::arg("V"), py::arg("F"), py::arg("scale") = rd.scale, py::arg("radius_rule") = "scale",
       py::arg("curvature_radius") = rd.curvature_radius, py::arg("smoothing") = "robust",
       py::arg("iterations") = rd.smoothing.iterations,
-      py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("threads") = 0,
+      py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("path") = "exact",
+      py::arg("threads") = 0,
       R"(Lavoue 2009 local roughness R(v) = max(0, kav(v) - kav(v_s)), in 1/L.
 
 scale: eps, fraction of L, in (0, 0.25]: smoothing window eps, kav window 2 eps; or 'auto':
-  the finest eps whose windows hold the 1-ring of 95 % of the vertices (.scale tells it).
+  the finest eps whose windows hold the 1-ring of 95 % of the vertices (.scale tells it); or a
+  list of eps: a list of results, each equal to its own call, computed together (one spatial
+  order and adjacency; one curvature of the original where rho repeats).
 radius_rule: 'scale' (rho = eps/2), 'auto' (the paper's max(curvature_radius, mean edge)),
   'fixed' (rho = curvature_radius). curvature_radius: fraction of L, in (0, 1].
 smoothing: 'robust', 'literal' or 'feature' (docs/algorithms.md); iterations: Taubin iterations, 0-1000.
+path: 'exact' (the definition at every vertex) or 'proxy' (for meshes much finer than eps:
+  kav and the smoothing on a simplified proxy, interpolated; approximate, docs/algorithms.md
+  §8; runs exact when the mesh is not fine enough, .path tells which ran).
 threads: 0 = all cores; the result does not depend on it.)");
 
   m.def(

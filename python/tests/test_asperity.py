@@ -253,3 +253,18 @@ def test_scale_auto_is_the_clis(dragon, tmp_path):
     assert np.allclose(cli_r, r.roughness, rtol=1e-8, atol=1e-12)
     with pytest.raises(ValueError, match="scale"):
         asperity.roughness(V, F, scale="coarse")
+
+
+def test_a_list_of_scales_gives_each_single_map(dragon):
+    V, F = asperity.read_mesh(dragon)
+    maps = asperity.roughness(V, F, scale=[0.01, 0.02])
+    assert isinstance(maps, list) and [m.scale for m in maps] == [0.01, 0.02]
+    for m in maps:
+        one = asperity.roughness(V, F, scale=m.scale)
+        assert np.array_equal(m.roughness, one.roughness)
+        assert np.array_equal(m.kav_smoothed, one.kav_smoothed)
+    assert not np.array_equal(maps[0].roughness, maps[1].roughness)
+    with pytest.raises(ValueError, match="scale"):
+        asperity.roughness(V, F, scale=[0.01, "x"])
+    with pytest.raises(ValueError, match="scale"):
+        asperity.roughness(V, F, scale=[])

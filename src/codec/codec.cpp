@@ -435,4 +435,23 @@ TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options
   return out;
 }
 
+std::vector<std::string> CodecReport::warnings() const {
+  std::vector<std::string> out;
+  auto join = [](const std::string& a, const std::string& b) {
+    return a.empty() || b.empty() ? a + b : a + " and " + b;
+  };
+  const std::string dropped =
+      join(dropped_vertices ? std::to_string(dropped_vertices) + " unreferenced vertices" : "",
+           dropped_faces ? std::to_string(dropped_faces) + " faces with a repeated vertex" : "");
+  if (!dropped.empty()) out.push_back("dropped " + dropped);
+  const std::string cut = join(
+      cut_edges ? "cut " + std::to_string(cut_edges) +
+                      " non-manifold or inconsistently oriented edges open"
+                : "",
+      split_vertices ? "split " + std::to_string(split_vertices) + " non-manifold vertices" : "");
+  if (!cut.empty())
+    out.push_back(cut + "; the decoded mesh has " + std::to_string(vertices) + " vertices");
+  return out;
+}
+
 }  // namespace asperity

@@ -62,7 +62,7 @@ Adjacency build_adjacency(const TriMesh& mesh) {
       const auto count = static_cast<int32_t>(run_end - it);
       adj.edge_vertices.push_back({a, it->other});
       adj.edge_faces.push_back({it->face, count > 1 ? (it + 1)->face : -1});
-      adj.edge_face_count.push_back(count);
+      adj.edge_face_count.push_back(static_cast<uint8_t>(std::min(count, 255)));
       ++degree[a + 1];
       ++degree[it->other + 1];
       it = run_end;
@@ -106,6 +106,11 @@ Adjacency build_adjacency(const TriMesh& mesh) {
   for (int32_t f = 0; f < nf; ++f)
     for_each_distinct_corner(f, [&](int32_t v) { adj.faces[fill[v]++] = f; });
   return adj;
+}
+
+bool Adjacency::has_non_manifold_edges() const {
+  return std::any_of(edge_face_count.begin(), edge_face_count.end(),
+                     [](uint8_t c) { return c > 2; });
 }
 
 }  // namespace asperity

@@ -48,4 +48,23 @@ Summary summarize(std::span<const double> values) {
   return s;
 }
 
+double pearson_correlation(std::span<const double> a, std::span<const double> b) {
+  if (a.size() != b.size() || a.empty()) return 0;
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ma += a[i];
+    mb += b[i];
+  }
+  ma /= static_cast<double>(a.size());
+  mb /= static_cast<double>(b.size());
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  if (saa > 0 && sbb > 0) return sab / std::sqrt(saa * sbb);
+  return std::equal(a.begin(), a.end(), b.begin()) ? 1.0 : 0.0;
+}
+
 }  // namespace asperity

@@ -19,6 +19,7 @@
 #include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
 #include "asperity/experiments/report.h"
+#include "asperity/experiments/roughness_maps.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/json.h"
 #include "asperity/io/mesh_io.h"
@@ -44,14 +45,6 @@ std::string g9(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", x);
   return buf;
-}
-
-// "%g", the scale in a field name: roughness_0.02.
-std::string field_name(const std::vector<double>& scales, size_t k) {
-  if (scales.size() == 1) return "roughness";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", scales[k]);
-  return std::string("roughness_") + buf;
 }
 
 // Everything that changes the outputs: a finished mesh is skipped only when its record
@@ -164,20 +157,9 @@ class Batch {
     const double read_seconds = seconds_since(t_read);
     require_valid(mesh);
     const MeshReport report = analyze(mesh);
-    std::vector<Roughness> maps;
-    for (const double e : scales_) {
-      RoughnessOptions o = rough_;
-      o.scale = e;
-      maps.push_back(compute_roughness(mesh, o));
-    }
+    const std::vector<Roughness> maps = compute_roughness(mesh, rough_, scales_);
     // Fields: as `asperity roughness` for one scale; one roughness_EPS per scale otherwise.
-    std::vector<ScalarField> fields;
-    std::vector<std::string> names;
-    for (size_t k = 0; k < scales_.size(); ++k) names.push_back(field_name(scales_, k));
-    for (size_t k = 0; k < maps.size(); ++k)
-      fields.push_back({names[k], span_of(maps[k].roughness)});
-    fields.push_back({"quality", span_of(maps[0].roughness)});
-    write_ply(tmp_ply, mesh, fields, colorize(span_of(maps[0].roughness)));
+    write_ply(tmp_ply, mesh, roughness_fields(maps, false), colorize(span_of(maps[0].roughness)));
 
     Json j;
     j.add("input", m.input)
@@ -199,16 +181,16 @@ class Batch {
     for (size_t k = 0; k < maps.size(); ++k) {
       const Summary s = summarize(span_of(maps[k].roughness));
       m.scales.push_back({scales_[k], s.max, s.mean, s.p99});
-      j.add(names[k],
-            to_json(s)
-                .add("scale", scales_[k])
-                .add("curvature_radius", maps[k].curvature_radius)
-                .add("windows_below_ring", static_cast<int64_t>(maps[k].windows_below_ring)));
+      const std::string name = "roughness" + map_suffix(maps, k);
+      j.add(name, to_json(s)
+                      .add("scale", scales_[k])
+                      .add("curvature_radius", maps[k].curvature_radius)
+                      .add("windows_below_ring", static_cast<int64_t>(maps[k].windows_below_ring)));
       for (const double x : {s.max, s.mean, s.p99}) {  // piecewise: GCC 12 -Wrestrict at -O3
         csv += ',';
         csv += g9(x);
       }
-      line += ", " + json_quote(names[k]) + ": {\"scale\": " + g9(scales_[k]) +
+      line += ", " + json_quote(name) + ": {\"scale\": " + g9(scales_[k]) +
               ", \"max\": " + g9(s.max) + ", \"mean\": " + g9(s.mean) + ", \"p99\": " + g9(s.p99) +
               "}";
     }
@@ -227,7 +209,8 @@ class Batch {
   std::string csv_header() const {
     std::string h = "mesh,input,status,vertices,faces";
     for (size_t k = 0; k < scales_.size(); ++k) {
-      const std::string n = field_name(scales_, k);
+      const std::string n =
+          "roughness" + (scales_.size() == 1 ? std::string() : scale_suffix(scales_[k]));
       h += "," + n + "_max," + n + "_mean," + n + "_p99";
     }
     return h + ",seconds,error";

@@ -13,6 +13,11 @@ Json to_json(const Roughness& r, const RoughnessOptions& o, double bbox_side) {
   // The eps used (Roughness::scale): the option's value, or the automatic one.
   j.add("scale", r.scale).add("scale_absolute", r.scale * bbox_side);
   if (r.scale_auto) j.add("scale_auto", int64_t{1});
+  // The path that ran ("exact", also when the proxy path fell back to it on a mesh not fine
+  // enough, or "proxy") and, for the proxy, its size.
+  j.add("path", std::string(roughness_path_name(r.path)));
+  if (r.path == RoughnessPath::Proxy)
+    j.add("proxy_vertices", r.proxy_vertices).add("proxy_edge", o.proxy.edge);
   j.add("curvature_radius", r.curvature_radius)
       .add("radius_rule", radius_rule_label(o.radius_rule))
       .add("mean_edge", r.mean_edge)

@@ -2,8 +2,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -54,11 +56,26 @@ std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F
 
 // Sum of the area normals of the faces around v, in increasing face order (the order of
 // Adjacency::faces_of), computed where it is needed rather than stored for every vertex. A
-// face listing v twice has a zero area normal, so listing it once changes nothing.
+// face listing v twice has a zero area normal, so listing it once changes nothing. Without
+// the vertex -> face table the faces are those of v's edges, sorted and deduplicated in
+// `scratch`: the same faces in the same order, hence the same bits, when no edge has more
+// than two faces (edge_faces keeps two; compute_roughness keeps the table otherwise).
 Eigen::Vector3d vertex_normal(const Positions& P, const Triangles& F, const Adjacency& adj,
-                              int32_t v) {
+                              int32_t v, std::vector<int32_t>& scratch) {
+  std::span<const int32_t> faces;
+  if (adj.has_vertex_faces()) {
+    faces = adj.faces_of(v);
+  } else {
+    scratch.clear();
+    for (const int32_t e : adj.edges_of(v))
+      for (const int32_t f : adj.edge_faces[e])
+        if (f >= 0) scratch.push_back(f);
+    std::sort(scratch.begin(), scratch.end());
+    scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+    faces = scratch;
+  }
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (const int32_t f : adj.faces_of(v)) {
+  for (const int32_t f : faces) {
     const Eigen::Vector3d a = position(P, F(f, 0)), b = position(P, F(f, 1)),
                           c = position(P, F(f, 2));
     const Eigen::Vector3d area_normal = (b - a).cross(c - a);
@@ -66,6 +83,13 @@ Eigen::Vector3d vertex_normal(const Positions& P, const Triangles& F, const Adja
   }
   return n;
 }
+
+// The state of one thread of compute_curvature.
+struct CurvatureScratch {
+  explicit CurvatureScratch(const Adjacency& adjacency) : builder(adjacency) {}
+  WindowBuilder builder;
+  std::vector<int32_t> faces;  // vertex_normal without the vertex -> face table
+};
 
 }  // namespace
 
@@ -124,10 +148,10 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
     out.dir_min.setZero(nv, 3);
   }
   detail::parallel_for(
-      threads, nv, [&] { return WindowBuilder(adjacency); },
-      [&](int64_t i, WindowBuilder& builder) {
+      threads, nv, [&] { return CurvatureScratch(adjacency); },
+      [&](int64_t i, CurvatureScratch& scratch) {
         const auto v = static_cast<int32_t>(i);
-        const Window& w = builder.build(P, v, rho, /*with_inner_edges=*/true);
+        const Window& w = scratch.builder.build(P, v, rho, /*with_inner_edges=*/true);
         // Accumulate the 6 distinct entries of the symmetric tensor.
         double t[6] = {0, 0, 0, 0, 0, 0};
         auto add = [&](int32_t e, double weight) {
@@ -155,7 +179,7 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
           // The normal direction: the eigenvector closest to the vertex normal (falls back
           // to the eigenvalue of least magnitude where the normal is undefined).
           int normal_index = 0;
-          const Eigen::Vector3d n = vertex_normal(P, mesh.F, adjacency, v);
+          const Eigen::Vector3d n = vertex_normal(P, mesh.F, adjacency, v, scratch.faces);
           if (n.squaredNorm() > 0) {
             const Eigen::Vector3d align = (vec.transpose() * n).cwiseAbs();
             align.maxCoeff(&normal_index);

@@ -14,6 +14,7 @@
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
 #include "core/spatial_order.h"
+#include "roughness/proxy.h"
 #include "roughness/shared_window.h"
 
 namespace asperity {
@@ -51,6 +52,16 @@ double round_up_3_digits(double x) {
 
 }  // namespace
 
+const char* roughness_path_name(RoughnessPath path) {
+  return path == RoughnessPath::Proxy ? "proxy" : "exact";
+}
+
+std::span<const std::pair<std::string_view, RoughnessPath>> roughness_path_names() {
+  static constexpr std::pair<std::string_view, RoughnessPath> names[] = {
+      {"exact", RoughnessPath::Exact}, {"proxy", RoughnessPath::Proxy}};
+  return names;
+}
+
 ScaleSuggestion suggest_scale(const Positions& P, const Adjacency& adjacency) {
   ScaleSuggestion s;
   s.mean_edge = mean_edge_length(P, adjacency);
@@ -83,38 +94,60 @@ ScaleSuggestion suggest_scale(const TriMesh& mesh) {
   return s;
 }
 
-Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
-  if (!o.auto_scale && !(o.scale > 0 && o.scale <= 0.25))
+namespace {
+
+void check_scale(double scale) {
+  if (!(scale > 0 && scale <= 0.25))
     throw InvalidInput("roughness: scale must be in (0, 0.25] (a fraction of L), got " +
-                       std::to_string(o.scale));
-  if (o.threads < 0) throw InvalidInput("roughness: threads must be >= 0 (0: the process setting)");
+                       std::to_string(scale));
+}
+
+// What every scale of a mesh shares: the mesh scaled to L = 1 (centred) with its vertices in
+// spatial order for cache-friendly windows, its adjacency, the scale suggestion, and the
+// k_max fields of the original mesh computed so far (one per curvature radius rho).
+struct Prepared {
+  std::vector<int32_t> order;  // order[i] = the input vertex at position i
+  TriMesh unit;
+  Adjacency adjacency;
+  ScaleSuggestion suggestion;
+  std::vector<std::pair<double, Eigen::VectorXd>> k_max;  // (rho, k_max), in spatial order
+};
+
+Prepared prepare(const TriMesh& mesh) {
+  Prepared p;
+  const BoundingBox box = bounding_box(mesh);
+  p.order = detail::spatial_order(mesh.V, box);
+  std::vector<int32_t> rank(p.order.size());
+  for (size_t i = 0; i < p.order.size(); ++i) rank[p.order[i]] = static_cast<int32_t>(i);
+  p.unit.V = unit_box_positions(mesh.V, box, p.order);
+  p.unit.F.resize(mesh.F.rows(), 3);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) p.unit.F(f, k) = rank[mesh.F(f, k)];
+  std::vector<int32_t>().swap(rank);  // memory: nothing below needs it
+  p.adjacency = build_adjacency(p.unit);
+  // The curvature's vertex normals can come from the edges' faces instead, with the same bits
+  // unless an edge has more than two faces: 28 bytes per vertex less at the memory peak.
+  if (!p.adjacency.has_non_manifold_edges()) p.adjacency.drop_vertex_faces();
+  p.suggestion = suggest_scale(p.unit.V, p.adjacency);
+  return p;
+}
+
+// The map at one eps. `last`: no other scale follows, so the unsmoothed positions may be
+// dropped as soon as they are no longer needed (a peak-memory saving of 24 B/vertex).
+Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool last) {
   const detail::Threads threads{o.threads};
   const auto t_start = Clock::now();
   auto report = [&](const char* stage, double f) {
     if (o.progress) o.progress(stage, f);
   };
-
-  // Work on the mesh scaled to L = 1 (centred), so every length below is a fraction of L,
-  // with its vertices in spatial order for cache-friendly windows (results are mapped back).
-  const BoundingBox box = bounding_box(mesh);
-  const std::vector<int32_t> order = detail::spatial_order(mesh.V, box);
-  std::vector<int32_t> rank(order.size());
-  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
-  TriMesh unit;
-  unit.V = unit_box_positions(mesh.V, box, order);
-  unit.F.resize(mesh.F.rows(), 3);
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) unit.F(f, k) = rank[mesh.F(f, k)];
-  std::vector<int32_t>().swap(rank);  // memory: nothing below needs it
-  const Adjacency adjacency = build_adjacency(unit);
+  TriMesh& unit = p.unit;
+  const Adjacency& adjacency = p.adjacency;
 
   Roughness r;
-  const ScaleSuggestion suggestion = suggest_scale(unit.V, adjacency);
-  r.mean_edge = suggestion.mean_edge;
-  r.suggested_scale = suggestion.scale;
+  r.mean_edge = p.suggestion.mean_edge;
+  r.suggested_scale = p.suggestion.scale;
   r.scale_auto = o.auto_scale;
-  r.scale = o.auto_scale ? suggestion.scale : o.scale;
-  const double eps = r.scale;
+  r.scale = eps;
   // rho in the units of `unit` (L = 1): the rule resolved once, used on both meshes.
   CurvatureOptions copt{
       .radius = o.curvature_radius, .directions = false, .k_min = false, .threads = o.threads};
@@ -134,52 +167,109 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
   copt.radius_absolute = curvature_radius(unit, adjacency, copt);
   r.curvature_radius = copt.radius_absolute;
 
+  // k_max of the original mesh depends on rho only: an earlier scale's is reused.
   auto t0 = Clock::now();
   report("curvature", 0.0);
-  r.k_max = compute_curvature(unit, adjacency, copt).k_max;
+  const auto known = std::find_if(p.k_max.begin(), p.k_max.end(),
+                                  [&](const auto& c) { return c.first == copt.radius_absolute; });
+  if (known != p.k_max.end()) {
+    r.k_max = known->second;
+  } else {
+    r.k_max = compute_curvature(unit, adjacency, copt).k_max;
+    if (!last) p.k_max.emplace_back(copt.radius_absolute, r.k_max);
+  }
   r.timings.curvature += seconds_since(t0);
 
-  t0 = Clock::now();
-  report("smoothing", 0.15);
-  SmoothingOptions sopt = o.smoothing;
-  sopt.scale = eps;
-  sopt.scale_absolute = 0;
-  sopt.threads = o.threads;
-  sopt.shared_windows = o.shared_windows;
-  if (o.progress) sopt.progress = [&](double f) { report("smoothing", 0.15 + 0.45 * f); };
-  SmoothingResult smoothed = smooth_adaptive(unit, adjacency, sopt);
-  r.timings.smoothing = seconds_since(t0);
-  r.flipped_faces_fraction = smoothed.flipped_faces_fraction;
-  r.max_displacement = smoothed.max_displacement;
+  // The proxy path (opt-in) fills the kav fields itself, or declines (mesh not fine enough).
+  if (o.path != RoughnessPath::Proxy ||
+      !detail::proxy_roughness(unit, adjacency, copt, eps, o, r)) {
+    t0 = Clock::now();
+    report("smoothing", 0.15);
+    SmoothingOptions sopt = o.smoothing;
+    sopt.scale = eps;
+    sopt.scale_absolute = 0;
+    sopt.threads = o.threads;
+    sopt.shared_windows = o.shared_windows;
+    if (o.progress) sopt.progress = [&](double f) { report("smoothing", 0.15 + 0.45 * f); };
+    SmoothingResult smoothed = smooth_adaptive(unit, adjacency, sopt);
+    r.timings.smoothing = seconds_since(t0);
+    r.flipped_faces_fraction = smoothed.flipped_faces_fraction;
+    r.max_displacement = smoothed.max_displacement;
 
-  t0 = Clock::now();
-  report("windows", 0.6);
-  r.kav = window_average(unit.V, adjacency, r.k_max, 2 * eps, threads, o.shared_windows);
-  r.timings.windows += seconds_since(t0);
+    t0 = Clock::now();
+    report("windows", 0.6);
+    r.kav = window_average(unit.V, adjacency, r.k_max, 2 * eps, threads, o.shared_windows);
+    r.timings.windows += seconds_since(t0);
 
-  unit.V.swap(smoothed.V);       // from here on `unit` is the smoothed mesh
-  Positions().swap(smoothed.V);  // memory: the unsmoothed positions are no longer needed
-  t0 = Clock::now();
-  report("curvature (smoothed)", 0.75);
-  r.k_max_smoothed = compute_curvature(unit, adjacency, copt).k_max;
-  r.timings.curvature += seconds_since(t0);
+    unit.V.swap(smoothed.V);                 // from here on `unit` is the smoothed mesh
+    if (last) Positions().swap(smoothed.V);  // memory: the unsmoothed positions are not needed
+    t0 = Clock::now();
+    report("curvature (smoothed)", 0.75);
+    r.k_max_smoothed = compute_curvature(unit, adjacency, copt).k_max;
+    r.timings.curvature += seconds_since(t0);
 
-  t0 = Clock::now();
-  report("windows (smoothed)", 0.85);
-  r.kav_smoothed =
-      window_average(unit.V, adjacency, r.k_max_smoothed, 2 * eps, threads, o.shared_windows);
-  r.timings.windows += seconds_since(t0);
+    t0 = Clock::now();
+    report("windows (smoothed)", 0.85);
+    r.kav_smoothed =
+        window_average(unit.V, adjacency, r.k_max_smoothed, 2 * eps, threads, o.shared_windows);
+    r.timings.windows += seconds_since(t0);
+    if (!last) unit.V.swap(smoothed.V);  // the original positions back for the next scale
+  }
 
   r.roughness = (r.kav - r.kav_smoothed).cwiseMax(0.0);
   for (Eigen::VectorXd* field :
        {&r.roughness, &r.k_max, &r.kav, &r.k_max_smoothed, &r.kav_smoothed}) {
     Eigen::VectorXd original(field->size());
-    for (Eigen::Index i = 0; i < field->size(); ++i) original[order[i]] = (*field)[i];
+    for (Eigen::Index i = 0; i < field->size(); ++i) original[p.order[i]] = (*field)[i];
     field->swap(original);
   }
   report("done", 1.0);
   r.timings.total = seconds_since(t_start);
   return r;
+}
+
+void check_options(const RoughnessOptions& o) {
+  if (o.threads < 0) throw InvalidInput("roughness: threads must be >= 0 (0: the process setting)");
+  if (o.path != RoughnessPath::Exact && o.path != RoughnessPath::Proxy)
+    throw InvalidInput("roughness: path must be Exact or Proxy");
+  if (o.path == RoughnessPath::Proxy) {
+    if (!(o.proxy.edge >= 0.1 && o.proxy.edge <= 1))
+      throw InvalidInput("roughness: proxy edge must be in [0.1, 1] (a fraction of eps), got " +
+                         std::to_string(o.proxy.edge));
+    if (!(o.proxy.min_reduction >= 1 && o.proxy.min_reduction <= 1e6))
+      throw InvalidInput("roughness: proxy min_reduction must be in [1, 1e6], got " +
+                         std::to_string(o.proxy.min_reduction));
+  }
+}
+
+}  // namespace
+
+Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
+  if (!o.auto_scale) check_scale(o.scale);
+  check_options(o);
+  const auto t_start = Clock::now();
+  Prepared p = prepare(mesh);
+  Roughness r = roughness_at(p, o.auto_scale ? p.suggestion.scale : o.scale, o, true);
+  r.timings.total = seconds_since(t_start);
+  return r;
+}
+
+std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& o,
+                                         std::span<const double> scales) {
+  if (o.auto_scale) throw InvalidInput("roughness: auto_scale with a list of scales");
+  if (scales.empty()) throw InvalidInput("roughness: no scale");
+  for (const double e : scales) check_scale(e);
+  check_options(o);
+  auto t0 = Clock::now();
+  Prepared p = prepare(mesh);
+  std::vector<Roughness> maps;
+  for (size_t k = 0; k < scales.size(); ++k) {
+    maps.push_back(roughness_at(p, scales[k], o, k + 1 == scales.size()));
+    // The shared preparation is part of the first map's time, as in a single-scale run.
+    maps.back().timings.total = seconds_since(t0);
+    t0 = Clock::now();
+  }
+  return maps;
 }
 
 }  // namespace asperity

@@ -4,13 +4,25 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <cstring>
 #include <limits>
 
 #include "roughness/window_geometry.h"
 
 namespace asperity::detail {
 namespace {
+
+// For each byte value, the positions of its set bits, one per byte from the lowest: the
+// lanes of a crossing are listed a byte of its mask at a time.
+constexpr std::array<uint64_t, 256> kByteLanes = [] {
+  std::array<uint64_t, 256> t{};
+  for (uint32_t b = 0; b < 256; ++b)
+    for (uint32_t j = 0, k = 0; j < 8; ++j)
+      if ((b >> j) & 1u) t[b] |= uint64_t{j} << (8 * k++);
+  return t;
+}();
 
 // The centres of a group, one lane each, as separate coordinate arrays; unused lanes are NaN,
 // so that every comparison with them is false.
@@ -65,34 +77,29 @@ __attribute__((target("avx2"))) void inside_masks_avx2(const CentreLanes& c, int
   }
 }
 
-// t of sphere_exit for n edge points (a, b) of the ball of squared radius r2 centred at o,
+// t of sphere_exit for n edge points, f = a - o (a the member, o the centre) and d = b - a,
 // four at a time: the same operations as sphere_exit in every lane (both quotients are formed
 // and one is selected, as are the early 1 and the clamp), so the same bits. n is padded to a
 // multiple of 4 by the caller.
-__attribute__((target("avx2"))) void sphere_exits_avx2(const double* o, const double* ax,
-                                                       const double* ay, const double* az,
-                                                       const double* bx, const double* by,
-                                                       const double* bz, size_t n, double r2,
-                                                       double* t) {
-  const __m256d ox = _mm256_set1_pd(o[0]), oy = _mm256_set1_pd(o[1]), oz = _mm256_set1_pd(o[2]);
+__attribute__((target("avx2"))) void sphere_exits_avx2(const double* fx, const double* fy,
+                                                       const double* fz, const double* dx,
+                                                       const double* dy, const double* dz, size_t n,
+                                                       double r2, double* t) {
   const __m256d rr = _mm256_set1_pd(r2), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
   const __m256d lo = _mm256_set1_pd(std::numeric_limits<double>::min());
   const __m256d sign = _mm256_set1_pd(-0.0);
   for (size_t i = 0; i < n; i += 4) {
-    const __m256d pax = _mm256_loadu_pd(ax + i), pay = _mm256_loadu_pd(ay + i),
-                  paz = _mm256_loadu_pd(az + i);
-    const __m256d fx = _mm256_sub_pd(pax, ox), fy = _mm256_sub_pd(pay, oy),
-                  fz = _mm256_sub_pd(paz, oz);
-    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(bx + i), pax);
-    const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(by + i), pay);
-    const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(bz + i), paz);
-    const __m256d dd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                     _mm256_mul_pd(dz, dz));
-    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(fx, dx), _mm256_mul_pd(fy, dy)),
-                                    _mm256_mul_pd(fz, dz));
+    const __m256d px = _mm256_loadu_pd(fx + i), py = _mm256_loadu_pd(fy + i),
+                  pz = _mm256_loadu_pd(fz + i);
+    const __m256d qx = _mm256_loadu_pd(dx + i), qy = _mm256_loadu_pd(dy + i),
+                  qz = _mm256_loadu_pd(dz + i);
+    const __m256d dd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(qx, qx), _mm256_mul_pd(qy, qy)),
+                                     _mm256_mul_pd(qz, qz));
+    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(px, qx), _mm256_mul_pd(py, qy)),
+                                    _mm256_mul_pd(pz, qz));
     const __m256d c =
-        _mm256_sub_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(fx, fx), _mm256_mul_pd(fy, fy)),
-                                    _mm256_mul_pd(fz, fz)),
+        _mm256_sub_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)),
+                                    _mm256_mul_pd(pz, pz)),
                       rr);
     // std::max(0.0, v) is v when 0 < v, else 0 (NaN too): MAXPD(v, 0) returns 0 in both.
     const __m256d s = _mm256_sqrt_pd(
@@ -131,10 +138,12 @@ WindowIsa force_window_isa(WindowIsa isa) {
 SharedWindowBuilder::SharedWindowBuilder(const Adjacency& adjacency)
     : adjacency_(adjacency), slot_of_(static_cast<size_t>(adjacency.num_vertices()), 0) {}
 
-void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> centres, double r) {
+void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> centres, double r,
+                                bool lane_lists) {
   for (size_t i = 0; i < nslots_; ++i) slot_of_[slots_[i].vertex] = 0;  // forget the last group
-  nslots_ = njoined_ = 0;
+  nslots_ = njoined_ = ncrossings_ = npoints_ = 0;
   for (auto& e : edges_) e.clear();
+  counts_.fill(0);
   expansions_ = scans_ = 0;
   lanes_ = static_cast<int>(std::min<size_t>(centres.size(), kMaxLanes));
   const int test_lanes = (lanes_ + 3) & ~3;
@@ -172,7 +181,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     c.x[l] = pos[3 * v];
     c.y[l] = pos[3 * v + 1];
     c.z[l] = pos[3 * v + 2];
-    slots_[nslots_] = {v, 0, 0, 0, 0};
+    slots_[nslots_] = {v, 0, 0, 0, 0, -1};
     slot_of_[v] = static_cast<int32_t>(++nslots_);
   }
   test_from(0);
@@ -203,7 +212,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
       for (int32_t k = begin; k < end; ++k) {
         const int32_t b = neighbors[k];
         const bool fresh = slot_of_[b] == 0;
-        slots_[nslots_] = {b, 0, 0, 0, 0};
+        slots_[nslots_] = {b, 0, 0, 0, 0, -1};
         slot_of_[b] = fresh ? static_cast<int32_t>(nslots_ + 1) : slot_of_[b];
         nslots_ += fresh;
       }
@@ -225,47 +234,100 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     }
   }
 
-  // Edge points: for each member, every neighbour outside the ball of a window it belongs to.
+  // Crossings: for each member, every neighbour outside the ball of a window it belongs to,
+  // once for all those windows, and its edge points (lane and crossing of each). Branch-free
+  // like the traversal (whether a neighbour is crossed, and by how many windows, is
+  // unpredictable): every candidate is written, the counts advance by the outcome, and the
+  // lanes of a crossing are listed a byte of the mask at a time from a table.
+  size_t ncandidates = 0;
   for (size_t i = 0; i < njoined_; ++i) {
-    const Slot& sa = slots_[joined_[i]];
+    Slot& sa = slots_[joined_[i]];
     const int32_t a = sa.vertex;
-    for (int32_t k = offsets[a]; k < offsets[a + 1]; ++k) {
+    const int32_t begin = offsets[a], end = offsets[a + 1];
+    const auto degree = static_cast<size_t>(end - begin);
+    if (crossings_.size() < ncrossings_ + degree + 1)
+      crossings_.resize(2 * (ncrossings_ + degree + 1));
+    if (crossing_at_.size() < ncandidates + degree) crossing_at_.resize(2 * (ncandidates + degree));
+    // Room for 32 points per candidate and the 32 lane bytes and 8 crossing indices written
+    // ahead.
+    if (point_lane_.size() < npoints_ + 32 * degree + 32) {
+      point_lane_.resize(2 * (npoints_ + 32 * degree + 32));
+      point_crossing_.resize(point_lane_.size());
+    }
+    uint8_t* const lane_out = point_lane_.data();
+    int32_t* const crossing_out = point_crossing_.data();
+    sa.crossings = static_cast<int32_t>(ncandidates);
+    for (int32_t k = begin; k < end; ++k) {
       const int32_t b = neighbors[k];
-      for (uint32_t crossing = sa.member & ~slots_[slot_of_[b] - 1].inside; crossing != 0;
-           crossing &= crossing - 1)
-        edges_[__builtin_ctz(crossing)].push_back({a, b, edges[k], 0.0});
+      const uint32_t lanes = sa.member & ~slots_[slot_of_[b] - 1].inside;
+      const auto index = static_cast<int32_t>(ncrossings_);
+      const int32_t crossed = -static_cast<int32_t>(lanes != 0);  // all ones or 0
+      crossings_[ncrossings_] = {a, b, edges[k], lanes, static_cast<int32_t>(npoints_)};
+      crossing_at_[ncandidates++] = (index & crossed) | ~crossed;  // or -1
+      ncrossings_ += lanes != 0;
+      // Where the lanes of each byte go: the bit counts of the bytes (the first steps of
+      // bit_count) and their prefix sums by one multiplication, so that the only chain from
+      // one candidate to the next is npoints_.
+      uint32_t counts = lanes - ((lanes >> 1) & 0x55555555u);
+      counts = (counts & 0x33333333u) + ((counts >> 2) & 0x33333333u);
+      counts = (counts + (counts >> 4)) & 0x0F0F0F0Fu;
+      const uint32_t before = counts * 0x01010100u;  // byte j: the counts of bytes below j
+      for (uint32_t byte = 0; byte < 4; ++byte) {
+        const uint64_t listed =
+            kByteLanes[(lanes >> (8 * byte)) & 0xFFu] + 0x0808080808080808u * byte;
+        std::memcpy(lane_out + npoints_ + ((before >> (8 * byte)) & 0xFFu), &listed, sizeof listed);
+      }
+      const size_t total = (counts * 0x01010101u) >> 24;
+      const __m128i u = _mm_set1_epi32(index);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(crossing_out + npoints_), u);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(crossing_out + npoints_ + 4), u);
+      for (size_t q = 8; q < total; ++q) crossing_out[npoints_ + q] = index;  // rarely needed
+      npoints_ += total;
     }
   }
 
-  for (int l = 0; l < lanes_; ++l) {
-    const int32_t o = centres_[l];
-    if (isa == WindowIsa::Avx2) {
-      std::vector<EdgePoint>& ep = edges_[l];
-      const size_t n = ep.size(), padded = (n + 3) & ~size_t{3};
-      if (stage_.size() < 7 * padded) stage_.resize(14 * padded);
-      double* const st = stage_.data();
-      double *ax = st, *ay = st + padded, *az = st + 2 * padded, *bx = st + 3 * padded,
-             *by = st + 4 * padded, *bz = st + 5 * padded, *t = st + 6 * padded;
-      for (size_t i = 0; i < padded; ++i) {  // the padding repeats the last point
-        const EdgePoint& e = ep[std::min(i, n - 1)];
-        ax[i] = pos[3 * e.inside];
-        ay[i] = pos[3 * e.inside + 1];
-        az[i] = pos[3 * e.inside + 2];
-        bx[i] = pos[3 * e.outside];
-        by[i] = pos[3 * e.outside + 1];
-        bz[i] = pos[3 * e.outside + 2];
+  // The exit parameter of every edge point, with the centre of its lane: one flat loop over
+  // the points (a loop over the lanes of each crossing would end at unpredictable counts).
+  // The AVX2 path stages the operands a chunk at a time, so that they stay in the L1 cache.
+  if (exits_.size() < npoints_ + kStage) exits_.resize(2 * npoints_ + kStage);
+  double* const t = exits_.data();
+  const bool wide = isa == WindowIsa::Avx2;
+  double* const st = stage_.data();
+  for (size_t first = 0; first < npoints_; first += kStage) {
+    const size_t n = std::min(kStage, npoints_ - first);
+    for (size_t i = 0; i < n; ++i) {
+      const size_t p = first + i;
+      const int l = point_lane_[p];
+      const SharedCrossing& cr = crossings_[static_cast<size_t>(point_crossing_[p])];
+      ++counts_[l];
+      const double* const pa = pos + 3 * cr.inside;
+      const double* const pb = pos + 3 * cr.outside;
+      const double dx = pb[0] - pa[0], dy = pb[1] - pa[1], dz = pb[2] - pa[2];
+      const double fx = pa[0] - c.x[l], fy = pa[1] - c.y[l], fz = pa[2] - c.z[l];
+      if (!wide) {
+        t[p] = sphere_exit(fx, fy, fz, dx, dy, dz, r2);
+        continue;
       }
-      sphere_exits_avx2(pos + 3 * o, ax, ay, az, bx, by, bz, padded, r2, t);
-      for (size_t i = 0; i < n; ++i) ep[i].t = t[i];
-      continue;
+      st[i] = fx;
+      st[kStage + i] = fy;
+      st[2 * kStage + i] = fz;
+      st[3 * kStage + i] = dx;
+      st[4 * kStage + i] = dy;
+      st[5 * kStage + i] = dz;
     }
-    const double ox = pos[3 * o], oy = pos[3 * o + 1], oz = pos[3 * o + 2];
-    for (EdgePoint& e : edges_[l]) {
-      const int32_t a = e.inside, b = e.outside;
-      const double ax = pos[3 * a] - ox, ay = pos[3 * a + 1] - oy, az = pos[3 * a + 2] - oz;
-      e.t = sphere_exit(ax, ay, az, pos[3 * b] - pos[3 * a], pos[3 * b + 1] - pos[3 * a + 1],
-                        pos[3 * b + 2] - pos[3 * a + 2], r2);
-    }
+    if (!wide) continue;
+    const size_t padded = (n + 3) & ~size_t{3};
+    for (size_t i = n; i < padded; ++i)  // the padding repeats the last point
+      for (size_t k = 0; k < 6; ++k) st[k * kStage + i] = st[k * kStage + n - 1];
+    sphere_exits_avx2(st, st + kStage, st + 2 * kStage, st + 3 * kStage, st + 4 * kStage,
+                      st + 5 * kStage, padded, r2, t + first);
+  }
+
+  if (!lane_lists) return;
+  for (int l = 0; l < lanes_; ++l) edges_[l].reserve(counts_[l]);
+  for (size_t p = 0; p < npoints_; ++p) {
+    const SharedCrossing& cr = crossings_[static_cast<size_t>(point_crossing_[p])];
+    edges_[point_lane_[p]].push_back({cr.inside, cr.outside, cr.edge, t[p]});
   }
 }
 
@@ -314,17 +376,24 @@ Eigen::VectorXd window_means(const Positions& P, const Adjacency& adjacency,
         const int64_t begin = g * kLanes, n = std::min(kLanes, nv - begin);
         std::array<int32_t, kLanes> centres{};
         for (int64_t l = 0; l < n; ++l) centres[l] = static_cast<int32_t>(begin + l);
-        builder.build(P, std::span<const int32_t>(centres.data(), static_cast<size_t>(n)), r);
+        builder.build(P, std::span<const int32_t>(centres.data(), static_cast<size_t>(n)), r,
+                      false);
         std::array<double, kLanes> sums{};
         std::array<int64_t, kLanes> counts{};
         builder.member_sums(values, sums.data(), counts.data());
+        // The edge points in one flat loop: each lane still adds its own in the order of
+        // edge_points(lane), after its members, so the sums are those of the lane lists.
+        const std::span<const double> t = builder.exits();
+        const std::span<const uint8_t> lane = builder.point_lanes();
+        const std::span<const int32_t> crossing = builder.point_crossings();
+        const std::span<const SharedCrossing> crossings = builder.crossings();
+        for (size_t p = 0; p < t.size(); ++p) {
+          const SharedCrossing& cr = crossings[static_cast<size_t>(crossing[p])];
+          sums[lane[p]] += (1 - t[p]) * values[cr.inside] + t[p] * values[cr.outside];
+        }
         for (int l = 0; l < n; ++l) {
-          double sum = sums[l];
-          const auto ep = builder.edge_points(l);
-          for (const EdgePoint& e : ep)
-            sum += (1 - e.t) * values[e.inside] + e.t * values[e.outside];
-          const auto count = static_cast<size_t>(counts[l]) + ep.size();
-          out[begin + l] = count == 0 ? 0.0 : sum / static_cast<double>(count);
+          const auto count = static_cast<size_t>(counts[l]) + builder.edge_point_count(l);
+          out[begin + l] = count == 0 ? 0.0 : sums[l] / static_cast<double>(count);
         }
       },
       2);

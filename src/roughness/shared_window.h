@@ -33,12 +33,33 @@ WindowIsa window_isa();
 /// AVX2 on a CPU without it falls back to SSE2. Returns the one in use before.
 WindowIsa force_window_isa(WindowIsa isa);
 
+/// The number of set bits of x. std::popcount is a library call on the baseline x86-64
+/// (no POPCNT instruction), too slow for the per-edge-point lookups.
+constexpr int bit_count(uint32_t x) {
+  x = x - ((x >> 1) & 0x55555555u);
+  x = (x & 0x33333333u) + ((x >> 2) & 0x33333333u);
+  x = (x + (x >> 4)) & 0x0F0F0F0Fu;
+  return static_cast<int>((x * 0x01010101u) >> 24);
+}
+
 /// A vertex touched by a SharedWindowBuilder build: the balls it lies in, the windows it
-/// belongs to, the windows it joined since its last expansion (non-zero: it is queued), and
-/// whether its neighbours have slots (and ball masks) yet.
+/// belongs to, the windows it joined since its last expansion (non-zero: it is queued),
+/// whether its neighbours have slots (and ball masks) yet, and for a member of some window
+/// where the crossing indices of its neighbours start (SharedWindowBuilder::crossing_index).
 struct SharedWindowSlot {
   int32_t vertex;
   uint32_t inside, member, pending, ready;
+  int32_t crossings;
+};
+
+/// An edge of the union that some windows of the group cross: `inside` belongs to each of
+/// `lanes`, `outside` lies outside each of their balls. Lane l's edge point on it is
+/// `exits()[first + popcount(lanes & (2^l - 1))]` (SharedWindowBuilder::point_index): the
+/// edge points of a crossing are stored together, by increasing lane.
+struct SharedCrossing {
+  int32_t inside, outside, edge;
+  uint32_t lanes;
+  int32_t first;
 };
 
 class SharedWindowBuilder {
@@ -48,18 +69,54 @@ class SharedWindowBuilder {
   explicit SharedWindowBuilder(const Adjacency& adjacency);
 
   /// Builds W_r around each of `centres` (at most 32 distinct vertices; lane l is
-  /// centres[l]) on positions `P`. Requires r > 0.
-  void build(const Positions& P, std::span<const int32_t> centres, double r);
+  /// centres[l]) on positions `P`. Requires r > 0. The edge points are stored by crossing
+  /// (crossings(), exits()); `lane_lists` also copies them into one list per lane
+  /// (edge_points), which the callers that work by crossing do without.
+  void build(const Positions& P, std::span<const int32_t> centres, double r,
+             bool lane_lists = true);
 
   int lanes() const { return lanes_; }
-  /// The edge points of lane l: those of WindowBuilder::build, grouped by their member
-  /// (`inside`), each group in the order of that member's neighbours.
+  int32_t centre(int lane) const { return centres_[lane]; }
+  /// The edge points of lane l (built with lane_lists): those of WindowBuilder::build,
+  /// grouped by their member (`inside`), each group in the order of that member's neighbours.
   std::span<const EdgePoint> edge_points(int lane) const { return edges_[lane]; }
-  /// Whether v belongs to the window of lane l.
-  bool is_member(int lane, int32_t v) const {
-    const int32_t s = slot_of_[v];
-    return s != 0 && ((slots_[s - 1].member >> lane) & 1u) != 0;
+  /// Number of edge points of lane l (whether or not built with lane_lists).
+  size_t edge_point_count(int lane) const { return counts_[lane]; }
+
+  /// The crossed edges of the union, in the order of their members' worklist and then of
+  /// each member's neighbours, so each lane meets its edge points in the order of
+  /// edge_points(lane). One crossing serves every window that crosses that edge from that
+  /// side, which is what lets the callers share per-edge work (faces, normals) among them.
+  std::span<const SharedCrossing> crossings() const { return {crossings_.data(), ncrossings_}; }
+  /// Exit parameters t of the edge points, by crossing (see SharedCrossing).
+  std::span<const double> exits() const { return {exits_.data(), npoints_}; }
+  /// The lane and the crossing of each edge point (parallel to exits()), so that callers can
+  /// work in one flat loop over the points.
+  std::span<const uint8_t> point_lanes() const { return {point_lane_.data(), npoints_}; }
+  std::span<const int32_t> point_crossings() const { return {point_crossing_.data(), npoints_}; }
+  static int32_t point_index(const SharedCrossing& c, int lane) {
+    return c.first + bit_count(c.lanes & ((1u << lane) - 1u));
   }
+  /// The index in crossings() of the edge from `inside` to its neighbour `outside`, or -1 when
+  /// no window crosses it from that side (or they are not neighbours).
+  int32_t crossing_index(int32_t inside, int32_t outside) const {
+    const int32_t s = slot_of_[inside];
+    const int32_t base = s != 0 ? slots_[s - 1].crossings : -1;
+    if (base < 0) return -1;
+    const int32_t* const nb = adjacency_.neighbors.data();
+    const int32_t begin = adjacency_.offsets[inside], end = adjacency_.offsets[inside + 1];
+    int32_t j = 0;  // the position of `outside` among the (sorted) neighbours, without branches
+    for (int32_t k = begin; k < end; ++k) j += nb[k] < outside;
+    return begin + j < end && nb[begin + j] == outside ? crossing_at_[base + j] : -1;
+  }
+
+  /// The windows v belongs to (a bit per lane).
+  uint32_t member_mask(int32_t v) const {
+    const int32_t s = slot_of_[v];
+    return s != 0 ? slots_[s - 1].member : 0u;
+  }
+  /// Whether v belongs to the window of lane l.
+  bool is_member(int lane, int32_t v) const { return ((member_mask(v) >> lane) & 1u) != 0; }
   /// Members of lane l (the centre first, then in the union's worklist order).
   void members(int lane, std::vector<int32_t>& out) const;
   /// sums[l] = the sum of values over the members of lane l (in the union's worklist order),
@@ -83,10 +140,27 @@ class SharedWindowBuilder {
   std::vector<int32_t> queue_;   // slots, first in first out
   std::vector<int32_t> joined_;  // slots in the order they joined their first window
   size_t njoined_ = 0;
-  std::vector<double> stage_;  // coordinates of edge points for the AVX2 sphere exits
+  std::vector<SharedCrossing> crossings_;  // the first ncrossings_ are in use
+  size_t ncrossings_ = 0;
+  std::vector<int32_t> crossing_at_;  // per neighbour of each member: its crossing or -1
+  std::vector<double> exits_;         // the first npoints_ are in use
+  std::vector<uint8_t> point_lane_;   // parallel to exits_, with room written ahead
+  std::vector<int32_t> point_crossing_;
+  size_t npoints_ = 0;
+  static constexpr size_t kStage = 256;   // edge points per chunk of the AVX2 sphere exits
+  std::array<double, 6 * kStage> stage_;  // their operands
+  std::array<size_t, kMaxLanes> counts_{};
   std::array<std::vector<EdgePoint>, kMaxLanes> edges_;
   int64_t expansions_ = 0, scans_ = 0;
 };
+
+/// The curve weight of the robust smoothing (the trapezoidal weight of an edge point on the
+/// curve where the sphere meets the surface) of every edge point of the last build of
+/// `builder` (radius r, on P), in the order of its exits(), as the smoothing computes it from
+/// the crossings; defined in smoothing.cpp, for tests (each must equal the one-centre weight).
+void shared_curve_weights(const SharedWindowBuilder& builder, const Positions& P,
+                          const Triangles& F, const Adjacency& adjacency, double r,
+                          std::vector<double>& out);
 
 /// kav-style means of `values` over W_r(v) for every vertex v: the centre, each member once
 /// and each edge point once (window_mean). `shared`: groups of 32 consecutive vertices

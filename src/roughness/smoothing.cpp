@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -122,106 +121,203 @@ struct OneCentreWindow {
   }
 };
 
-// Curve weights of one lane of a SharedWindowBuilder, computed for all its edge points at
-// once. The two edge points of a crossed face are paired by the face (a small hash table), so
-// the other crossing point of OneCentreWindow::curve_weight is looked up instead of recomputed:
-// it is this window's own edge point on that edge, the same bits (the same sphere_exit and
-// interpolation of the same coordinates). Each edge point then adds 0.5 |y - x| for its faces
-// in their order, as OneCentreWindow does, so every weight is the same to the bit. A face that
-// only one of its crossing edges lists (beyond the first two faces of a non-manifold edge) is
-// recomputed.
-class LaneCurveWeights {
+// The steps of all the windows of a SharedWindowBuilder group, in flat loops over the
+// group's crossings and edge points (loops over the few windows of each crossing would end at
+// unpredictable counts). What the curve weighting needs of a crossed edge a -> b (its faces,
+// their third vertices c, and the crossing edges the curve leaves each face by: (c, b) for the
+// windows c belongs to, (a, c) for the others) and the edge's normal in the feature-preserving
+// variant are the same for every window that crosses that edge, so they are found once per
+// crossing instead of once per edge point. The other crossing point of a face is not
+// recomputed but read: it is the window's own edge point on that edge, from the same
+// sphere_exit and interpolation of the same coordinates, so the same bits as
+// OneCentreWindow's recomputation. Each edge point's weight is the sum of the half segments
+// of its faces in their order, and each lane adds its terms in the order of its edge points
+// (edge_points(lane)) with window_step's expressions, so every term is the one-centre term.
+class GroupSteps {
  public:
-  void compute(const detail::SharedWindowBuilder& builder, int lane, const Positions& P,
-               const Triangles& F, const Adjacency& adj, const Eigen::Vector3d& p, double r2) {
-    const std::span<const EdgePoint> ep = builder.edge_points(lane);
-    const size_t n = ep.size();
-    weights_.resize(n);
-    points_.resize(n);
-    partner_.resize(2 * n + 1);  // + 1: where an unmatched entry writes
-    size_t size = 64;
-    while (size < 8 * n) size *= 2;
-    if (table_.size() < size || ++epoch_ == 0) {
-      table_.assign(std::max(size, table_.size()), Entry{0, 0, 0});
-      epoch_ = 1;
+  static constexpr int kLanes = detail::SharedWindowBuilder::kMaxLanes;
+
+  // The edge points of the last build of `builder`, in the order of its exits().
+  std::span<const Eigen::Vector3d> points(const detail::SharedWindowBuilder& builder,
+                                          const Positions& P) {
+    const std::span<const detail::SharedCrossing> crossings = builder.crossings();
+    const std::span<const double> t = builder.exits();
+    const std::span<const int32_t> crossing_of = builder.point_crossings();
+    points_.resize(t.size());
+    for (size_t p = 0; p < t.size(); ++p) {
+      const detail::SharedCrossing& cr = crossings[static_cast<size_t>(crossing_of[p])];
+      const Eigen::Vector3d a = position(P, cr.inside);
+      points_[p] = a + t[p] * (position(P, cr.outside) - a);
     }
-    const auto mask = static_cast<uint32_t>(table_.size() - 1);
-    const int shift = 32 - std::countr_zero(static_cast<uint32_t>(table_.size()));
-    const auto dummy = static_cast<int32_t>(2 * n);
-    for (size_t i = 0; i < n; ++i) {
-      const EdgePoint& e = ep[i];
-      const Eigen::Vector3d a = position(P, e.inside);
-      points_[i] = a + e.t * (position(P, e.outside) - a);
-      for (int k = 0; k < 2; ++k) {
-        const auto me = static_cast<int32_t>(2 * i + k);
-        const int32_t f = adj.edge_faces[e.edge][k];
-        if (f < 0 || third_vertex(F, f, e.inside, e.outside) < 0) {
-          partner_[me] = -2;  // no segment
-          continue;
-        }
-        uint32_t h = (static_cast<uint32_t>(f) * 0x9E3779B1u) >> shift;
-        // One branch, rarely taken (the table is at most a quarter full): found and empty
-        // are equally likely, so they must not be told apart by a branch.
-        while ((table_[h].epoch == epoch_) & (table_[h].face != f)) h = (h + 1) & mask;
-        // Pair with the entry found, or become the face's first entry: selected with masks,
-        // since the compiler would branch on `found` otherwise.
-        Entry& slot = table_[h];
-        const int32_t found = -static_cast<int32_t>(slot.epoch == epoch_);  // all ones or 0
-        const int32_t other = (slot.entry & found) | ~found;                // or -1
-        partner_[me] = other;
-        partner_[dummy + ((other - dummy) & found)] = me;
-        slot = {f, me + ((other - me) & found), epoch_};
+    return points_;
+  }
+
+  // The curve weights of those edge points (after points()): OneCentreWindow::curve_weight.
+  std::span<const double> curve_weights(const detail::SharedWindowBuilder& builder,
+                                        const Positions& P, const Triangles& F,
+                                        const Adjacency& adj, double r2) {
+    using detail::SharedCrossing;
+    const std::span<const SharedCrossing> crossings = builder.crossings();
+    const std::span<const uint8_t> lane_of = builder.point_lanes();
+    const std::span<const int32_t> crossing_of = builder.point_crossings();
+    const size_t n = lane_of.size();
+    links_.resize(2 * crossings.size());
+    for (size_t u = 0; u < crossings.size(); ++u) {
+      const SharedCrossing& cr = crossings[u];
+      for (size_t k = 0; k < 2; ++k) {
+        const int32_t f = adj.edge_faces[cr.edge][k];
+        const int32_t c = f < 0 ? -1 : third_vertex(F, f, cr.inside, cr.outside);
+        links_[2 * u + k] =
+            c < 0 ? FaceLink{0, kNoSegment, kNoSegment, -1}
+                  : FaceLink{builder.member_mask(c), builder.crossing_index(c, cr.outside),
+                             builder.crossing_index(cr.inside, c), c};
       }
     }
-    // Each edge point adds its own halves in the order of its faces, as OneCentreWindow does
-    // (each segment is measured from both ends, to the same bits, rather than told apart
-    // with an unpredictable branch).
-    for (size_t i = 0; i < n; ++i) {
+    // First the other end of each segment (integer work), then the lengths: each loop's
+    // iterations are short and independent, so that the square roots overlap.
+    others_.resize(2 * n);
+    for (size_t p = 0; p < n; ++p) {
+      const int l = lane_of[p];
+      const auto u = static_cast<size_t>(crossing_of[p]);
+      for (size_t k = 0; k < 2; ++k) {
+        const FaceLink& link = links_[2 * u + k];
+        // The crossing the curve leaves the face by, selected without a branch.
+        const int32_t via_c = -static_cast<int32_t>((link.with_c >> l) & 1u);
+        const int32_t other = (link.via_c & via_c) | (link.via_a & ~via_c);
+        // No segment: the point itself, a length 0 that adds nothing to the weight.
+        others_[2 * p + k] = other >= 0
+                                 ? detail::SharedWindowBuilder::point_index(crossings[other], l)
+                             : other == kNoSegment ? static_cast<int32_t>(p)
+                                                   : -1;
+      }
+    }
+    weights_.resize(n);
+    for (size_t p = 0; p < n; ++p) {
+      const Eigen::Vector3d& x = points_[p];
       double weight = 0;
       for (size_t k = 0; k < 2; ++k) {
-        const int32_t other = partner_[2 * i + k];
-        if (other >= 0) {
-          weight += 0.5 * (points_[static_cast<size_t>(other) / 2] - points_[i]).norm();
-        } else if (other == -1) {
-          const EdgePoint& e = ep[i];
-          const int32_t f = adj.edge_faces[e.edge][k];
-          weight +=
-              half_segment(P, p, r2, e.inside, e.outside, third_vertex(F, f, e.inside, e.outside),
-                           points_[i], [&](int32_t v) { return builder.is_member(lane, v); });
-        }
+        const int32_t other = others_[2 * p + k];
+        // Always found (a neighbour of a member inside a ball is a member of its window);
+        // recomputed as OneCentreWindow does if it were not.
+        const Eigen::Vector3d y =
+            other >= 0 ? points_[static_cast<size_t>(other)] : other_end(P, builder, r2, p, k);
+        weight += 0.5 * (y - x).norm();
       }
-      weights_[i] = weight;
+      weights_[p] = weight;
+    }
+    return weights_;
+  }
+
+  // The steps (window_step) of the lanes of the last build of `builder`.
+  void compute(const detail::SharedWindowBuilder& builder, const Positions& P, const Triangles& F,
+               const Adjacency& adj, double r2, bool curve, double sigma, Eigen::Vector3d* steps) {
+    const std::span<const detail::SharedCrossing> crossings = builder.crossings();
+    const std::span<const uint8_t> lane_of = builder.point_lanes();
+    const std::span<const int32_t> crossing_of = builder.point_crossings();
+    const size_t n = lane_of.size();
+    points(builder, P);
+    if (curve) curve_weights(builder, P, F, adj, r2);
+    const bool feature = sigma > 0;
+    if (feature) {
+      normals_.resize(crossings.size());
+      for (size_t u = 0; u < crossings.size(); ++u) {
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        for (const int32_t f : adj.edge_faces[crossings[u].edge]) {
+          if (f < 0) continue;
+          const Eigen::Vector3d q0 = position(P, F(f, 0));
+          normal += (position(P, F(f, 1)) - q0).cross(position(P, F(f, 2)) - q0);
+        }
+        const double length = normal.norm();
+        normals_[u] = {normal / length, length};
+      }
+    }
+
+    const int lanes = builder.lanes();
+    std::array<Eigen::Vector3d, kLanes> centre, mean, weighted, predicted;
+    std::array<double, kLanes> total{}, influence_total{};
+    for (int l = 0; l < lanes; ++l) {
+      centre[l] = position(P, builder.centre(l));
+      mean[l] = weighted[l] = predicted[l] = Eigen::Vector3d::Zero();
+    }
+    const double inv_2s2 = feature ? 1.0 / (2 * sigma * sigma) : 0;
+    for (size_t p = 0; p < n; ++p) {
+      const int l = lane_of[p];
+      const Eigen::Vector3d& x = points_[p];
+      mean[l] += x;
+      if (!curve) continue;
+      const double weight = weights_[p];
+      weighted[l] += weight * x;
+      total[l] += weight;
+      if (!feature) continue;
+      const Normal& normal = normals_[static_cast<size_t>(crossing_of[p])];
+      if (!(normal.length > 0)) continue;
+      const double d = (x - centre[l]).dot(normal.unit);
+      const double w_e = weight * std::exp(-d * d * inv_2s2);
+      predicted[l] += w_e * d * normal.unit;
+      influence_total[l] += w_e;
+    }
+
+    // window_step's conclusion, lane by lane.
+    for (int l = 0; l < lanes; ++l) {
+      const size_t count = builder.edge_point_count(l);
+      if (count == 0)
+        steps[l] = Eigen::Vector3d::Zero();
+      else if (feature)
+        steps[l] = influence_total[l] > 0 ? Eigen::Vector3d(predicted[l] / influence_total[l])
+                                          : Eigen::Vector3d::Zero();
+      else if (curve && total[l] > 0)
+        steps[l] = weighted[l] / total[l] - centre[l];
+      else
+        steps[l] = mean[l] / static_cast<double>(count) - centre[l];
     }
   }
-  double operator[](size_t i) const { return weights_[i]; }
 
  private:
-  struct Entry {
-    int32_t face, entry;
-    uint32_t epoch;
+  static constexpr int32_t kNoSegment = -2;  // no face, or a face with a repeated index
+  // A face of a crossing a -> b with third vertex c: the windows c belongs to, and the
+  // crossings (c, b) and (a, c) (-1 when absent).
+  struct FaceLink {
+    uint32_t with_c;
+    int32_t via_c, via_a, c;
   };
-  std::vector<Entry> table_;
-  uint32_t epoch_ = 0;
-  std::vector<int32_t> partner_;  // per (edge point, face): the matching entry, -1, -2
-  std::vector<Eigen::Vector3d> points_;
-  std::vector<double> weights_;
-};
+  struct Normal {
+    Eigen::Vector3d unit;
+    double length;
+  };
+  // The other end of the segment of edge point p in face k, recomputed.
+  Eigen::Vector3d other_end(const Positions& P, const detail::SharedWindowBuilder& builder,
+                            double r2, size_t p, size_t k) const {
+    const int l = builder.point_lanes()[p];
+    const auto u = static_cast<size_t>(builder.point_crossings()[p]);
+    const detail::SharedCrossing& cr = builder.crossings()[u];
+    const FaceLink& link = links_[2 * u + k];
+    const Eigen::Vector3d centre = position(P, builder.centre(l));
+    return ((link.with_c >> l) & 1u) != 0 ? crossing_point(P, centre, r2, link.c, cr.outside)
+                                          : crossing_point(P, centre, r2, cr.inside, link.c);
+  }
 
-// The window of one lane of a SharedWindowBuilder, with its curve weights.
-struct SharedLaneWindow {
-  const detail::SharedWindowBuilder& builder;
-  int lane;
-  const LaneCurveWeights& weights;
-  std::span<const EdgePoint> edge_points() const { return builder.edge_points(lane); }
-  double curve_weight(size_t i, const Eigen::Vector3d&) const { return weights[i]; }
+  std::vector<Eigen::Vector3d> points_;  // the edge points, as exits()
+  std::vector<FaceLink> links_;          // two per crossing
+  std::vector<Normal> normals_;          // one per crossing (feature-preserving)
+  std::vector<int32_t> others_;          // two per edge point: the other end of its segments
+  std::vector<double> weights_;          // one per edge point
 };
 
 struct SharedScratch {
   detail::SharedWindowBuilder builder;
-  LaneCurveWeights weights;
+  GroupSteps steps;
 };
 
 }  // namespace
+
+void detail::shared_curve_weights(const SharedWindowBuilder& builder, const Positions& P,
+                                  const Triangles& F, const Adjacency& adjacency, double r,
+                                  std::vector<double>& out) {
+  GroupSteps steps;
+  steps.points(builder, P);
+  const std::span<const double> w = steps.curve_weights(builder, P, F, adjacency, r * r);
+  out.assign(w.begin(), w.end());
+}
 
 std::span<const std::pair<std::string_view, SmoothingVariant>> smoothing_variant_names() {
   static constexpr std::pair<std::string_view, SmoothingVariant> names[] = {
@@ -309,18 +405,15 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
             size_t lanes = 0;
             for (int64_t v = begin; v < end; ++v)
               if (!fixed[v]) centres[lanes++] = static_cast<int32_t>(v);
-            builder.build(current, std::span<const int32_t>(centres.data(), lanes), eps);
+            builder.build(current, std::span<const int32_t>(centres.data(), lanes), eps, false);
+            std::array<Eigen::Vector3d, kLanes> steps;
+            scratch.steps.compute(builder, current, mesh.F, adjacency, r2, curve, sigma,
+                                  steps.data());
             size_t lane = 0;
             for (int64_t i = begin; i < end; ++i) {
               const auto v = static_cast<int32_t>(i);
               const Eigen::Vector3d p = position(current, v);
-              Eigen::Vector3d step = Eigen::Vector3d::Zero();
-              if (!fixed[v]) {
-                const int l = static_cast<int>(lane++);
-                if (curve) scratch.weights.compute(builder, l, current, mesh.F, adjacency, p, r2);
-                step = window_step(SharedLaneWindow{builder, l, scratch.weights}, current, mesh.F,
-                                   adjacency, p, curve, sigma);
-              }
+              const Eigen::Vector3d step = fixed[v] ? Eigen::Vector3d::Zero() : steps[lane++];
               next.row(v) = (p + gamma * step).transpose();
             }
           },

@@ -86,6 +86,10 @@ struct CodecReport {
                ? 8.0 * static_cast<double>(bytes) / static_cast<double>(referenced_vertices)
                : 0;
   }
+  /// What the coder changed about the input, one sentence each ("dropped 3 unreferenced
+  /// vertices", "cut 2 non-manifold or inconsistently oriented edges open and split 1
+  /// non-manifold vertices; the decoded mesh has N vertices"); empty when nothing.
+  std::vector<std::string> warnings() const;
 };
 
 /// Encodes a mesh. Faces with a repeated index and unreferenced vertices are dropped; edges

@@ -17,16 +17,19 @@ namespace asperity {
 /// undirected edge joining v to `neighbors[k]` is `edge_of[k]`. Edge e joins
 /// `edge_vertices[e] = {a, b}` with a < b; `edge_faces[e]` holds its first two incident faces
 /// (-1 when absent) and `edge_face_count[e]` how many faces use it (1 = boundary, 2 = manifold,
-/// 3+ = non-manifold). A face with a repeated index contributes its one proper edge once.
+/// 3+ = non-manifold; saturates at 255, one byte per edge). A face with a repeated index
+/// contributes its one proper edge once.
 /// The faces using vertex v are `faces[face_offsets[v] .. face_offsets[v+1])`, in increasing
-/// order; a face with a repeated index is listed once at each of its distinct vertices.
+/// order; a face with a repeated index is listed once at each of its distinct vertices. This
+/// vertex -> face table is optional (28 bytes per vertex): drop_vertex_faces() frees it, and
+/// has_vertex_faces() tells whether it is there.
 struct Adjacency {
   std::vector<int32_t> offsets;                       ///< #V+1
   std::vector<int32_t> neighbors;                     ///< 2 #E
   std::vector<int32_t> edge_of;                       ///< 2 #E, parallel to neighbors
   std::vector<std::array<int32_t, 2>> edge_vertices;  ///< #E
   std::vector<std::array<int32_t, 2>> edge_faces;     ///< #E
-  std::vector<int32_t> edge_face_count;               ///< #E
+  std::vector<uint8_t> edge_face_count;               ///< #E, min(count, 255)
   std::vector<int32_t> face_offsets;                  ///< #V+1
   std::vector<int32_t> faces;                         ///< vertex -> face, <= 3 #F
 
@@ -38,9 +41,18 @@ struct Adjacency {
   std::span<const int32_t> edges_of(int32_t v) const {
     return {edge_of.data() + offsets[v], edge_of.data() + offsets[v + 1]};
   }
+  /// \pre has_vertex_faces().
   std::span<const int32_t> faces_of(int32_t v) const {
     return {faces.data() + face_offsets[v], faces.data() + face_offsets[v + 1]};
   }
+  bool has_vertex_faces() const { return !face_offsets.empty(); }
+  /// Frees the vertex -> face table (for algorithms that do not need it).
+  void drop_vertex_faces() {
+    std::vector<int32_t>().swap(face_offsets);
+    std::vector<int32_t>().swap(faces);
+  }
+  /// Whether some edge has more than two faces.
+  bool has_non_manifold_edges() const;
 };
 
 /// Builds the adjacency (edges and vertex -> face lists) by count, prefix sum and scatter;

@@ -24,4 +24,9 @@ struct Summary {
 /// Summary of `values` (all zero when empty); one sort for the three percentiles.
 Summary summarize(std::span<const double> values);
 
+/// Pearson's correlation coefficient r of two samples of the same length, summed in index
+/// order. Where it is undefined (a constant sample) it is 1 when the samples are equal and 0
+/// otherwise; 0 for empty or unequal lengths.
+double pearson_correlation(std::span<const double> a, std::span<const double> b);
+
 }  // namespace asperity

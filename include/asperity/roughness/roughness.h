@@ -10,7 +10,11 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <span>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
@@ -28,6 +32,50 @@ enum class RoughnessRadiusRule {
   AtLeastMeanEdge,
   /// rho = curvature_radius exactly.
   Fixed,
+};
+
+/// Which computation compute_roughness() runs (docs/algorithms.md §8).
+enum class RoughnessPath {
+  /// The definition, at every vertex: cost Θ(N (eps/h)^2). The default.
+  Exact,
+  /// The scale path for meshes much finer than eps (opt-in, an approximation): k_max exact at
+  /// every vertex; a proxy, the mesh simplified to edge length h_p = ProxyOptions::edge * eps;
+  /// kav exact (W_2eps on the mesh) only at the proxy's vertices; the Taubin passes on the
+  /// proxy, and the smoothed mesh rebuilt at full resolution from the proxy's moves
+  /// (ProxyOptions::detail); k_max_s on it at every vertex and kav_s at the proxy's vertices;
+  /// both kav fields interpolated to every vertex (barycentric, on the proxy). Cost: two
+  /// curvature passes Θ(N (rho/h)^2) plus Θ(N log N) plus windows at the proxy's vertices
+  /// only. Falls back to Exact when the mesh has fewer than ProxyOptions::min_reduction times
+  /// the proxy's target vertex count (Roughness::path says which ran). Measured deviation
+  /// and speed: docs/benchmarks.md, "The proxy scale path".
+  Proxy,
+};
+
+/// "exact", "proxy": the names of the JSON and of the CLI's --path.
+const char* roughness_path_name(RoughnessPath path);
+/// The (name, path) pairs, for parsing those names.
+std::span<const std::pair<std::string_view, RoughnessPath>> roughness_path_names();
+
+/// Parameters of RoughnessPath::Proxy.
+struct ProxyOptions {
+  /// Target edge length h_p of the proxy as a fraction of eps: the simplifier's target vertex
+  /// count is area / (sqrt(3)/2 h_p^2) (an equilateral triangulation of the surface). Default
+  /// 0.4; range [0.1, 1]. Smaller is closer to the exact map and slower.
+  double edge = 0.4;
+  /// Run Exact instead when #V < min_reduction times the proxy's target vertex count, i.e.
+  /// when the mesh is not much finer than the proxy would be. Default 4; range [1, 1e6]
+  /// (1 keeps the proxy whenever it has fewer vertices than the mesh).
+  double min_reduction = 4;
+  /// The smoothed side at full resolution (default true): every vertex's smoothed position is
+  /// the smoothed proxy interpolated at it plus its detail above the unsmoothed proxy times
+  /// prod (1 - gamma) over the passes (what the Taubin passes leave of detail much finer than
+  /// eps, 0.090 for the defaults); k_max_s is computed on that mesh and kav_s at the proxy's
+  /// vertices. False: k_max_s and kav_s on the smoothed proxy itself (faster, but biased:
+  /// docs/algorithms.md §8).
+  bool detail = true;
+  /// Move each proxy vertex to the centroid of its cell (the mesh vertices nearest to it
+  /// along the edges) before smoothing it. Default true.
+  bool centroids = true;
 };
 
 struct RoughnessOptions {
@@ -56,10 +104,16 @@ struct RoughnessOptions {
   /// SmoothingOptions::shared_windows). Default true; false runs the one-window-at-a-time
   /// builder, which gives the same windows and sums them in another order.
   bool shared_windows = true;
+  /// Exact (default) or the proxy scale path for meshes much finer than eps.
+  RoughnessPath path = RoughnessPath::Exact;
+  /// Parameters of the proxy path; ignored by Exact.
+  ProxyOptions proxy = {};
 };
 
 struct RoughnessTimings {
   double curvature = 0, smoothing = 0, windows = 0, total = 0;  ///< seconds
+  /// Proxy path only: simplification, and the transfer to every vertex (seconds).
+  double proxy_build = 0, proxy_transfer = 0;
 };
 
 struct Roughness {
@@ -79,6 +133,15 @@ struct Roughness {
   bool windows_below_ring = false;
   double flipped_faces_fraction = 0;  ///< smoothing fold-over (see smoothing.h)
   double max_displacement = 0;        ///< largest smoothing move, fraction of L
+  /// The path that ran: Exact when asked for, or when the proxy path fell back to it.
+  RoughnessPath path = RoughnessPath::Exact;
+  /// Proxy path: the proxy's vertex and face counts (0 when Exact ran). On the proxy path
+  /// k_max_smoothed, kav and kav_smoothed are interpolated from the proxy, and
+  /// flipped_faces_fraction and max_displacement are those of the proxy's smoothing.
+  int64_t proxy_vertices = 0, proxy_faces = 0;
+  /// Proxy path: vertices of components that the proxy lost (too small for it); they get
+  /// R = 0, kav_smoothed = kav, as a component inside the smoothing ball does on Exact.
+  int64_t proxy_unreached = 0;
   RoughnessTimings timings;
 };
 
@@ -106,5 +169,16 @@ ScaleSuggestion suggest_scale(const Positions& unit_positions, const Adjacency& 
 /// so that windows stay in cache; every output is in the input's vertex order.
 /// \pre require_valid(mesh). \throws InvalidInput for invalid options.
 Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& options = {});
+
+/// The maps at several scales eps (fractions of L, each in (0, 0.25]; `options.scale` is
+/// ignored), element k bit-identical to compute_roughness() with scale = scales[k]. What does
+/// not depend on eps is done once: the spatial order, the unit-box positions, the adjacency,
+/// the scale suggestion, and k_max of the original mesh for every scale whose curvature
+/// radius rho equals an earlier one's (RoughnessRadiusRule::Fixed and AtLeastMeanEdge give
+/// one rho for all; HalfScale one per eps). Timings: the shared work counts in the first map.
+/// \pre require_valid(mesh). 	hrows InvalidInput for an empty list, a scale out of range,
+/// `auto_scale` or other invalid options.
+std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& options,
+                                         std::span<const double> scales);
 
 }  // namespace asperity

@@ -1,0 +1,58 @@
+#include "asperity/experiments/roughness_maps.h"
+
+#include <cstdio>
+
+namespace asperity::experiments {
+namespace {
+
+std::span<const double> view(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<size_t>(v.size())};
+}
+
+}  // namespace
+
+std::string scale_suffix(double scale) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "_%g", scale);
+  return buf;
+}
+
+std::string map_suffix(std::span<const Roughness> maps, size_t k) {
+  return maps.size() == 1 ? std::string() : scale_suffix(maps[k].scale);
+}
+
+std::vector<ScalarField> roughness_fields(std::span<const Roughness> maps, bool all_fields) {
+  std::vector<ScalarField> fields;
+  for (size_t k = 0; k < maps.size(); ++k)
+    fields.push_back({"roughness" + map_suffix(maps, k), view(maps[k].roughness)});
+  fields.push_back({"quality", view(maps[0].roughness)});
+  for (size_t k = 0; all_fields && k < maps.size(); ++k) {
+    const std::string s = map_suffix(maps, k);
+    fields.push_back({"kmax" + s, view(maps[k].k_max)});
+    fields.push_back({"kav" + s, view(maps[k].kav)});
+    fields.push_back({"kmax_smoothed" + s, view(maps[k].k_max_smoothed)});
+    fields.push_back({"kav_smoothed" + s, view(maps[k].kav_smoothed)});
+  }
+  return fields;
+}
+
+std::vector<ScalarField> roughness_columns(std::span<const Roughness> maps) {
+  std::vector<ScalarField> columns;
+  for (size_t k = 0; k < maps.size(); ++k) {
+    const std::string s = map_suffix(maps, k);
+    columns.push_back({"roughness" + s, view(maps[k].roughness)});
+    columns.push_back({"kmax" + s, view(maps[k].k_max)});
+    columns.push_back({"kav" + s, view(maps[k].kav)});
+    columns.push_back({"kav_smoothed" + s, view(maps[k].kav_smoothed)});
+  }
+  return columns;
+}
+
+Json to_json(const RoughnessTimings& t) {
+  return Json()
+      .add("curvature", t.curvature)
+      .add("smoothing", t.smoothing)
+      .add("windows", t.windows);
+}
+
+}  // namespace asperity::experiments
