@@ -16,12 +16,11 @@
 namespace asperity::cli {
 namespace {
 
-std::string batch_help() {
-  return help_text(
-      R"(usage: asperity batch INPUT... -o DIR [options]
-       asperity batch --list FILE -o DIR [options]
-
-The roughness map of every mesh: DIR/NAME.ply (as asperity roughness writes it; with several
+Help batch_help() {
+  return {
+      "asperity batch INPUT... -o DIR [options]\n"
+      "       asperity batch --list FILE -o DIR [options]",
+      R"(The roughness map of every mesh: DIR/NAME.ply (as asperity roughness writes it; with several
 scales one field roughness_EPS per scale, `quality` and the colours follow the first) and
 DIR/NAME.json (statistics per scale, timings), NAME being the input's file name without its
 extension (made unique with _2, _3, ...). DIR/summary.csv and DIR/summary.jsonl list every
@@ -29,47 +28,19 @@ mesh: status (ok, skipped: done by an earlier run, failed), vertices, faces, sec
 max, mean and p99 of each scale. A mesh that fails is reported and the others go on; the
 exit status is 2 when any failed. Re-running the same command skips the meshes whose
 outputs are complete for the same options (resumable after a kill).
-
-options:
-  -o, --output DIR          output folder (required; created if missing)
-  --list FILE               inputs, one path per line (blank lines and # comments skipped)
-  --scale E[,E...]          roughness scales eps, fractions of L [default {scale}]
-  --jobs N                  meshes computed at once [default {jobs}]; the cores are shared
-                            between them; outputs do not depend on it
-)" + radius_rule_help() +
-          R"(  --smoothing VARIANT       robust, literal or feature (see asperity roughness --help)
-  --iterations N            Taubin iterations [default {iterations}]
-  --fix-boundary            keep boundary vertices in place while smoothing
-  --threads N               threads in all [default: all cores]
-  --quiet                   no progress on stderr
 )",
-      {{"scale", num(RoughnessOptions{}.scale)},
-       {"jobs", num(experiments::BatchOptions{}.jobs)},
-       {"iterations", num(RoughnessOptions{}.smoothing.iterations)}});
+      {{"options",
+        Options{
+            opt::output("DIR", "output folder (required; created if missing)"),
+            {"--list", "FILE", "inputs, one path per line (blank lines and # comments skipped)"},
+            opt::scale("E[,E...]", "roughness scales eps, fractions of L"),
+            {"--jobs", "N",
+             "meshes computed at once [default " + num(experiments::BatchOptions{}.jobs) +
+                 "]; the cores are shared between them; outputs do not depend on it"}} +
+            opt::radius_rule() + opt::smoothing(true) +
+            Options{opt::threads("threads in all [default: all cores]"),
+                    opt::quiet("no progress on stderr")}}}};
 }
-
-}  // namespace
-
-std::vector<double> parse_scales(const Args& args, double fallback) {
-  const auto text = args.value("--scale");
-  if (!text) return {fallback};
-  std::vector<double> out;
-  std::stringstream in(*text);
-  std::string one;
-  while (std::getline(in, one, ',')) {
-    const double x = to_number(one).value_or(0);
-    if (!(x > 0 && x <= 0.25))
-      throw UsageError("--scale needs numbers in (0, 0.25] separated by commas, got '" + *text +
-                       "'");
-    for (const double y : out)
-      if (y == x) throw UsageError("--scale lists " + one + " twice");
-    out.push_back(x);
-  }
-  if (out.empty()) throw UsageError("--scale needs at least one value");
-  return out;
-}
-
-namespace {
 
 std::vector<std::string> read_list(const std::string& path) {
   std::ifstream in(path);
@@ -86,11 +57,9 @@ std::vector<std::string> read_list(const std::string& path) {
 }  // namespace
 
 int run_batch(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(batch_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--list", "--scale", "--jobs", "--radius-rule",
-                   "--curvature-radius", "--smoothing", "--iterations", "--threads"},
-                  {"--fix-boundary", "--quiet"});
+  const Help help = batch_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   std::vector<std::string> inputs = args.positional();
   if (const auto list = args.value("--list")) {
     const std::vector<std::string> listed = read_list(*list);

@@ -19,12 +19,18 @@
 namespace asperity::cli {
 namespace fs = std::filesystem;
 
-Args::Args(int argc, char** argv, int first, const std::vector<std::string>& valued,
-           const std::vector<std::string>& flags) {
+Args::Args(int argc, char** argv, int first, const Options& accepted) {
+  std::vector<std::string> valued, flags;
+  for (const Option& o : accepted) {
+    std::vector<std::string>& list = o.metavar.empty() ? flags : valued;
+    for (size_t at = 0; at < o.name.size();) {  // "-o, --output": both spellings
+      const size_t comma = std::min(o.name.find(", ", at), o.name.size());
+      list.push_back(o.name.substr(at, comma - at));
+      at = comma + 2;
+    }
+  }
   auto known = [](const std::vector<std::string>& list, const std::string& name) {
-    for (const auto& x : list)
-      if (x == name) return true;
-    return false;
+    return std::find(list.begin(), list.end(), name) != list.end();
   };
   for (int i = first; i < argc; ++i) {
     std::string a = argv[i];
@@ -88,6 +94,31 @@ int Args::integer(const std::string& name, int fallback, int lo, int hi) const {
   return x;
 }
 
+std::vector<double> Args::numbers(const std::string& name, std::vector<double> fallback, double lo,
+                                  double hi) const {
+  const auto text = value(name);
+  if (!text) return fallback;
+  std::vector<double> out;
+  for (size_t at = 0; at <= text->size();) {
+    const size_t comma = std::min(text->find(',', at), text->size());
+    const std::optional<double> x = to_number(std::string_view(*text).substr(at, comma - at));
+    if (!x || *x < lo || *x > hi)
+      throw UsageError(name + " expects comma-separated numbers in [" + num(lo) + ", " + num(hi) +
+                       "], got '" + *text + "'");
+    out.push_back(*x);
+    at = comma + 1;
+  }
+  return out;
+}
+
+std::vector<double> parse_scales(const Args& args, double fallback) {
+  const std::vector<double> out = args.numbers("--scale", {fallback}, 1e-6, 0.25);
+  for (size_t k = 0; k < out.size(); ++k)
+    for (size_t j = 0; j < k; ++j)
+      if (out[j] == out[k]) throw UsageError("--scale lists " + num(out[k]) + " twice");
+  return out;
+}
+
 std::string Args::input() const {
   if (positional_.size() != 1)
     throw UsageError(positional_.empty() ? "missing INPUT" : "expected one INPUT");
@@ -126,32 +157,115 @@ std::optional<double> to_number(std::string_view text) {
   return x;
 }
 
-std::string help_text(std::string_view text,
-                      std::initializer_list<std::pair<std::string_view, std::string>> values) {
-  std::string out(text);
-  for (const auto& [name, value] : values) {
-    const std::string key = "{" + std::string(name) + "}";
-    for (size_t at = out.find(key); at != std::string::npos; at = out.find(key, at + value.size()))
-      out.replace(at, key.size(), value);
-  }
-  return out;
-}
-
 std::string num(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", x);
   return buf;
 }
 
-std::string radius_rule_help() {
-  return help_text(
-      R"(  --radius-rule RULE        curvature ball radius rho: scale: eps/2 (default); auto:
-                            max(R, mean edge length), the paper's rule; fixed: exactly R
-  --curvature-radius R      R for auto and fixed, fraction of L [default {radius}]; alone it
-                            means --radius-rule fixed
-)",
-      {{"radius", num(RoughnessOptions{}.curvature_radius)}});
+// --help: the option names in a column of kColumn characters, the help wrapped at kWidth.
+constexpr size_t kColumn = 28, kWidth = 94;
+
+std::string format_option(const Option& o) {
+  std::string out = "  " + o.name + (o.metavar.empty() ? "" : " " + o.metavar);
+  if (out.size() + 2 > kColumn)
+    out += "\n" + std::string(kColumn, ' ');
+  else
+    out.append(kColumn - out.size(), ' ');
+  size_t column = kColumn;
+  // "[default X" stays on one line (a reader, and CliDefaults, look for it whole).
+  std::string text = o.help;
+  for (size_t at = text.find("[default "); at != std::string::npos; at = text.find("[default ", at))
+    text[at + 8] = '\x1f';
+  std::istringstream words(text);
+  bool first = true;
+  for (std::string word; words >> word; first = false) {
+    if (!first && column + 1 + word.size() > kWidth) {
+      out += "\n" + std::string(kColumn, ' ');
+      column = kColumn;
+    } else if (!first) {
+      out += ' ';
+      ++column;
+    }
+    out += word;
+    column += word.size();
+  }
+  std::replace(out.begin(), out.end(), '\x1f', ' ');
+  return out + "\n";
 }
+
+std::string Help::str() const {
+  std::string out = "usage: " + usage + "\n\n" + about;
+  for (size_t k = 0; k < sections.size(); ++k) {
+    out += (k == 0 ? "\n" : "") + sections[k].first + ":\n";
+    for (const Option& o : sections[k].second) out += format_option(o);
+  }
+  return out;
+}
+
+Options Help::all() const {
+  Options out;
+  for (const auto& [title, options] : sections) out = out + options;
+  return out;
+}
+
+bool help_asked(int argc, char** argv, int first, const Help& help) {
+  if (!wants_help(argc, argv, first)) return false;
+  std::fputs(help.str().c_str(), stdout);
+  return true;
+}
+
+namespace opt {
+Option output(const std::string& metavar, const std::string& what) {
+  return {"-o, --output", metavar, what};
+}
+Option json(const std::string& what) {
+  return {"--json", "FILE", what};
+}
+Option csv(const std::string& what) {
+  return {"--csv", "FILE", what};
+}
+Option threads(const std::string& what) {
+  return {"--threads", "N", what};
+}
+Option quiet(const std::string& what) {
+  return {"--quiet", "", what};
+}
+Option scale(const std::string& metavar, const std::string& what) {
+  return {"--scale", metavar, what + " [default " + num(RoughnessOptions{}.scale) + "]"};
+}
+Options radius_rule() {
+  return {{"--radius-rule", "RULE",
+           "curvature ball radius rho: scale: eps/2 (default); auto: max(R, mean edge length), "
+           "the paper's rule; fixed: exactly R"},
+          {"--curvature-radius", "R",
+           "R for auto and fixed, fraction of L [default " +
+               num(RoughnessOptions{}.curvature_radius) + "]; alone it means --radius-rule fixed"}};
+}
+Options smoothing(bool fix_boundary) {
+  Options out = {
+      {"--smoothing", "VARIANT", "robust, literal or feature (see asperity roughness --help)"},
+      {"--iterations", "N",
+       "Taubin iterations [default " + num(RoughnessOptions{}.smoothing.iterations) + ", 0-1000]"}};
+  if (fix_boundary)
+    out.push_back({"--fix-boundary", "", "keep boundary vertices in place while smoothing"});
+  return out;
+}
+Options segmentation(bool iterations) {
+  const SegmentationOptions d;
+  Options out = {{"--regions", "K", "VSA proxies [default " + num(d.regions) + ", >= 1]"}};
+  if (iterations)
+    out.push_back({"--iterations", "N",
+                   "flooding + fitting iterations [default " + num(d.iterations) + ", 0-1000]"});
+  out.push_back(
+      {"--max-region", "N",
+       "largest region, vertices [default " + num(d.max_region_vertices) + ", 100-100000]"});
+  return out;
+}
+Option seed(const std::string& what, uint64_t fallback) {
+  return {"--seed", "S", what + " [default " + std::to_string(fallback) + ", 0-2^31-1]"};
+}
+}  // namespace opt
 
 void Progress::operator()(const char* stage, double fraction) {
   if (quiet_ || seconds_since(start_) < 1.0) return;

@@ -29,18 +29,63 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// One option as --help lists it ("  NAME METAVAR  help, wrapped"); a flag has no metavar.
+struct Option {
+  std::string name;     ///< "--scale"; "-o, --output" accepts both spellings
+  std::string metavar;  ///< "E", "FILE"; empty for a flag
+  std::string help;     ///< one paragraph; the help printer wraps it
+};
+using Options = std::vector<Option>;
+inline Options operator+(Options a, const Options& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+/// A command's --help, and the options its Args accept: usage lines, a preformatted
+/// description and the sections of options ("options", or "embed options" ...).
+struct Help {
+  std::string usage;  ///< "asperity roughness INPUT -o OUT.ply [options]"; lines joined by \n
+  std::string about;  ///< the description, preformatted, ending in a newline
+  std::vector<std::pair<std::string, Options>> sections;
+  std::string str() const;
+  Options all() const;  ///< the options of every section
+};
+
+/// Prints `help` to stdout when --help or -h is among argv[first..] (the caller returns 0).
+bool help_asked(int argc, char** argv, int first, const Help& help);
+
+/// The options that several commands share, with the defaults of the options structs.
+namespace opt {
+Option output(const std::string& metavar, const std::string& what);  ///< -o, --output
+Option json(const std::string& what);
+Option csv(const std::string& what);
+Option threads(const std::string& what = "threads [default: all cores]");
+Option quiet(const std::string& what = "no progress or warnings on stderr");
+/// --scale with `what` (e.g. "roughness scale eps, fraction of L"), then the default.
+Option scale(const std::string& metavar, const std::string& what);
+/// --radius-rule and --curvature-radius (RoughnessOptions' curvature radius).
+Options radius_rule();
+/// --smoothing, --iterations and, when `fix_boundary`, --fix-boundary.
+Options smoothing(bool fix_boundary);
+/// --regions, --iterations (when `iterations`) and --max-region of the segmentation.
+Options segmentation(bool iterations);
+Option seed(const std::string& what, uint64_t fallback);
+}  // namespace opt
+
 /// Parsed command line: positional arguments and --name value / --flag options.
 class Args {
  public:
-  /// `flags` are options without a value; every other --name takes one value.
-  Args(int argc, char** argv, int first, const std::vector<std::string>& valued,
-       const std::vector<std::string>& flags);
+  /// Accepts exactly `accepted` (a flag takes no value; every other option one value).
+  Args(int argc, char** argv, int first, const Options& accepted);
   const std::vector<std::string>& positional() const { return positional_; }
   bool flag(const std::string& name) const { return flags_.count(name) > 0; }
   std::optional<std::string> value(const std::string& name) const;
   /// A number option: absent -> fallback; not a finite number or outside [lo, hi] -> error.
   double number(const std::string& name, double fallback, double lo, double hi) const;
   int integer(const std::string& name, int fallback, int lo, int hi) const;
+  /// A comma-separated list of numbers, each in [lo, hi]; absent -> fallback.
+  std::vector<double> numbers(const std::string& name, std::vector<double> fallback, double lo,
+                              double hi) const;
   /// An enumerated option: absent -> fallback; otherwise one of `names` (usage error naming
   /// them all for anything else).
   template <class E>
@@ -102,16 +147,8 @@ std::string name_of(E value,
 /// `text` as a finite number (the whole text, as std::from_chars reads it), else nullopt.
 std::optional<double> to_number(std::string_view text);
 
-/// A help text whose defaults come from the options structs: every "{name}" of `text` is
-/// replaced by the value given for it (no default is typed twice).
-std::string help_text(std::string_view text,
-                      std::initializer_list<std::pair<std::string_view, std::string>> values);
 /// A default for a help text: shortest "%g" form.
 std::string num(double x);
-
-/// The --radius-rule and --curvature-radius lines of every command that computes roughness,
-/// with the defaults of RoughnessOptions.
-std::string radius_rule_help();
 
 /// True when --help or -h is among argv[first..].
 bool wants_help(int argc, char** argv, int first = 2);
@@ -153,6 +190,10 @@ struct RoughnessArgs {
   std::string smoothing;  ///< CLI name of the smoothing variant
 };
 RoughnessArgs roughness_args(const Args& args, bool smoothing = true, bool scale = true);
+
+/// --scale E[,E...] of roughness, batch and report: distinct scales in (0, 0.25], in the given
+/// order; {fallback} when absent.
+std::vector<double> parse_scales(const Args& args, double fallback);
 
 /// --scale EPS|auto into o.scale / o.auto_scale (auto: suggest_scale of the mesh).
 void scale_option(const Args& args, RoughnessOptions& o);

@@ -30,65 +30,64 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string compress_help() {
+Help compress_help() {
   const CodecOptions d;
-  return help_text(R"(usage: asperity compress INPUT -o OUT.asp [options]
-
-Encodes a triangle mesh with asperity's codec (docs/compression.md, byte layout in
+  return {"asperity compress INPUT -o OUT.asp [options]",
+          R"(Encodes a triangle mesh with asperity's codec (docs/compression.md, byte layout in
 docs/bitstream.md): single-rate connectivity coding, prediction on one global integer grid
 over L (the largest bounding-box side), a per-vertex quantization step, adaptive range
 coding. Unreferenced vertices and faces with a repeated vertex are dropped; non-manifold
 edges and vertices are cut open (a warning says how many). Prints a one-line summary.
-
-options:
-  -o, --output FILE         output stream, must end in .asp (required)
-  --bits B                  precision of smooth regions: step L / 2^B [default {bits}, 4-20]
-  --mode MODE               static: one step L / 2^bits; two-level: rough class (K-means +
-                            MRF on the roughness map) at L / 2^rough-bits; continuous: the
-                            step grows with the local roughness up to L / 2^rough-bits
-                            [default {mode}]
-  --rough-bits B            coarsest precision of the adaptive modes [default {rough} (at most
-                            --bits), range 2 to --bits]
-  --scale E                 roughness scale eps of the adaptive modes, fraction of L
-                            [default {scale}, range (0, 0.25]]
-  --predictor P             parallelogram (mean of the available parallelograms) or
-                            previous (the paper's delta to the previous vertex)
-                            [default {predictor}]
-  --beta B                  Potts weight of the MRF of two-level; 0 = plain K-means
-                            [default {beta}, range 0-100]
-  --masking-exponent G      continuous: exponent of the masking model [default {gamma},
-                            (0, 4]]
-  --json FILE               sizes (bytes, per part), bpv (8 bytes / vertices referenced by
-                            faces), errors (units of L), counts, timings
-  --threads N               threads of the roughness map [default: all cores]; the stream
-                            does not depend on it
-  --quiet                   no summary, progress or warnings
 )",
-                   {{"bits", num(d.bits)},
-                    {"mode", mode_name(d.mode)},
-                    {"rough", num(d.rough_bits)},
-                    {"scale", num(d.scale)},
-                    {"predictor", predictor_name(d.predictor)},
-                    {"beta", num(d.mrf_beta)},
-                    {"gamma", num(d.masking_exponent)}});
+          {{"options",
+            {opt::output("FILE", "output stream, must end in .asp (required)"),
+             {"--bits", "B",
+              "precision of smooth regions: step L / 2^B [default " + num(d.bits) + ", 4-20]"},
+             {"--mode", "MODE",
+              "static: one step L / 2^bits; two-level: rough class (K-means + MRF on the "
+              "roughness map) at L / 2^rough-bits; continuous: the step grows with the local "
+              "roughness up to L / 2^rough-bits [default " +
+                  mode_name(d.mode) + "]"},
+             {"--rough-bits", "B",
+              "coarsest precision of the adaptive modes [default " + num(d.rough_bits) +
+                  " (at most --bits), range 2 to --bits]"},
+             {"--scale", "E",
+              "roughness scale eps of the adaptive modes, fraction of L [default " + num(d.scale) +
+                  ", range (0, 0.25]]"},
+             {"--predictor", "P",
+              "parallelogram (mean of the available parallelograms) or previous (the paper's "
+              "delta to the previous vertex) [default " +
+                  predictor_name(d.predictor) + "]"},
+             {"--beta", "B",
+              "Potts weight of the MRF of two-level; 0 = plain K-means [default " +
+                  num(d.mrf_beta) + ", range 0-100]"},
+             {"--masking-exponent", "G",
+              "continuous: exponent of the masking model [default " + num(d.masking_exponent) +
+                  ", (0, 4]]"},
+             opt::json("sizes (bytes, per part), bpv (8 bytes / vertices referenced by faces), "
+                       "errors (units of L), counts, timings"),
+             opt::threads(
+                 "threads of the roughness map [default: all cores]; the stream does not depend "
+                 "on it"),
+             opt::quiet("no summary, progress or warnings")}}}};
 }
 
-std::string decompress_help() {
-  return help_text(R"(usage: asperity decompress IN.asp -o OUT.ply|OUT.off|OUT.obj [options]
-
-Decodes a stream written by asperity compress. A malformed, truncated or corrupt stream is
+Help decompress_help() {
+  return {
+      "asperity decompress IN.asp -o OUT.ply|OUT.off|OUT.obj [options]",
+      R"(Decodes a stream written by asperity compress. A malformed, truncated or corrupt stream is
 refused with a one-line error (exit code 2) and no output is written.
-
-options:
-  -o, --output FILE         output mesh (.ply binary with double positions, .off or .obj)
-                            (required)
-  --max-vertices N          refuse a stream that declares more than N vertices or more
-                            than 2N + 65536 faces, before decoding (decoding costs about
-                            130 bytes per vertex) [default {max}, 1-2^28]
-  --json FILE               vertices, faces, bytes, timings
-  --quiet                   no summary on stdout
 )",
-                   {{"max", std::to_string(DecodeOptions{}.max_vertices)}});
+      {{"options",
+        {opt::output("FILE",
+                     "output mesh (.ply binary with double positions, .off or .obj) "
+                     "(required)"),
+         {"--max-vertices", "N",
+          "refuse a stream that declares more than N vertices or more than 2N + 65536 "
+          "faces, before decoding (decoding costs about 130 bytes per vertex) [default " +
+              std::to_string(DecodeOptions{}.max_vertices) + ", 1-2^28]"},
+         opt::json("vertices, faces, bytes, timings"),
+         opt::quiet("no summary on stdout")}}}};
 }
 
 // ---------------------------------------------------------------------------------------
@@ -133,11 +132,9 @@ CodecOptions compress_options(const Args& args) {
 // compress / decompress
 
 int run_compress(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(compress_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--bits", "--mode", "--rough-bits", "--scale", "--predictor",
-                   "--beta", "--masking-exponent", "--json", "--threads"},
-                  {"--quiet"});
+  const Help help = compress_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const auto t_start = Clock::now();
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
@@ -191,8 +188,9 @@ int run_compress(int argc, char** argv) {
 }
 
 int run_decompress(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(decompress_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2, {"-o", "--output", "--json", "--max-vertices"}, {"--quiet"});
+  const Help help = decompress_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   DecodeOptions decode_options;
   decode_options.max_vertices =
       args.integer("--max-vertices", static_cast<int>(decode_options.max_vertices), 1, 1 << 28);

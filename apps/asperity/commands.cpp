@@ -29,90 +29,92 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string roughness_help() {
+Help roughness_help() {
   const RoughnessOptions d;
-  return help_text(
-      R"(usage: asperity roughness INPUT -o OUT.ply [options]
-
-Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L, or one
+  return {
+      "asperity roughness INPUT -o OUT.ply [options]",
+      R"(Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L, or one
 of the rival estimators (docs/estimators.md). Writes a binary PLY with float vertex
 properties `roughness` and `quality` (the same values; MeshLab colours by quality) and
 uchar red/green/blue (viridis, clamped to the 1st-99th percentiles).
-
-options:
-  -o, --output FILE         output PLY (required)
-  --method NAME             lavoue2009, gl (Karni-Gotsman Laplacian), m1 (Corsini
-                            dihedral variance), m2 (Corsini multi-scale distance
-                            variance), curvature-variance (Lavoue 2006 MSDM sigma), fmpd
-                            (Wang et al. 2012) [default lavoue2009]; the options from
-                            --scale to --all-fields apply to lavoue2009 only
-  --scale E|auto|E1,E2,..   scale eps, fraction of L; smoothing window eps, kav window
-                            2 eps [default {scale}, range (0, 0.25]]; auto: the smallest
-                            eps whose windows span the 1-ring of 95 % of the vertices
-                            (asperity info prints it); a comma list: one map per scale in
-                            the same files (fields roughness_E, kmax_E, ...; columns
-                            roughness_E, kmax_E, kav_E, kav_smoothed_E; `quality` and the
-                            colours follow the first scale)
-)" + radius_rule_help() +
-          R"(  --smoothing VARIANT       robust: edge points weighted by curve length, full 3-D step;
-                            literal: eqs. 4-5 of the paper as written; feature: robust
-                            estimation on each edge point's tangent plane (Jones et al.
-                            2003), keeps sharp edges but also much real roughness
-                            (docs/algorithms.md §3.4b) [default robust]
-  --iterations N            Taubin (lambda, mu) iterations [default {iterations}, range 0-1000]
-  --path exact|proxy        exact: the definition at every vertex [default]; proxy: for meshes
-                            much finer than eps, kav and the smoothing on a simplified proxy
-                            with edges of {edge} eps, interpolated to every vertex (faster,
-                            approximate: docs/algorithms.md §8); runs exact when the mesh is
-                            less than {reduction}x finer than the proxy (the JSON's "path")
-  --proxy-edge X            proxy edge length, fraction of eps [default {edge}, 0.1-1]
-  --fix-boundary            keep boundary vertices in place while smoothing [off]
-  --all-fields              also write kmax, kav, kmax_smoothed, kav_smoothed
-  --csv FILE                CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods:
-                            vertex,roughness)
-  --json FILE               JSON summary (method, statistics, smoothing fold-over, timings)
-  --threads N               threads [default: all cores]; results do not depend on it
-  --quiet                   no progress or warnings on stderr
 )",
-      {{"scale", num(d.scale)},
-       {"iterations", num(d.smoothing.iterations)},
-       {"edge", num(d.proxy.edge)},
-       {"reduction", num(d.proxy.min_reduction)}});
+      {{"options",
+        Options{opt::output("FILE", "output PLY (required)"),
+                {"--method", "NAME",
+                 "lavoue2009, gl (Karni-Gotsman Laplacian), m1 (Corsini dihedral variance), m2 "
+                 "(Corsini multi-scale distance variance), curvature-variance (Lavoue 2006 MSDM "
+                 "sigma), fmpd (Wang et al. 2012) [default lavoue2009]; the options from --scale "
+                 "to --all-fields apply to lavoue2009 only"},
+                {"--scale", "E|auto|E1,E2,..",
+                 "scale eps, fraction of L; smoothing window eps, kav window 2 eps [default " +
+                     num(d.scale) +
+                     ", range (0, 0.25]]; auto: the smallest eps whose windows span the 1-ring "
+                     "of 95 % of the vertices (asperity info prints it); a comma list: one map "
+                     "per scale in the same files (fields roughness_E, kmax_E, ...; columns "
+                     "roughness_E, kmax_E, kav_E, kav_smoothed_E; `quality` and the colours "
+                     "follow the first scale)"}} +
+            opt::radius_rule() +
+            Options{
+                {"--smoothing", "VARIANT",
+                 "robust: edge points weighted by curve length, full 3-D step; literal: eqs. "
+                 "4-5 of the paper as written; feature: robust estimation on each edge "
+                 "point's tangent plane (Jones et al. 2003), keeps sharp edges but also much "
+                 "real roughness (docs/algorithms.md §3.4b) [default robust]"},
+                {"--iterations", "N",
+                 "Taubin (lambda, mu) iterations [default " + num(d.smoothing.iterations) +
+                     ", range 0-1000]"},
+                {"--path", "exact|proxy",
+                 "exact: the definition at every vertex [default]; proxy: for meshes much "
+                 "finer than eps, kav and the smoothing on a simplified proxy with edges of " +
+                     num(d.proxy.edge) +
+                     " eps, interpolated to every vertex (faster, approximate: "
+                     "docs/algorithms.md §8); runs exact when the mesh is less than " +
+                     num(d.proxy.min_reduction) + "x finer than the proxy (the JSON's \"path\")"},
+                {"--proxy-edge", "X",
+                 "proxy edge length, fraction of eps [default " + num(d.proxy.edge) + ", 0.1-1]"},
+                {"--fix-boundary", "", "keep boundary vertices in place while smoothing [off]"},
+                {"--all-fields", "", "also write kmax, kav, kmax_smoothed, kav_smoothed"},
+                opt::csv("CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods: "
+                         "vertex,roughness)"),
+                opt::json("JSON summary (method, statistics, smoothing fold-over, timings)"),
+                opt::threads("threads [default: all cores]; results do not depend on it"),
+                opt::quiet()}}}};
 }
 
-std::string curvature_help() {
-  const CurvatureOptions d;
-  return help_text(R"(usage: asperity curvature INPUT -o OUT.ply [options]
-
-Normal-cycle principal curvatures integrated over a ball, in inverse input units (a sphere
+Help curvature_help() {
+  return {
+      "asperity curvature INPUT -o OUT.ply [options]",
+      R"(Normal-cycle principal curvatures integrated over a ball, in inverse input units (a sphere
 of radius r gives 1/r). Writes a binary PLY with float `kmin`, `kmax`, `quality` (= kmax)
 and viridis colours of kmax.
-
-options:
-  -o, --output FILE         output PLY (required)
-  --radius R                ball radius, fraction of L [default {radius}, range (0, 1]]
-  --radius-absolute R       ball radius in input units (overrides --radius and the rule)
-  --radius-rule RULE        auto: at least the mean edge length; fixed [default auto]
-  --csv FILE                CSV: vertex,kmin,kmax
-  --threads N               threads [default: all cores]
-  --quiet                   no progress or warnings on stderr
 )",
-                   {{"radius", num(d.radius)}});
+      {{"options",
+        {opt::output("FILE", "output PLY (required)"),
+         {"--radius", "R",
+          "ball radius, fraction of L [default " + num(CurvatureOptions{}.radius) +
+              ", range (0, 1]]"},
+         {"--radius-absolute", "R", "ball radius in input units (overrides --radius and the rule)"},
+         {"--radius-rule", "RULE", "auto: at least the mean edge length; fixed [default auto]"},
+         opt::csv("CSV: vertex,kmin,kmax"),
+         opt::threads(),
+         opt::quiet()}}}};
 }
 
-const char* kInfoHelp = R"(usage: asperity info INPUT [--json FILE]
-
-Prints the counts of vertices and faces, the bounding box, the mean edge length h (absolute
+Help info_help() {
+  return {
+      "asperity info INPUT [--json FILE]",
+      R"(Prints the counts of vertices and faces, the bounding box, the mean edge length h (absolute
 and as a fraction of L) with the scale that --scale auto would choose, and what is unusual:
 unreferenced and duplicate vertices, degenerate and duplicate faces (relative to L),
 boundary edges and loops, non-manifold edges and vertices, connected components, Euler
 characteristic.
-)";
+)",
+      {{"options", {opt::json("the same, as JSON")}}}};
+}
 
-std::string compare_help() {
-  return help_text(R"(usage: asperity compare REFERENCE TEST --metric METRIC [options]
-
-Distance between a reference mesh and a distorted version of it. Prints "METRIC VALUE".
+Help compare_help() {
+  return {"asperity compare REFERENCE TEST --metric METRIC [options]",
+          R"(Distance between a reference mesh and a distorted version of it. Prints "METRIC VALUE".
 Identical meshes give exactly 0 for every metric. Non-manifold input is refused.
 
 metrics:
@@ -122,47 +124,44 @@ metrics:
   rms         symmetric RMS surface distance (sampled on both surfaces; the larger of the two
               directions), in units of L (largest bounding-box side of REFERENCE)
   hausdorff   symmetric Hausdorff surface distance, in units of L
-
-options:
-  --metric METRIC           msdm, msdm2, rms or hausdorff (required)
-  --json FILE               {"metric", "value", "reference", "test", "parameters", "timings_s"}
-  --map FILE.ply            TEST with a float vertex property `distortion` (msdm: local
-                            LMSDM; msdm2: local LMSDM2 of TEST matched onto REFERENCE;
-                            rms/hausdorff: distance to REFERENCE's surface in L) and colours
-  --samples N               surface samples per vertex for rms/hausdorff [default {samples},
-                            0-1000]
-  --direction D             msdm2: symmetric, test-to-reference or reference-to-test
-                            [default symmetric = mean of the two]
-  --scales N                msdm2: number of scales [default {scales}, 1-10]
-  --threads N               threads [default: all cores]
-  --quiet                   no warnings on stderr
 )",
-                   {{"samples", num(SurfaceDistanceOptions{}.samples_per_vertex)},
-                    {"scales", num(Msdm2Options{}.scales)}});
+          {{"options",
+            {{"--metric", "METRIC", "msdm, msdm2, rms or hausdorff (required)"},
+             opt::json(R"({"metric", "value", "reference", "test", "parameters", "timings_s"})"),
+             {"--map", "FILE.ply",
+              "TEST with a float vertex property `distortion` (msdm: local LMSDM; msdm2: local "
+              "LMSDM2 of TEST matched onto REFERENCE; rms/hausdorff: distance to REFERENCE's "
+              "surface in L) and colours"},
+             {"--samples", "N",
+              "surface samples per vertex for rms/hausdorff [default " +
+                  num(SurfaceDistanceOptions{}.samples_per_vertex) + ", 0-1000]"},
+             {"--direction", "D",
+              "msdm2: symmetric, test-to-reference or reference-to-test [default symmetric = "
+              "mean of the two]"},
+             {"--scales", "N",
+              "msdm2: number of scales [default " + num(Msdm2Options{}.scales) + ", 1-10]"},
+             opt::threads(),
+             opt::quiet("no warnings on stderr")}}}};
 }
 
-std::string mask_noise_help() {
-  const MaskNoiseOptions d;
-  return help_text(
-      R"(usage: asperity mask-noise INPUT -o OUT --on rough|smooth --rms R [options]
-
-The masking corpus of Lavoue 2009 (section 4.4.1): 2-means on the roughness map splits the
+Help mask_noise_help() {
+  return {
+      "asperity mask-noise INPUT -o OUT --on rough|smooth --rms R [options]",
+      R"(The masking corpus of Lavoue 2009 (section 4.4.1): 2-means on the roughness map splits the
 vertices into a rough and a smooth class; uniform noise U(-a, a) is added to each coordinate
 of the chosen class only, with a set so that the RMS displacement over all vertices is R.
 OUT keeps the connectivity and vertex order (.off, .obj, .ply or .stl).
-
-options:
-  -o, --output FILE         output mesh (required)
-  --on CLASS                rough or smooth (required)
-  --rms R                   RMS vertex displacement, fraction of L (required, (0, 0.1])
-  --seed S                  noise seed [default {seed}]; the same seed gives the same output
-  --scale E|auto            roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
-)" + radius_rule_help() +
-          R"(  --json FILE               classes, amplitude, achieved RMS
-  --threads N               threads [default: all cores]
-  --quiet                   no warnings on stderr
 )",
-      {{"seed", num(static_cast<double>(d.seed))}, {"scale", num(RoughnessOptions{}.scale)}});
+      {{"options",
+        Options{
+            opt::output("FILE", "output mesh (required)"),
+            {"--on", "CLASS", "rough or smooth (required)"},
+            {"--rms", "R", "RMS vertex displacement, fraction of L (required, (0, 0.1])"},
+            opt::seed("noise seed; the same seed gives the same output", MaskNoiseOptions{}.seed),
+            opt::scale("E|auto", "roughness scale eps, fraction of L, (0, 0.25]")} +
+            opt::radius_rule() +
+            Options{opt::json("classes, amplitude, achieved RMS"), opt::threads(),
+                    opt::quiet("no warnings on stderr")}}}};
 }
 
 // The head and the tail of the roughness reports: the mesh, and what describes the run.
@@ -232,12 +231,9 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
 }  // namespace
 
 int run_roughness(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(roughness_help().c_str(), stdout), 0;
-  const Args args(
-      argc, argv, 2,
-      {"-o", "--output", "--method", "--scale", "--curvature-radius", "--radius-rule",
-       "--smoothing", "--iterations", "--path", "--proxy-edge", "--csv", "--json", "--threads"},
-      {"--fix-boundary", "--all-fields", "--quiet"});
+  const Help help = roughness_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const auto t_start = Clock::now();
   RoughnessMethod method = RoughnessMethod::Lavoue2009;
   try {
@@ -310,11 +306,9 @@ int run_roughness(int argc, char** argv) {
 }
 
 int run_curvature(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(curvature_help().c_str(), stdout), 0;
-  const Args args(
-      argc, argv, 2,
-      {"-o", "--output", "--radius", "--radius-absolute", "--radius-rule", "--csv", "--threads"},
-      {"--quiet"});
+  const Help help = curvature_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   CurvatureOptions opt;
@@ -346,8 +340,9 @@ int run_curvature(int argc, char** argv) {
 }
 
 int run_info(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(kInfoHelp, stdout), 0;
-  const Args args(argc, argv, 2, {"--json"}, {});
+  const Help help = info_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const std::string input = args.input();
   Outputs outputs({input});
   const auto tmp_json = outputs.add(args.value("--json"));
@@ -383,11 +378,9 @@ int run_info(int argc, char** argv) {
 }
 
 int run_compare(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(compare_help().c_str(), stdout), 0;
-  const Args args(
-      argc, argv, 2,
-      {"--metric", "--json", "--map", "--samples", "--threads", "--direction", "--scales"},
-      {"--quiet"});
+  const Help help = compare_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const auto t_start = Clock::now();
   if (args.positional().size() != 2) throw UsageError("expected REFERENCE and TEST");
   const std::string ref_path = args.positional()[0], test_path = args.positional()[1];
@@ -437,11 +430,9 @@ int run_compare(int argc, char** argv) {
 }
 
 int run_mask_noise(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(mask_noise_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--on", "--rms", "--seed", "--scale", "--radius-rule",
-                   "--curvature-radius", "--json", "--threads"},
-                  {"--quiet"});
+  const Help help = mask_noise_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   const std::string out = args.output();

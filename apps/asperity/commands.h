@@ -1,8 +1,6 @@
 #pragma once
 // One function per subcommand; each returns the exit code or throws (see main.cpp).
 
-#include <vector>
-
 namespace asperity::cli {
 
 int run_roughness(int argc, char** argv);
@@ -26,10 +24,5 @@ int run_batch(int argc, char** argv);
 int run_decompress(int argc, char** argv);
 /// `asperity report` (report_command.cpp).
 int run_report(int argc, char** argv);
-
-class Args;
-/// --scale E[,E...] of batch and report: distinct scales in (0, 0.25], in the given order;
-/// {fallback} when absent.
-std::vector<double> parse_scales(const Args& args, double fallback);
 
 }  // namespace asperity::cli

@@ -46,80 +46,69 @@ experiments:
 asperity experiment NAME --help gives the options of one experiment.
 )";
 
-// The --scale line and the radius-rule lines shared by the roughness-based experiments.
-std::string scale_help(const std::string& what) {
-  return help_text("  --scale E                 " + what + " [default {scale}]\n",
-                   {{"scale", num(RoughnessOptions{}.scale)}}) +
-         radius_rule_help();
+// The options of an experiment: the output folder, its own options, the roughness options
+// (`scale`: what --scale means there; empty: none), --threads and --quiet.
+Help experiment_help(const std::string& name, const std::string& about, const Options& own,
+                     const std::string& scale = "roughness scale eps, fraction of L") {
+  Options all = {opt::output("DIR", "output folder (required; created if missing)")};
+  all = all + own;
+  if (!scale.empty()) all = all + Options{opt::scale("E", scale)} + opt::radius_rule();
+  return {"asperity experiment " + name + " MESH... -o DIR [options]",
+          about,
+          {{"options", all + Options{opt::threads(), opt::quiet("no progress on stderr")}}}};
 }
 
-const char* kCommonTail = R"(  --threads N               threads [default: all cores]
-  --quiet                   no progress on stderr
-)";
-
-std::string masking_help() {
+Help masking_help() {
   const ex::MaskingOptions d;
-  return help_text(R"(usage: asperity experiment masking MESH... -o DIR [options]
-
-For every mesh and RMS level: 2-means on the Lavoue 2009 roughness map, uniform noise on the
+  return experiment_help(
+      "masking",
+      R"(For every mesh and RMS level: 2-means on the Lavoue 2009 roughness map, uniform noise on the
 rough class and, separately, on the smooth class, both scaled to the same RMS vertex
 displacement (asperity mask-noise); then MSDM, MSDM2 (symmetric) and the symmetric RMS
 surface distance of each version against the original. "masking" is yes when the metric is
 lower for the rough-noised version. Meshes must be manifold.
-
-options:
-  -o, --output DIR          output folder (required; created if missing)
 )",
-                   {}) +
-         scale_help("roughness scale eps, fraction of L") +
-         help_text(R"(  --levels R,R,...          RMS levels, fractions of L [default {levels}]
-  --seed S                  noise seed [default {seed}]
-  --samples N               surface samples per vertex of the RMS distance [default {samples}]
-)",
-                   {{"levels", ex::number_list_text(d.levels)},
-                    {"seed", std::to_string(d.seed)},
-                    {"samples", num(d.samples_per_vertex)}}) +
-         kCommonTail;
+      {{"--levels", "R,R,...",
+        "RMS levels, fractions of L [default " + ex::number_list_text(d.levels) + "]"},
+       opt::seed("noise seed", d.seed),
+       {"--samples", "N",
+        "surface samples per vertex of the RMS distance [default " + num(d.samples_per_vertex) +
+            "]"}});
 }
 
-std::string simplification_help() {
-  const ex::SimplificationOptions d;
+Help simplification_help() {
   std::string targets;
-  for (const int64_t t : d.targets) targets += (targets.empty() ? "" : ",") + std::to_string(t);
-  return help_text(R"(usage: asperity experiment simplification MESH... -o DIR [options]
-
-Simplifies every mesh with meshoptimizer's edge-collapse simplifier (meshopt_simplify, from
+  for (const int64_t t : ex::SimplificationOptions{}.targets)
+    targets += (targets.empty() ? "" : ",") + std::to_string(t);
+  return experiment_help(
+      "simplification",
+      R"(Simplifies every mesh with meshoptimizer's edge-collapse simplifier (meshopt_simplify, from
 the original each time) to each target vertex count, then computes lavoue2009 and the rival
 estimators on every level: max, 99th percentile and their variation in % relative to the
 first level, plus one histogram per estimator over the levels.
-
-options:
-  -o, --output DIR          output folder (required; created if missing)
-  --targets N,N,...         target vertex counts [default {targets}]
-  --fractions F,F,...       targets as fractions of each mesh's vertex count (instead)
 )",
-                   {{"targets", targets}}) +
-         scale_help("lavoue2009 scale eps, fraction of L") + kCommonTail;
+      {{"--targets", "N,N,...", "target vertex counts [default " + targets + "]"},
+       {"--fractions", "F,F,...", "targets as fractions of each mesh's vertex count (instead)"}},
+      "lavoue2009 scale eps, fraction of L");
 }
 
-std::string estimators_help() {
-  return std::string(R"(usage: asperity experiment estimators MESH -o DIR [options]
-
-Computes lavoue2009 and the five rival estimators (gl, m1, m2, curvature-variance, fmpd) on
+Help estimators_help() {
+  Help h = experiment_help(
+      "estimators",
+      R"(Computes lavoue2009 and the five rival estimators (gl, m1, m2, curvature-variance, fmpd) on
 one mesh; writes one PLY map per estimator (float `roughness` and `quality`, viridis colours
 clamped to the 1st-99th percentiles), histograms and a table of statistics.
-
-options:
-  -o, --output DIR          output folder (required; created if missing)
-)") + scale_help("lavoue2009 scale eps, fraction of L") +
-         kCommonTail;
+)",
+      {}, "lavoue2009 scale eps, fraction of L");
+  h.usage = "asperity experiment estimators MESH -o DIR [options]";
+  return h;
 }
 
-std::string watermark_help() {
+Help watermark_help() {
   const ex::WatermarkExperimentOptions d;
-  return help_text(R"(usage: asperity experiment watermark MESH... -o DIR [options]
-
-Fig. 19 of Lavoue 2009: robustness of the spectral watermark (asperity watermark embed) with
+  return experiment_help(
+      "watermark",
+      R"(Fig. 19 of Lavoue 2009: robustness of the spectral watermark (asperity watermark embed) with
 the uniform strength alpha and the roughness-adaptive strength alpha_a (eq. 13). For every
 mesh the roughness, the segmentation and the spectral basis are computed once; for every
 scheme the RMS vertex displacement and the symmetric MSDM2 of the watermarked mesh (first
@@ -127,39 +116,28 @@ trial) are reported, and for every attack level (uniform noise U(-E, E), non-uni
 [1 - S, 1 + S] per axis) the mean correlation (%) between embedded and extracted marks over
 the trials (random 64-bit marks, keys and attack seeds drawn from --seed; each trial uses
 the same attack seed for every scheme and level). Meshes must be manifold.
-
-options:
-  -o, --output DIR          output folder (required; created if missing)
-  --trials N                trials per scheme and level [default {trials}]
-  --noise E,E,...           noise amplitudes, fractions of L [default {noise}]
-  --scaling S,S,...         non-uniform scaling amplitudes [default {scaling}]
-  --strength A              uniform alpha, L-units [default {strength}]
-  --adaptive-strength A     adaptive alpha, L-units [default {adaptive}]
-  --equal-msdm2             add the adaptive scheme with alpha bisected ({steps} steps, first
-                            trial's mark) so that its MSDM2 equals the uniform scheme's
-  --seed S                  seed of marks, keys and attacks [default {seed}]
 )",
-                   {{"trials", std::to_string(d.trials)},
-                    {"noise", ex::number_list_text(d.noise)},
-                    {"scaling", ex::number_list_text(d.scaling)},
-                    {"strength", num(d.strength)},
-                    {"adaptive", num(d.adaptive_strength)},
-                    {"steps", std::to_string(d.bisection_steps)},
-                    {"seed", std::to_string(d.seed)}}) +
-         scale_help("roughness scale eps, fraction of L") +
-         help_text(R"(  --regions K               VSA regions [default {regions}]
-  --max-region N            largest region, vertices [default {max_region}]
-)",
-                   {{"regions", std::to_string(d.segmentation.regions)},
-                    {"max_region", std::to_string(d.segmentation.max_region_vertices)}}) +
-         kCommonTail;
+      Options{{"--trials", "N",
+               "trials per scheme and level [default " + std::to_string(d.trials) + "]"},
+              {"--noise", "E,E,...",
+               "noise amplitudes, fractions of L [default " + ex::number_list_text(d.noise) + "]"},
+              {"--scaling", "S,S,...",
+               "non-uniform scaling amplitudes [default " + ex::number_list_text(d.scaling) + "]"},
+              {"--strength", "A", "uniform alpha, L-units [default " + num(d.strength) + "]"},
+              {"--adaptive-strength", "A",
+               "adaptive alpha, L-units [default " + num(d.adaptive_strength) + "]"},
+              {"--equal-msdm2", "",
+               "add the adaptive scheme with alpha bisected (" + std::to_string(d.bisection_steps) +
+                   " steps, first trial's mark) so that its MSDM2 equals the uniform scheme's"},
+              opt::seed("seed of marks, keys and attacks", d.seed)} +
+          opt::segmentation(false));
 }
 
-std::string compression_help() {
+Help compression_help() {
   const ex::CompressionOptions d;
-  return help_text(R"(usage: asperity experiment compression MESH... -o DIR [options]
-
-Compares asperity's codec with Draco and meshoptimizer on every mesh. asperity: static 10
+  return experiment_help(
+      "compression",
+      R"(Compares asperity's codec with Draco and meshoptimizer on every mesh. asperity: static 10
 and 11 bits, two-level 11/9, continuous 11/9, and rate-distortion sweeps (static 8-12 bits;
 two-level 11/8, 11/9, 11/10, 10/8; continuous 11/8, 11/9, 11/10). Draco (subprocesses,
 positions only): draco_encoder -qp 11 and -qp 10, each with -cl 7 and -cl 10, decoded with
@@ -173,41 +151,19 @@ meshoptimizer), the symmetric surface Hausdorff and RMS distances (units of L) a
 symmetric MSDM2 against the original. Writes report.md, results.json and one
 rate-distortion plot NAME_rd.svg (bpv against MSDM2) per mesh. Without draco_encoder the
 report says so and the Draco rows are left out.
-
-options:
-  -o, --output DIR          output folder (required; created if missing)
-  --draco PATH              draco_encoder to run (draco_decoder is taken from the same
-                            folder) [default: draco_encoder on PATH]
-  --scale E                 roughness scale eps of the adaptive modes [default {scale}]
-  --beta B                  Potts weight of the two-level MRF [default {beta}]
-  --repeat N                decode runs per variant, the best one counts [default {repeat}, 1-100]
-  --samples N               surface samples per vertex of the distances [default {samples}]
 )",
-                   {{"scale", num(d.codec.scale)},
-                    {"beta", num(d.codec.mrf_beta)},
-                    {"repeat", std::to_string(d.repeat)},
-                    {"samples", num(d.samples_per_vertex)}}) +
-         kCommonTail;
-}
-
-// Comma-separated list of numbers, each checked against [lo, hi]; `fallback` when absent.
-std::vector<double> number_list(const Args& args, const std::string& option,
-                                const std::vector<double>& fallback, double lo, double hi) {
-  const auto text = args.value(option);
-  if (!text) return fallback;
-  std::vector<double> out;
-  std::stringstream ss(*text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x) || x < lo || x > hi)
-      throw UsageError(option + " expects comma-separated numbers in [" + ex::fmt(lo) + ", " +
-                       ex::fmt(hi) + "], got '" + *text + "'");
-    out.push_back(x);
-  }
-  if (out.empty()) throw UsageError(option + " is empty");
-  return out;
+      {{"--draco", "PATH",
+        "draco_encoder to run (draco_decoder is taken from the same folder) [default: "
+        "draco_encoder on PATH]"},
+       {"--scale", "E",
+        "roughness scale eps of the adaptive modes [default " + num(d.codec.scale) + "]"},
+       {"--beta", "B", "Potts weight of the two-level MRF [default " + num(d.codec.mrf_beta) + "]"},
+       {"--repeat", "N",
+        "decode runs per variant, the best one counts [default " + std::to_string(d.repeat) +
+            ", 1-100]"},
+       {"--samples", "N",
+        "surface samples per vertex of the distances [default " + num(d.samples_per_vertex) + "]"}},
+      "");
 }
 
 uint64_t seed_option(const Args& args, uint64_t fallback) {
@@ -282,14 +238,6 @@ class Run {
   std::map<std::string, std::string> tmp_;
 };
 
-const std::vector<std::string> kRoughnessOptions = {
-    "-o", "--output", "--scale", "--radius-rule", "--curvature-radius", "--threads"};
-
-std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
 // The roughness options of an experiment. An experiment compares meshes and levels at one
 // eps, so `--scale auto` (a different eps per mesh) is refused.
 RoughnessOptions experiment_roughness(const Args& args) {
@@ -302,12 +250,12 @@ RoughnessOptions experiment_roughness(const Args& args) {
 }
 
 int run_masking(int argc, char** argv) {
-  if (wants_help(argc, argv, 3)) return std::fputs(masking_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 3, with(kRoughnessOptions, {"--levels", "--seed", "--samples"}),
-                  {"--quiet"});
+  const Help help = masking_help();
+  if (help_asked(argc, argv, 3, help)) return 0;
+  const Args args(argc, argv, 3, help.all());
   ex::MaskingOptions o;
   o.roughness = experiment_roughness(args);
-  o.levels = number_list(args, "--levels", o.levels, 1e-12, 0.1);
+  o.levels = args.numbers("--levels", o.levels, 1e-12, 0.1);
   o.seed = seed_option(args, o.seed);
   o.samples_per_vertex = args.number("--samples", o.samples_per_vertex, 0, 1000);
   apply_threads(args);
@@ -317,16 +265,16 @@ int run_masking(int argc, char** argv) {
 }
 
 int run_simplification(int argc, char** argv) {
-  if (wants_help(argc, argv, 3)) return std::fputs(simplification_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 3, with(kRoughnessOptions, {"--targets", "--fractions"}),
-                  {"--quiet"});
+  const Help help = simplification_help();
+  if (help_asked(argc, argv, 3, help)) return 0;
+  const Args args(argc, argv, 3, help.all());
   if (args.value("--targets") && args.value("--fractions"))
     throw UsageError("give --targets or --fractions, not both");
   ex::SimplificationOptions o;
-  o.fractions = number_list(args, "--fractions", {}, 1e-6, 1.0);
+  o.fractions = args.numbers("--fractions", {}, 1e-6, 1.0);
   if (args.value("--targets")) {
     o.targets.clear();
-    for (const double t : number_list(args, "--targets", {}, 4, 1e9))
+    for (const double t : args.numbers("--targets", {}, 4, 1e9))
       o.targets.push_back(std::llround(t));
   }
   o.estimators.lavoue2009 = experiment_roughness(args);
@@ -337,8 +285,9 @@ int run_simplification(int argc, char** argv) {
 }
 
 int run_estimators(int argc, char** argv) {
-  if (wants_help(argc, argv, 3)) return std::fputs(estimators_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 3, kRoughnessOptions, {"--quiet"});
+  const Help help = estimators_help();
+  if (help_asked(argc, argv, 3, help)) return 0;
+  const Args args(argc, argv, 3, help.all());
   if (args.positional().size() > 1) throw UsageError("expected one MESH");
   ex::EstimatorsOptions o;
   o.estimators.lavoue2009 = experiment_roughness(args);
@@ -355,16 +304,13 @@ int run_estimators(int argc, char** argv) {
 }
 
 int run_watermark_experiment(int argc, char** argv) {
-  if (wants_help(argc, argv, 3)) return std::fputs(watermark_help().c_str(), stdout), 0;
-  const Args args(
-      argc, argv, 3,
-      with(kRoughnessOptions, {"--trials", "--noise", "--scaling", "--strength",
-                               "--adaptive-strength", "--seed", "--regions", "--max-region"}),
-      {"--equal-msdm2", "--quiet"});
+  const Help help = watermark_help();
+  if (help_asked(argc, argv, 3, help)) return 0;
+  const Args args(argc, argv, 3, help.all());
   ex::WatermarkExperimentOptions o;
   o.trials = args.integer("--trials", o.trials, 1, 100000);
-  o.noise = number_list(args, "--noise", o.noise, 0, 1);
-  o.scaling = number_list(args, "--scaling", o.scaling, 0, 0.99);
+  o.noise = args.numbers("--noise", o.noise, 0, 1);
+  o.scaling = args.numbers("--scaling", o.scaling, 0, 0.99);
   o.strength = args.number("--strength", o.strength, 0, 1);
   o.adaptive_strength = args.number("--adaptive-strength", o.adaptive_strength, 0, 1);
   o.equal_msdm2 = args.flag("--equal-msdm2");
@@ -378,11 +324,9 @@ int run_watermark_experiment(int argc, char** argv) {
 }
 
 int run_compression_experiment(int argc, char** argv) {
-  if (wants_help(argc, argv, 3)) return std::fputs(compression_help().c_str(), stdout), 0;
-  const Args args(
-      argc, argv, 3,
-      {"-o", "--output", "--draco", "--scale", "--beta", "--repeat", "--samples", "--threads"},
-      {"--quiet"});
+  const Help help = compression_help();
+  if (help_asked(argc, argv, 3, help)) return 0;
+  const Args args(argc, argv, 3, help.all());
   ex::CompressionOptions o;
   o.codec.scale = args.number("--scale", o.codec.scale, 1e-6, 0.25);
   o.codec.mrf_beta = args.number("--beta", o.codec.mrf_beta, 0.0, 100.0);

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <exception>
 #include <string>
+#include <utility>
 
 #include "asperity/core/errors.h"
 #include "cli.h"
@@ -44,51 +45,51 @@ Lengths are fractions of L, the largest side of the bounding box, unless named -
 Exit codes: 0 success, 1 internal error, 2 bad input or usage.
 )";
 
+// One exit code for every error a user can cause (bad usage, bad input, a file that cannot be
+// read or written), one line on stderr for every error.
+template <class E>
+int user_error(const E& e) {
+  std::fprintf(stderr, "asperity: error: %s\n", e.what());
+  return 2;
+}
+
+constexpr std::pair<const char*, int (*)(int, char**)> kCommands[] = {
+    {"roughness", asperity::cli::run_roughness},
+    {"curvature", asperity::cli::run_curvature},
+    {"info", asperity::cli::run_info},
+    {"compare", asperity::cli::run_compare},
+    {"mask-noise", asperity::cli::run_mask_noise},
+    {"experiment", asperity::cli::run_experiment},
+    {"segment", asperity::cli::run_segment},
+    {"watermark", asperity::cli::run_watermark},
+    {"attack", asperity::cli::run_attack},
+    {"compress", asperity::cli::run_compress},
+    {"decompress", asperity::cli::run_decompress},
+    {"render", asperity::cli::run_render},
+    {"report", asperity::cli::run_report},
+    {"batch", asperity::cli::run_batch}};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace asperity;
-  if (argc < 2) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+  if (argc < 2) return std::fputs(kUsage, stderr), 2;
   const std::string command = argv[1];
   try {
-    if (command == "--help" || command == "-h" || command == "help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (command == "--version") {
-      std::puts("asperity " ASPERITY_VERSION);
-      return 0;
-    }
-    if (command == "roughness") return cli::run_roughness(argc, argv);
-    if (command == "curvature") return cli::run_curvature(argc, argv);
-    if (command == "info") return cli::run_info(argc, argv);
-    if (command == "compare") return cli::run_compare(argc, argv);
-    if (command == "mask-noise") return cli::run_mask_noise(argc, argv);
-    if (command == "experiment") return cli::run_experiment(argc, argv);
-    if (command == "segment") return cli::run_segment(argc, argv);
-    if (command == "watermark") return cli::run_watermark(argc, argv);
-    if (command == "attack") return cli::run_attack(argc, argv);
-    if (command == "compress") return cli::run_compress(argc, argv);
-    if (command == "render") return cli::run_render(argc, argv);
-    if (command == "report") return cli::run_report(argc, argv);
-    if (command == "batch") return cli::run_batch(argc, argv);
-    if (command == "decompress") return cli::run_decompress(argc, argv);
+    if (command == "--help" || command == "-h" || command == "help")
+      return std::fputs(kUsage, stdout), 0;
+    if (command == "--version") return std::puts("asperity " ASPERITY_VERSION), 0;
+    for (const auto& [name, run] : kCommands)
+      if (command == name) return run(argc, argv);
     throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
   } catch (const cli::UsageError& e) {
-    std::fprintf(stderr, "asperity: error: %s\n", e.what());
-    return 2;
+    return user_error(e);
   } catch (const InvalidInput& e) {
-    std::fprintf(stderr, "asperity: error: %s\n", e.what());
-    return 2;
+    return user_error(e);
   } catch (const FormatError& e) {
-    std::fprintf(stderr, "asperity: error: %s\n", e.what());
-    return 2;
+    return user_error(e);
   } catch (const IoError& e) {
-    std::fprintf(stderr, "asperity: error: %s\n", e.what());
-    return 2;
+    return user_error(e);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "asperity: error: out of memory\n");
     return 1;

@@ -19,49 +19,43 @@
 namespace asperity::cli {
 namespace {
 
-std::string render_help() {
+Help render_help() {
   const RenderOptions d;
   std::string views, maps;
   for (const auto& [name, v] : view_names())
     views += (views.empty() ? "" : "|") + std::string(name);
   for (const auto& [name, m] : colormap_names())
     maps += (maps.empty() ? "" : "|") + std::string(name);
-  return help_text(
-      R"(usage: asperity render INPUT -o OUT.png [options]
-
-A picture of a per-vertex field, lit and smooth-shaded, with a colour bar, rendered in
+  return {
+      "asperity render INPUT -o OUT.png [options]",
+      R"(A picture of a per-vertex field, lit and smooth-shaded, with a colour bar, rendered in
 software (no GPU or display needed; the same input gives the same PNG bytes). INPUT is a
 PLY written by asperity (or any PLY with the named float vertex property), or any mesh,
 whose roughness map is then computed first with the options of asperity roughness.
-
-options:
-  -o, --output FILE         output picture, must end in .png (required)
-  --field NAME              vertex property to show [default roughness]; computed when
-                            INPUT lacks it: roughness, kmax, kav, kmax_smoothed, kav_smoothed
-  --view V                  {views}|all, or a comma list [default front]; all = front,
-                            back, left, right, top, iso in a 3 x 2 grid
-  --size W[xH]              picture size in pixels [default {width}x{height}, 64-8192]
-  --range R                 auto (1st-99th percentile, as the PLY colours) or LO,HI
-                            [default auto]
-  --colormap M              {maps} [default viridis]
-  --supersample S           samples per pixel and axis (antialiasing) [default {ss}, 1-4]
-  --title TEXT              caption above the views [default: INPUT's name, the field, eps]
-  --scale E|auto            roughness scale eps when the map is computed, fraction of L
-                            [default {scale}, (0, 0.25]]; for a PLY that holds the field,
-                            the eps printed in the caption
-)" + radius_rule_help() +
-          R"(  --smoothing VARIANT       robust, literal or feature (see asperity roughness --help)
-  --iterations N            Taubin iterations [default {iterations}]
-  --threads N               threads [default: all cores]
-  --quiet                   no summary or warnings on stderr
 )",
-      {{"views", views},
-       {"maps", maps},
-       {"width", num(d.width)},
-       {"height", num(d.height)},
-       {"ss", num(d.supersample)},
-       {"scale", num(RoughnessOptions{}.scale)},
-       {"iterations", num(RoughnessOptions{}.smoothing.iterations)}});
+      {{"options",
+        Options{
+            opt::output("FILE", "output picture, must end in .png (required)"),
+            {"--field", "NAME",
+             "vertex property to show [default roughness]; computed when INPUT lacks it: "
+             "roughness, kmax, kav, kmax_smoothed, kav_smoothed"},
+            {"--view", "V",
+             views + "|all, or a comma list [default front]; all = front, back, left, right, "
+                     "top, iso in a 3 x 2 grid"},
+            {"--size", "W[xH]",
+             "picture size in pixels [default " + num(d.width) + "x" + num(d.height) +
+                 ", 64-8192]"},
+            {"--range", "R",
+             "auto (1st-99th percentile, as the PLY colours) or LO,HI [default auto]"},
+            {"--colormap", "M", maps + " [default viridis]"},
+            {"--supersample", "S",
+             "samples per pixel and axis (antialiasing) [default " + num(d.supersample) + ", 1-4]"},
+            {"--title", "TEXT", "caption above the views [default: INPUT's name, the field, eps]"},
+            opt::scale("E|auto",
+                       "roughness scale eps when the map is computed, fraction of L; for a "
+                       "PLY that holds the field, the eps printed in the caption")} +
+            opt::radius_rule() + opt::smoothing(true) +
+            Options{opt::threads(), opt::quiet("no summary or warnings on stderr")}}}};
 }
 
 std::vector<View> parse_views(const std::string& text) {
@@ -121,12 +115,9 @@ const std::vector<double>* find_field(const MeshWithFields& in, const std::strin
 }  // namespace
 
 int run_render(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(render_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--field", "--view", "--size", "--range", "--colormap",
-                   "--supersample", "--title", "--scale", "--radius-rule", "--curvature-radius",
-                   "--smoothing", "--iterations", "--threads"},
-                  {"--fix-boundary", "--quiet"});
+  const Help help = render_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const std::string input = args.input();
   const std::string out = args.output("OUT.png", ".png");
   const bool quiet = args.flag("--quiet");

@@ -25,14 +25,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string report_help() {
+Help report_help() {
   std::string maps;
   for (const auto& [name, m] : colormap_names())
     maps += (maps.empty() ? "" : "|") + std::string(name);
-  return help_text(
-      R"(usage: asperity report INPUT... -o OUT.html [options]
-
-One HTML file that opens from disk in any browser with WebGL, with no network and no server:
+  return {
+      "asperity report INPUT... -o OUT.html [options]",
+      R"(One HTML file that opens from disk in any browser with WebGL, with no network and no server:
 an interactive 3-D view of each mesh coloured by its maps (drag to rotate, wheel to zoom;
 choice of mesh, field, eps and colour map), the histogram and colour bar of the shown field,
 its statistics, and the parameters and timings of the run. Each INPUT is a PLY written by
@@ -42,23 +41,16 @@ is then computed with the options below (fields roughness, kmax, kav, kmax_smoot
 kav_smoothed; with several scales, one field roughness_EPS per scale). Positions and values
 are stored with 16 bits each and compressed: about 11 bytes per vertex for the mesh and one
 field.
-
-options:
-  -o, --output FILE         output page, must end in .html (required)
-  --title TEXT              the page's title [default: the input names]
-  --colormap M              initial colour map, {maps} [default viridis]
-  --scale E[,E...]          roughness scales eps when maps are computed, fractions of L
-                            [default {scale}, each in (0, 0.25]]
-)" + radius_rule_help() +
-          R"(  --smoothing VARIANT       robust, literal or feature (see asperity roughness --help)
-  --iterations N            Taubin iterations [default {iterations}]
-  --fix-boundary            keep boundary vertices in place while smoothing
-  --threads N               threads [default: all cores]
-  --quiet                   no summary or warnings on stderr
 )",
-      {{"maps", maps},
-       {"scale", num(RoughnessOptions{}.scale)},
-       {"iterations", num(RoughnessOptions{}.smoothing.iterations)}});
+      {{"options",
+        Options{opt::output("FILE", "output page, must end in .html (required)"),
+                {"--title", "TEXT", "the page's title [default: the input names]"},
+                {"--colormap", "M", "initial colour map, " + maps + " [default viridis]"},
+                opt::scale("E[,E...]",
+                           "roughness scales eps when maps are computed, fractions of L, "
+                           "each in (0, 0.25]")} +
+            opt::radius_rule() + opt::smoothing(true) +
+            Options{opt::threads(), opt::quiet("no summary or warnings on stderr")}}}};
 }
 
 bool is_curvature_like(const std::string& name) {
@@ -102,11 +94,9 @@ struct Input {
 }  // namespace
 
 int run_report(int argc, char** argv) {
-  if (wants_help(argc, argv)) return std::fputs(report_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--title", "--colormap", "--scale", "--radius-rule",
-                   "--curvature-radius", "--smoothing", "--iterations", "--threads"},
-                  {"--fix-boundary", "--quiet"});
+  const Help help = report_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   if (args.positional().empty()) throw UsageError("report: no INPUT given");
   const std::string out = args.output("OUT.html");
   if (out.size() < 5 || out.substr(out.size() - 5) != ".html")

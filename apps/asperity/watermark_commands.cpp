@@ -29,83 +29,70 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string segment_help() {
-  const SegmentationOptions d;
-  return help_text(R"(usage: asperity segment INPUT -o OUT.ply [options]
-
-Variational shape approximation driven by roughness (Lavoue 2009 section 5.2): connected
+Help segment_help() {
+  return {
+      "asperity segment INPUT -o OUT.ply [options]",
+      R"(Variational shape approximation driven by roughness (Lavoue 2009 section 5.2): connected
 regions of similar mean roughness, then regions above the size cap split in connected halves.
 Writes a binary PLY with a float vertex property `region` (majority of the incident faces)
 and a colour per region.
-
-options:
-  -o, --output FILE         output PLY (required)
-  --regions K               VSA proxies [default {regions}, >= 1]
-  --iterations N            flooding + fitting iterations [default {iterations}, 0..1000]
-  --max-region N            largest region, vertices [default {max}, 100..100000]
-  --scale E|auto            roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
-)" + radius_rule_help() +
-                       R"(  --threads N               threads [default: all cores]
-  --quiet                   no warnings on stderr
 )",
-                   {{"regions", num(d.regions)},
-                    {"iterations", num(d.iterations)},
-                    {"max", num(d.max_region_vertices)},
-                    {"scale", num(RoughnessOptions{}.scale)}});
+      {{"options", Options{opt::output("FILE", "output PLY (required)")} + opt::segmentation(true) +
+                       Options{opt::scale("E|auto", "roughness scale eps, fraction of L")} +
+                       opt::radius_rule() +
+                       Options{opt::threads(), opt::quiet("no warnings on stderr")}}}};
 }
 
-std::string watermark_help() {
-  const SegmentationOptions d;
-  return help_text(R"(usage: asperity watermark embed INPUT -o OUT --key K [options]
-       asperity watermark extract ORIGINAL SUSPECT --key K [options]
+// The options of embed and extract: each accepts its own section and the common one.
+Options watermark_common() {
+  return opt::segmentation(true) +
+         Options{opt::scale("E|auto", "roughness scale eps, fraction of L")} + opt::radius_rule() +
+         Options{opt::threads(), opt::quiet("no warnings or summary on stderr")};
+}
 
-Ohbuchi's spectral watermark, 64 bits repeated in every roughness region (eigenvectors of
+Help watermark_help() {
+  return {
+      "asperity watermark embed INPUT -o OUT --key K [options]\n"
+      "       asperity watermark extract ORIGINAL SUSPECT --key K [options]",
+      R"(Ohbuchi's spectral watermark, 64 bits repeated in every roughness region (eigenvectors of
 each region's Kirchhoff Laplacian, chip rate floor((n_j - 1) / 64), keyed +-1 chips).
 Extraction is non-blind: it needs the original (same vertices and faces) and the key, and
 prints the 64 bits as 16 hex digits (bit k = bit k of the number).
-
-embed options:
-  -o, --output FILE         watermarked mesh (.off, .obj, .ply or .stl; required)
-  --key K                   key, unsigned 64-bit integer (required)
-  --bits HEX16              the mark, 1 to 16 hex digits [default: drawn from the key]
-  --strength A              alpha, fraction of L [default {strength}, 0..1]
-  --adaptive                alpha_j = A (R_j - R_min) / (R_mean - R_min) (eq. 13)
-  --json FILE               bits, regions, strengths, RMS displacement, MSDM2 vs INPUT
-extract options:
-  --key K                   key used at embedding (required)
-  --bits HEX16              the true mark: also print correlation (%) and bit error rate
-  --register                first fit a similarity (Umeyama) of SUSPECT onto ORIGINAL
-  --json FILE               bits, correlation, bit error rate
-common options:
-  --regions K               VSA proxies [default {regions}]
-  --iterations N            flooding + fitting iterations [default {iterations}, 0..1000]
-  --max-region N            largest region, vertices [default {max}, 100..100000]
-  --scale E|auto            roughness scale eps, fraction of L [default {scale}, (0, 0.25]]
-)" + radius_rule_help() +
-                       R"(  --threads N               threads [default: all cores]
-  --quiet                   no warnings or summary on stderr
 )",
-                   {{"strength", num(WatermarkOptions{}.strength)},
-                    {"regions", num(d.regions)},
-                    {"iterations", num(d.iterations)},
-                    {"max", num(d.max_region_vertices)},
-                    {"scale", num(RoughnessOptions{}.scale)}});
+      {{"embed options",
+        {opt::output("FILE", "watermarked mesh (.off, .obj, .ply or .stl; required)"),
+         {"--key", "K", "key, unsigned 64-bit integer (required)"},
+         {"--bits", "HEX16", "the mark, 1 to 16 hex digits [default: drawn from the key]"},
+         {"--strength", "A",
+          "alpha, fraction of L [default " + num(WatermarkOptions{}.strength) + ", 0-1]"},
+         {"--adaptive", "", "alpha_j = A (R_j - R_min) / (R_mean - R_min) (eq. 13)"},
+         opt::json("bits, regions, strengths, RMS displacement, MSDM2 vs INPUT")}},
+       {"extract options",
+        {{"--key", "K", "key used at embedding (required)"},
+         {"--bits", "HEX16", "the true mark: also print correlation (%) and bit error rate"},
+         {"--register", "", "first fit a similarity (Umeyama) of SUSPECT onto ORIGINAL"},
+         opt::json("bits, correlation, bit error rate")}},
+       {"common options", watermark_common()}}};
 }
 
-const char* kAttackHelp = R"(usage: asperity attack INPUT -o OUT ATTACK [--seed S]
-
-One seeded, connectivity-preserving attack (same vertices and faces in OUT):
-  --noise E                 U(-E, E) added to each coordinate, E fraction of L (0..1)
-  --scale-nonuniform S      per-axis factors in [1 - S, 1 + S] about the bbox centre (0..1)
-  --smooth N                N umbrella smoothing steps, gamma 0.5 (0..100000)
-  --quantize B              B-bit uniform quantization on the cubic grid, cell centres (1..30)
-  --similarity              random rotation, translation (each component in [-L, L]) and
-                            uniform scale in [1/2, 2]
-options:
-  -o, --output FILE         output mesh (.off, .obj, .ply or .stl; required)
-  --seed S                  seed [default 1, 0..2^31-1]; the same seed gives the same output
-  --quiet                   no warnings on stderr
-)";
+Help attack_help() {
+  return {
+      "asperity attack INPUT -o OUT ATTACK [--seed S]",
+      "One seeded, connectivity-preserving attack (same vertices and faces in OUT).\n",
+      {{"attacks",
+        {{"--noise", "E", "U(-E, E) added to each coordinate, E fraction of L (0-1)"},
+         {"--scale-nonuniform", "S",
+          "per-axis factors in [1 - S, 1 + S] about the bbox centre (0-1)"},
+         {"--smooth", "N", "N umbrella smoothing steps, gamma 0.5 (0-100000)"},
+         {"--quantize", "B", "B-bit uniform quantization on the cubic grid, cell centres (1-30)"},
+         {"--similarity", "",
+          "random rotation, translation (each component in [-L, L]) and uniform scale in "
+          "[1/2, 2]"}}},
+       {"options",
+        {opt::output("FILE", "output mesh (.off, .obj, .ply or .stl; required)"),
+         opt::seed("seed; the same seed gives the same output", 1),
+         opt::quiet("no warnings on stderr")}}}};
+}
 
 uint64_t parse_key(const Args& args) {
   const auto k = args.value("--key");
@@ -141,11 +128,7 @@ WatermarkAnalysis analyse(const std::string& name, const TriMesh& mesh, const Me
 }
 
 int run_embed(int argc, char** argv) {
-  const Args args(
-      argc, argv, 3,
-      {"-o", "--output", "--key", "--bits", "--strength", "--json", "--regions", "--iterations",
-       "--max-region", "--scale", "--radius-rule", "--curvature-radius", "--threads"},
-      {"--adaptive", "--quiet"});
+  const Args args(argc, argv, 3, watermark_help().sections[0].second + watermark_common());
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   const std::string out = args.output();
@@ -198,10 +181,7 @@ int run_embed(int argc, char** argv) {
 }
 
 int run_extract(int argc, char** argv) {
-  const Args args(argc, argv, 3,
-                  {"--key", "--bits", "--json", "--regions", "--iterations", "--max-region",
-                   "--scale", "--radius-rule", "--curvature-radius", "--threads"},
-                  {"--register", "--quiet"});
+  const Args args(argc, argv, 3, watermark_help().sections[1].second + watermark_common());
   if (args.positional().size() != 2) throw UsageError("expected ORIGINAL and SUSPECT");
   const std::string original = args.positional()[0], suspect_path = args.positional()[1];
   const bool quiet = args.flag("--quiet");
@@ -242,11 +222,9 @@ int run_extract(int argc, char** argv) {
 }  // namespace
 
 int run_segment(int argc, char** argv) {
-  if (wants_help(argc, argv, 2)) return std::fputs(segment_help().c_str(), stdout), 0;
-  const Args args(argc, argv, 2,
-                  {"-o", "--output", "--regions", "--iterations", "--max-region", "--scale",
-                   "--radius-rule", "--curvature-radius", "--threads"},
-                  {"--quiet"});
+  const Help help = segment_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   const std::string out = args.output("OUT", ".ply");
@@ -271,20 +249,16 @@ int run_segment(int argc, char** argv) {
 
 int run_watermark(int argc, char** argv) {
   const std::string sub = argc > 2 ? argv[2] : "";
-  if (sub == "embed" || sub == "extract") {
-    if (wants_help(argc, argv, 3)) return std::fputs(watermark_help().c_str(), stdout), 0;
-    return sub == "embed" ? run_embed(argc, argv) : run_extract(argc, argv);
-  }
-  if (sub == "--help" || sub == "-h") return std::fputs(watermark_help().c_str(), stdout), 0;
+  if (help_asked(argc, argv, 2, watermark_help())) return 0;
+  if (sub == "embed") return run_embed(argc, argv);
+  if (sub == "extract") return run_extract(argc, argv);
   throw UsageError("watermark needs embed or extract (see asperity watermark --help)");
 }
 
 int run_attack(int argc, char** argv) {
-  if (wants_help(argc, argv, 2)) return std::fputs(kAttackHelp, stdout), 0;
-  const Args args(
-      argc, argv, 2,
-      {"-o", "--output", "--noise", "--scale-nonuniform", "--smooth", "--quantize", "--seed"},
-      {"--similarity", "--quiet"});
+  const Help help = attack_help();
+  if (help_asked(argc, argv, 2, help)) return 0;
+  const Args args(argc, argv, 2, help.all());
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   const std::string out = args.output();
