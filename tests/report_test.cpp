@@ -101,6 +101,37 @@ struct Scene {
   }
 };
 
+// The maps of a PLY that asperity wrote: colours and normals are not maps, `quality` is
+// dropped beside `roughness` (its copy) but kept alone; units and scales come from the names.
+TEST(Report, FieldsOfAPlyAreItsMaps) {
+  auto fields = [](std::vector<std::string> names) {
+    std::vector<VertexField> props;
+    for (const std::string& n : names) props.push_back({n, {1.0, 2.0}});
+    std::vector<std::string> kept;
+    for (const ReportField& f : report_fields(std::move(props))) kept.push_back(f.name);
+    return kept;
+  };
+  using Names = std::vector<std::string>;
+  EXPECT_EQ(fields({"red", "green", "blue", "nx", "roughness", "quality", "kmax", "region"}),
+            (Names{"roughness", "kmax", "region"}));
+  EXPECT_EQ(fields({"quality", "texture_u"}), (Names{"quality"}));
+  EXPECT_EQ(field_unit("roughness_0.02"), "1/L");
+  EXPECT_EQ(field_unit("kav_smoothed"), "1/L");
+  EXPECT_EQ(field_unit("region"), "");
+  EXPECT_EQ(field_unit("distortion"), "");
+  EXPECT_DOUBLE_EQ(field_scale("roughness_0.02"), 0.02);
+  EXPECT_DOUBLE_EQ(field_scale("kav_smoothed_0.005"), 0.005);
+  for (const char* none :
+       {"roughness", "kav_smoothed", "roughness_0", "roughness_-1", "_0.1", "roughness_0.02x"})
+    EXPECT_TRUE(std::isnan(field_scale(none))) << none;
+  std::vector<VertexField> props = {{"roughness_0.01", {0.5, 1.5}}};
+  const std::vector<ReportField> f = report_fields(std::move(props));
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_EQ(f[0].unit, "1/L");
+  EXPECT_DOUBLE_EQ(f[0].scale, 0.01);
+  EXPECT_EQ(f[0].values, (std::vector<double>{0.5, 1.5}));
+}
+
 TEST(Report, PayloadRoundTripsWithinQuantization) {
   if (!report_viewer_available()) GTEST_SKIP() << "built without node/npm";
   const Scene s;

@@ -10,8 +10,10 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/experiments/roughness_maps.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/render/render.h"
+#include "asperity/render/report.h"
 #include "asperity/roughness/roughness.h"
 #include "cli.h"
 #include "commands.h"
@@ -148,9 +150,9 @@ int run_render(int argc, char** argv) {
   if (const std::vector<double>* field = find_field(in, ro.field)) {
     values = *field;
   } else {
-    const char* computed[] = {"roughness", "quality",       "kmax",
-                              "kav",       "kmax_smoothed", "kav_smoothed"};
-    if (std::find(std::begin(computed), std::end(computed), ro.field) == std::end(computed)) {
+    // The fields of `asperity roughness --all-fields`, computed.
+    const std::vector<std::string> computable = experiments::roughness_field_names();
+    if (std::find(computable.begin(), computable.end(), ro.field) == computable.end()) {
       std::string have;
       for (const VertexField& f : in.fields) have += (have.empty() ? "" : ", ") + f.name;
       throw InvalidInput(
@@ -159,17 +161,11 @@ int run_render(int argc, char** argv) {
     }
     const Roughness r = compute_roughness(in.mesh, rough);
     warn_below_ring(input, r, quiet);
-    const Eigen::VectorXd& chosen = ro.field == "kmax"            ? r.k_max
-                                    : ro.field == "kav"           ? r.kav
-                                    : ro.field == "kmax_smoothed" ? r.k_max_smoothed
-                                    : ro.field == "kav_smoothed"  ? r.kav_smoothed
-                                                                  : r.roughness;
-    values.assign(chosen.data(), chosen.data() + chosen.size());
+    for (const ScalarField& f : experiments::roughness_fields({&r, 1}, true))
+      if (f.name == ro.field) values.assign(f.values.begin(), f.values.end());
     scale = r.scale;
   }
-  const bool curvature_like = ro.field == "roughness" || ro.field == "quality" ||
-                              ro.field.rfind("kmax", 0) == 0 || ro.field.rfind("kav", 0) == 0;
-  ro.unit = curvature_like ? "1/L" : "";
+  ro.unit = field_unit(ro.field);
   ro.title =
       args.value("--title").value_or(std::filesystem::path(input).filename().string() + ": " +
                                      ro.field + (scale ? ", \u03b5 = " + num(*scale) + " L" : ""));

@@ -53,30 +53,6 @@ field.
             Options{opt::threads(), opt::quiet("no summary or warnings on stderr")}}}};
 }
 
-bool is_curvature_like(const std::string& name) {
-  for (const char* prefix : {"roughness", "quality", "kmax", "kmin", "kav"})
-    if (name.rfind(prefix, 0) == 0) return true;
-  return false;
-}
-
-// The vertex properties of a PLY that are not maps: colours, normals, texture coordinates;
-// `quality` is asperity's copy of `roughness` for MeshLab.
-bool is_map(const std::string& name, bool has_roughness) {
-  static const char* const skip[] = {"red", "green", "blue", "alpha", "nx",        "ny",       "nz",
-                                     "s",   "t",     "u",    "v",     "texture_u", "texture_v"};
-  for (const char* s : skip)
-    if (name == s) return false;
-  return !(name == "quality" && has_roughness);
-}
-
-// "roughness_0.02" -> the scale 0.02 (NaN when the name carries none).
-double scale_of(const std::string& name) {
-  const auto underscore = name.rfind('_');
-  if (underscore == std::string::npos || underscore == 0) return std::nan("");
-  const auto v = to_number(std::string_view(name).substr(underscore + 1));
-  return v && *v > 0 ? *v : std::nan("");
-}
-
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
@@ -130,13 +106,7 @@ int run_report(int argc, char** argv) {
     if (!quiet && !report.clean())
       std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
                    report.warnings().c_str());
-    Input one{path, std::move(in.mesh), {}, {}};
-    bool has_roughness = false;
-    for (const VertexField& f : in.fields) has_roughness |= f.name == "roughness";
-    for (VertexField& f : in.fields)
-      if (is_map(f.name, has_roughness))
-        one.fields.push_back({f.name, is_curvature_like(f.name) ? "1/L" : "", scale_of(f.name),
-                              std::move(f.values)});
+    Input one{path, std::move(in.mesh), report_fields(std::move(in.fields)), {}};
     if (!one.fields.empty()) {
       // A map written by asperity: its run's JSON, when it lies beside it.
       const fs::path json = fs::path(path).replace_extension(".json");
@@ -149,7 +119,7 @@ int run_report(int argc, char** argv) {
       // fields (several), without `quality`, a copy of the first roughness.
       for (const ScalarField& f : experiments::roughness_fields(maps, !several))
         if (f.name != "quality")
-          one.fields.push_back({f.name, "1/L", scale_of(f.name),
+          one.fields.push_back({f.name, "1/L", field_scale(f.name),
                                 std::vector<double>(f.values.begin(), f.values.end())});
       // The same fields as `asperity roughness --json`, with this run's timings.
       Json runs;

@@ -36,6 +36,13 @@ std::vector<ScalarField> roughness_fields(std::span<const Roughness> maps, bool 
   return fields;
 }
 
+std::vector<std::string> roughness_field_names() {
+  const Roughness none;  // empty fields: only the names are read
+  std::vector<std::string> names;
+  for (const ScalarField& f : roughness_fields({&none, 1}, true)) names.push_back(f.name);
+  return names;
+}
+
 std::vector<ScalarField> roughness_columns(std::span<const Roughness> maps) {
   std::vector<ScalarField> columns;
   for (size_t k = 0; k < maps.size(); ++k) {

@@ -6,6 +6,7 @@
 
 #include <zlib.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -338,6 +339,37 @@ std::string report_html(std::span<const ReportMesh> meshes, const ReportOptions&
   page.append(detail::kReportViewerScript, detail::kReportViewerScriptSize);
   page += "\n</script>\n</body>\n</html>\n";
   return page;
+}
+
+std::string field_unit(std::string_view name) {
+  for (const std::string_view prefix : {"roughness", "quality", "kmax", "kmin", "kav"})
+    if (name.substr(0, prefix.size()) == prefix) return "1/L";
+  return "";
+}
+
+double field_scale(std::string_view name) {
+  const auto underscore = name.rfind('_');
+  if (underscore == std::string_view::npos || underscore == 0) return std::nan("");
+  const std::string_view text = name.substr(underscore + 1);
+  double x = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+  const bool whole = ec == std::errc() && end == text.data() + text.size() && !text.empty();
+  return whole && std::isfinite(x) && x > 0 ? x : std::nan("");
+}
+
+std::vector<ReportField> report_fields(std::vector<VertexField>&& properties) {
+  static constexpr std::string_view kNotMaps[] = {"red", "green",     "blue",     "alpha", "nx",
+                                                  "ny",  "nz",        "s",        "t",     "u",
+                                                  "v",   "texture_u", "texture_v"};
+  bool has_roughness = false;
+  for (const VertexField& f : properties) has_roughness |= f.name == "roughness";
+  std::vector<ReportField> out;
+  for (VertexField& f : properties) {
+    bool map = !(f.name == "quality" && has_roughness);
+    for (const std::string_view skip : kNotMaps) map = map && f.name != skip;
+    if (map) out.push_back({f.name, field_unit(f.name), field_scale(f.name), std::move(f.values)});
+  }
+  return out;
 }
 
 }  // namespace asperity

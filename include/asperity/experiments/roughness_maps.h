@@ -29,6 +29,10 @@ std::string map_suffix(std::span<const Roughness> maps, size_t k);
 /// fields view the maps' values. \pre maps not empty.
 std::vector<ScalarField> roughness_fields(std::span<const Roughness> maps, bool all_fields);
 
+/// The names roughness_fields gives one map with all fields: roughness, quality, kmax, kav,
+/// kmax_smoothed, kav_smoothed.
+std::vector<std::string> roughness_field_names();
+
 /// The CSV columns: roughness, kmax, kav and kav_smoothed of each map in turn.
 std::vector<ScalarField> roughness_columns(std::span<const Roughness> maps);
 

@@ -15,10 +15,12 @@
 #include <limits>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "asperity/core/mesh.h"
 #include "asperity/io/colormap.h"
+#include "asperity/io/mesh_io.h"
 
 namespace asperity {
 
@@ -49,6 +51,19 @@ struct ReportOptions {
   /// colours. Defaults 1 and 99.
   double low_percentile = 1.0, high_percentile = 99.0;
 };
+
+/// The unit of a field by its name: "1/L" for the curvature-like fields asperity writes
+/// (roughness, quality, kmax, kmin, kav and their _smoothed / _EPS variants), else empty.
+std::string field_unit(std::string_view name);
+
+/// The scale in a field's name ("roughness_0.02" -> 0.02); NaN when it carries none.
+double field_scale(std::string_view name);
+
+/// The maps among the vertex properties of a PLY (moved out of `properties`): every scalar
+/// property but colours, normals and texture coordinates, and but `quality` when `roughness`
+/// is there (asperity writes quality as a copy of it for MeshLab), with field_unit and
+/// field_scale.
+std::vector<ReportField> report_fields(std::vector<VertexField>&& properties);
 
 /// True when this build carries the viewer script (npm and node were found when asperity was
 /// built); report_html() throws otherwise.
