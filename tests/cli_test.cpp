@@ -190,8 +190,10 @@ TEST_F(Cli, RoughnessPathIsChosenAndReported) {
   ASSERT_EQ(run(base + " --scale 0.25 --path proxy --proxy-edge 1 --quiet").code, 0);
   EXPECT_NE(slurp(json).find("\"path\": \"proxy\""), std::string::npos) << slurp(json);
   EXPECT_NE(slurp(json).find("\"proxy_vertices\""), std::string::npos);
-  ASSERT_EQ(run(base + " --scale 0.02 --path proxy --quiet").code, 0);  // not fine enough
+  EXPECT_NE(slurp(json).find("\"proxy_transfer\""), std::string::npos);  // its own stages
+  ASSERT_EQ(run(base + " --scale 0.02 --path proxy --quiet").code, 0);   // not fine enough
   EXPECT_NE(slurp(json).find("\"path\": \"exact\""), std::string::npos);
+  EXPECT_EQ(slurp(json).find("\"proxy_transfer\""), std::string::npos);
   EXPECT_EQ(run(base + " --path fast").code, 2);
   EXPECT_EQ(run(base + " --proxy-edge 0.5").code, 2);  // only with --path proxy
   EXPECT_EQ(run(base + " --path proxy --proxy-edge 2").code, 2);

@@ -56,10 +56,12 @@ std::vector<ScalarField> roughness_columns(std::span<const Roughness> maps) {
 }
 
 Json to_json(const RoughnessTimings& t) {
-  return Json()
-      .add("curvature", t.curvature)
-      .add("smoothing", t.smoothing)
-      .add("windows", t.windows);
+  Json j;
+  j.add("curvature", t.curvature).add("smoothing", t.smoothing).add("windows", t.windows);
+  // The proxy path's own stages (zero on the exact path, which then reports none).
+  if (t.proxy_build > 0 || t.proxy_transfer > 0)
+    j.add("proxy_build", t.proxy_build).add("proxy_transfer", t.proxy_transfer);
+  return j;
 }
 
 }  // namespace asperity::experiments

@@ -36,7 +36,8 @@ std::vector<std::string> roughness_field_names();
 /// The CSV columns: roughness, kmax, kav and kav_smoothed of each map in turn.
 std::vector<ScalarField> roughness_columns(std::span<const Roughness> maps);
 
-/// {"curvature", "smoothing", "windows"} of the map's timings, seconds.
+/// {"curvature", "smoothing", "windows"} of the map's timings, seconds, and on the proxy path
+/// {"proxy_build", "proxy_transfer"} too.
 Json to_json(const RoughnessTimings& timings);
 
 }  // namespace asperity::experiments
