@@ -29,6 +29,22 @@ run "AmO" $meshes/amo_90k.ply 0.01
 run "AmO x4 (subdivided)" $data/amo_360k.ply 0.01
 run "AmO x16 (subdivided)" $data/amo_1440k.ply 0.01
 
+# The proxy path (--path proxy) against the exact one in the same process: time and deviation
+# (Pearson r, p99 and max |dR| / max R, 2-means agreement). Forced (MIN_REDUCTION 1) on the
+# meshes that the library's default would run exact, so that its price is visible there too.
+echo
+echo "| mesh | vertices | eps | proxy edge (eps) | proxy vertices | exact s | proxy s | speed-up | r | p99 | max | classes agree % |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+proxy_row() {
+  label=$1
+  shift
+  $bin/asperity_bench_proxy "$@" | sed -n "s/^ROW /| $label /p"
+}
+proxy_row "Lion (vase)" $meshes/lion_vase_39k.off 0.03 1 0.4 1
+proxy_row "Armadillo" $meshes/armadillo_40k.obj 0.01 1 0.4 1
+proxy_row "AmO x4 (subdivided)" $data/amo_360k.ply 0.01 1 0.4 1
+proxy_row "AmO x16 (subdivided)" $data/amo_1440k.ply 0.01 1 0.4 1
+
 # Decoder speed: a procedural sphere of 40,962 vertices and the Lion, every mode.
 echo
 $bin/asperity_bench_decode

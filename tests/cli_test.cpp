@@ -73,6 +73,45 @@ TEST_F(Cli, HelpAndVersion) {
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
 
+// Every command's --help lists each option once per section, and the command accepts every
+// option its help lists (a flag alone, others with a value): the help and the parser are one
+// list (watermark embed and extract: their own section and the common one). A listed option that
+// the parser refused would exit 2 with "unknown option".
+TEST_F(Cli, HelpListsEachOptionOnceAndEveryListedOptionIsAccepted) {
+  for (const char* command :
+       {"roughness", "curvature", "info", "compare", "mask-noise", "segment", "watermark embed",
+        "watermark extract", "attack", "compress", "decompress", "render", "report", "batch",
+        "experiment masking", "experiment simplification", "experiment estimators",
+        "experiment watermark", "experiment compression"}) {
+    const Result help = run(std::string(command) + " --help");
+    ASSERT_EQ(help.code, 0) << command;
+    std::istringstream lines(help.out);
+    std::vector<std::string> section;
+    bool other = false;  // watermark's help has the sections of embed and extract
+    int listed = 0;
+    for (std::string line; std::getline(lines, line);) {
+      if (!line.empty() && line.back() == ':') {  // "embed options:" ...
+        section.clear();
+        const std::string sub = line.substr(0, line.find(' '));
+        other = (sub == "embed" || sub == "extract") &&
+                std::string(command).find(sub) == std::string::npos;
+      }
+      if (line.rfind("  -", 0) != 0 || other) continue;
+      std::istringstream words(line);
+      std::string name;
+      words >> name;
+      if (name == "-o,") words >> name;  // "-o, --output FILE"
+      EXPECT_EQ(std::count(section.begin(), section.end(), name), 0) << command << " " << name;
+      section.push_back(name);
+      ++listed;
+      // Accepted: the parser fails later (a missing input, a bad value), never on the name.
+      const Result r = run(std::string(command) + " " + name + " 1");
+      EXPECT_EQ(r.out.find("unknown option"), std::string::npos) << command << " " << name;
+    }
+    EXPECT_GT(listed, 0) << command;
+  }
+}
+
 TEST_F(Cli, BadUsageExitsTwoWithOneLine) {
   const std::string in = path("sphere.off"), out = path("o.ply");
   for (const std::string& args : std::vector<std::string>{
