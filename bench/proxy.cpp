@@ -38,8 +38,8 @@ double cpu_seconds() {
 }
 
 double pearson(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  return pearson_correlation({a.data(), static_cast<size_t>(a.size())},
-                             {b.data(), static_cast<size_t>(b.size())});
+  return asperity::pearson_correlation({a.data(), static_cast<size_t>(a.size())},
+                                       {b.data(), static_cast<size_t>(b.size())});
 }
 }  // namespace
 

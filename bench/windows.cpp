@@ -62,12 +62,13 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
   }
   const double t_one = since(t0);
   asperity::detail::SharedWindowBuilder shared(adj);
+  constexpr int32_t kLanes = asperity::detail::SharedWindowBuilder::kMaxLanes;
   double expansions = 0, shared_scans = 0, shared_edges = 0, crossings = 0;
   t0 = Clock::now();
   std::vector<int32_t> centres;
-  for (int32_t g = 0; g < nv; g += 32) {
+  for (int32_t g = 0; g < nv; g += kLanes) {
     centres.clear();
-    for (int32_t v = g; v < std::min(nv, g + 32); ++v) centres.push_back(v);
+    for (int32_t v = g; v < std::min(nv, g + kLanes); ++v) centres.push_back(v);
     shared.build(unit.V, centres, r, false);
     expansions += static_cast<double>(shared.expansions());
     shared_scans += static_cast<double>(shared.scans());
@@ -79,9 +80,9 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
   // Member and edge-point counts of every window, shared against one-centre.
   int64_t differ = 0;
   std::vector<int32_t> got;
-  for (int32_t g = 0; g < nv; g += 32) {
+  for (int32_t g = 0; g < nv; g += kLanes) {
     centres.clear();
-    for (int32_t v = g; v < std::min(nv, g + 32); ++v) centres.push_back(v);
+    for (int32_t v = g; v < std::min(nv, g + kLanes); ++v) centres.push_back(v);
     shared.build(unit.V, centres, r);
     for (int l = 0; l < shared.lanes(); ++l) {
       shared.members(l, got);
@@ -96,8 +97,8 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
       "(%.2f edge points each); build time one-centre %.3f s, shared %.3f s (1 thread); "
       "windows whose member or edge-point count differs: %lld\n",
       r, members / nv, edge_points / nv, shared_edges / nv, scans / nv, expansions / nv,
-      shared_scans / nv, crossings / ((nv + 31) / 32), shared_edges / crossings, t_one, t_shared,
-      static_cast<long long>(differ));
+      shared_scans / nv, crossings / ((nv + kLanes - 1) / kLanes), shared_edges / crossings, t_one,
+      t_shared, static_cast<long long>(differ));
 }
 
 double cpu_seconds() {

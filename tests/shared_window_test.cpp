@@ -1,4 +1,4 @@
-// The shared traversal (SharedWindowBuilder: up to 32 windows in one walk) against the
+// The shared traversal (SharedWindowBuilder: up to 64 windows in one walk) against the
 // one-centre WindowBuilder: the same members and the same edge points, bit for bit, for every
 // lane; and the pipeline on top of it equal to the one-centre pipeline up to summation order,
 // bit-identical across thread counts and across the dispatched instruction sets.
@@ -162,8 +162,8 @@ void expect_same_curve_weights(const TriMesh& mesh, const Adjacency& adj,
   }
 }
 
-// Every group of 32 consecutive vertices of the mesh in Morton order (as compute_roughness
-// builds them), and a few scattered and partial groups, at each radius.
+// Every group of kMaxLanes (64) consecutive vertices of the mesh in Morton order (as
+// compute_roughness builds them), and a few scattered and partial groups, at each radius.
 void expect_same_windows_everywhere(TriMesh mesh, std::initializer_list<double> radii,
                                     int max_groups = 1 << 30) {
   const std::vector<int32_t> order = detail::spatial_order(mesh.V, bounding_box(mesh));
@@ -177,17 +177,18 @@ void expect_same_windows_everywhere(TriMesh mesh, std::initializer_list<double> 
   const Adjacency adj = build_adjacency(mesh);
   SharedWindowBuilder shared(adj);
   const auto nv = static_cast<int32_t>(mesh.V.rows());
-  const int32_t groups = (nv + 31) / 32, step = std::max(1, groups / max_groups);
+  constexpr int32_t kLanes = SharedWindowBuilder::kMaxLanes;
+  const int32_t groups = (nv + kLanes - 1) / kLanes, step = std::max(1, groups / max_groups);
   std::vector<int32_t> c;
   for (const double r : radii) {
     for (int32_t g = 0; g < groups; g += step) {
       c.clear();
-      for (int32_t v = 32 * g; v < std::min(nv, 32 * g + 32); ++v) c.push_back(v);
+      for (int32_t v = kLanes * g; v < std::min(nv, kLanes * g + kLanes); ++v) c.push_back(v);
       expect_same_windows(mesh, adj, c, r, shared);
       expect_consistent_crossings(adj, shared);
       expect_same_curve_weights(mesh, adj, shared, r);
     }
-    c = {nv - 1, 0, nv / 2, nv / 3};  // far apart, fewer than 32 lanes
+    c = {nv - 1, 0, nv / 2, nv / 3};  // far apart, fewer than kMaxLanes lanes
     expect_same_windows(mesh, adj, c, r, shared);
     expect_consistent_crossings(adj, shared);
     expect_same_curve_weights(mesh, adj, shared, r);
@@ -285,6 +286,33 @@ TEST(SharedWindow, SmoothingOnDegenerateInputEqualsTheOneCentrePath) {
     expect_same_smoothing(m, {.scale = 0.15, .variant = variant});
 }
 
+// A vertex of degree 40, beyond the four bits of the smoothing's per-half-edge face positions:
+// the crossings of the faces around it are searched for instead, with the same weights.
+TriMesh wavy_fan(int n) {
+  TriMesh m;
+  m.V.resize(1 + 2 * n, 3);
+  m.F.resize(3 * n, 3);
+  m.V.row(0) << 0, 0, 0.01;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n, z = 0.02 * std::sin(3 * a);
+    m.V.row(1 + i) << 0.1 * std::cos(a), 0.1 * std::sin(a), z;
+    m.V.row(1 + n + i) << 0.2 * std::cos(a), 0.2 * std::sin(a), -z;
+    const int j = (i + 1) % n;
+    m.F.row(3 * i) << 0, 1 + i, 1 + j;
+    m.F.row(3 * i + 1) << 1 + i, 1 + n + i, 1 + n + j;
+    m.F.row(3 * i + 2) << 1 + i, 1 + n + j, 1 + j;
+  }
+  return m;
+}
+
+TEST(SharedWindow, SameWindowsAndCurveWeightsAroundAHighDegreeVertex) {
+  expect_same_windows_everywhere(wavy_fan(40), {0.03, 0.12, 0.3});
+}
+
+TEST(SharedWindow, SmoothingAroundAHighDegreeVertexEqualsTheOneCentrePath) {
+  expect_same_smoothing(wavy_fan(40), {.scale = 0.2});
+}
+
 // Tiny radius: every window is its centre alone, every edge leaving it an edge point.
 TEST(SharedWindow, RadiusBelowEveryEdge) {
   expect_same_windows_everywhere(shapes::geodesic_sphere(3, 1.0), {1e-6});
@@ -373,15 +401,17 @@ TEST(SharedWindow, BitIdenticalAcrossInstructionSets) {
   const Roughness sse2 = roughness_with(mesh, true);
   const Adjacency adj = build_adjacency(mesh);
   SharedWindowBuilder shared(adj);
-  std::vector<int32_t> c(32);
-  for (int32_t l = 0; l < 32; ++l) c[l] = 20 * l;
+  std::vector<int32_t> c(SharedWindowBuilder::kMaxLanes);
+  for (int32_t l = 0; l < SharedWindowBuilder::kMaxLanes; ++l) c[l] = 9 * l;
   shared.build(mesh.V, c, 0.1);
   std::vector<std::vector<PointKey>> sse2_points;
-  for (int l = 0; l < 32; ++l) sse2_points.push_back(keys(shared.edge_points(l)));
+  for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
+    sse2_points.push_back(keys(shared.edge_points(l)));
   detail::force_window_isa(before);
   EXPECT_EQ(detail::window_isa(), WindowIsa::Avx2);
   shared.build(mesh.V, c, 0.1);
-  for (int l = 0; l < 32; ++l) EXPECT_EQ(keys(shared.edge_points(l)), sse2_points[l]);
+  for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
+    EXPECT_EQ(keys(shared.edge_points(l)), sse2_points[l]);
   EXPECT_TRUE(same_bits(avx2.roughness, sse2.roughness));
   EXPECT_TRUE(same_bits(avx2.kav, sse2.kav));
   EXPECT_TRUE(same_bits(avx2.kav_smoothed, sse2.kav_smoothed));

@@ -103,7 +103,7 @@ Proxy simplify(const TriMesh& unit, double target_vertices) {
 }
 
 // kav at the given centres (original vertices, increasing): mean of `values` over W_r(c) on
-// P, as window_means computes it, groups of 32 consecutive centres sharing one traversal.
+// P, as window_means computes it, groups of 64 consecutive centres sharing one traversal.
 std::vector<double> means_at(const Positions& P, const Adjacency& adjacency,
                              std::span<const double> values, std::span<const int32_t> centres,
                              double r, Threads threads) {

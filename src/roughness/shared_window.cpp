@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -44,14 +45,14 @@ void inside_masks_sse2(const CentreLanes& c, int lanes, double r2, const double*
   for (size_t i = 0; i < n; ++i) {
     const double* p = pos + 3 * static_cast<size_t>(slots[i].vertex);
     const __m128d px = _mm_set1_pd(p[0]), py = _mm_set1_pd(p[1]), pz = _mm_set1_pd(p[2]);
-    uint32_t m = 0;
+    uint64_t m = 0;
     for (int k = 0; k < lanes; k += 2) {
       const __m128d dx = _mm_sub_pd(px, _mm_load_pd(c.x + k));
       const __m128d dy = _mm_sub_pd(py, _mm_load_pd(c.y + k));
       const __m128d dz = _mm_sub_pd(pz, _mm_load_pd(c.z + k));
       const __m128d d2 =
           _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
-      m |= static_cast<uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(d2, rr))) << k;
+      m |= static_cast<uint64_t>(_mm_movemask_pd(_mm_cmplt_pd(d2, rr))) << k;
     }
     slots[i].inside = m;
   }
@@ -64,14 +65,14 @@ __attribute__((target("avx2"))) void inside_masks_avx2(const CentreLanes& c, int
   for (size_t i = 0; i < n; ++i) {
     const double* p = pos + 3 * static_cast<size_t>(slots[i].vertex);
     const __m256d px = _mm256_set1_pd(p[0]), py = _mm256_set1_pd(p[1]), pz = _mm256_set1_pd(p[2]);
-    uint32_t m = 0;
+    uint64_t m = 0;
     for (int k = 0; k < lanes; k += 4) {
       const __m256d dx = _mm256_sub_pd(px, _mm256_load_pd(c.x + k));
       const __m256d dy = _mm256_sub_pd(py, _mm256_load_pd(c.y + k));
       const __m256d dz = _mm256_sub_pd(pz, _mm256_load_pd(c.z + k));
       const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                        _mm256_mul_pd(dz, dz));
-      m |= static_cast<uint32_t>(_mm256_movemask_pd(_mm256_cmp_pd(d2, rr, _CMP_LT_OQ))) << k;
+      m |= static_cast<uint64_t>(_mm256_movemask_pd(_mm256_cmp_pd(d2, rr, _CMP_LT_OQ))) << k;
     }
     slots[i].inside = m;
   }
@@ -114,6 +115,64 @@ __attribute__((target("avx2"))) void sphere_exits_avx2(const double* fx, const d
   }
 }
 
+// half_segment_sums, one point: the operations of Eigen's 0.5 * (y - x).norm() summed over
+// the two segments (0 + h0 + h1 is h0 + h1: the halves are not negative).
+double half_segments(const double* x, const double* y0, const double* y1) {
+  const double ax = y0[0] - x[0], ay = y0[1] - x[1], az = y0[2] - x[2];
+  const double bx = y1[0] - x[0], by = y1[1] - x[1], bz = y1[2] - x[2];
+  return 0.5 * std::sqrt((ax * ax + ay * ay) + az * az) +
+         0.5 * std::sqrt((bx * bx + by * by) + bz * bz);
+}
+
+// The doubles at base[index[i]] (_mm256_i32gather_pd with its undefined source, which GCC 12
+// warns about, made explicit).
+__attribute__((target("avx2"))) __m256d gather(const double* base, __m128i index) {
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index,
+                                  _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
+}
+
+// The same four points at a time: the other ends are gathered (3 doubles per point), the
+// square roots, which dominated the scalar loop, are formed four at a time.
+__attribute__((target("avx2"))) void half_segment_sums_avx2(const double* pts,
+                                                            const int32_t* others, size_t n,
+                                                            double* weights) {
+  const __m256d half = _mm256_set1_pd(0.5);
+  const __m256i split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+  size_t p = 0;
+  for (; p + 4 <= n; p += 4) {
+    // The four points' coordinates, from three loads: a = (x0 y0 z0 x1), b = (y1 z1 x2 y2),
+    // c = (z2 x3 y3 z3); the blends give (x0 x3 x2 x1), (y1 y0 y3 y2) and (z2 z1 z0 z3),
+    // which the permutations put in order.
+    const double* const x = pts + 3 * p;
+    const __m256d a = _mm256_loadu_pd(x), b = _mm256_loadu_pd(x + 4), c = _mm256_loadu_pd(x + 8);
+    const __m256d xx =
+        _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(a, b, 0b0100), c, 0b0010), 0x6C);
+    const __m256d xy =
+        _mm256_permute_pd(_mm256_blend_pd(_mm256_blend_pd(a, b, 0b1001), c, 0b0100), 0b0101);
+    const __m256d xz =
+        _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(a, b, 0b0010), c, 0b1001), 0xC6);
+    // The others of the four points, face 0 in the low half and face 1 in the high half, times 3.
+    __m256i o = _mm256_permutevar8x32_epi32(
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(others + 2 * p)), split);
+    o = _mm256_add_epi32(o, _mm256_add_epi32(o, o));
+    __m256d sum = _mm256_setzero_pd();
+    for (int k = 0; k < 2; ++k) {
+      const __m128i ok = k == 0 ? _mm256_castsi256_si128(o) : _mm256_extracti128_si256(o, 1);
+      const __m256d dx = _mm256_sub_pd(gather(pts, ok), xx);
+      const __m256d dy = _mm256_sub_pd(gather(pts + 1, ok), xy);
+      const __m256d dz = _mm256_sub_pd(gather(pts + 2, ok), xz);
+      const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                       _mm256_mul_pd(dz, dz));
+      const __m256d h = _mm256_mul_pd(half, _mm256_sqrt_pd(d2));
+      sum = k == 0 ? h : _mm256_add_pd(sum, h);
+    }
+    _mm256_storeu_pd(weights + p, sum);
+  }
+  for (; p < n; ++p)
+    weights[p] = half_segments(pts + 3 * p, pts + 3 * static_cast<size_t>(others[2 * p]),
+                               pts + 3 * static_cast<size_t>(others[2 * p + 1]));
+}
+
 WindowIsa detect_isa() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") ? WindowIsa::Avx2 : WindowIsa::Sse2;
@@ -133,6 +192,16 @@ WindowIsa window_isa() {
 WindowIsa force_window_isa(WindowIsa isa) {
   if (isa == WindowIsa::Avx2 && detect_isa() != WindowIsa::Avx2) isa = WindowIsa::Sse2;
   return static_cast<WindowIsa>(isa_setting().exchange(static_cast<int>(isa)));
+}
+
+void half_segment_sums(const Eigen::Vector3d* points, const int32_t* others, size_t n,
+                       double* weights) {
+  if (n == 0) return;
+  const double* const pts = points->data();
+  if (window_isa() == WindowIsa::Avx2) return half_segment_sums_avx2(pts, others, n, weights);
+  for (size_t p = 0; p < n; ++p)
+    weights[p] = half_segments(pts + 3 * p, pts + 3 * static_cast<size_t>(others[2 * p]),
+                               pts + 3 * static_cast<size_t>(others[2 * p + 1]));
 }
 
 SharedWindowBuilder::SharedWindowBuilder(const Adjacency& adjacency)
@@ -181,7 +250,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     c.x[l] = pos[3 * v];
     c.y[l] = pos[3 * v + 1];
     c.z[l] = pos[3 * v + 2];
-    slots_[nslots_] = {v, 0, 0, 0, 0, -1};
+    slots_[nslots_] = {0, 0, 0, v, 0, -1};
     slot_of_[v] = static_cast<int32_t>(++nslots_);
   }
   test_from(0);
@@ -189,8 +258,8 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
   size_t tail = 0;
   // A centre belongs to its window whatever the test says (as in WindowBuilder).
   for (int l = 0; l < lanes_; ++l) {
-    slots_[l].inside |= 1u << l;
-    slots_[l].member = slots_[l].pending = 1u << l;
+    slots_[l].inside |= uint64_t{1} << l;
+    slots_[l].member = slots_[l].pending = uint64_t{1} << l;
     queue_[tail++] = joined_[njoined_++] = l;
   }
 
@@ -199,7 +268,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
   // list, and the write positions advance by the outcome.
   for (size_t head = 0; head < tail; ++head) {
     const int32_t s = queue_[head];
-    const uint32_t gained = slots_[s].pending;
+    const uint64_t gained = slots_[s].pending;
     slots_[s].pending = 0;
     const int32_t a = slots_[s].vertex;
     const int32_t begin = offsets[a], end = offsets[a + 1];
@@ -212,7 +281,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
       for (int32_t k = begin; k < end; ++k) {
         const int32_t b = neighbors[k];
         const bool fresh = slot_of_[b] == 0;
-        slots_[nslots_] = {b, 0, 0, 0, 0, -1};
+        slots_[nslots_] = {0, 0, 0, b, 0, -1};
         slot_of_[b] = fresh ? static_cast<int32_t>(nslots_ + 1) : slot_of_[b];
         nslots_ += fresh;
       }
@@ -223,7 +292,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     for (int32_t k = begin; k < end; ++k) {
       const int32_t sb = slot_of_[neighbors[k]] - 1;
       Slot& nb = slots_[sb];
-      const uint32_t joins = gained & nb.inside & ~nb.member;
+      const uint64_t joins = gained & nb.inside & ~nb.member;
       const bool any = joins != 0;
       queue_[tail] = sb;
       tail += any & (nb.pending == 0);
@@ -235,10 +304,9 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
   }
 
   // Crossings: for each member, every neighbour outside the ball of a window it belongs to,
-  // once for all those windows, and its edge points (lane and crossing of each). Branch-free
-  // like the traversal (whether a neighbour is crossed, and by how many windows, is
-  // unpredictable): every candidate is written, the counts advance by the outcome, and the
-  // lanes of a crossing are listed a byte of the mask at a time from a table.
+  // once for all those windows. Branch-free like the traversal (whether a neighbour is
+  // crossed is unpredictable): every candidate is written and the count advances by the
+  // outcome. Most candidates are not crossed, so their edge points are listed afterwards.
   size_t ncandidates = 0;
   for (size_t i = 0; i < njoined_; ++i) {
     Slot& sa = slots_[joined_[i]];
@@ -248,42 +316,54 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     if (crossings_.size() < ncrossings_ + degree + 1)
       crossings_.resize(2 * (ncrossings_ + degree + 1));
     if (crossing_at_.size() < ncandidates + degree) crossing_at_.resize(2 * (ncandidates + degree));
-    // Room for 32 points per candidate and the 32 lane bytes and 8 crossing indices written
-    // ahead.
-    if (point_lane_.size() < npoints_ + 32 * degree + 32) {
-      point_lane_.resize(2 * (npoints_ + 32 * degree + 32));
-      point_crossing_.resize(point_lane_.size());
-    }
-    uint8_t* const lane_out = point_lane_.data();
-    int32_t* const crossing_out = point_crossing_.data();
     sa.crossings = static_cast<int32_t>(ncandidates);
     for (int32_t k = begin; k < end; ++k) {
       const int32_t b = neighbors[k];
-      const uint32_t lanes = sa.member & ~slots_[slot_of_[b] - 1].inside;
+      const uint64_t lanes = sa.member & ~slots_[slot_of_[b] - 1].inside;
       const auto index = static_cast<int32_t>(ncrossings_);
       const int32_t crossed = -static_cast<int32_t>(lanes != 0);  // all ones or 0
-      crossings_[ncrossings_] = {a, b, edges[k], lanes, static_cast<int32_t>(npoints_)};
+      crossings_[ncrossings_] = {lanes, a, b, edges[k], 0, k, sa.crossings};
       crossing_at_[ncandidates++] = (index & crossed) | ~crossed;  // or -1
       ncrossings_ += lanes != 0;
-      // Where the lanes of each byte go: the bit counts of the bytes (the first steps of
-      // bit_count) and their prefix sums by one multiplication, so that the only chain from
-      // one candidate to the next is npoints_.
-      uint32_t counts = lanes - ((lanes >> 1) & 0x55555555u);
-      counts = (counts & 0x33333333u) + ((counts >> 2) & 0x33333333u);
-      counts = (counts + (counts >> 4)) & 0x0F0F0F0Fu;
-      const uint32_t before = counts * 0x01010100u;  // byte j: the counts of bytes below j
-      for (uint32_t byte = 0; byte < 4; ++byte) {
-        const uint64_t listed =
-            kByteLanes[(lanes >> (8 * byte)) & 0xFFu] + 0x0808080808080808u * byte;
-        std::memcpy(lane_out + npoints_ + ((before >> (8 * byte)) & 0xFFu), &listed, sizeof listed);
-      }
-      const size_t total = (counts * 0x01010101u) >> 24;
-      const __m128i u = _mm_set1_epi32(index);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(crossing_out + npoints_), u);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(crossing_out + npoints_ + 4), u);
-      for (size_t q = 8; q < total; ++q) crossing_out[npoints_ + q] = index;  // rarely needed
-      npoints_ += total;
     }
+  }
+
+  // The edge points of the crossings (lane and crossing of each), without branches either
+  // (how many windows cross an edge is unpredictable): the lanes are listed a byte of the
+  // mask at a time from a table, and more bytes and crossing indices are written than used.
+  uint8_t* lane_out = point_lane_.data();
+  int32_t* crossing_out = point_crossing_.data();
+  for (size_t index = 0; index < ncrossings_; ++index) {
+    // Room for this crossing's points (at most 64) and for what is written ahead: 8 lane bytes
+    // beyond the last byte of the mask, 16 crossing indices.
+    if (point_lane_.size() < npoints_ + 72) {
+      point_lane_.resize(2 * (npoints_ + 72));
+      point_crossing_.resize(point_lane_.size());
+      lane_out = point_lane_.data();
+      crossing_out = point_crossing_.data();
+    }
+    SharedCrossing& cr = crossings_[index];
+    const uint64_t lanes = cr.lanes;
+    cr.first = static_cast<int32_t>(npoints_);
+    // Where the lanes of each byte go: the bit counts of the bytes (the first steps of
+    // bit_count) and their prefix sums by one multiplication, so that the only chain from
+    // one crossing to the next is npoints_.
+    uint64_t counts = lanes - ((lanes >> 1) & 0x5555555555555555u);
+    counts = (counts & 0x3333333333333333u) + ((counts >> 2) & 0x3333333333333333u);
+    counts = (counts + (counts >> 4)) & 0x0F0F0F0F0F0F0F0Fu;
+    const uint64_t before = counts * 0x0101010101010100u;  // byte j: the counts below it
+    for (uint32_t byte = 0; byte < 8; ++byte) {
+      const uint64_t listed =
+          kByteLanes[(lanes >> (8 * byte)) & 0xFFu] + 0x0808080808080808u * byte;
+      std::memcpy(lane_out + npoints_ + ((before >> (8 * byte)) & 0xFFu), &listed, sizeof listed);
+    }
+    const size_t total = (counts * 0x0101010101010101u) >> 56;
+    const __m128i u = _mm_set1_epi32(static_cast<int32_t>(index));
+    for (size_t q = 0; q < 16; q += 4)
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(crossing_out + npoints_ + q), u);
+    for (size_t q = 16; q < total; ++q)  // rarely needed
+      crossing_out[npoints_ + q] = static_cast<int32_t>(index);
+    npoints_ += total;
   }
 
   // The exit parameter of every edge point, with the centre of its lane: one flat loop over
@@ -347,8 +427,8 @@ void SharedWindowBuilder::member_sums(std::span<const double> values, double* su
   for (size_t i = 0; i < njoined_; ++i) {
     const Slot& s = slots_[joined_[i]];
     const double value = values[s.vertex];
-    for (uint32_t m = s.member; m != 0; m &= m - 1) {
-      const int l = __builtin_ctz(m);
+    for (uint64_t m = s.member; m != 0; m &= m - 1) {
+      const int l = __builtin_ctzll(m);
       sums[l] += value;
       ++counts[l];
     }

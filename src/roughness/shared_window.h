@@ -1,10 +1,10 @@
 #pragma once
-// Windows of up to 32 neighbouring centres built in one traversal (docs/algorithms.md §3).
+// Windows of up to 64 neighbouring centres built in one traversal (docs/algorithms.md §3).
 //
 // The centres of a group are consecutive in the Morton order of compute_roughness, so their
 // windows overlap heavily. One worklist walks the union of the windows; every vertex carries a
-// 32-bit mask of the windows it belongs to and a 32-bit mask of the balls it lies in. The ball
-// test of a vertex is run once for all 32 centres (the floating-point test of WindowBuilder,
+// 64-bit mask of the windows it belongs to and a 64-bit mask of the balls it lies in. The ball
+// test of a vertex is run once for all 64 centres (the floating-point test of WindowBuilder,
 // lane by lane, so the decisions are the same bits), and a vertex is re-expanded only for the
 // windows it has just joined, so each (vertex, window) pair is expanded once. Members and edge
 // points of each window are exactly those of WindowBuilder::build; only their order differs
@@ -23,7 +23,7 @@
 
 namespace asperity::detail {
 
-/// The instruction set of the 32-lane ball test. Results do not depend on it (IEEE double
+/// The instruction set of the 64-lane ball test. Results do not depend on it (IEEE double
 /// subtractions, products, sums and comparisons in the same order in every lane, no FMA).
 enum class WindowIsa { Sse2, Avx2 };
 
@@ -35,11 +35,11 @@ WindowIsa force_window_isa(WindowIsa isa);
 
 /// The number of set bits of x. std::popcount is a library call on the baseline x86-64
 /// (no POPCNT instruction), too slow for the per-edge-point lookups.
-constexpr int bit_count(uint32_t x) {
-  x = x - ((x >> 1) & 0x55555555u);
-  x = (x & 0x33333333u) + ((x >> 2) & 0x33333333u);
-  x = (x + (x >> 4)) & 0x0F0F0F0Fu;
-  return static_cast<int>((x * 0x01010101u) >> 24);
+constexpr int bit_count(uint64_t x) {
+  x = x - ((x >> 1) & 0x5555555555555555u);
+  x = (x & 0x3333333333333333u) + ((x >> 2) & 0x3333333333333333u);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Fu;
+  return static_cast<int>((x * 0x0101010101010101u) >> 56);
 }
 
 /// A vertex touched by a SharedWindowBuilder build: the balls it lies in, the windows it
@@ -47,28 +47,29 @@ constexpr int bit_count(uint32_t x) {
 /// whether its neighbours have slots (and ball masks) yet, and for a member of some window
 /// where the crossing indices of its neighbours start (SharedWindowBuilder::crossing_index).
 struct SharedWindowSlot {
-  int32_t vertex;
-  uint32_t inside, member, pending, ready;
-  int32_t crossings;
+  uint64_t inside, member, pending;
+  int32_t vertex, ready, crossings;
 };
 
 /// An edge of the union that some windows of the group cross: `inside` belongs to each of
 /// `lanes`, `outside` lies outside each of their balls. Lane l's edge point on it is
 /// `exits()[first + popcount(lanes & (2^l - 1))]` (SharedWindowBuilder::point_index): the
-/// edge points of a crossing are stored together, by increasing lane.
+/// edge points of a crossing are stored together, by increasing lane. `half_edge` is the
+/// index of `outside` in adjacency.neighbors (in the row of `inside`), `row` where the
+/// crossing indices of the neighbours of `inside` start (SharedWindowBuilder::crossing_at),
+/// so that the crossings of the other edges of its faces are found without a search.
 struct SharedCrossing {
-  int32_t inside, outside, edge;
-  uint32_t lanes;
-  int32_t first;
+  uint64_t lanes;
+  int32_t inside, outside, edge, first, half_edge, row;
 };
 
 class SharedWindowBuilder {
  public:
-  static constexpr int kMaxLanes = 32;
+  static constexpr int kMaxLanes = 64;
 
   explicit SharedWindowBuilder(const Adjacency& adjacency);
 
-  /// Builds W_r around each of `centres` (at most 32 distinct vertices; lane l is
+  /// Builds W_r around each of `centres` (at most 64 distinct vertices; lane l is
   /// centres[l]) on positions `P`. Requires r > 0. The edge points are stored by crossing
   /// (crossings(), exits()); `lane_lists` also copies them into one list per lane
   /// (edge_points), which the callers that work by crossing do without.
@@ -95,7 +96,7 @@ class SharedWindowBuilder {
   std::span<const uint8_t> point_lanes() const { return {point_lane_.data(), npoints_}; }
   std::span<const int32_t> point_crossings() const { return {point_crossing_.data(), npoints_}; }
   static int32_t point_index(const SharedCrossing& c, int lane) {
-    return c.first + bit_count(c.lanes & ((1u << lane) - 1u));
+    return c.first + bit_count(c.lanes & ((uint64_t{1} << lane) - 1u));
   }
   /// The index in crossings() of the edge from `inside` to its neighbour `outside`, or -1 when
   /// no window crosses it from that side (or they are not neighbours).
@@ -110,10 +111,20 @@ class SharedWindowBuilder {
     return begin + j < end && nb[begin + j] == outside ? crossing_at_[base + j] : -1;
   }
 
-  /// The windows v belongs to (a bit per lane).
-  uint32_t member_mask(int32_t v) const {
+  /// crossing_index(inside, x) for the neighbour x at position j of the (sorted) row of a
+  /// member `inside`, given the `row` of one of its crossings.
+  int32_t crossing_at(int32_t row, int32_t j) const { return crossing_at_[row + j]; }
+  /// crossing_index(v, x) for the neighbour x at position j of the row of v.
+  int32_t crossing_at_position(int32_t v, int32_t j) const {
     const int32_t s = slot_of_[v];
-    return s != 0 ? slots_[s - 1].member : 0u;
+    const int32_t base = s != 0 ? slots_[s - 1].crossings : -1;
+    return base < 0 ? -1 : crossing_at_[base + j];
+  }
+
+  /// The windows v belongs to (a bit per lane).
+  uint64_t member_mask(int32_t v) const {
+    const int32_t s = slot_of_[v];
+    return s != 0 ? slots_[s - 1].member : uint64_t{0};
   }
   /// Whether v belongs to the window of lane l.
   bool is_member(int lane, int32_t v) const { return ((member_mask(v) >> lane) & 1u) != 0; }
@@ -154,6 +165,13 @@ class SharedWindowBuilder {
   int64_t expansions_ = 0, scans_ = 0;
 };
 
+/// weights[p] = 0.5 |y0 - x| + 0.5 |y1 - x| for each p in [0, n), with x = points[p],
+/// yk = points[others[2 p + k]] (each a valid index) and |d| = sqrt((dx dx + dy dy) + dz dz),
+/// the order of Eigen's norm(): the two half segments of the curve weighting of each edge
+/// point, four points at a time with AVX2, the same bits in both instruction sets.
+void half_segment_sums(const Eigen::Vector3d* points, const int32_t* others, size_t n,
+                       double* weights);
+
 /// The curve weight of the robust smoothing (the trapezoidal weight of an edge point on the
 /// curve where the sphere meets the surface) of every edge point of the last build of
 /// `builder` (radius r, on P), in the order of its exits(), as the smoothing computes it from
@@ -163,7 +181,7 @@ void shared_curve_weights(const SharedWindowBuilder& builder, const Positions& P
                           std::vector<double>& out);
 
 /// kav-style means of `values` over W_r(v) for every vertex v: the centre, each member once
-/// and each edge point once (window_mean). `shared`: groups of 32 consecutive vertices
+/// and each edge point once (window_mean). `shared`: groups of 64 consecutive vertices
 /// share one traversal (SharedWindowBuilder); otherwise one WindowBuilder window per vertex.
 /// The two differ only in summation order.
 Eigen::VectorXd window_means(const Positions& P, const Adjacency& adjacency,

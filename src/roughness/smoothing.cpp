@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,48 @@ int32_t third_vertex(const Triangles& F, int32_t f, int32_t a, int32_t b) {
   return c == a || c == b ? -1 : c;
 }
 
+// For every half-edge k of the adjacency (a -> b = neighbors[k]) and each of the two faces of
+// its edge (edge_faces order): the positions of the face's third vertex c in the (sorted)
+// neighbour row of a and of b in the row of c. They are what the curve weighting of a crossed
+// edge needs to find the crossings of the face's other edges, (a, c) and (c, b), and they do
+// not change over the smoothing passes while each half-edge is crossed in some thirty groups,
+// so they are found once per smoothing instead of by a search per group. Four bits each (2
+// bytes per half-edge, about 12 per vertex, freed with the smoothing: 4 bytes would make the
+// smoothing the memory peak); the rare positions beyond them are searched for.
+struct FaceFans {
+  static constexpr uint16_t kNoFace = 15;  // no face, or a face with a repeated index
+  static constexpr uint16_t kSearch = 14;  // a position beyond four bits: searched for instead
+  std::vector<uint16_t> of;  // per half-edge, from the low bits: c, b of face 0, c, b of face 1
+
+  FaceFans(const Triangles& F, const Adjacency& adj, detail::Threads threads)
+      : of(adj.neighbors.size()) {
+    const int32_t* const nb = adj.neighbors.data();
+    // The position of x in the row of v, or kSearch when it does not fit (or is absent).
+    auto position = [&](int32_t v, int32_t x) {
+      const int32_t* const begin = nb + adj.offsets[v];
+      const int32_t* const end = nb + adj.offsets[v + 1];
+      const int32_t* const it = std::lower_bound(begin, end, x);
+      return it != end && *it == x && it - begin < kSearch ? static_cast<uint16_t>(it - begin)
+                                                           : kSearch;
+    };
+    detail::parallel_for(threads, adj.num_vertices(), [&](int64_t v) {
+      const auto a = static_cast<int32_t>(v);
+      for (int32_t k = adj.offsets[a]; k < adj.offsets[a + 1]; ++k) {
+        const int32_t b = nb[k];
+        uint16_t fan = 0;
+        for (int i = 0; i < 2; ++i) {
+          const int32_t f = adj.edge_faces[adj.edge_of[k]][i];
+          const int32_t c = f < 0 ? -1 : third_vertex(F, f, a, b);
+          const uint16_t jc = c < 0 ? kNoFace : position(a, c);
+          const uint16_t jb = c < 0 ? kNoFace : position(c, b);
+          fan |= static_cast<uint16_t>((jc | jb << 4) << (8 * i));
+        }
+        of[k] = fan;
+      }
+    });
+  }
+};
+
 // Half the length of the curve segment of edge point x (on the edge a -> b, a a member) in
 // face f with third vertex c: the other crossing edge is (c, b) when c is a member, else
 // (a, c); its point is recomputed, so no per-edge table is needed.
@@ -155,52 +198,68 @@ class GroupSteps {
   // The curve weights of those edge points (after points()): OneCentreWindow::curve_weight.
   std::span<const double> curve_weights(const detail::SharedWindowBuilder& builder,
                                         const Positions& P, const Triangles& F,
-                                        const Adjacency& adj, double r2) {
+                                        const Adjacency& adj, const FaceFans& fans, double r2) {
     using detail::SharedCrossing;
     const std::span<const SharedCrossing> crossings = builder.crossings();
     const std::span<const uint8_t> lane_of = builder.point_lanes();
     const std::span<const int32_t> crossing_of = builder.point_crossings();
     const size_t n = lane_of.size();
     links_.resize(2 * crossings.size());
+    const int32_t* const nb = adj.neighbors.data();
     for (size_t u = 0; u < crossings.size(); ++u) {
       const SharedCrossing& cr = crossings[u];
+      const uint32_t fan = fans.of[static_cast<size_t>(cr.half_edge)];
       for (size_t k = 0; k < 2; ++k) {
-        const int32_t f = adj.edge_faces[cr.edge][k];
-        const int32_t c = f < 0 ? -1 : third_vertex(F, f, cr.inside, cr.outside);
-        links_[2 * u + k] =
-            c < 0 ? FaceLink{0, kNoSegment, kNoSegment, -1}
-                  : FaceLink{builder.member_mask(c), builder.crossing_index(c, cr.outside),
-                             builder.crossing_index(cr.inside, c), c};
+        const uint32_t jc = (fan >> (8 * k)) & 15u, jb = (fan >> (8 * k + 4)) & 15u;
+        FaceLink& link = links_[2 * u + k];
+        if (jc == FaceFans::kNoFace) {
+          link = {0, kNoSegment, kNoSegment, -1};
+        } else if (jc == FaceFans::kSearch || jb == FaceFans::kSearch) {
+          const int32_t c = third_vertex(F, adj.edge_faces[cr.edge][k], cr.inside, cr.outside);
+          link = {builder.member_mask(c), builder.crossing_index(c, cr.outside),
+                  builder.crossing_index(cr.inside, c), c};
+        } else {
+          const int32_t c = nb[adj.offsets[cr.inside] + jc];
+          link = {builder.member_mask(c), builder.crossing_at_position(c, jb),
+                  builder.crossing_at(cr.row, jc), c};
+        }
       }
     }
     // First the other end of each segment (integer work), then the lengths: each loop's
     // iterations are short and independent, so that the square roots overlap.
     others_.resize(2 * n);
+    lost_.resize(n);
+    size_t nlost = 0;
     for (size_t p = 0; p < n; ++p) {
       const int l = lane_of[p];
       const auto u = static_cast<size_t>(crossing_of[p]);
+      bool lost = false;
       for (size_t k = 0; k < 2; ++k) {
-        const FaceLink& link = links_[2 * u + k];
-        // The crossing the curve leaves the face by, selected without a branch.
-        const int32_t via_c = -static_cast<int32_t>((link.with_c >> l) & 1u);
-        const int32_t other = (link.via_c & via_c) | (link.via_a & ~via_c);
-        // No segment: the point itself, a length 0 that adds nothing to the weight.
+        const int32_t other = exit_crossing(links_[2 * u + k], l);
+        // No segment: the point itself, a length 0 that adds nothing to the weight. Not
+        // found (never: a neighbour of a member inside a ball is a member of its window):
+        // the point too, and the point listed for a recomputation.
         others_[2 * p + k] = other >= 0
                                  ? detail::SharedWindowBuilder::point_index(crossings[other], l)
-                             : other == kNoSegment ? static_cast<int32_t>(p)
-                                                   : -1;
+                                 : static_cast<int32_t>(p);
+        lost |= other == -1;
       }
+      lost_[nlost] = static_cast<int32_t>(p);
+      nlost += lost;
     }
     weights_.resize(n);
-    for (size_t p = 0; p < n; ++p) {
+    detail::half_segment_sums(points_.data(), others_.data(), n, weights_.data());
+    // The segments whose other end was not found, recomputed as OneCentreWindow does.
+    for (size_t i = 0; i < nlost; ++i) {
+      const auto p = static_cast<size_t>(lost_[i]);
+      const int l = lane_of[p];
+      const auto u = static_cast<size_t>(crossing_of[p]);
       const Eigen::Vector3d& x = points_[p];
       double weight = 0;
       for (size_t k = 0; k < 2; ++k) {
-        const int32_t other = others_[2 * p + k];
-        // Always found (a neighbour of a member inside a ball is a member of its window);
-        // recomputed as OneCentreWindow does if it were not.
-        const Eigen::Vector3d y =
-            other >= 0 ? points_[static_cast<size_t>(other)] : other_end(P, builder, r2, p, k);
+        const Eigen::Vector3d y = exit_crossing(links_[2 * u + k], l) == -1
+                                      ? other_end(P, builder, r2, p, k)
+                                      : points_[static_cast<size_t>(others_[2 * p + k])];
         weight += 0.5 * (y - x).norm();
       }
       weights_[p] = weight;
@@ -210,13 +269,14 @@ class GroupSteps {
 
   // The steps (window_step) of the lanes of the last build of `builder`.
   void compute(const detail::SharedWindowBuilder& builder, const Positions& P, const Triangles& F,
-               const Adjacency& adj, double r2, bool curve, double sigma, Eigen::Vector3d* steps) {
+               const Adjacency& adj, const FaceFans* fans, double r2, bool curve, double sigma,
+               Eigen::Vector3d* steps) {
     const std::span<const detail::SharedCrossing> crossings = builder.crossings();
     const std::span<const uint8_t> lane_of = builder.point_lanes();
     const std::span<const int32_t> crossing_of = builder.point_crossings();
     const size_t n = lane_of.size();
     points(builder, P);
-    if (curve) curve_weights(builder, P, F, adj, r2);
+    if (curve) curve_weights(builder, P, F, adj, *fans, r2);
     const bool feature = sigma > 0;
     if (feature) {
       normals_.resize(crossings.size());
@@ -277,13 +337,18 @@ class GroupSteps {
   // A face of a crossing a -> b with third vertex c: the windows c belongs to, and the
   // crossings (c, b) and (a, c) (-1 when absent).
   struct FaceLink {
-    uint32_t with_c;
+    uint64_t with_c;
     int32_t via_c, via_a, c;
   };
   struct Normal {
     Eigen::Vector3d unit;
     double length;
   };
+  // The crossing the curve of lane l leaves the face of `link` by, selected without a branch.
+  static int32_t exit_crossing(const FaceLink& link, int l) {
+    const int32_t via_c = -static_cast<int32_t>((link.with_c >> l) & 1u);
+    return (link.via_c & via_c) | (link.via_a & ~via_c);
+  }
   // The other end of the segment of edge point p in face k, recomputed.
   Eigen::Vector3d other_end(const Positions& P, const detail::SharedWindowBuilder& builder,
                             double r2, size_t p, size_t k) const {
@@ -301,6 +366,7 @@ class GroupSteps {
   std::vector<Normal> normals_;          // one per crossing (feature-preserving)
   std::vector<int32_t> others_;          // two per edge point: the other end of its segments
   std::vector<double> weights_;          // one per edge point
+  std::vector<int32_t> lost_;            // the edge points with a segment end not found
 };
 
 struct SharedScratch {
@@ -315,7 +381,8 @@ void detail::shared_curve_weights(const SharedWindowBuilder& builder, const Posi
                                   std::vector<double>& out) {
   GroupSteps steps;
   steps.points(builder, P);
-  const std::span<const double> w = steps.curve_weights(builder, P, F, adjacency, r * r);
+  const FaceFans fans(F, adjacency, Threads{1});
+  const std::span<const double> w = steps.curve_weights(builder, P, F, adjacency, fans, r * r);
   out.assign(w.begin(), w.end());
 }
 
@@ -373,6 +440,7 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
   const double r2 = eps * eps;
 
   Positions current = mesh.V, next(nv, 3);
+  std::optional<FaceFans> fans;  // built by the first shared curve-weighted pass
   for (int pass = 0; pass < 2 * o.iterations; ++pass) {
     const double gamma = pass % 2 == 0 ? o.lambda : o.mu;
     if (!o.shared_windows) {
@@ -390,9 +458,10 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
           },
           64);
     } else {
-      // Groups of 32 consecutive vertices (neighbours in the Morton order of
+      // Groups of 64 consecutive vertices (neighbours in the Morton order of
       // compute_roughness) share one traversal; each vertex's step uses the same terms.
       constexpr int64_t kLanes = detail::SharedWindowBuilder::kMaxLanes;
+      if (curve && !fans) fans.emplace(mesh.F, adjacency, detail::Threads{o.threads});
       detail::parallel_for(
           detail::Threads{o.threads}, (nv + kLanes - 1) / kLanes,
           [&] {
@@ -407,8 +476,8 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
               if (!fixed[v]) centres[lanes++] = static_cast<int32_t>(v);
             builder.build(current, std::span<const int32_t>(centres.data(), lanes), eps, false);
             std::array<Eigen::Vector3d, kLanes> steps;
-            scratch.steps.compute(builder, current, mesh.F, adjacency, r2, curve, sigma,
-                                  steps.data());
+            scratch.steps.compute(builder, current, mesh.F, adjacency, fans ? &*fans : nullptr, r2,
+                                  curve, sigma, steps.data());
             size_t lane = 0;
             for (int64_t i = begin; i < end; ++i) {
               const auto v = static_cast<int32_t>(i);

@@ -67,7 +67,7 @@ struct SmoothingOptions {
   /// Threads of the per-vertex loop; 0 (default) = the process setting (set_thread_count).
   /// Results do not depend on it.
   int threads = 0;
-  /// Build the windows of 32 consecutive vertices in one shared traversal (default true);
+  /// Build the windows of 64 consecutive vertices in one shared traversal (default true);
   /// false builds each window alone (the earlier code, kept for benchmarks and tests). The
   /// windows are the same; the sums differ only in order (docs/algorithms.md §3).
   bool shared_windows = true;
