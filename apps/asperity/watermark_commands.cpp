@@ -43,11 +43,29 @@ and a colour per region.
                        Options{opt::threads(), opt::quiet("no warnings on stderr")}}}};
 }
 
-// The options of embed and extract: each accepts its own section and the common one.
+// The options that embed and extract share.
 Options watermark_common() {
   return opt::segmentation(true) +
          Options{opt::scale("E|auto", "roughness scale eps, fraction of L")} + opt::radius_rule() +
          Options{opt::threads(), opt::quiet("no warnings or summary on stderr")};
+}
+
+// The own options of embed and of extract (each also accepts watermark_common()).
+Options embed_options() {
+  return {opt::output("FILE", "watermarked mesh (.off, .obj, .ply or .stl; required)"),
+          {"--key", "K", "key, unsigned 64-bit integer (required)"},
+          {"--bits", "HEX16", "the mark, 1 to 16 hex digits [default: drawn from the key]"},
+          {"--strength", "A",
+           "alpha, fraction of L [default " + num(WatermarkOptions{}.strength) + ", 0-1]"},
+          {"--adaptive", "", "alpha_j = A (R_j - R_min) / (R_mean - R_min) (eq. 13)"},
+          opt::json("bits, regions, strengths, RMS displacement, MSDM2 vs INPUT")};
+}
+
+Options extract_options() {
+  return {{"--key", "K", "key used at embedding (required)"},
+          {"--bits", "HEX16", "the true mark: also print correlation (%) and bit error rate"},
+          {"--register", "", "first fit a similarity (Umeyama) of SUSPECT onto ORIGINAL"},
+          opt::json("bits, correlation, bit error rate")};
 }
 
 Help watermark_help() {
@@ -59,19 +77,8 @@ each region's Kirchhoff Laplacian, chip rate floor((n_j - 1) / 64), keyed +-1 ch
 Extraction is non-blind: it needs the original (same vertices and faces) and the key, and
 prints the 64 bits as 16 hex digits (bit k = bit k of the number).
 )",
-      {{"embed options",
-        {opt::output("FILE", "watermarked mesh (.off, .obj, .ply or .stl; required)"),
-         {"--key", "K", "key, unsigned 64-bit integer (required)"},
-         {"--bits", "HEX16", "the mark, 1 to 16 hex digits [default: drawn from the key]"},
-         {"--strength", "A",
-          "alpha, fraction of L [default " + num(WatermarkOptions{}.strength) + ", 0-1]"},
-         {"--adaptive", "", "alpha_j = A (R_j - R_min) / (R_mean - R_min) (eq. 13)"},
-         opt::json("bits, regions, strengths, RMS displacement, MSDM2 vs INPUT")}},
-       {"extract options",
-        {{"--key", "K", "key used at embedding (required)"},
-         {"--bits", "HEX16", "the true mark: also print correlation (%) and bit error rate"},
-         {"--register", "", "first fit a similarity (Umeyama) of SUSPECT onto ORIGINAL"},
-         opt::json("bits, correlation, bit error rate")}},
+      {{"embed options", embed_options()},
+       {"extract options", extract_options()},
        {"common options", watermark_common()}}};
 }
 
@@ -128,7 +135,7 @@ WatermarkAnalysis analyse(const std::string& name, const TriMesh& mesh, const Me
 }
 
 int run_embed(int argc, char** argv) {
-  const Args args(argc, argv, 3, watermark_help().sections[0].second + watermark_common());
+  const Args args(argc, argv, 3, embed_options() + watermark_common());
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   const std::string out = args.output();
@@ -181,7 +188,7 @@ int run_embed(int argc, char** argv) {
 }
 
 int run_extract(int argc, char** argv) {
-  const Args args(argc, argv, 3, watermark_help().sections[1].second + watermark_common());
+  const Args args(argc, argv, 3, extract_options() + watermark_common());
   if (args.positional().size() != 2) throw UsageError("expected ORIGINAL and SUSPECT");
   const std::string original = args.positional()[0], suspect_path = args.positional()[1];
   const bool quiet = args.flag("--quiet");

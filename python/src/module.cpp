@@ -191,6 +191,10 @@ PyRoughness to_python(Roughness&& r) {
   out.timings["smoothing"] = r.timings.smoothing;
   out.timings["windows"] = r.timings.windows;
   out.timings["total"] = r.timings.total;
+  if (r.path == RoughnessPath::Proxy) {  // its own stages, as in the CLI's JSON
+    out.timings["proxy_build"] = r.timings.proxy_build;
+    out.timings["proxy_transfer"] = r.timings.proxy_transfer;
+  }
   out.roughness = to_numpy(std::move(r.roughness));
   out.kmax = to_numpy(std::move(r.k_max));
   out.kav = to_numpy(std::move(r.kav));

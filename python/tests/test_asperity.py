@@ -157,6 +157,16 @@ def test_rough_region_is_rougher():
         assert values.shape == (len(V),)
 
 
+def test_the_path_that_ran_and_its_stages():
+    # 2,562 vertices against a proxy of about 360 at eps = 0.25: fine enough for the proxy.
+    V, F = icosphere(4)
+    exact = asperity.roughness(V, F, scale=0.25)
+    proxy = asperity.roughness(V, F, scale=0.25, path="proxy")
+    assert exact.path == "exact" and "proxy_transfer" not in exact.timings
+    assert proxy.path == "proxy"
+    assert proxy.timings["proxy_build"] > 0 and proxy.timings["proxy_transfer"] > 0
+
+
 def test_dtype_shape_and_order_are_converted_or_refused():
     V, F = bumpy_sphere(3)
     reference = asperity.roughness(V, F).roughness
