@@ -25,15 +25,12 @@ build-dev: deps
 	cmake --preset dev >/dev/null
 	cmake --build --preset dev -j $(JOBS)
 
-# The whole suite, built with ASan + UBSan and warnings as errors; then, on the same build,
-# the Python module's tests (Debian's python3 with the sanitizer runtimes preloaded, which an
-# instrumented extension needs: they must come first in the process) and a project built
-# against the installed asperity. One build only, so that `make test` stays quick.
-SAN_PRELOAD = $(shell $(CXX) -print-file-name=libasan.so) $(shell $(CXX) -print-file-name=libubsan.so)
+# The whole suite in an optimised build with warnings as errors (the `ci` preset: -O2, a unity
+# build), then the Python module's tests (Debian's python3) and a project built against the
+# installed asperity. The same suite under ASan + UBSan is `make test-debug`; CI runs both.
 test: build-ci
 	ctest --preset ci -j $(JOBS)
-	cd build-ci && LD_PRELOAD="$(SAN_PRELOAD)" ASAN_OPTIONS=detect_leaks=0 \
-	  ASPERITY_CLI=$(CURDIR)/build-ci/bin/asperity PYTHONPATH=$(CURDIR)/build-ci/python \
+	cd build-ci && ASPERITY_CLI=$(CURDIR)/build-ci/bin/asperity PYTHONPATH=$(CURDIR)/build-ci/python \
 	  /usr/bin/python3 -m pytest -q -p no:cacheprovider $(CURDIR)/python/tests
 	scripts/check-install build-ci
 
@@ -49,9 +46,15 @@ test-python: python
 
 # The whole suite again in a Debug build with ASan + UBSan (the `dev` preset): Eigen's size
 # and index assertions are on there; -O1 so that Eigen's expression templates are inlined
-# (at -O0 the suite would take hours), which keeps every assertion.
+# (at -O0 the suite would take hours), which keeps every assertion. Then the Python tests on
+# the instrumented module: Debian's python3 with the sanitizer runtimes preloaded, which an
+# instrumented extension needs (they must come first in the process).
+SAN_PRELOAD = $(shell $(CXX) -print-file-name=libasan.so) $(shell $(CXX) -print-file-name=libubsan.so)
 test-debug: build-dev
 	ctest --preset dev -j $(JOBS)
+	cd build-dev && LD_PRELOAD="$(SAN_PRELOAD)" ASAN_OPTIONS=detect_leaks=0 \
+	  ASPERITY_CLI=$(CURDIR)/build-dev/bin/asperity PYTHONPATH=$(CURDIR)/build-dev/python \
+	  /usr/bin/python3 -m pytest -q -p no:cacheprovider $(CURDIR)/python/tests
 
 # Builds only the CLI (not the tests or the benchmarks), then maps and renders the demo mesh.
 demo: deps

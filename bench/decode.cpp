@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "asperity/codec/codec.h"
+#include "asperity/core/timing.h"
 #include "asperity/io/mesh_io.h"
 #include "shapes.h"
 
@@ -39,8 +40,7 @@ int main(int argc, char** argv) {
       for (int i = 0; i < repeat; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         const asperity::TriMesh out = asperity::decode_mesh(bytes);
-        best = std::min(
-            best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        best = std::min(best, asperity::seconds_since(t0));
         if (!(out.V == first.V && out.F == first.F)) {
           std::fprintf(stderr, "decode: %s: decoding is not deterministic\n", label);
           return 1;

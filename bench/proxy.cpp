@@ -20,22 +20,13 @@
 
 #include "asperity/core/mesh.h"
 #include "asperity/core/stats.h"
+#include "asperity/core/timing.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/roughness/classes.h"
 #include "asperity/roughness/roughness.h"
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-double median(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  return x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]);
-}
-double cpu_seconds() {
-  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
-}
 
 double pearson(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return asperity::pearson_correlation({a.data(), static_cast<size_t>(a.size())},
@@ -68,16 +59,16 @@ int main(int argc, char** argv) {
     std::vector<double> t_exact, t_proxy, c_exact, c_proxy;
     asperity::Roughness re, rp;
     for (int k = 0; k < std::max(1, repeat); ++k) {
-      double c0 = cpu_seconds();
+      double c0 = asperity::cpu_seconds();
       auto t0 = Clock::now();
       re = asperity::compute_roughness(mesh, exact);
-      t_exact.push_back(since(t0));
-      c_exact.push_back(cpu_seconds() - c0);
-      c0 = cpu_seconds();
+      t_exact.push_back(asperity::seconds_since(t0));
+      c_exact.push_back(asperity::cpu_seconds() - c0);
+      c0 = asperity::cpu_seconds();
       t0 = Clock::now();
       rp = asperity::compute_roughness(mesh, proxy);
-      t_proxy.push_back(since(t0));
-      c_proxy.push_back(cpu_seconds() - c0);
+      t_proxy.push_back(asperity::seconds_since(t0));
+      c_proxy.push_back(asperity::cpu_seconds() - c0);
       std::printf("  run %d: exact %.3f s, proxy %.3f s\n", k + 1, t_exact.back(), t_proxy.back());
     }
     const auto& tp = rp.timings;
@@ -93,11 +84,12 @@ int main(int argc, char** argv) {
       std::printf("library default (min_reduction %g): runs %s\n",
                   library_default.proxy.min_reduction, asperity::roughness_path_name(d.path));
     }
-    const double te = median(t_exact), tpx = median(t_proxy);
+    const double te = asperity::percentile(t_exact, 50), tpx = asperity::percentile(t_proxy, 50);
     std::printf("time (median wall): exact %.3f s, proxy %.3f s, speed-up %.2fx\n", te, tpx,
                 te / tpx);
-    std::printf("time (median CPU):  exact %.3f s, proxy %.3f s, speed-up %.2fx\n", median(c_exact),
-                median(c_proxy), median(c_exact) / median(c_proxy));
+    std::printf("time (median CPU):  exact %.3f s, proxy %.3f s, speed-up %.2fx\n",
+                asperity::percentile(c_exact, 50), asperity::percentile(c_proxy, 50),
+                asperity::percentile(c_exact, 50) / asperity::percentile(c_proxy, 50));
 
     const Eigen::VectorXd& a = re.roughness;
     const Eigen::VectorXd& b = rp.roughness;

@@ -11,6 +11,7 @@
 
 #include "asperity/core/mesh.h"
 #include "asperity/core/threads.h"
+#include "asperity/core/timing.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/render/render.h"
 
@@ -31,8 +32,7 @@ int main(int argc, char** argv) {
       for (int k = 0; k < repeat; ++k) {
         const auto t0 = std::chrono::steady_clock::now();
         const asperity::Image image = asperity::render_field(m, height, o);
-        best = std::min(
-            best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        best = std::min(best, asperity::seconds_since(t0));
       }
       std::printf(
           "render %s: %lld vertices, %lld faces, %dx%d, supersample %d, %d threads: %.3f s\n",

@@ -1,8 +1,6 @@
 // One roughness benchmark run: wall time per stage, peak memory and window visits, printed
 // as a Markdown table row (bench/run_benchmarks.sh assembles docs/benchmarks.md).
 
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -11,15 +9,13 @@
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
 #include "asperity/core/threads.h"
+#include "asperity/core/timing.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/roughness/roughness.h"
 #include "asperity/roughness/window.h"
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Members and scanned neighbours of the windows the pipeline builds, counted on the original
 // geometry (the smoothed passes build the same number of windows on slightly moved points):
@@ -56,14 +52,12 @@ int main(int argc, char** argv) {
     const double scale = std::stod(argv[3]);
     const auto t0 = Clock::now();
     const asperity::TriMesh mesh = asperity::read_mesh(argv[2]);
-    const double t_read = since(t0);
+    const double t_read = asperity::seconds_since(t0);
     asperity::require_valid(mesh);
     asperity::RoughnessOptions o;
     o.scale = scale;
     const asperity::Roughness r = asperity::compute_roughness(mesh, o);
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    const double peak = static_cast<double>(usage.ru_maxrss) * 1024.0;
+    const double peak = static_cast<double>(asperity::peak_rss_bytes());
     const double total = t_read + r.timings.total;
 
     asperity::TriMesh unit = mesh;

@@ -8,8 +8,6 @@
 // REPEAT 0 prints the work of the two builders (one thread); -1 runs the shared path once and
 // -2 the one-centre path once (for profilers).
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,7 +18,9 @@
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
+#include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/roughness/roughness.h"
@@ -30,9 +30,6 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Work of the two builders on the mesh as compute_roughness sees it (unit box, Morton order),
 // one thread: members, edge points, neighbour scans (one-centre) and expansions (shared).
@@ -60,7 +57,7 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
     one_members[static_cast<size_t>(v)] = w.vertices.size();
     one_edges[static_cast<size_t>(v)] = w.edge_points.size();
   }
-  const double t_one = since(t0);
+  const double t_one = asperity::seconds_since(t0);
   asperity::detail::SharedWindowBuilder shared(adj);
   constexpr int32_t kLanes = asperity::detail::SharedWindowBuilder::kMaxLanes;
   double expansions = 0, shared_scans = 0, shared_edges = 0, crossings = 0;
@@ -76,7 +73,7 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
     for (int l = 0; l < shared.lanes(); ++l)
       shared_edges += static_cast<double>(shared.edge_point_count(l));
   }
-  const double t_shared = since(t0);
+  const double t_shared = asperity::seconds_since(t0);
   // Member and edge-point counts of every window, shared against one-centre.
   int64_t differ = 0;
   std::vector<int32_t> got;
@@ -101,17 +98,6 @@ void traversal_stats(const asperity::TriMesh& mesh, double r) {
       t_shared, static_cast<long long>(differ));
 }
 
-double cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-double median(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  const size_t n = x.size();
-  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
 struct Runs {
   std::vector<double> smoothing, windows, curvature, total, cpu;
 };
@@ -164,11 +150,11 @@ int main(int argc, char** argv) {
         asperity::RoughnessOptions o;
         o.scale = scale;
         o.shared_windows = shared != 0;
-        const double c0 = cpu_seconds();
+        const double c0 = asperity::cpu_seconds();
         result[shared] = asperity::compute_roughness(mesh, o);
         const auto& t = result[shared].timings;
         Runs& r = runs[shared];
-        r.cpu.push_back(cpu_seconds() - c0);
+        r.cpu.push_back(asperity::cpu_seconds() - c0);
         r.smoothing.push_back(t.smoothing);
         r.windows.push_back(t.windows);
         r.curvature.push_back(t.curvature);
@@ -182,8 +168,9 @@ int main(int argc, char** argv) {
       }
     std::printf("| stage | one-centre s | shared s | speed-up |\n|---|---|---|---|\n");
     auto row = [&](const char* name, const std::vector<double>& a, const std::vector<double>& b) {
-      std::printf("| %s | %.3f | %.3f | %.2f |\n", name, median(a), median(b),
-                  median(a) / median(b));
+      std::printf("| %s | %.3f | %.3f | %.2f |\n", name, asperity::percentile(a, 50),
+                  asperity::percentile(b, 50),
+                  asperity::percentile(a, 50) / asperity::percentile(b, 50));
     };
     row("curvature", runs[0].curvature, runs[1].curvature);
     row("smoothing", runs[0].smoothing, runs[1].smoothing);

@@ -16,11 +16,6 @@ set_target_properties(asperity_python PROPERTIES OUTPUT_NAME _asperity
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/asperity)
 target_link_libraries(asperity_python PRIVATE asperity)
 asperity_set_warnings(asperity_python)
-# The sanitized module only serves `make test`: -O1 compiles it a third quicker (pybind11's
-# templates), and the work runs in the library, at the build type's level.
-if(ASPERITY_SANITIZE)
-  target_compile_options(asperity_python PRIVATE -O1)
-endif()
 
 # The pure-Python part beside the extension.
 foreach(file __init__.py dask_batch.py)

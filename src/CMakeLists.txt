@@ -40,7 +40,9 @@ asperity_add_layer(roughness asperity_core)
 target_link_libraries(asperity_roughness PRIVATE meshoptimizer::meshoptimizer)
 # The shared window traversal's ball test has an AVX2 version behind runtime dispatch (a target
 # attribute, no FMA); no contraction either, so both versions give the same bits.
-set_source_files_properties(roughness/shared_window.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# Kept out of unity builds (CMAKE_UNITY_BUILD), where its own options would not apply.
+set_source_files_properties(roughness/shared_window.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off
+                                                                   SKIP_UNITY_BUILD_INCLUSION ON)
 asperity_add_layer(metrics asperity_roughness)
 asperity_add_layer(applications asperity_roughness)
 asperity_add_layer(codec asperity_roughness)

@@ -12,11 +12,9 @@ target_compile_definitions(
                          ASPERITY_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
                          ASPERITY_CLI="$<TARGET_FILE:asperity_cli>")
 asperity_set_warnings(asperity_tests)
-# Under the sanitizers the tests' own code is compiled at -O1, which halves its compile time
-# (the largest part of `make test`); the work they check runs in the library, at -O2.
-if(ASPERITY_SANITIZE)
-  target_compile_options(asperity_tests PRIVATE -O1)
-endif()
+# In a unity build (the ci preset) four test files per unit, so that both cores stay busy to
+# the end.
+set_target_properties(asperity_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 4)
 gtest_discover_tests(asperity_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # The layering rule of docs/design.md: no include points to a layer above its own.
 add_test(NAME Layers.NoUpwardInclude COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layers)

@@ -22,14 +22,6 @@ using detail::ClosedMesh;
 using detail::CodedConnectivity;
 using namespace shapes;
 
-// A face as its vertex triple rotated so that the smallest index comes first (orientation
-// kept), for comparing face sets up to reordering.
-std::array<int32_t, 3> canonical(int32_t a, int32_t b, int32_t c) {
-  if (b < a && b < c) return {b, c, a};
-  if (c < a && c < b) return {c, a, b};
-  return {a, b, c};
-}
-
 TriMesh torus(int around, int tube) {
   TriMesh m;
   m.V.resize(around * tube, 3);
@@ -100,14 +92,14 @@ RoundTrip round_trip(const TriMesh& mesh) {
   std::vector<std::array<int32_t, 3>> expected, got;
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
     const auto a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
-    if (a != b && b != c && a != c) expected.push_back(canonical(a, b, c));
+    if (a != b && b != c && a != c) expected.push_back(shapes::canonical_face(a, b, c));
   }
   auto src = [&](int32_t v) {
     return rt.closed.source[static_cast<size_t>(rt.coded.vertex_of[static_cast<size_t>(v)])];
   };
   for (Eigen::Index f = 0; f < rt.coded.faces.rows(); ++f)
-    got.push_back(
-        canonical(src(rt.coded.faces(f, 0)), src(rt.coded.faces(f, 1)), src(rt.coded.faces(f, 2))));
+    got.push_back(shapes::canonical_face(src(rt.coded.faces(f, 0)), src(rt.coded.faces(f, 1)),
+                                         src(rt.coded.faces(f, 2))));
   std::sort(expected.begin(), expected.end());
   std::sort(got.begin(), got.end());
   EXPECT_EQ(got, expected);

@@ -76,12 +76,6 @@ std::vector<uint8_t> read_bytes(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-std::array<int32_t, 3> canonical(int32_t a, int32_t b, int32_t c) {
-  if (b < a && b < c) return {b, c, a};
-  if (c < a && c < b) return {c, a, b};
-  return {a, b, c};
-}
-
 // For the test names ctest lists (the default prints the raw bytes, a pointer included).
 void PrintTo(const Golden& g, std::ostream* os) {
   *os << g.file;
@@ -129,9 +123,9 @@ TEST_P(CodecGolden, ReencodesByteForByteAndDecodesToTheInput) {
   auto src = [&](int32_t v) { return rep.source_vertex[static_cast<size_t>(v)]; };
   std::vector<std::array<int32_t, 3>> expected, got;
   for (Eigen::Index f = 0; f < input.F.rows(); ++f)
-    expected.push_back(canonical(input.F(f, 0), input.F(f, 1), input.F(f, 2)));
+    expected.push_back(shapes::canonical_face(input.F(f, 0), input.F(f, 1), input.F(f, 2)));
   for (Eigen::Index f = 0; f < out.F.rows(); ++f)
-    got.push_back(canonical(src(out.F(f, 0)), src(out.F(f, 1)), src(out.F(f, 2))));
+    got.push_back(shapes::canonical_face(src(out.F(f, 0)), src(out.F(f, 1)), src(out.F(f, 2))));
   std::sort(expected.begin(), expected.end());
   std::sort(got.begin(), got.end());
   EXPECT_EQ(got, expected) << g.file;

@@ -22,12 +22,6 @@ namespace {
 
 using namespace shapes;
 
-std::array<int32_t, 3> canonical(int32_t a, int32_t b, int32_t c) {
-  if (b < a && b < c) return {b, c, a};
-  if (c < a && c < b) return {c, a, b};
-  return {a, b, c};
-}
-
 // Decodes and checks: faces are the input's under the reported vertex map, and every
 // coordinate is within half the vertex's step of the input.
 TriMesh check_round_trip(const TriMesh& mesh, const CodecOptions& options) {
@@ -39,10 +33,10 @@ TriMesh check_round_trip(const TriMesh& mesh, const CodecOptions& options) {
   EXPECT_EQ(out.F.rows(), rep.faces);
   std::vector<std::array<int32_t, 3>> expected, got;
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    expected.push_back(canonical(mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)));
+    expected.push_back(shapes::canonical_face(mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)));
   auto src = [&](int32_t v) { return rep.source_vertex[static_cast<size_t>(v)]; };
   for (Eigen::Index f = 0; f < out.F.rows(); ++f)
-    got.push_back(canonical(src(out.F(f, 0)), src(out.F(f, 1)), src(out.F(f, 2))));
+    got.push_back(shapes::canonical_face(src(out.F(f, 0)), src(out.F(f, 1)), src(out.F(f, 2))));
   std::sort(expected.begin(), expected.end());
   std::sort(got.begin(), got.end());
   EXPECT_EQ(got, expected);

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -18,6 +19,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/io/output_files.h"
 #include "io/io_detail.h"
 
 namespace asperity {
@@ -969,6 +971,64 @@ TEST(IoAtomic, DirectoryAsOutputPath) {
   EXPECT_THROW(write_mesh(dir.file("out.ply"), ellipsoid_mesh()), IoError);
   EXPECT_THROW(write_text_file(dir.path().string(), "x"), IoError);
   EXPECT_EQ(dir.entries(), std::set<std::string>{"out.ply"});
+}
+
+TEST(IoReadFile, BytesAsWrittenAndErrors) {
+  TempDir dir;
+  const std::string bytes("a\0b\r\n\xff", 6);  // a NUL, CR LF and a high byte kept as they are
+  write_text_file(dir.file("x.bin"), bytes);
+  EXPECT_EQ(read_file(dir.file("x.bin")), bytes);
+  write_text_file(dir.file("empty"), "");
+  EXPECT_EQ(read_file(dir.file("empty")), "");
+  EXPECT_THROW(read_file(dir.file("missing")), IoError);
+  EXPECT_THROW(read_file(dir.path().string()), IoError);  // a folder
+}
+
+// The outputs of a run: nothing visible before commit(), all of them after; an output that is
+// an input or given twice is refused; without commit() no file is left.
+TEST(IoOutputFiles, CommitRenamesAllAndAbandonLeavesNothing) {
+  TempDir dir;
+  write_text_file(dir.file("in.off"), "input");
+  {
+    OutputFiles out({dir.file("in.off")});
+    const std::string a = out.add(dir.file("a.ply")), b = out.add(dir.file("b.json"));
+    EXPECT_EQ(out.add(std::optional<std::string>()), std::nullopt);
+    EXPECT_THROW(out.add(dir.file("in.off")), InvalidInput);
+    EXPECT_THROW(out.add(dir.file("a.ply")), InvalidInput);
+    EXPECT_THROW(out.add(dir.file("no/such/folder.ply")), InvalidInput);
+    write_text_file(a, "A");
+    write_text_file(b, "B");
+    EXPECT_EQ(dir.entries().count("a.ply"), 0u);
+    out.commit();
+  }
+  EXPECT_EQ(dir.entries(), (std::set<std::string>{"a.ply", "b.json", "in.off"}));
+  EXPECT_EQ(read_file(dir.file("a.ply")), "A");
+  {
+    OutputFiles out({});
+    write_text_file(out.add(dir.file("c.ply")), "C");
+  }  // no commit: a failed run
+  EXPECT_EQ(dir.entries(), (std::set<std::string>{"a.ply", "b.json", "in.off"}));
+}
+
+// An experiment's folder: created, removed again when the run fails and it is still empty,
+// kept once the run succeeded; a file in its place is refused.
+TEST(IoOutputDir, CreatedRemovedOnFailureKeptOnSuccess) {
+  TempDir dir;
+  { const OutputDir failed(dir.file("failed")); }
+  EXPECT_FALSE(fs::exists(dir.file("failed")));
+  {
+    OutputDir ok(dir.file("ok/deeper"));
+    EXPECT_TRUE(fs::is_directory(dir.file("ok/deeper")));
+    EXPECT_EQ(ok.file("report.md"), dir.file("ok/deeper/report.md"));
+    ok.keep();
+  }
+  EXPECT_TRUE(fs::is_directory(dir.file("ok/deeper")));
+  fs::create_directory(dir.file("existing"));
+  write_text_file(dir.file("existing/old.txt"), "x");
+  { const OutputDir existing(dir.file("existing")); }  // it was there: never removed
+  EXPECT_TRUE(fs::exists(dir.file("existing/old.txt")));
+  write_text_file(dir.file("file"), "x");
+  EXPECT_THROW(OutputDir(dir.file("file")), InvalidInput);
 }
 
 // ------------------------------------------------------------------------------------- CSV

@@ -89,6 +89,19 @@ TEST(MeshReport, BowtieVertexIsNonManifold) {
   EXPECT_EQ(r.components, 1);
 }
 
+TEST(RequireManifold, NamesTheCountsOrPasses) {
+  require_manifold(analyze(shapes::geodesic_sphere(3)), "sphere", "unused");
+  const TriMesh bowtie =
+      make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}}, {{0, 1, 2}, {0, 3, 4}});
+  try {
+    require_manifold(analyze(bowtie), "bowtie.off", "MSDM2 needs a manifold");
+    ADD_FAILURE() << "accepted a non-manifold vertex";
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "bowtie.off: non-manifold mesh (0 edges, 1 vertices); MSDM2 needs a manifold");
+  }
+}
+
 TEST(RequireValid, RefusesBadMeshes) {
   EXPECT_THROW(require_valid(TriMesh{}), InvalidInput);
   TriMesh nan = make({{0, 0, 0}, {1, 0, 0}, {0, std::nan(""), 0}}, {{0, 1, 2}});

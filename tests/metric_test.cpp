@@ -8,7 +8,7 @@
 namespace asperity {
 namespace {
 
-TriMesh bumpy_sphere() {
+TriMesh msdm_sphere() {
   TriMesh m = shapes::geodesic_sphere(24, 0.5);
   shapes::displace(
       m, 0.003, shapes::bump_field(0.06, 4),
@@ -18,14 +18,14 @@ TriMesh bumpy_sphere() {
 }
 
 TEST(Msdm, ZeroOnIdenticalMeshes) {
-  const TriMesh m = bumpy_sphere();
+  const TriMesh m = msdm_sphere();
   const MsdmResult r = compute_msdm(m, m);
   EXPECT_EQ(r.value, 0.0);
   EXPECT_EQ(r.local.cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(Msdm, GrowsWithNoiseAmplitude) {
-  const TriMesh m = bumpy_sphere();
+  const TriMesh m = msdm_sphere();
   double previous = 0;
   for (const double a : {0.0005, 0.001, 0.002, 0.004}) {
     TriMesh noisy = m;
@@ -41,7 +41,7 @@ TEST(Msdm, GrowsWithNoiseAmplitude) {
 // meshes are expressed in the reference's L units: swapping them changes only which box sets
 // L, identical here.
 TEST(Msdm, SymmetricAndSimilarityInvariant) {
-  const TriMesh m = bumpy_sphere();
+  const TriMesh m = msdm_sphere();
   TriMesh noisy = m;
   shapes::jitter(noisy, 0.001, 5);
   const double ab = compute_msdm(m, noisy).value;

@@ -2,6 +2,7 @@
 // Procedural meshes for the tests: every shape is generated, none is read from disk.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <functional>
 
@@ -44,5 +45,13 @@ TriMesh transformed(const TriMesh& mesh, const Eigen::Vector3d& axis, double ang
 
 /// Mean edge length of the mesh.
 double mean_edge(const TriMesh& mesh);
+
+/// A face as its vertex triple rotated so that the smallest index comes first (orientation
+/// kept): face lists compared up to the order of faces and of their first corner.
+inline std::array<int32_t, 3> canonical_face(int32_t a, int32_t b, int32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
 
 }  // namespace asperity::shapes

@@ -5,11 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstring>
+#include <memory>
+#include <thread>
 #include <vector>
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/stats.h"
+#include "asperity/core/timing.h"
 #include "asperity/core/visit_stamp.h"
 #include "core/union_find.h"
 #include "shapes.h"
@@ -127,6 +132,24 @@ TEST(Toolkit, UnionFindReset) {
   for (int32_t i = 0; i < 6; ++i) EXPECT_EQ(sets.find(i), i);
   sets.unite(5, 4);
   EXPECT_EQ(sets.find(5), 4);
+}
+
+// The measurements of a run's report, in their units: seconds of wall and CPU time, bytes.
+TEST(Timing, SecondsCpuAndPeakMemoryInTheirUnits) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  EXPECT_GE(seconds_since(t0), 0.03);
+  EXPECT_LT(seconds_since(t0), 30.0);
+  const double cpu0 = cpu_seconds();
+  volatile double x = 0;
+  for (int i = 0; i < 20000000 && cpu_seconds() - cpu0 < 0.02; ++i) x = x + std::sqrt(i);
+  EXPECT_GE(cpu_seconds() - cpu0, 0.02);  // rusage counts in microseconds: it moves
+  // 64 MiB touched: the peak resident size is at least that, in bytes (not kilobytes).
+  const size_t n = size_t{64} << 20;
+  const auto block = std::make_unique<char[]>(n);
+  std::memset(block.get(), 1, n);
+  EXPECT_GE(peak_rss_bytes(), static_cast<int64_t>(n));
+  EXPECT_EQ(block[n / 2], 1);
 }
 
 TEST(Stats, PearsonCorrelation) {

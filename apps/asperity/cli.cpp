@@ -6,8 +6,6 @@
 #include "asperity/experiments/report.h"
 #include "asperity/io/mesh_io.h"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -276,16 +274,6 @@ void write_json(const std::string& path, const Json& json) {
   write_text_file(path, json.str() + "\n");
 }
 
-int64_t peak_rss_bytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<int64_t>(usage.ru_maxrss) * 1024;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 }  // namespace asperity::cli
 
 namespace asperity::cli {
@@ -312,12 +300,6 @@ MeshReport check(const std::string& path, const TriMesh& mesh, bool quiet) {
     std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
                  report.warnings().c_str());
   return report;
-}
-
-void require_manifold(const std::string& path, const MeshReport& r, const std::string& why) {
-  if (r.non_manifold_edges || r.non_manifold_vertices)
-    throw InvalidInput(path + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
-                       " edges, " + std::to_string(r.non_manifold_vertices) + " vertices); " + why);
 }
 
 RadiusRule radius_rule(const Args& args) {
@@ -389,28 +371,6 @@ void warn_below_ring(const std::string& input, const Roughness& r, bool quiet) {
 
 void apply_threads(const Args& args) {
   set_thread_count(args.integer("--threads", 0, 1, 1024));
-}
-
-OutputDir::OutputDir(const std::string& path) : path_(path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(path_, ec) && !fs::is_directory(path_, ec))
-    throw UsageError("output '" + path + "' exists and is not a directory");
-  if (!fs::exists(path_, ec)) {
-    if (!fs::create_directories(path_, ec) || ec)
-      throw IoError("cannot create output directory '" + path + "': " + ec.message());
-    created_ = true;
-  }
-}
-
-OutputDir::~OutputDir() {
-  std::error_code ec;
-  if (created_ && !kept_ && std::filesystem::is_empty(path_, ec))
-    std::filesystem::remove(path_, ec);
-}
-
-std::string OutputDir::file(const std::string& name) const {
-  return (std::filesystem::path(path_) / name).string();
 }
 
 }  // namespace asperity::cli

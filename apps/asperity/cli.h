@@ -17,6 +17,8 @@
 
 #include "asperity/applications/segmentation.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/timing.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/io/json.h"
 #include "asperity/io/output_files.h"
 #include "asperity/roughness/curvature.h"
@@ -79,6 +81,8 @@ class Args {
   Args(int argc, char** argv, int first, const Options& accepted);
   const std::vector<std::string>& positional() const { return positional_; }
   bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+  /// The option `name` is on the command line (a flag, or an option with its value).
+  bool given(const std::string& name) const { return flag(name) || values_.count(name) > 0; }
   std::optional<std::string> value(const std::string& name) const;
   /// A number option: absent -> fallback; not a finite number or outside [lo, hi] -> error.
   double number(const std::string& name, double fallback, double lo, double hi) const;
@@ -172,9 +176,6 @@ Loaded load(const std::string& path, bool quiet);
 /// The checks and the warning of load() for a mesh read otherwise (with its fields).
 MeshReport check(const std::string& path, const TriMesh& mesh, bool quiet);
 
-/// Refuses a mesh with non-manifold edges or vertices (`why` ends the message).
-void require_manifold(const std::string& path, const MeshReport& report, const std::string& why);
-
 /// --radius-rule auto|fixed (the curvature command; no scale there).
 RadiusRule radius_rule(const Args& args);
 
@@ -208,28 +209,5 @@ void warn_below_ring(const std::string& input, const Roughness& r, bool quiet);
 
 /// --threads N (1-1024; absent: all cores).
 void apply_threads(const Args& args);
-
-inline std::span<const double> span_of(const Eigen::VectorXd& v) {
-  return {v.data(), static_cast<size_t>(v.size())};
-}
-int64_t peak_rss_bytes();
-double seconds_since(std::chrono::steady_clock::time_point t0);
-
-/// An experiment's output folder: created when missing and removed again (if still empty)
-/// when the run fails, so that a failed run leaves nothing. Declare it before the Outputs so
-/// that the temporary files are gone when it is destroyed; keep() once the run succeeded.
-class OutputDir {
- public:
-  explicit OutputDir(const std::string& path);
-  ~OutputDir();
-  OutputDir(const OutputDir&) = delete;
-  OutputDir& operator=(const OutputDir&) = delete;
-  std::string file(const std::string& name) const;
-  void keep() { kept_ = true; }
-
- private:
-  std::string path_;
-  bool created_ = false, kept_ = false;
-};
 
 }  // namespace asperity::cli

@@ -6,13 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <span>
-#include <sstream>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include "asperity/codec/codec.h"
@@ -27,7 +22,6 @@
 namespace asperity::cli {
 namespace {
 
-namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 Help compress_help() {
@@ -92,16 +86,6 @@ refused with a one-line error (exit code 2) and no output is written.
 
 // ---------------------------------------------------------------------------------------
 // Small helpers
-
-std::string read_binary(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw IoError("cannot read '" + path + "': is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot open '" + path + "'");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw IoError("cannot read '" + path + "'");
-  return data;
-}
 
 std::span<const uint8_t> as_bytes(const std::string& s) {
   return {reinterpret_cast<const uint8_t*>(s.data()), s.size()};
@@ -207,7 +191,7 @@ int run_decompress(int argc, char** argv) {
   const auto tmp_json = outputs.add(args.value("--json"));
 
   const auto t0 = Clock::now();
-  const std::string bytes = read_binary(input);
+  const std::string bytes = read_file(input);
   const double t_read = seconds_since(t0);
   const auto t1 = Clock::now();
   TriMesh mesh;

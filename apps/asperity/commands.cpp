@@ -29,8 +29,40 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-Help roughness_help() {
+// The options of the Lavoue 2009 method, which the rival estimators refuse.
+Options lavoue2009_options() {
   const RoughnessOptions d;
+  return Options{{"--scale", "E|auto|E1,E2,..",
+                  "scale eps, fraction of L; smoothing window eps, kav window 2 eps [default " +
+                      num(d.scale) +
+                      ", range (0, 0.25]]; auto: the smallest eps whose windows span the 1-ring "
+                      "of 95 % of the vertices (asperity info prints it); a comma list: one map "
+                      "per scale in the same files (fields roughness_E, kmax_E, ...; columns "
+                      "roughness_E, kmax_E, kav_E, kav_smoothed_E; `quality` and the colours "
+                      "follow the first scale)"}} +
+         opt::radius_rule() +
+         Options{{"--smoothing", "VARIANT",
+                  "robust: edge points weighted by curve length, full 3-D step; literal: eqs. "
+                  "4-5 of the paper as written; feature: robust estimation on each edge "
+                  "point's tangent plane (Jones et al. 2003), keeps sharp edges but also much "
+                  "real roughness (docs/algorithms.md §3.4b) [default robust]"},
+                 {"--iterations", "N",
+                  "Taubin (lambda, mu) iterations [default " + num(d.smoothing.iterations) +
+                      ", range 0-1000]"},
+                 {"--path", "exact|proxy",
+                  "exact: the definition at every vertex [default]; proxy: for meshes much "
+                  "finer than eps, kav and the smoothing on a simplified proxy with edges of " +
+                      num(d.proxy.edge) +
+                      " eps, interpolated to every vertex (faster, approximate: "
+                      "docs/algorithms.md §8); runs exact when the mesh is less than " +
+                      num(d.proxy.min_reduction) + "x finer than the proxy (the JSON's \"path\")"},
+                 {"--proxy-edge", "X",
+                  "proxy edge length, fraction of eps [default " + num(d.proxy.edge) + ", 0.1-1]"},
+                 {"--fix-boundary", "", "keep boundary vertices in place while smoothing [off]"},
+                 {"--all-fields", "", "also write kmax, kav, kmax_smoothed, kav_smoothed"}};
+}
+
+Help roughness_help() {
   return {
       "asperity roughness INPUT -o OUT.ply [options]",
       R"(Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L, or one
@@ -39,46 +71,17 @@ properties `roughness` and `quality` (the same values; MeshLab colours by qualit
 uchar red/green/blue (viridis, clamped to the 1st-99th percentiles).
 )",
       {{"options",
-        Options{opt::output("FILE", "output PLY (required)"),
-                {"--method", "NAME",
-                 "lavoue2009, gl (Karni-Gotsman Laplacian), m1 (Corsini dihedral variance), m2 "
-                 "(Corsini multi-scale distance variance), curvature-variance (Lavoue 2006 MSDM "
-                 "sigma), fmpd (Wang et al. 2012) [default lavoue2009]; the options from --scale "
-                 "to --all-fields apply to lavoue2009 only"},
-                {"--scale", "E|auto|E1,E2,..",
-                 "scale eps, fraction of L; smoothing window eps, kav window 2 eps [default " +
-                     num(d.scale) +
-                     ", range (0, 0.25]]; auto: the smallest eps whose windows span the 1-ring "
-                     "of 95 % of the vertices (asperity info prints it); a comma list: one map "
-                     "per scale in the same files (fields roughness_E, kmax_E, ...; columns "
-                     "roughness_E, kmax_E, kav_E, kav_smoothed_E; `quality` and the colours "
-                     "follow the first scale)"}} +
-            opt::radius_rule() +
-            Options{
-                {"--smoothing", "VARIANT",
-                 "robust: edge points weighted by curve length, full 3-D step; literal: eqs. "
-                 "4-5 of the paper as written; feature: robust estimation on each edge "
-                 "point's tangent plane (Jones et al. 2003), keeps sharp edges but also much "
-                 "real roughness (docs/algorithms.md §3.4b) [default robust]"},
-                {"--iterations", "N",
-                 "Taubin (lambda, mu) iterations [default " + num(d.smoothing.iterations) +
-                     ", range 0-1000]"},
-                {"--path", "exact|proxy",
-                 "exact: the definition at every vertex [default]; proxy: for meshes much "
-                 "finer than eps, kav and the smoothing on a simplified proxy with edges of " +
-                     num(d.proxy.edge) +
-                     " eps, interpolated to every vertex (faster, approximate: "
-                     "docs/algorithms.md §8); runs exact when the mesh is less than " +
-                     num(d.proxy.min_reduction) + "x finer than the proxy (the JSON's \"path\")"},
-                {"--proxy-edge", "X",
-                 "proxy edge length, fraction of eps [default " + num(d.proxy.edge) + ", 0.1-1]"},
-                {"--fix-boundary", "", "keep boundary vertices in place while smoothing [off]"},
-                {"--all-fields", "", "also write kmax, kav, kmax_smoothed, kav_smoothed"},
-                opt::csv("CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods: "
-                         "vertex,roughness)"),
-                opt::json("JSON summary (method, statistics, smoothing fold-over, timings)"),
-                opt::threads("threads [default: all cores]; results do not depend on it"),
-                opt::quiet()}}}};
+        {opt::output("FILE", "output PLY (required)"),
+         {"--method", "NAME",
+          "lavoue2009, gl (Karni-Gotsman Laplacian), m1 (Corsini dihedral variance), m2 "
+          "(Corsini multi-scale distance variance), curvature-variance (Lavoue 2006 MSDM "
+          "sigma), fmpd (Wang et al. 2012) [default lavoue2009]"},
+         opt::csv("CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods: "
+                  "vertex,roughness)"),
+         opt::json("JSON summary (method, statistics, smoothing fold-over, timings)"),
+         opt::threads("threads [default: all cores]; results do not depend on it"),
+         opt::quiet()}},
+       {"lavoue2009 options", lavoue2009_options()}}};
 }
 
 Help curvature_help() {
@@ -185,13 +188,8 @@ int run_rival_roughness(const Args& args, RoughnessMethod method, Clock::time_po
   const std::string input = args.input();
   const bool quiet = args.flag("--quiet");
   // Options of the Lavoue 2009 pipeline would be silently ignored: refuse them.
-  for (const char* only : {"--scale", "--curvature-radius", "--radius-rule", "--smoothing",
-                           "--iterations", "--path", "--proxy-edge"})
-    if (args.value(only))
-      throw UsageError(std::string(only) + " applies only to --method lavoue2009");
-  for (const char* only : {"--fix-boundary", "--all-fields"})
-    if (args.flag(only))
-      throw UsageError(std::string(only) + " applies only to --method lavoue2009");
+  for (const Option& only : lavoue2009_options())
+    if (args.given(only.name)) throw UsageError(only.name + " applies only to --method lavoue2009");
   apply_threads(args);
   const std::string name(method_name(method));
 
@@ -404,8 +402,8 @@ int run_compare(int argc, char** argv) {
   const auto tmp_map = outputs.add(map);
 
   const Loaded ref = load(ref_path, quiet), test = load(test_path, quiet);
-  require_manifold(ref_path, ref.report, "distances need a manifold surface");
-  require_manifold(test_path, test.report, "distances need a manifold surface");
+  require_manifold(ref.report, ref_path, "distances need a manifold surface");
+  require_manifold(test.report, test_path, "distances need a manifold surface");
   const auto t0 = Clock::now();
   const Comparison c = compare_meshes(ref.mesh, test.mesh, o, &ref.report, &test.report);
   const double t_metric = seconds_since(t0);

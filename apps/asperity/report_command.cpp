@@ -5,8 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -53,13 +51,6 @@ field.
             Options{opt::threads(), opt::quiet("no summary or warnings on stderr")}}}};
 }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 struct Input {
   std::string path;
   TriMesh mesh;
@@ -74,9 +65,7 @@ int run_report(int argc, char** argv) {
   if (help_asked(argc, argv, 2, help)) return 0;
   const Args args(argc, argv, 2, help.all());
   if (args.positional().empty()) throw UsageError("report: no INPUT given");
-  const std::string out = args.output("OUT.html");
-  if (out.size() < 5 || out.substr(out.size() - 5) != ".html")
-    throw UsageError("output '" + out + "' must end in .html");
+  const std::string out = args.output("OUT.html", ".html");
   if (!report_viewer_available())
     throw UsageError(
         "this asperity was built without the report viewer: node and npm were not found when "
@@ -101,16 +90,12 @@ int run_report(int argc, char** argv) {
   std::string names;
   for (const std::string& path : args.positional()) {
     MeshWithFields in = read_mesh_with_fields(path);
-    require_valid(in.mesh);
-    const MeshReport report = analyze(in.mesh);
-    if (!quiet && !report.clean())
-      std::fprintf(stderr, "asperity: warning: %s: %s (handled as documented)\n", path.c_str(),
-                   report.warnings().c_str());
+    check(path, in.mesh, quiet);
     Input one{path, std::move(in.mesh), report_fields(std::move(in.fields)), {}};
     if (!one.fields.empty()) {
       // A map written by asperity: its run's JSON, when it lies beside it.
       const fs::path json = fs::path(path).replace_extension(".json");
-      if (fs::is_regular_file(json)) one.details = read_text(json);
+      if (fs::is_regular_file(json)) one.details = read_file(json.string());
     } else {
       const std::vector<Roughness> maps = compute_roughness(one.mesh, rough.options, scales);
       const bool several = maps.size() > 1;

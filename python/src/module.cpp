@@ -18,6 +18,7 @@
 #include "asperity/core/mesh.h"
 #include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/experiments/batch.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/image.h"
@@ -117,7 +118,7 @@ py::tuple mesh_tuple(TriMesh&& m) {
 
 // The CLI's JSON "roughness" object (core/stats.h summarize) as a dict, in the same order.
 py::dict stats_of(const Eigen::VectorXd& v) {
-  const Summary s = summarize({v.data(), static_cast<size_t>(v.size())});
+  const Summary s = summarize(span_of(v));
   py::dict d;
   if (s.count == 0) return d;
   d["min"] = s.min;

@@ -10,6 +10,8 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/timing.h"
+#include "asperity/core/toolkit.h"
 #include "core/parallel.h"
 #include "core/random.h"
 
@@ -62,12 +64,8 @@ SpectralBasis::SpectralBasis(const TriMesh& mesh, const Segmentation& seg,
     throw InvalidInput("SpectralBasis: segmentation has " +
                        std::to_string(seg.vertex_region.size()) + " vertex labels, mesh has " +
                        std::to_string(nv) + " vertices");
-  const MeshReport report = given_report ? *given_report : analyze(mesh);
-  if (report.non_manifold_edges || report.non_manifold_vertices)
-    throw InvalidInput("SpectralBasis: non-manifold mesh (" +
-                       std::to_string(report.non_manifold_edges) + " edges, " +
-                       std::to_string(report.non_manifold_vertices) +
-                       " vertices); the spectral watermark needs a manifold");
+  require_manifold(given_report ? *given_report : analyze(mesh), "SpectralBasis",
+                   "the spectral watermark needs a manifold");
   const int32_t nr = seg.regions();
   vertices_.assign(static_cast<size_t>(nr), {});
   for (Eigen::Index v = 0; v < nv; ++v) {
@@ -198,17 +196,13 @@ WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOpti
                                         const SegmentationOptions& segmentation,
                                         const MeshReport* report) {
   using Clock = std::chrono::steady_clock;
-  const auto seconds_since = [](Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-  };
   WatermarkAnalysis a;
   auto t = Clock::now();
   a.roughness = compute_roughness(mesh, roughness);
   a.seconds_roughness = seconds_since(t);
   t = Clock::now();
   const Eigen::VectorXd& r = a.roughness.roughness;
-  a.segmentation =
-      segment_by_roughness(mesh, {r.data(), static_cast<size_t>(r.size())}, segmentation);
+  a.segmentation = segment_by_roughness(mesh, span_of(r), segmentation);
   a.seconds_segmentation = seconds_since(t);
   t = Clock::now();
   a.basis = std::make_unique<SpectralBasis>(mesh, a.segmentation, report);

@@ -13,6 +13,7 @@
 #include "asperity/codec/codec.h"
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/classes.h"
 #include "asperity/roughness/roughness.h"
@@ -247,9 +248,8 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     ro.scale = options.scale;
     ro.threads = options.threads;  // the loops take it; the process setting is not touched
     const Roughness r = compute_roughness(mesh, ro);
-    level = levels_for(mesh, {r.roughness.data(), static_cast<size_t>(r.roughness.size())}, options,
-                       table.size());
-    rep.seconds_roughness = std::chrono::duration<double>(clock::now() - tr).count();
+    level = levels_for(mesh, span_of(r.roughness), options, table.size());
+    rep.seconds_roughness = seconds_since(tr);
   }
 
   const detail::ClosedMesh closed = detail::close_mesh(mesh.F, mesh.V.rows());
@@ -344,7 +344,7 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     rep.max_error = std::max(rep.max_error, std::sqrt(d2) / grid.L);
   }
   if (nv > 0) rep.rms_error = std::sqrt(sum_sq / nv) / grid.L;
-  rep.seconds_encode = std::chrono::duration<double>(clock::now() - t0).count();
+  rep.seconds_encode = seconds_since(t0);
   return std::move(w.out);
 }
 

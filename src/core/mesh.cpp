@@ -79,6 +79,12 @@ void require_valid(const TriMesh& mesh) {
   }
 }
 
+void require_manifold(const MeshReport& r, const std::string& what, const std::string& why) {
+  if (r.non_manifold_edges || r.non_manifold_vertices)
+    throw InvalidInput(what + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
+                       " edges, " + std::to_string(r.non_manifold_vertices) + " vertices); " + why);
+}
+
 MeshReport analyze(const TriMesh& mesh) {
   MeshReport r;
   const auto nv = static_cast<int32_t>(mesh.V.rows());

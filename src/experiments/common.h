@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/experiments/report.h"
 #include "asperity/metrics/estimators.h"
@@ -16,14 +17,6 @@ namespace asperity::experiments {
 
 inline void progress(const ExperimentHooks& hooks, const std::string& stage, double fraction) {
   if (hooks.progress) hooks.progress(stage, fraction);
-}
-
-inline std::span<const double> span_of(const Eigen::VectorXd& v) {
-  return {v.data(), static_cast<size_t>(v.size())};
-}
-
-inline double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // The fields every per-mesh result starts with: path, name, vertex and face counts, L.
@@ -52,14 +45,6 @@ inline Eigen::VectorXd estimate(const TriMesh& mesh, RoughnessMethod method,
     info->windows_below_ring = r.windows_below_ring;
   }
   return std::move(r.roughness);
-}
-
-// Refuses a mesh with non-manifold edges or vertices (`why` ends the message).
-inline void require_manifold(const ExperimentInput& in, const std::string& why) {
-  const MeshReport& r = in.report;
-  if (r.non_manifold_edges || r.non_manifold_vertices)
-    throw InvalidInput(in.path + ": non-manifold mesh (" + std::to_string(r.non_manifold_edges) +
-                       " edges, " + std::to_string(r.non_manifold_vertices) + " vertices); " + why);
 }
 
 // The mesh without its unreferenced vertices (same faces, same vertex order

@@ -51,7 +51,7 @@ MaskingResult run_masking_experiment(const std::vector<ExperimentInput>& inputs,
   const double n_steps = static_cast<double>(inputs.size() * (1 + 2 * levels.size()));
   double step = 0;
   for (const ExperimentInput& in : inputs) {
-    require_manifold(in, "the masking metrics need a manifold surface");
+    require_manifold(in.report, in.path, "the masking metrics need a manifold surface");
     MaskingMesh out = describe<MaskingMesh>(in);
     const double L = out.bbox_side;
     progress(hooks, "masking: roughness of " + in.name, step++ / n_steps);

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "asperity/core/stats.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/experiments/report.h"
 
 namespace asperity::experiments {
@@ -22,7 +23,7 @@ Json to_json(const Roughness& r, const RoughnessOptions& o, double bbox_side) {
       .add("radius_rule", radius_rule_label(o.radius_rule))
       .add("mean_edge", r.mean_edge)
       .add("smoothing_variant", smoothing_variant_label(o.smoothing.variant))
-      .add("roughness", to_json(summarize({x.data(), static_cast<size_t>(x.size())})))
+      .add("roughness", to_json(summarize(span_of(x))))
       .add("smoothing", Json()
                             .add("flipped_faces_fraction", r.flipped_faces_fraction)
                             .add("max_displacement", r.max_displacement));

@@ -1,16 +1,9 @@
 #include "asperity/experiments/roughness_maps.h"
+#include "asperity/core/toolkit.h"
 
 #include <cstdio>
 
 namespace asperity::experiments {
-namespace {
-
-std::span<const double> view(const Eigen::VectorXd& v) {
-  return {v.data(), static_cast<size_t>(v.size())};
-}
-
-}  // namespace
-
 std::string scale_suffix(double scale) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "_%g", scale);
@@ -24,14 +17,14 @@ std::string map_suffix(std::span<const Roughness> maps, size_t k) {
 std::vector<ScalarField> roughness_fields(std::span<const Roughness> maps, bool all_fields) {
   std::vector<ScalarField> fields;
   for (size_t k = 0; k < maps.size(); ++k)
-    fields.push_back({"roughness" + map_suffix(maps, k), view(maps[k].roughness)});
-  fields.push_back({"quality", view(maps[0].roughness)});
+    fields.push_back({"roughness" + map_suffix(maps, k), span_of(maps[k].roughness)});
+  fields.push_back({"quality", span_of(maps[0].roughness)});
   for (size_t k = 0; all_fields && k < maps.size(); ++k) {
     const std::string s = map_suffix(maps, k);
-    fields.push_back({"kmax" + s, view(maps[k].k_max)});
-    fields.push_back({"kav" + s, view(maps[k].kav)});
-    fields.push_back({"kmax_smoothed" + s, view(maps[k].k_max_smoothed)});
-    fields.push_back({"kav_smoothed" + s, view(maps[k].kav_smoothed)});
+    fields.push_back({"kmax" + s, span_of(maps[k].k_max)});
+    fields.push_back({"kav" + s, span_of(maps[k].kav)});
+    fields.push_back({"kmax_smoothed" + s, span_of(maps[k].k_max_smoothed)});
+    fields.push_back({"kav_smoothed" + s, span_of(maps[k].kav_smoothed)});
   }
   return fields;
 }
@@ -47,10 +40,10 @@ std::vector<ScalarField> roughness_columns(std::span<const Roughness> maps) {
   std::vector<ScalarField> columns;
   for (size_t k = 0; k < maps.size(); ++k) {
     const std::string s = map_suffix(maps, k);
-    columns.push_back({"roughness" + s, view(maps[k].roughness)});
-    columns.push_back({"kmax" + s, view(maps[k].k_max)});
-    columns.push_back({"kav" + s, view(maps[k].kav)});
-    columns.push_back({"kav_smoothed" + s, view(maps[k].kav_smoothed)});
+    columns.push_back({"roughness" + s, span_of(maps[k].roughness)});
+    columns.push_back({"kmax" + s, span_of(maps[k].k_max)});
+    columns.push_back({"kav" + s, span_of(maps[k].kav)});
+    columns.push_back({"kav_smoothed" + s, span_of(maps[k].kav_smoothed)});
   }
   return columns;
 }

@@ -82,7 +82,7 @@ WatermarkExperimentResult run_watermark_experiment(const std::vector<ExperimentI
   const double n_steps = static_cast<double>(inputs.size() * (1 + n_schemes));
   double step = 0;
   for (const ExperimentInput& in : inputs) {
-    require_manifold(in, "the spectral watermark needs a manifold surface");
+    require_manifold(in.report, in.path, "the spectral watermark needs a manifold surface");
     const TriMesh& mesh = in.mesh;
     WatermarkMesh out = describe<WatermarkMesh>(in);
     const double L = out.bbox_side;

@@ -61,4 +61,24 @@ OutputFiles::~OutputFiles() {
   }
 }
 
+OutputDir::OutputDir(const std::string& path) : path_(path) {
+  std::error_code ec;
+  if (fs::exists(path_, ec) && !fs::is_directory(path_, ec))
+    throw InvalidInput("output '" + path + "' exists and is not a directory");
+  if (!fs::exists(path_, ec)) {
+    if (!fs::create_directories(path_, ec) || ec)
+      throw IoError("cannot create output directory '" + path + "': " + ec.message());
+    created_ = true;
+  }
+}
+
+OutputDir::~OutputDir() {
+  std::error_code ec;
+  if (created_ && !kept_ && fs::is_empty(path_, ec)) fs::remove(path_, ec);
+}
+
+std::string OutputDir::file(const std::string& name) const {
+  return (fs::path(path_) / name).string();
+}
+
 }  // namespace asperity

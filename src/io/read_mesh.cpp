@@ -85,6 +85,10 @@ TriMesh read_mesh(const std::string& path) {
   throw FormatError(path + kUnknownFormat);
 }
 
+std::string read_file(const std::string& path) {
+  return std::string(detail::FileData::read(path).view());
+}
+
 MeshWithFields read_mesh_with_fields(const std::string& path) {
   MeshWithFields out;
   const detail::FileData data = detail::FileData::read(path);

@@ -253,11 +253,8 @@ Directed directed_msdm2(const Side& sa, const Side& sb, const std::vector<ScaleF
 
 void require_manifold(const TriMesh& m, const MeshReport* report, const char* which) {
   require_valid(m);
-  const MeshReport r = report ? *report : analyze(m);
-  if (r.non_manifold_edges || r.non_manifold_vertices)
-    throw InvalidInput(std::string("msdm2: the ") + which + " mesh is non-manifold (" +
-                       std::to_string(r.non_manifold_edges) + " edges, " +
-                       std::to_string(r.non_manifold_vertices) + " vertices)");
+  asperity::require_manifold(report ? *report : analyze(m), std::string("msdm2: the ") + which,
+                             "the closest-point matching needs a manifold");
 }
 
 // Curvature fields of every scale for both directions. Each direction takes its radii from

@@ -27,6 +27,8 @@
 #include <utility>
 #include <vector>
 
+#include "asperity/core/timing.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/roughness/smoothing.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
@@ -36,9 +38,6 @@ namespace asperity::detail {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 bool proper(const Triangles& F, Eigen::Index f) {
   return F(f, 0) != F(f, 1) && F(f, 1) != F(f, 2) && F(f, 0) != F(f, 2);
@@ -229,7 +228,7 @@ bool proxy_roughness(TriMesh& unit, const Adjacency& adjacency, const CurvatureO
   // kav on the original mesh, exact, at the proxy's vertices.
   t0 = Clock::now();
   report("windows", 0.4);
-  const std::span<const double> kmax(r.k_max.data(), static_cast<size_t>(r.k_max.size()));
+  const std::span<const double> kmax = span_of(r.k_max);
   const std::vector<double> kav = means_at(unit.V, adjacency, kmax, proxy.vertex, 2 * eps, threads);
   r.timings.windows += seconds_since(t0);
 
@@ -345,10 +344,7 @@ bool proxy_roughness(TriMesh& unit, const Adjacency& adjacency, const CurvatureO
     t0 = Clock::now();
     report("windows (smoothed)", 0.8);
     const std::vector<double> kav_s =
-        means_at(unit.V, adjacency,
-                 std::span<const double>(r.k_max_smoothed.data(),
-                                         static_cast<size_t>(r.k_max_smoothed.size())),
-                 proxy.vertex, 2 * eps, threads);
+        means_at(unit.V, adjacency, span_of(r.k_max_smoothed), proxy.vertex, 2 * eps, threads);
     unit.V.swap(fine);
     r.timings.windows += seconds_since(t0);
     t0 = Clock::now();
@@ -364,9 +360,7 @@ bool proxy_roughness(TriMesh& unit, const Adjacency& adjacency, const CurvatureO
     t0 = Clock::now();
     report("windows (smoothed)", 0.8);
     const Eigen::VectorXd kav_s =
-        window_means(smoothed_mesh.V, padj,
-                     std::span<const double>(kmax_s.data(), static_cast<size_t>(kmax_s.size())),
-                     2 * eps, threads, o.shared_windows);
+        window_means(smoothed_mesh.V, padj, span_of(kmax_s), 2 * eps, threads, o.shared_windows);
     r.timings.windows += seconds_since(t0);
     t0 = Clock::now();
     interpolate([&](int32_t c) { return kav_s[c]; }, r.kav_smoothed);

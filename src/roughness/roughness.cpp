@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
@@ -21,15 +22,12 @@ namespace asperity {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // kav(v): mean of k_max over W_r(v) built on positions P (eq. 3 with eq. 2 edge values).
 Eigen::VectorXd window_average(const Positions& P, const Adjacency& adj,
                                const Eigen::VectorXd& kmax, double r, detail::Threads threads,
                                bool shared) {
-  const std::span<const double> values(kmax.data(), static_cast<size_t>(kmax.size()));
+  const std::span<const double> values = span_of(kmax);
   return detail::window_means(P, adj, values, r, threads, shared);
 }
 

@@ -85,4 +85,8 @@ struct MeshReport {
 /// Computes the report. Requires indices in range (see require_valid).
 MeshReport analyze(const TriMesh& mesh);
 
+/// Refuses a mesh whose report counts non-manifold edges or vertices, for the computations
+/// that need a manifold: InvalidInput "WHAT: non-manifold mesh (E edges, V vertices); WHY".
+void require_manifold(const MeshReport& report, const std::string& what, const std::string& why);
+
 }  // namespace asperity

@@ -1,7 +1,7 @@
 #pragma once
 /// \file toolkit.h
 /// \brief Small mesh helpers every layer uses, each written once: unit-box normalisation,
-/// mean edge lengths, referenced-vertex masks and the umbrella smoothing step.
+/// mean edge lengths, a field as a span, referenced-vertex masks and the umbrella smoothing step.
 
 #include <cstdint>
 #include <span>
@@ -11,6 +11,11 @@
 #include "asperity/core/mesh.h"
 
 namespace asperity {
+
+/// A per-vertex field as the span the statistics, writers and colour maps take.
+inline std::span<const double> span_of(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<size_t>(v.size())};
+}
 
 /// Vertex v of P as a column vector.
 inline Eigen::Vector3d position(const Positions& P, int32_t v) {

@@ -84,6 +84,10 @@ void write_ply(const std::string& path, const TriMesh& mesh, std::span<const Sca
 /// \throws IoError, InvalidInput (sizes differ, a value that is inf or NaN).
 void write_csv(const std::string& path, std::span<const ScalarField> fields);
 
+/// The bytes of the file at `path` (an .asp stream, a JSON report). \throws IoError (missing,
+/// a folder, unreadable).
+std::string read_file(const std::string& path);
+
 /// Writes `text` to `path` atomically (JSON reports and the like). \throws IoError.
 void write_text_file(const std::string& path, const std::string& text);
 

@@ -2,7 +2,8 @@
 /// \file output_files.h
 /// \brief Output files written together: each to a temporary name beside its target, all
 /// renamed into place by one commit(), so that a run that fails half-way leaves none of them
-/// (the CLI's transaction over the outputs of a command, and each mesh of run_batch).
+/// (the CLI's transaction over the outputs of a command, and each mesh of run_batch), and
+/// the folder of a run that writes many.
 
 #include <optional>
 #include <string>
@@ -33,6 +34,26 @@ class OutputFiles {
   std::vector<std::string> inputs_;
   std::vector<std::pair<std::string, std::string>> files_;  // (temporary, final)
   bool committed_ = false;
+};
+
+/// The output folder of a run that writes many files (the experiments): created when missing
+/// and removed again, if still empty, when the run fails, so that a failed run leaves
+/// nothing. Declare it before the OutputFiles of its files, so that their temporary files
+/// are gone when it is destroyed, and keep() it once they are committed.
+class OutputDir {
+ public:
+  /// \throws InvalidInput when `path` exists and is not a folder, IoError when it cannot be
+  /// created.
+  explicit OutputDir(const std::string& path);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+  std::string file(const std::string& name) const;  ///< "PATH/NAME"
+  void keep() { kept_ = true; }
+
+ private:
+  std::string path_;
+  bool created_ = false, kept_ = false;
 };
 
 }  // namespace asperity
