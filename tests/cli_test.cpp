@@ -188,6 +188,17 @@ TEST_F(Cli, RoughnessAtSeveralScalesEqualsSingleRuns) {
           path("m.csv") + " --json " + path("m.json") + " --all-fields --quiet");
   ASSERT_EQ(r.code, 0) << r.out;
   const MeshWithFields several = read_mesh_with_fields(path("m.ply"));
+  for (const VertexField& f : several.fields) {  // every map names its unit in the header
+    if (f.name != "red" && f.name != "green" && f.name != "blue") {
+      EXPECT_EQ(f.unit, "1/L") << f.name;
+    }
+  }
+  ASSERT_EQ(run("curvature " + path("sphere.off") + " -o " + path("k.ply") + " --quiet").code, 0);
+  for (const VertexField& f : read_mesh_with_fields(path("k.ply")).fields) {
+    if (f.name == "kmax" || f.name == "kmin") {
+      EXPECT_EQ(f.unit, "1/input unit") << f.name;
+    }
+  }
   for (const char* scale : {"0.1", "0.2"}) {
     ASSERT_EQ(run("roughness " + path("sphere.off") + " -o " + path("one.ply") + " --scale " +
                   scale + " --all-fields --quiet")

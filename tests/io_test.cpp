@@ -359,6 +359,29 @@ TEST(IoPrecision, FieldsNeverWriteNonFinite) {
   EXPECT_EQ(back.fields[0].values, huge);
 }
 
+// A field's unit is a header comment that other readers skip and read_mesh_with_fields
+// reads back; a unit that would break the header is refused.
+TEST_F(IoRoundTrip, FieldUnitsAreHeaderComments) {
+  std::vector<double> values(static_cast<size_t>(mesh_.V.rows()), 0.25);
+  const ScalarField fields[] = {
+      {"roughness", values, "1/L"}, {"region", values}, {"speed", values, "mm per s"}};
+  write_ply(dir_.file("u.ply"), mesh_, fields);
+  const std::string bytes = read_bytes(dir_.file("u.ply"));
+  EXPECT_NE(bytes.find("\ncomment unit roughness 1/L\ncomment unit speed mm per s\nelement"),
+            std::string::npos);
+  const MeshWithFields back = read_mesh_with_fields(dir_.file("u.ply"));
+  ASSERT_EQ(back.fields.size(), 3u);
+  EXPECT_EQ(back.fields[0].unit, "1/L");
+  EXPECT_EQ(back.fields[1].unit, "");
+  EXPECT_EQ(back.fields[2].unit, "mm per s");
+  EXPECT_EQ(back.fields[2].values, values);
+  EXPECT_EQ(read_mesh(dir_.file("u.ply")).V, mesh_.V);
+  for (const char* bad : {"1/L\nelement vertex 1", " 1/L", "\xc2\xb5m"}) {
+    const ScalarField one[] = {{"r", values, bad}};
+    EXPECT_THROW(write_ply(dir_.file("bad.ply"), mesh_, one), InvalidInput) << bad;
+  }
+}
+
 TEST_F(IoRoundTrip, WritersRefuseBadInput) {
   std::vector<double> short_values(3, 1.0);
   const ScalarField bad_size[] = {{"r", short_values}};

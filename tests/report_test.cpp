@@ -124,6 +124,15 @@ TEST(Report, FieldsOfAPlyAreItsMaps) {
   for (const char* none :
        {"roughness", "kav_smoothed", "roughness_0", "roughness_-1", "_0.1", "roughness_0.02x"})
     EXPECT_TRUE(std::isnan(field_scale(none))) << none;
+  // kmax is in 1/L or in inverse input units depending on the command: only the file says.
+  EXPECT_EQ(field_unit("kmax"), "");
+  std::vector<VertexField> named = {
+      {"kmax", {1.0}, "1/input unit"}, {"kmin", {1.0}}, {"roughness", {1.0}, "1/L"}};
+  const std::vector<ReportField> units = report_fields(std::move(named));
+  ASSERT_EQ(units.size(), 3u);
+  EXPECT_EQ(units[0].unit, "1/input unit");
+  EXPECT_EQ(units[1].unit, "");
+  EXPECT_EQ(units[2].unit, "1/L");
   std::vector<VertexField> props = {{"roughness_0.01", {0.5, 1.5}}};
   const std::vector<ReportField> f = report_fields(std::move(props));
   ASSERT_EQ(f.size(), 1u);

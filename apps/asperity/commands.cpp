@@ -326,8 +326,10 @@ int run_curvature(int argc, char** argv) {
   const Loaded in = load(input, quiet);
   const Adjacency adj = build_adjacency(in.mesh);
   const Curvature c = compute_curvature(in.mesh, adj, opt);
-  const std::vector<ScalarField> fields = {
-      {"kmin", span_of(c.k_min)}, {"kmax", span_of(c.k_max)}, {"quality", span_of(c.k_max)}};
+  const char* unit = "1/input unit";  // a sphere of radius r: 1/r
+  const std::vector<ScalarField> fields = {{"kmin", span_of(c.k_min), unit},
+                                           {"kmax", span_of(c.k_max), unit},
+                                           {"quality", span_of(c.k_max), unit}};
   write_ply(tmp_ply, in.mesh, fields, colorize(span_of(c.k_max)));
   if (tmp_csv) write_csv(*tmp_csv, std::span(fields).first(2));
   outputs.commit();
@@ -408,8 +410,11 @@ int run_compare(int argc, char** argv) {
   const Comparison c = compare_meshes(ref.mesh, test.mesh, o, &ref.report, &test.report);
   const double t_metric = seconds_since(t0);
   if (tmp_map) {
-    const std::vector<ScalarField> fields = {{"distortion", span_of(c.local)},
-                                             {"quality", span_of(c.local)}};
+    // MSDM and MSDM2 are unitless; the distances are in L.
+    const std::string unit =
+        o.metric == MeshMetric::Rms || o.metric == MeshMetric::Hausdorff ? "L" : "";
+    const std::vector<ScalarField> fields = {{"distortion", span_of(c.local), unit},
+                                             {"quality", span_of(c.local), unit}};
     write_ply(*tmp_map, test.mesh, fields, colorize(span_of(c.local)));
   }
   if (tmp_json) {

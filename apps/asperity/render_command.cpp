@@ -108,9 +108,9 @@ void parse_range(const std::string& text, RenderOptions& o) {
   o.range_high = *hi;
 }
 
-const std::vector<double>* find_field(const MeshWithFields& in, const std::string& name) {
+const VertexField* find_field(const MeshWithFields& in, const std::string& name) {
   for (const VertexField& f : in.fields)
-    if (f.name == name) return &f.values;
+    if (f.name == name) return &f;
   return nullptr;
 }
 
@@ -147,8 +147,9 @@ int run_render(int argc, char** argv) {
   std::vector<double> values;
   std::optional<double> scale;
   if (args.value("--scale")) scale = rough.scale;
-  if (const std::vector<double>* field = find_field(in, ro.field)) {
-    values = *field;
+  if (const VertexField* field = find_field(in, ro.field)) {
+    values = field->values;
+    ro.unit = field->unit.empty() ? field_unit(ro.field) : field->unit;
   } else {
     // The fields of `asperity roughness --all-fields`, computed.
     const std::vector<std::string> computable = experiments::roughness_field_names();
@@ -164,8 +165,8 @@ int run_render(int argc, char** argv) {
     for (const ScalarField& f : experiments::roughness_fields({&r, 1}, true))
       if (f.name == ro.field) values.assign(f.values.begin(), f.values.end());
     scale = r.scale;
+    ro.unit = "1/L";
   }
-  ro.unit = field_unit(ro.field);
   ro.title =
       args.value("--title").value_or(std::filesystem::path(input).filename().string() + ": " +
                                      ro.field + (scale ? ", \u03b5 = " + num(*scale) + " L" : ""));

@@ -71,7 +71,8 @@ def process(path, name, outdir, scales, options):
         fields = {n: m.roughness for n, m in zip(names, maps)}
         fields["quality"] = maps[0].roughness
         # Written to temporary names and renamed, the JSON last: a kill leaves no partial file.
-        asperity.write_ply(ply, V, F, fields=fields, colors=asperity.colorize(maps[0].roughness))
+        asperity.write_ply(ply, V, F, fields=fields, colors=asperity.colorize(maps[0].roughness),
+                           units={n: "1/L" for n in fields})
         row = {"mesh": name, "input": path, "status": "ok", "vertices": int(len(V)),
                "faces": int(len(F))}
         report = {"input": path, "vertices": row["vertices"], "faces": row["faces"],

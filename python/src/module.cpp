@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cstring>
 #include <span>
 #include <string>
@@ -360,7 +361,7 @@ PYBIND11_MODULE(_asperity, m) {
   m.def(
       "write_ply",
       [](const std::string& path, const py::array& V, const py::array& F, const py::dict& fields,
-         const py::object& colors) {
+         const py::object& colors, const py::dict& units) {
         const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
         std::vector<std::string> names;
         std::vector<std::vector<double>> values;
@@ -377,15 +378,24 @@ PYBIND11_MODULE(_asperity, m) {
           rgb.resize(static_cast<size_t>(c.shape(0)));
           if (!rgb.empty()) std::memcpy(rgb.data(), c.data(), 3 * rgb.size());
         }
+        std::vector<std::string> unit(names.size());
+        for (const auto& [k, u] : units) {
+          const auto it = std::find(names.begin(), names.end(), py::cast<std::string>(k));
+          if (it == names.end())
+            throw py::value_error("units: '" + py::cast<std::string>(k) + "' is not a field");
+          unit[static_cast<size_t>(it - names.begin())] = py::cast<std::string>(u);
+        }
         std::vector<ScalarField> sf;
-        for (size_t i = 0; i < names.size(); ++i) sf.push_back({names[i], values[i]});
+        for (size_t i = 0; i < names.size(); ++i) sf.push_back({names[i], values[i], unit[i]});
         py::gil_scoped_release release;
         write_ply(path, mesh, sf, rgb);
       },
       py::arg("path"), py::arg("V"), py::arg("F"), py::arg("fields") = py::dict(),
-      py::arg("colors") = py::none(),
-      "Binary PLY with float vertex properties from `fields` ({name: array}) and optional "
-      "uint8 (n, 3) colours, written atomically (as asperity roughness writes it).");
+      py::arg("colors") = py::none(), py::arg("units") = py::dict(),
+      "Binary PLY with float vertex properties from `fields` ({name: array}), optional "
+      "uint8 (n, 3) colours and the units of fields ({name: '1/L'}, header lines "
+      "`comment unit NAME UNIT`), written atomically (as asperity roughness writes it: its "
+      "maps are in 1/L).");
 
   m.def(
       "roughness",

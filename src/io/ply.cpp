@@ -242,6 +242,12 @@ class PlyParser {
       const std::vector<std::string_view> words = split_words(line);
       if (words.empty()) continue;
       const std::string_view keyword = words[0];
+      if (keyword == "comment" && words.size() >= 4 && words[1] == "unit") {
+        // "comment unit NAME UNIT...": the unit of vertex property NAME (asperity's writer).
+        const size_t at = static_cast<size_t>(words[3].data() - line.data());
+        units_.emplace_back(std::string(words[2]), std::string(line.substr(at)));
+        continue;
+      }
       if (keyword == "comment" || keyword == "obj_info") continue;
       if (keyword == "end_header") {
         if (words.size() != 1) fail_line("unexpected text after 'end_header'");
@@ -346,7 +352,10 @@ class PlyParser {
             continue;
           field_of_[k] = static_cast<int>(fields_->size());
           // Values are appended as they are read: the count only bounds the reservation.
-          fields_->push_back({property.name, {}});
+          std::string unit;
+          for (const auto& [name, u] : units_)
+            if (name == property.name) unit = u;
+          fields_->push_back({property.name, {}, unit});
         }
       }
     }
@@ -710,6 +719,7 @@ class PlyParser {
   PositionList ascii_vertices_;
   std::vector<int32_t> polygon_;
   std::vector<VertexField>* fields_ = nullptr;
+  std::vector<std::pair<std::string, std::string>> units_;  ///< "comment unit NAME UNIT" lines
   std::vector<int> field_of_;  ///< per vertex property: index into *fields_, or -1
 };
 
@@ -747,6 +757,8 @@ void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const Scal
   // values are all floats still, double otherwise.
   const bool float_positions = positions_fit_float(mesh);
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by asperity\n";
+  for (const ScalarField& f : fields)
+    if (!f.unit.empty()) header += "comment unit " + f.name + " " + f.unit + "\n";
   header += "element vertex " + std::to_string(mesh.V.rows()) + "\n";
   header += float_positions ? "property float x\nproperty float y\nproperty float z\n"
                             : "property double x\nproperty double y\nproperty double z\n";

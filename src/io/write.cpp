@@ -76,6 +76,12 @@ void check_ply_names(std::span<const ScalarField> fields) {
                          "' is not a PLY property name (empty, blank or non-ASCII)");
     if (!seen.insert(field.name).second)
       throw InvalidInput("write_ply: field name '" + field.name + "' is used twice or reserved");
+    // The unit is the rest of a header line: printable ASCII, not starting with a blank.
+    bool unit_ok = field.unit.empty() || field.unit[0] != ' ';
+    for (const char c : field.unit) unit_ok = unit_ok && c >= ' ' && c < 0x7f;
+    if (!unit_ok)
+      throw InvalidInput("write_ply: the unit of field '" + field.name +
+                         "' is not one line of printable ASCII");
   }
 }
 

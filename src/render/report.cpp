@@ -342,7 +342,9 @@ std::string report_html(std::span<const ReportMesh> meshes, const ReportOptions&
 }
 
 std::string field_unit(std::string_view name) {
-  for (const std::string_view prefix : {"roughness", "quality", "kmax", "kmin", "kav"})
+  // kmax and kmin are not here: `asperity curvature` writes them in inverse input units,
+  // `roughness --all-fields` in 1/L; both files name the unit in the header.
+  for (const std::string_view prefix : {"roughness", "quality", "kav"})
     if (name.substr(0, prefix.size()) == prefix) return "1/L";
   return "";
 }
@@ -367,7 +369,9 @@ std::vector<ReportField> report_fields(std::vector<VertexField>&& properties) {
   for (VertexField& f : properties) {
     bool map = !(f.name == "quality" && has_roughness);
     for (const std::string_view skip : kNotMaps) map = map && f.name != skip;
-    if (map) out.push_back({f.name, field_unit(f.name), field_scale(f.name), std::move(f.values)});
+    if (!map) continue;
+    std::string unit = f.unit.empty() ? field_unit(f.name) : std::move(f.unit);
+    out.push_back({f.name, std::move(unit), field_scale(f.name), std::move(f.values)});
   }
   return out;
 }

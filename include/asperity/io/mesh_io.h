@@ -40,6 +40,7 @@ TriMesh read_mesh(const std::string& path);
 struct VertexField {
   std::string name;
   std::vector<double> values;
+  std::string unit = {};  ///< from the header line `comment unit NAME UNIT` ("" when absent)
 };
 
 struct MeshWithFields {
@@ -66,6 +67,9 @@ void write_mesh(const std::string& path, const TriMesh& mesh, bool ascii_ply = f
 struct ScalarField {
   std::string name;
   std::span<const double> values;  ///< one per vertex
+  /// "1/L", "L", ... written as a header line `comment unit NAME UNIT`, which
+  /// read_mesh_with_fields reads back into VertexField::unit; "" writes none.
+  std::string unit = {};
 };
 
 using Rgb = std::array<uint8_t, 3>;
@@ -75,7 +79,8 @@ using Rgb = std::array<uint8_t, 3>;
 /// uchar red green blue when `colors` is not empty; faces as `list uchar int vertex_indices`.
 /// \throws IoError, InvalidInput (a field or colour array whose size is not #V, a field name
 ///         that is empty, holds blanks or non-ASCII, repeats or is x/y/z/red/green/blue, a
-///         coordinate or field value that is inf or NaN).
+///         unit that is not one line of printable ASCII, a coordinate or field value that is
+///         inf or NaN).
 void write_ply(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
                std::span<const Rgb> colors = {});
 

@@ -52,8 +52,10 @@ struct ReportOptions {
   double low_percentile = 1.0, high_percentile = 99.0;
 };
 
-/// The unit of a field by its name: "1/L" for the curvature-like fields asperity writes
-/// (roughness, quality, kmax, kmin, kav and their _smoothed / _EPS variants), else empty.
+/// The unit of a field by its name, for a file that does not name it (older outputs, other
+/// tools): "1/L" for roughness, quality and kav and their _smoothed / _EPS variants, which
+/// asperity only ever wrote in 1/L; empty otherwise (kmax and kmin too: asperity wrote them
+/// in 1/L or in inverse input units, depending on the command).
 std::string field_unit(std::string_view name);
 
 /// The scale in a field's name ("roughness_0.02" -> 0.02); NaN when it carries none.
@@ -61,8 +63,8 @@ double field_scale(std::string_view name);
 
 /// The maps among the vertex properties of a PLY (moved out of `properties`): every scalar
 /// property but colours, normals and texture coordinates, and but `quality` when `roughness`
-/// is there (asperity writes quality as a copy of it for MeshLab), with field_unit and
-/// field_scale.
+/// is there (asperity writes quality as a copy of it for MeshLab), with the unit the file
+/// names (VertexField::unit), else field_unit, and field_scale.
 std::vector<ReportField> report_fields(std::vector<VertexField>&& properties);
 
 /// True when this build carries the viewer script (npm and node were found when asperity was
