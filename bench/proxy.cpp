@@ -21,6 +21,7 @@
 #include "asperity/core/mesh.h"
 #include "asperity/core/stats.h"
 #include "asperity/core/timing.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/roughness/classes.h"
 #include "asperity/roughness/roughness.h"
@@ -29,8 +30,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double pearson(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  return asperity::pearson_correlation({a.data(), static_cast<size_t>(a.size())},
-                                       {b.data(), static_cast<size_t>(b.size())});
+  return asperity::pearson_correlation(asperity::span_of(a), asperity::span_of(b));
 }
 }  // namespace
 
@@ -87,9 +87,9 @@ int main(int argc, char** argv) {
     const double te = asperity::percentile(t_exact, 50), tpx = asperity::percentile(t_proxy, 50);
     std::printf("time (median wall): exact %.3f s, proxy %.3f s, speed-up %.2fx\n", te, tpx,
                 te / tpx);
-    std::printf("time (median CPU):  exact %.3f s, proxy %.3f s, speed-up %.2fx\n",
-                asperity::percentile(c_exact, 50), asperity::percentile(c_proxy, 50),
-                asperity::percentile(c_exact, 50) / asperity::percentile(c_proxy, 50));
+    const double ce = asperity::percentile(c_exact, 50), cp = asperity::percentile(c_proxy, 50);
+    std::printf("time (median CPU):  exact %.3f s, proxy %.3f s, speed-up %.2fx\n", ce, cp,
+                ce / cp);
 
     const Eigen::VectorXd& a = re.roughness;
     const Eigen::VectorXd& b = rp.roughness;

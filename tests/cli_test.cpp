@@ -188,17 +188,23 @@ TEST_F(Cli, RoughnessAtSeveralScalesEqualsSingleRuns) {
           path("m.csv") + " --json " + path("m.json") + " --all-fields --quiet");
   ASSERT_EQ(r.code, 0) << r.out;
   const MeshWithFields several = read_mesh_with_fields(path("m.ply"));
+  int maps = 0;
   for (const VertexField& f : several.fields) {  // every map names its unit in the header
     if (f.name != "red" && f.name != "green" && f.name != "blue") {
       EXPECT_EQ(f.unit, "1/L") << f.name;
+      ++maps;
     }
   }
+  EXPECT_EQ(maps, 11);  // roughness, kmax, kav, kmax_smoothed, kav_smoothed at 2 scales; quality
+  int curvatures = 0;
   ASSERT_EQ(run("curvature " + path("sphere.off") + " -o " + path("k.ply") + " --quiet").code, 0);
   for (const VertexField& f : read_mesh_with_fields(path("k.ply")).fields) {
     if (f.name == "kmax" || f.name == "kmin") {
       EXPECT_EQ(f.unit, "1/input unit") << f.name;
+      ++curvatures;
     }
   }
+  EXPECT_EQ(curvatures, 2);
   for (const char* scale : {"0.1", "0.2"}) {
     ASSERT_EQ(run("roughness " + path("sphere.off") + " -o " + path("one.ply") + " --scale " +
                   scale + " --all-fields --quiet")

@@ -1050,6 +1050,9 @@ TEST(IoOutputDir, CreatedRemovedOnFailureKeptOnSuccess) {
   write_text_file(dir.file("existing/old.txt"), "x");
   { const OutputDir existing(dir.file("existing")); }  // it was there: never removed
   EXPECT_TRUE(fs::exists(dir.file("existing/old.txt")));
+  fs::create_directory(dir.file("empty"));
+  { const OutputDir empty(dir.file("empty")); }  // not even when empty: it is not ours
+  EXPECT_TRUE(fs::is_directory(dir.file("empty")));
   write_text_file(dir.file("file"), "x");
   EXPECT_THROW(OutputDir(dir.file("file")), InvalidInput);
 }

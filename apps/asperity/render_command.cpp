@@ -162,10 +162,12 @@ int run_render(int argc, char** argv) {
     }
     const Roughness r = compute_roughness(in.mesh, rough);
     warn_below_ring(input, r, quiet);
-    for (const ScalarField& f : experiments::roughness_fields({&r, 1}, true))
-      if (f.name == ro.field) values.assign(f.values.begin(), f.values.end());
+    for (const ScalarField& f : experiments::roughness_fields({&r, 1}, true)) {
+      if (f.name != ro.field) continue;
+      values.assign(f.values.begin(), f.values.end());
+      ro.unit = f.unit;
+    }
     scale = r.scale;
-    ro.unit = "1/L";
   }
   ro.title =
       args.value("--title").value_or(std::filesystem::path(input).filename().string() + ": " +

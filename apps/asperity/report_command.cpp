@@ -104,7 +104,7 @@ int run_report(int argc, char** argv) {
       // fields (several), without `quality`, a copy of the first roughness.
       for (const ScalarField& f : experiments::roughness_fields(maps, !several))
         if (f.name != "quality")
-          one.fields.push_back({f.name, "1/L", field_scale(f.name),
+          one.fields.push_back({f.name, f.unit, field_scale(f.name),
                                 std::vector<double>(f.values.begin(), f.values.end())});
       // The same fields as `asperity roughness --json`, with this run's timings.
       Json runs;

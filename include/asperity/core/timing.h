@@ -1,6 +1,6 @@
 #pragma once
 /// \file timing.h
-/// \brief What the reports say of a run: elapsed wall-clock time and peak memory.
+/// \brief What the reports say of a run: elapsed wall-clock time, CPU time and peak memory.
 
 #include <chrono>
 #include <cstdint>
