@@ -142,8 +142,8 @@ TEST_F(Cli, RoughnessWritesPlyCsvJson) {
   EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
   const std::string ply = slurp(path("r.ply"));
   for (const char* prop :
-       {"property float roughness", "property float quality", "property float kmax",
-        "property float kav", "property float kav_smoothed", "property uchar red"})
+       {"property float scalar_roughness", "property float quality", "property float scalar_kmax",
+        "property float scalar_kav", "property float scalar_kav_smoothed", "property uint8 red"})
     EXPECT_NE(ply.find(prop), std::string::npos) << prop;
   EXPECT_EQ(read_mesh(path("r.ply")).V.rows(), 642);
   const std::string csv = slurp(path("r.csv"));
@@ -304,7 +304,7 @@ TEST_F(Cli, RoughnessMethodGl) {
   EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
   const std::string ply = slurp(path("g.ply"));
   for (const char* prop :
-       {"property float roughness", "property float quality", "property uchar red"})
+       {"property float scalar_roughness", "property float quality", "property uint8 red"})
     EXPECT_NE(ply.find(prop), std::string::npos) << prop;
   EXPECT_EQ(ply.find("kmax"), std::string::npos);
   const std::string csv = slurp(path("g.csv"));
@@ -577,7 +577,7 @@ TEST_F(Cli, CompareIdenticalIsZeroForEveryMetric) {
     for (const char* key : {"\"metric\"", "\"value\": 0", "\"reference\"", "\"test\"",
                             "\"parameters\"", "\"timings_s\""})
       EXPECT_NE(json.find(key), std::string::npos) << metric << " " << key;
-    EXPECT_NE(slurp(path("c.ply")).find("property float distortion"), std::string::npos);
+    EXPECT_NE(slurp(path("c.ply")).find("property float scalar_distortion"), std::string::npos);
   }
 }
 

@@ -275,7 +275,7 @@ TEST_F(Experiment, EstimatorsWriteOneMapEach) {
     const std::string ply = path("out/" + std::string(method) + ".ply");
     ASSERT_TRUE(fs::exists(ply)) << method;
     EXPECT_EQ(read_mesh(ply).V.rows(), 1442) << method;
-    EXPECT_NE(slurp(ply).find("property float roughness"), std::string::npos) << method;
+    EXPECT_NE(slurp(ply).find("property float scalar_roughness"), std::string::npos) << method;
     EXPECT_TRUE(fs::exists(path("out/" + std::string(method) + "_hist.svg"))) << method;
     const std::string p = "estimators/" + std::string(method) + "/";
     EXPECT_LE(j.number(p + "min"), j.number(p + "p99")) << method;

@@ -265,8 +265,8 @@ TEST_F(IoRoundTrip, WritePlyFieldsAndColours) {
   const std::string bytes = read_bytes(path);
   const std::string expected_header =
       "ply\nformat binary_little_endian 1.0\ncomment written by asperity\nelement vertex 18\n"
-      "property double x\nproperty double y\nproperty double z\nproperty float roughness\n"
-      "property float curvature\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "property double x\nproperty double y\nproperty double z\nproperty float scalar_roughness\n"
+      "property float scalar_curvature\nproperty uint8 red\nproperty uint8 green\nproperty uint8 blue\n"
       "element face 32\nproperty list uchar int vertex_indices\nend_header\n";
   ASSERT_EQ(bytes.substr(0, expected_header.size()), expected_header);
   // Record of vertex 5: 3 doubles, 2 floats, then 3 bytes.
@@ -353,7 +353,7 @@ TEST(IoPrecision, FieldsNeverWriteNonFinite) {
   const std::vector<double> huge = {1e300, -2e250, 3};
   const ScalarField huge_fields[] = {{"kmax", huge}};
   write_ply(dir.file("h.ply"), tri, huge_fields);
-  EXPECT_NE(read_bytes(dir.file("h.ply")).find("property double kmax\n"), std::string::npos);
+  EXPECT_NE(read_bytes(dir.file("h.ply")).find("property double scalar_kmax\n"), std::string::npos);
   const MeshWithFields back = read_mesh_with_fields(dir.file("h.ply"));
   ASSERT_EQ(back.fields.size(), 1u);
   EXPECT_EQ(back.fields[0].values, huge);

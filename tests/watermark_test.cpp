@@ -325,7 +325,7 @@ TEST(CliWatermark, SegmentEmbedAttackExtract) {
   write_mesh(in, fixture().mesh);
   auto r = run_cli("segment " + in + " -o " + seg + " --max-region 300 --scale 0.05");
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(test_support::slurp(seg).find("property float region"), std::string::npos);
+  EXPECT_NE(test_support::slurp(seg).find("property float scalar_region"), std::string::npos);
   r = run_cli("watermark embed " + in + " -o " + out +
               " --key 12 --bits 0123456789abcdef --max-region 300 --scale 0.05 --json " + js);
   ASSERT_EQ(r.code, 0) << r.out;

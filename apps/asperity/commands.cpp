@@ -67,8 +67,8 @@ Help roughness_help() {
       "asperity roughness INPUT -o OUT.ply [options]",
       R"(Local roughness R(v) = max(0, kav(v) - kav(v_s)) of Lavoue 2009, in units of 1/L, or one
 of the rival estimators (docs/estimators.md). Writes a binary PLY with float vertex
-properties `roughness` and `quality` (the same values; MeshLab colours by quality) and
-uchar red/green/blue (viridis, clamped to the 1st-99th percentiles).
+properties `scalar_roughness` (CloudCompare's field `roughness`) and `quality` (the same
+values; MeshLab colours by quality) and uint8 red/green/blue (viridis, clamped to the 1st-99th percentiles).
 )",
       {{"options",
         {opt::output("FILE", "output PLY (required)"),
@@ -116,8 +116,9 @@ characteristic.
 }
 
 Help compare_help() {
-  return {"asperity compare REFERENCE TEST --metric METRIC [options]",
-          R"(Distance between a reference mesh and a distorted version of it. Prints "METRIC VALUE".
+  return {
+      "asperity compare REFERENCE TEST --metric METRIC [options]",
+      R"(Distance between a reference mesh and a distorted version of it. Prints "METRIC VALUE".
 Identical meshes give exactly 0 for every metric. Non-manifold input is refused.
 
 metrics:
@@ -128,23 +129,23 @@ metrics:
               directions), in units of L (largest bounding-box side of REFERENCE)
   hausdorff   symmetric Hausdorff surface distance, in units of L
 )",
-          {{"options",
-            {{"--metric", "METRIC", "msdm, msdm2, rms or hausdorff (required)"},
-             opt::json(R"({"metric", "value", "reference", "test", "parameters", "timings_s"})"),
-             {"--map", "FILE.ply",
-              "TEST with a float vertex property `distortion` (msdm: local LMSDM; msdm2: local "
-              "LMSDM2 of TEST matched onto REFERENCE; rms/hausdorff: distance to REFERENCE's "
-              "surface in L) and colours"},
-             {"--samples", "N",
-              "surface samples per vertex for rms/hausdorff [default " +
-                  num(SurfaceDistanceOptions{}.samples_per_vertex) + ", 0-1000]"},
-             {"--direction", "D",
-              "msdm2: symmetric, test-to-reference or reference-to-test [default symmetric = "
-              "mean of the two]"},
-             {"--scales", "N",
-              "msdm2: number of scales [default " + num(Msdm2Options{}.scales) + ", 1-10]"},
-             opt::threads(),
-             opt::quiet("no warnings on stderr")}}}};
+      {{"options",
+        {{"--metric", "METRIC", "msdm, msdm2, rms or hausdorff (required)"},
+         opt::json(R"({"metric", "value", "reference", "test", "parameters", "timings_s"})"),
+         {"--map", "FILE.ply",
+          "TEST with a float vertex property `scalar_distortion` (msdm: local LMSDM; msdm2: local "
+          "LMSDM2 of TEST matched onto REFERENCE; rms/hausdorff: distance to REFERENCE's "
+          "surface in L) and colours"},
+         {"--samples", "N",
+          "surface samples per vertex for rms/hausdorff [default " +
+              num(SurfaceDistanceOptions{}.samples_per_vertex) + ", 0-1000]"},
+         {"--direction", "D",
+          "msdm2: symmetric, test-to-reference or reference-to-test [default symmetric = "
+          "mean of the two]"},
+         {"--scales", "N",
+          "msdm2: number of scales [default " + num(Msdm2Options{}.scales) + ", 1-10]"},
+         opt::threads(),
+         opt::quiet("no warnings on stderr")}}}};
 }
 
 Help mask_noise_help() {

@@ -34,7 +34,7 @@ Help segment_help() {
       "asperity segment INPUT -o OUT.ply [options]",
       R"(Variational shape approximation driven by roughness (Lavoue 2009 section 5.2): connected
 regions of similar mean roughness, then regions above the size cap split in connected halves.
-Writes a binary PLY with a float vertex property `region` (majority of the incident faces)
+Writes a binary PLY with a float vertex property `scalar_region` (majority of the incident faces)
 and a colour per region.
 )",
       {{"options", Options{opt::output("FILE", "output PLY (required)")} + opt::segmentation(true) +

@@ -583,6 +583,22 @@ void write_ply_ascii(AtomicFile& out, const TriMesh& mesh);
 void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const ScalarField> fields,
                       std::span<const Rgb> colors);
 
+/// The PLY property that holds field `name`, and back. CloudCompare loads a vertex property
+/// as a scalar field without asking only when its name starts with "scalar_" (it shows the
+/// rest), on its command line (-SILENT) and in its GUI; so every field is written with that
+/// prefix. "quality" is the exception: MeshLab reads its per-vertex scalar from a property of
+/// exactly that name. The reader strips the prefix, so a field keeps its name through a round
+/// trip and files written before the prefix read the same.
+inline constexpr std::string_view kPlyFieldPrefix = "scalar_";
+inline std::string ply_property_of_field(const std::string& name) {
+  return name == "quality" ? name : std::string(kPlyFieldPrefix) + name;
+}
+inline std::string field_of_ply_property(std::string_view property) {
+  if (property.size() > kPlyFieldPrefix.size() && property.starts_with(kPlyFieldPrefix))
+    property.remove_prefix(kPlyFieldPrefix.size());
+  return std::string(property);
+}
+
 /// The body of the text formats: one row "<vertex_prefix>x y z" per vertex (17 significant
 /// digits, so a round trip is exact), then one row "<face_prefix>i j k" per face with indices
 /// starting at index_base (1 for OBJ).

@@ -352,10 +352,11 @@ class PlyParser {
             continue;
           field_of_[k] = static_cast<int>(fields_->size());
           // Values are appended as they are read: the count only bounds the reservation.
+          const std::string field = field_of_ply_property(property.name);
           std::string unit;
           for (const auto& [name, u] : units_)
-            if (name == property.name) unit = u;
-          fields_->push_back({property.name, {}, unit});
+            if (name == field) unit = u;
+          fields_->push_back({field, {}, unit});
         }
       }
     }
@@ -768,10 +769,12 @@ void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const Scal
   for (size_t k = 0; k < fields.size(); ++k) {
     for (const double x : fields[k].values)
       if (std::abs(x) > std::numeric_limits<float>::max()) double_field[k] = 1;
-    header += (double_field[k] ? "property double " : "property float ") + fields[k].name + "\n";
+    header += (double_field[k] ? "property double " : "property float ") +
+              ply_property_of_field(fields[k].name) + "\n";
     field_bytes += double_field[k] ? 8 : 4;
   }
-  if (!colors.empty()) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  // "uint8", not its synonym "uchar": meshio (7.0) decodes "uchar" as a signed int8.
+  if (!colors.empty()) header += "property uint8 red\nproperty uint8 green\nproperty uint8 blue\n";
   out.write(header);
   write_header_end(out, mesh);
 

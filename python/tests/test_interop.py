@@ -1,0 +1,113 @@
+"""asperity's PLY maps opened by the programs users open them with (issue 19, interop).
+
+Each test runs the real program when it is installed and skips otherwise; CI installs them
+(.ci/run). The expected values come from asperity's CSV of the same run, not from asperity's
+own PLY reader: what is checked is what the other program decoded.
+"""
+
+import csv
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CLI = os.environ.get("ASPERITY_CLI", os.path.join(ROOT, "build", "bin", "asperity"))
+
+
+def bumpy_grid(n=24, amplitude=0.05):
+    """A height field z = a sin(3x) cos(2y) on an n x n grid: rough and smooth parts, no file."""
+    xs = np.linspace(0.0, 1.0, n)
+    V = np.array([(x, y, amplitude * np.sin(18 * x) * np.cos(4 * y) * (x > 0.5)) for y in xs
+                  for x in xs])
+    F = []
+    for j in range(n - 1):
+        for i in range(n - 1):
+            a = j * n + i
+            F += [(a, a + 1, a + n + 1), (a, a + n + 1, a + n)]
+    return V, np.array(F)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """The roughness map of the grid: PLY with every field, and the CSV of the same run."""
+    d = tmp_path_factory.mktemp("interop")
+    V, F = bumpy_grid()
+    off = d / "grid.off"
+    with open(off, "w") as f:
+        f.write("OFF\n%d %d 0\n" % (len(V), len(F)))
+        f.writelines("%.17g %.17g %.17g\n" % tuple(v) for v in V)
+        f.writelines("3 %d %d %d\n" % tuple(t) for t in F)
+    ply, table = d / "grid.ply", d / "grid.csv"
+    subprocess.run([CLI, "roughness", str(off), "-o", str(ply), "--csv", str(table),
+                    "--scale", "0.05", "--all-fields", "--quiet"], check=True)
+    with open(table) as f:
+        rows = list(csv.DictReader(f))
+    fields = {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "vertex"}
+    assert np.ptp(fields["roughness"]) > 0  # a map worth checking: not one value
+    return {"dir": d, "ply": ply, "fields": fields, "n": len(V)}
+
+
+def close_to_float(decoded, expected, atol=0.0):
+    """The PLY holds float32 values; the CSV 9 significant digits of the same doubles."""
+    return np.allclose(np.asarray(decoded, float), expected, rtol=2e-7, atol=atol)
+
+
+@pytest.mark.skipif(shutil.which("CloudCompare") is None, reason="CloudCompare not installed")
+def test_cloudcompare_command_line_loads_every_field(run, tmp_path):
+    # CloudCompare's own command line: open, take the vertices, save them as text with a header.
+    out = tmp_path / "vertices.asc"
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+    r = subprocess.run(["CloudCompare", "-SILENT", "-AUTO_SAVE", "OFF", "-O", str(run["ply"]),
+                        "-EXTRACT_VERTICES", "-C_EXPORT_FMT", "ASC", "-ADD_HEADER",
+                        "-SAVE_CLOUDS", "FILE", str(out)],
+                       cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    lines = out.read_text().splitlines()
+    header = lines[0].lstrip("/").split()
+    data = np.array([[float(x) for x in line.split()] for line in lines[1:]])
+    assert data.shape[0] == run["n"]
+    for name in ("roughness", "kmax", "kav", "kav_smoothed"):
+        assert name in header, header  # CloudCompare names a scalar_NAME property NAME
+        # The ASC file has 12 decimals: an absolute rounding of 5e-13 on top of float's.
+        assert close_to_float(data[:, header.index(name)], run["fields"][name], 1e-12), name
+    for c in "RGB":
+        assert c in header
+    colours = data[:, [header.index(c) for c in "RGB"]]
+    assert colours.min() >= 0 and colours.max() <= 255 and np.ptp(colours) > 0
+
+
+def test_meshio_reads_fields_and_unsigned_colours(run):
+    meshio = pytest.importorskip("meshio")
+    m = meshio.read(str(run["ply"]))
+    assert len(m.points) == run["n"]
+    data = m.point_data
+    assert close_to_float(data["scalar_roughness"], run["fields"]["roughness"])
+    assert close_to_float(data["quality"], run["fields"]["roughness"])
+    for c in ("red", "green", "blue"):
+        # 0..255 (meshio decodes the PLY type "uchar" as int8: asperity writes "uint8").
+        assert data[c].dtype == np.uint8, (c, data[c].dtype)
+    assert int(data["red"].max()) > 127  # viridis' yellow end: a value int8 would wrap
+
+
+@pytest.mark.skipif(shutil.which("meshlabserver") is None or shutil.which("xvfb-run") is None,
+                    reason="meshlabserver or xvfb-run not installed")
+def test_meshlab_reads_quality_and_colours(run, tmp_path):
+    # MeshLab reads its per-vertex scalar from "quality" and the colours; it writes them back
+    # (float x y z, uchar r g b a, float quality), which is decoded here by hand.
+    out = tmp_path / "meshlab.ply"
+    r = subprocess.run(["xvfb-run", "-a", "meshlabserver", "-i", str(run["ply"]), "-o", str(out),
+                        "-m", "vc", "vq"], capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0 and out.exists(), r.stdout + r.stderr
+    data = out.read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode()
+    assert "property float quality" in header and "property uchar red" in header, header
+    record = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("r", "u1"), ("g", "u1"),
+                       ("b", "u1"), ("a", "u1"), ("q", "<f4")])
+    assert header.index("property uchar red") < header.index("property float quality")
+    rows = np.frombuffer(data[end:end + run["n"] * record.itemsize], dtype=record)
+    assert close_to_float(rows["q"], run["fields"]["roughness"])
+    assert np.ptp(rows["r"]) > 0
