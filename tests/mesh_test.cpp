@@ -40,6 +40,21 @@ TEST(Adjacency, ClosedSphereIsConsistent) {
   for (int32_t e = 0; e < adj.num_edges(); ++e) EXPECT_EQ(adj.edge_face_count[e], 2);
 }
 
+// The CSR offsets are int32: 3 #F vertex -> face entries must fit. 715,827,882 faces is the
+// last count with 3 #F <= 2^31 - 1; one more would wrap the offsets (signed overflow).
+TEST(Adjacency, RefusesMeshesBeyondTheThirtyTwoBitOffsets) {
+  EXPECT_EQ(3 * kMaxAdjacencyFaces, int64_t{2147483646});
+  EXPECT_NO_THROW(require_adjacency_fits(int64_t{1} << 31 >> 1, 715827882));
+  EXPECT_THROW(require_adjacency_fits(1000, 715827883), InvalidInput);
+  EXPECT_THROW(require_adjacency_fits((int64_t{1} << 31), 10), InvalidInput);
+  try {
+    require_adjacency_fits(400000000, 800000000);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("800000000 faces"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MeshReport, CleanClosedAndOpenShapes) {
   const MeshReport cube = analyze(shapes::cube(4));
   EXPECT_TRUE(cube.clean());

@@ -116,5 +116,33 @@ TEST_F(Threads, CompressReportsTheThreadsItWasGiven) {
   fs::remove_all(dir);
 }
 
+// An exception thrown inside a parallel loop reaches the caller (before the fix it left the
+// OpenMP region and called std::terminate: this test aborted). The one of the lowest index is
+// rethrown whatever the thread count, and the indices below it all ran.
+TEST_F(Threads, ParallelForRethrowsTheLowestIndexOnTheCaller) {
+  for (const int threads : {1, 2, 4}) {
+    const int64_t n = 20000;
+    std::vector<std::atomic<int>> ran(n);
+    try {
+      detail::parallel_for(detail::Threads{threads}, n, [&](int64_t i) {
+        ran[i].store(1);
+        if (i == 7777 || i == 15000 || i == 19999)
+          throw InvalidInput("failed at " + std::to_string(i));
+      });
+      ADD_FAILURE() << "no exception with " << threads << " threads";
+    } catch (const InvalidInput& e) {
+      EXPECT_STREQ(e.what(), "failed at 7777") << threads << " threads";
+    }
+    int below = 0;
+    for (int64_t i = 0; i < 7777; ++i) below += ran[i].load();
+    EXPECT_EQ(below, 7777) << threads << " threads";
+  }
+  // A failing make_state() is an error of the loop too.
+  EXPECT_THROW(detail::parallel_for(
+                   detail::Threads{2}, 5000, []() -> int { throw InvalidInput("no scratch"); },
+                   [](int64_t, int&) {}, 64),
+               InvalidInput);
+}
+
 }  // namespace
 }  // namespace asperity

@@ -32,7 +32,8 @@ Args::Args(int argc, char** argv, int first, const Options& accepted) {
   };
   for (int i = first; i < argc; ++i) {
     std::string a = argv[i];
-    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))) {
+    if (a.size() > 1 && a[0] == '-' &&
+        !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
       std::string name = a, val;
       bool has_inline = false;
       if (const auto eq = a.find('='); eq != std::string::npos && a.rfind("--", 0) == 0) {

@@ -1,6 +1,10 @@
 #include "asperity/core/adjacency.h"
 
+#include "asperity/core/errors.h"
+
 #include <algorithm>
+#include <climits>
+#include <string>
 #include <utility>
 
 namespace asperity {
@@ -23,7 +27,16 @@ void for_each_face_edge(int32_t i, int32_t j, int32_t k, F&& f) {
 
 }  // namespace
 
+void require_adjacency_fits(int64_t vertices, int64_t faces) {
+  if (vertices > INT32_MAX || faces > kMaxAdjacencyFaces)
+    throw InvalidInput("mesh too large for one process: " + std::to_string(vertices) +
+                       " vertices, " + std::to_string(faces) + " faces (at most " +
+                       std::to_string(INT32_MAX) + " vertices and " +
+                       std::to_string(kMaxAdjacencyFaces) + " faces)");
+}
+
 Adjacency build_adjacency(const TriMesh& mesh) {
+  require_adjacency_fits(mesh.V.rows(), mesh.F.rows());
   const int32_t nv = static_cast<int32_t>(mesh.V.rows());
   const int32_t nf = static_cast<int32_t>(mesh.F.rows());
 

@@ -5,7 +5,12 @@
 // number of threads or on the schedule; reductions are done afterwards in index order.
 // The thread count of a loop is an argument (Threads); no loop changes the process setting.
 
+#include <atomic>
 #include <cstdint>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <optional>
 
 #ifdef ASPERITY_WITH_OPENMP
 #include <omp.h>
@@ -31,18 +36,47 @@ struct Threads {
 /// Runs body(i, state) for i in [0, n) on `threads` threads, where each thread owns one
 /// `state` made by make_state() (scratch buffers such as a WindowBuilder), created once per
 /// thread and not per index. Dynamic scheduling in chunks because window sizes vary.
+///
+/// An exception must not leave an OpenMP region (that calls std::terminate): each one is
+/// caught, the loop skips the indices above the lowest that threw, and the exception of the
+/// lowest index is rethrown on the calling thread, so which error a caller sees does not
+/// depend on the thread count either (every index below it still runs). One thrown by
+/// make_state() counts as thrown at index -1.
 template <class MakeState, class Body>
 void parallel_for(Threads threads, int64_t n, MakeState&& make_state, Body&& body,
                   int64_t chunk = 256) {
 #ifdef ASPERITY_WITH_OPENMP
   const int t = threads.resolve();
   if (n > chunk && t > 1) {
+    std::atomic<int64_t> lowest{std::numeric_limits<int64_t>::max()};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    const auto keep = [&](int64_t i) {
+      const std::lock_guard lock(error_mutex);
+      if (i < lowest.load()) {
+        lowest.store(i);
+        error = std::current_exception();
+      }
+    };
 #pragma omp parallel num_threads(t)
     {
-      auto state = make_state();
+      std::optional<decltype(make_state())> state;
+      try {
+        state.emplace(make_state());
+      } catch (...) {
+        keep(-1);
+      }
 #pragma omp for schedule(dynamic, chunk)
-      for (int64_t i = 0; i < n; ++i) body(i, state);
+      for (int64_t i = 0; i < n; ++i) {
+        if (!state || i > lowest.load(std::memory_order_relaxed)) continue;
+        try {
+          body(i, *state);
+        } catch (...) {
+          keep(i);
+        }
+      }
     }
+    if (error) std::rethrow_exception(error);
     return;
   }
 #else

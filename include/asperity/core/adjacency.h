@@ -55,9 +55,20 @@ struct Adjacency {
   bool has_non_manifold_edges() const;
 };
 
+/// The largest face count whose tables fit the 32-bit offsets: the vertex -> face table has
+/// up to 3 #F entries and the neighbour table 2 #E <= 3 #F, so 3 #F must not exceed INT32_MAX
+/// (715,827,882 faces). A larger mesh is refused rather than indexed with a wrapped offset;
+/// tile it instead.
+inline constexpr int64_t kMaxAdjacencyFaces = INT32_MAX / 3;
+
+/// \throws InvalidInput when a mesh of `vertices` and `faces` exceeds the 32-bit tables
+/// (more than INT32_MAX vertices or kMaxAdjacencyFaces faces), naming both counts.
+void require_adjacency_fits(int64_t vertices, int64_t faces);
+
 /// Builds the adjacency (edges and vertex -> face lists) by count, prefix sum and scatter;
 /// O(#F log valence).
 /// Requires indices in range (see require_valid).
+/// \throws InvalidInput as require_adjacency_fits.
 Adjacency build_adjacency(const TriMesh& mesh);
 
 }  // namespace asperity
