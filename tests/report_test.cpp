@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/io/mesh_io.h"
 #include "cli_runner.h"
 #include "shapes.h"
 
@@ -230,6 +231,49 @@ TEST(Report, RefusesBadInput) {
   bad.V(2, 0) = INFINITY;
   const ReportMesh bad_mesh{"s", &bad, {{"h", "", std::nan(""), s.height}}, ""};
   EXPECT_THROW(report_html(std::span(&bad_mesh, 1)), InvalidInput);
+}
+
+// A map's eps travels in its PLY header (`comment scale NAME E`), so render and report
+// caption a PLY with the eps it was computed at, not with an option of their own run.
+TEST(ReportCli, MapsCarryTheirOwnScale) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "asperity_report_scale";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string off = (dir / "s.off").string(), one = (dir / "one.ply").string(),
+                    two = (dir / "two.ply").string();
+  write_mesh(off, shapes::geodesic_sphere(2));
+  ASSERT_EQ(run_cli("roughness " + off + " -o " + one + " --scale 0.03 --all-fields --quiet").code,
+            0);
+  ASSERT_EQ(run_cli("roughness " + off + " -o " + two + " --scale 0.02,0.05 --quiet").code, 0);
+  auto scales = [](const std::string& ply) {
+    std::vector<std::pair<std::string, double>> out;
+    for (const ReportField& f : report_fields(read_mesh_with_fields(ply).fields))
+      out.emplace_back(f.name, f.scale);
+    return out;
+  };
+  for (const auto& [name, scale] : scales(one)) EXPECT_EQ(scale, 0.03) << name;
+  EXPECT_EQ(scales(one).size(), 5u);  // roughness, kmax, kav, kmax_smoothed, kav_smoothed
+  const MeshWithFields in = read_mesh_with_fields(two);
+  for (const VertexField& f : in.fields) {
+    if (f.name == "roughness_0.02" || f.name == "quality") {
+      EXPECT_EQ(f.scale, 0.02) << f.name;
+    } else if (f.name == "roughness_0.05") {
+      EXPECT_EQ(f.scale, 0.05);
+    } else if (f.name == "red") {
+      EXPECT_TRUE(std::isnan(f.scale));
+    }
+  }
+  // A comment that is not a positive number is only a comment.
+  const std::string hand = (dir / "hand.ply").string();
+  std::ofstream(hand) << "ply\nformat ascii 1.0\ncomment scale roughness -1\n"
+                         "comment scale kmax abc\nelement vertex 3\nproperty float x\n"
+                         "property float y\nproperty float z\nproperty float roughness\n"
+                         "property float kmax\nelement face 1\nproperty list uchar int "
+                         "vertex_indices\nend_header\n0 0 0 1 1\n1 0 0 1 1\n0 1 0 1 1\n3 0 1 2\n";
+  for (const VertexField& f : read_mesh_with_fields(hand).fields)
+    EXPECT_TRUE(std::isnan(f.scale)) << f.name;
+  fs::remove_all(dir);
 }
 
 TEST(ReportCli, WritesOnePageOrNothing) {

@@ -54,8 +54,8 @@ whose roughness map is then computed first with the options of asperity roughnes
              "samples per pixel and axis (antialiasing) [default " + num(d.supersample) + ", 1-4]"},
             {"--title", "TEXT", "caption above the views [default: INPUT's name, the field, eps]"},
             opt::scale("E|auto",
-                       "roughness scale eps when the map is computed, fraction of L; for a "
-                       "PLY that holds the field, the eps printed in the caption")} +
+                       "roughness scale eps when the map is computed, fraction of L (a map "
+                       "read from a PLY is captioned with the eps its header names)")} +
             opt::radius_rule() + opt::smoothing(true) +
             Options{opt::threads(), opt::quiet("no summary or warnings on stderr")}}}};
 }
@@ -145,11 +145,12 @@ int run_render(int argc, char** argv) {
   MeshWithFields in = read_mesh_with_fields(input);
   check(input, in.mesh, quiet);
   std::vector<double> values;
-  std::optional<double> scale;
-  if (args.value("--scale")) scale = rough.scale;
+  std::optional<double> scale;  // of the map shown: its own, never the option's
   if (const VertexField* field = find_field(in, ro.field)) {
     values = field->values;
     ro.unit = field->unit.empty() ? field_unit(ro.field) : field->unit;
+    const double e = std::isfinite(field->scale) ? field->scale : field_scale(ro.field);
+    if (std::isfinite(e)) scale = e;
   } else {
     // The fields of `asperity roughness --all-fields`, computed.
     const std::vector<std::string> computable = experiments::roughness_field_names();

@@ -17,14 +17,15 @@ std::string map_suffix(std::span<const Roughness> maps, size_t k) {
 std::vector<ScalarField> roughness_fields(std::span<const Roughness> maps, bool all_fields) {
   std::vector<ScalarField> fields;
   for (size_t k = 0; k < maps.size(); ++k)
-    fields.push_back({"roughness" + map_suffix(maps, k), span_of(maps[k].roughness), "1/L"});
-  fields.push_back({"quality", span_of(maps[0].roughness), "1/L"});
+    fields.push_back(
+        {"roughness" + map_suffix(maps, k), span_of(maps[k].roughness), "1/L", maps[k].scale});
+  fields.push_back({"quality", span_of(maps[0].roughness), "1/L", maps[0].scale});
   for (size_t k = 0; all_fields && k < maps.size(); ++k) {
     const std::string s = map_suffix(maps, k);
-    fields.push_back({"kmax" + s, span_of(maps[k].k_max), "1/L"});
-    fields.push_back({"kav" + s, span_of(maps[k].kav), "1/L"});
-    fields.push_back({"kmax_smoothed" + s, span_of(maps[k].k_max_smoothed), "1/L"});
-    fields.push_back({"kav_smoothed" + s, span_of(maps[k].kav_smoothed), "1/L"});
+    fields.push_back({"kmax" + s, span_of(maps[k].k_max), "1/L", maps[k].scale});
+    fields.push_back({"kav" + s, span_of(maps[k].kav), "1/L", maps[k].scale});
+    fields.push_back({"kmax_smoothed" + s, span_of(maps[k].k_max_smoothed), "1/L", maps[k].scale});
+    fields.push_back({"kav_smoothed" + s, span_of(maps[k].kav_smoothed), "1/L", maps[k].scale});
   }
   return fields;
 }

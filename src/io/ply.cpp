@@ -1,5 +1,8 @@
 // PLY (Stanford polygon format): ASCII and binary of either byte order.
+#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -248,6 +251,17 @@ class PlyParser {
         units_.emplace_back(std::string(words[2]), std::string(line.substr(at)));
         continue;
       }
+      if (keyword == "comment" && words.size() == 4 && words[1] == "scale") {
+        // "comment scale NAME E": the eps of map NAME (asperity's writer); a comment that
+        // is not a positive finite number is an ordinary comment.
+        double scale = 0;
+        const auto [end, ec] =
+            std::from_chars(words[3].data(), words[3].data() + words[3].size(), scale);
+        if (ec == std::errc() && end == words[3].data() + words[3].size() && std::isfinite(scale) &&
+            scale > 0)
+          scales_.emplace_back(std::string(words[2]), scale);
+        continue;
+      }
       if (keyword == "comment" || keyword == "obj_info") continue;
       if (keyword == "end_header") {
         if (words.size() != 1) fail_line("unexpected text after 'end_header'");
@@ -356,7 +370,10 @@ class PlyParser {
           std::string unit;
           for (const auto& [name, u] : units_)
             if (name == field) unit = u;
-          fields_->push_back({field, {}, unit});
+          double scale = std::numeric_limits<double>::quiet_NaN();
+          for (const auto& [name, e] : scales_)
+            if (name == field) scale = e;
+          fields_->push_back({field, {}, unit, scale});
         }
       }
     }
@@ -721,6 +738,7 @@ class PlyParser {
   std::vector<int32_t> polygon_;
   std::vector<VertexField>* fields_ = nullptr;
   std::vector<std::pair<std::string, std::string>> units_;  ///< "comment unit NAME UNIT" lines
+  std::vector<std::pair<std::string, double>> scales_;      ///< "comment scale NAME E" lines
   std::vector<int> field_of_;  ///< per vertex property: index into *fields_, or -1
 };
 
@@ -758,8 +776,14 @@ void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const Scal
   // values are all floats still, double otherwise.
   const bool float_positions = positions_fit_float(mesh);
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by asperity\n";
-  for (const ScalarField& f : fields)
+  for (const ScalarField& f : fields) {
     if (!f.unit.empty()) header += "comment unit " + f.name + " " + f.unit + "\n";
+    if (std::isfinite(f.scale)) {
+      char scale[32];  // the shortest text that reads back to the same double
+      const auto end = std::to_chars(scale, scale + sizeof scale, f.scale).ptr;
+      header += "comment scale " + f.name + " " + std::string(scale, end) + "\n";
+    }
+  }
   header += "element vertex " + std::to_string(mesh.V.rows()) + "\n";
   header += float_positions ? "property float x\nproperty float y\nproperty float z\n"
                             : "property double x\nproperty double y\nproperty double z\n";

@@ -371,7 +371,9 @@ std::vector<ReportField> report_fields(std::vector<VertexField>&& properties) {
     for (const std::string_view skip : kNotMaps) map = map && f.name != skip;
     if (!map) continue;
     std::string unit = f.unit.empty() ? field_unit(f.name) : std::move(f.unit);
-    out.push_back({f.name, std::move(unit), field_scale(f.name), std::move(f.values)});
+    // The eps the header names, else the one a multi-scale name carries (roughness_0.02).
+    const double scale = std::isfinite(f.scale) ? f.scale : field_scale(f.name);
+    out.push_back({f.name, std::move(unit), scale, std::move(f.values)});
   }
   return out;
 }

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -41,6 +42,9 @@ struct VertexField {
   std::string name;
   std::vector<double> values;
   std::string unit = {};  ///< from the header line `comment unit NAME UNIT` ("" when absent)
+  /// From the header line `comment scale NAME E`: the scale eps (fraction of L) the map was
+  /// computed at; NaN when absent.
+  double scale = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct MeshWithFields {
@@ -70,6 +74,10 @@ struct ScalarField {
   /// "1/L", "L", ... written as a header line `comment unit NAME UNIT`, which
   /// read_mesh_with_fields reads back into VertexField::unit; "" writes none.
   std::string unit = {};
+  /// The scale eps (fraction of L) of a roughness map, written as a header line
+  /// `comment scale NAME E` that is read back into VertexField::scale, so that `render` and
+  /// `report` caption a map with its own eps; NaN (or any non-finite value) writes none.
+  double scale = std::numeric_limits<double>::quiet_NaN();
 };
 
 using Rgb = std::array<uint8_t, 3>;
