@@ -15,19 +15,25 @@ ROOT = os.path.dirname(os.path.abspath(__file__))
 
 
 class CMakeBuild(build_ext):
-    """Configures and builds the `asperity_python` target, then copies the module."""
+    """Builds the `asperity_python` target in the release preset's folder, then copies it.
+
+    The folder is `build/`, the one `make python` builds: a pip install after `make python`
+    rebuilds nothing, and a later `make python` reuses what pip built.
+    """
 
     def build_extension(self, ext):
-        build = os.path.join(ROOT, "build-pip")
-        subprocess.check_call([
-            "cmake", "-S", ROOT, "-B", build, "-DCMAKE_BUILD_TYPE=Release",
-            "-DASPERITY_BUILD_PYTHON=ON", "-DASPERITY_BUILD_TESTS=OFF",
-            "-DASPERITY_BUILD_BENCHMARKS=OFF", f"-DPython3_EXECUTABLE={sys.executable}",
-        ])
+        # The module is built for Debian's python3 (python/CMakeLists.txt pins it): a venv
+        # made from it is the same interpreter; any other would get an extension it cannot load.
+        debian = os.path.realpath("/usr/bin/python3")
+        if os.path.realpath(sys.executable) != debian:
+            sys.exit("asperity: pip runs %s, but the module is built for Debian's %s; make the "
+                     "venv with /usr/bin/python3 -m venv --system-site-packages .venv"
+                     % (os.path.realpath(sys.executable), debian))
+        subprocess.check_call(["cmake", "--preset", "release"], cwd=ROOT)
         jobs = os.environ.get("JOBS", "2")
-        subprocess.check_call(["cmake", "--build", build, "-j", jobs, "--target",
-                               "asperity_python"])
-        built = os.path.join(build, "python", "asperity", os.path.basename(
+        subprocess.check_call(["cmake", "--build", "--preset", "release", "-j", jobs,
+                               "--target", "asperity_python"], cwd=ROOT)
+        built = os.path.join(ROOT, "build", "python", "asperity", os.path.basename(
             self.get_ext_fullpath(ext.name)))
         target = self.get_ext_fullpath(ext.name)
         os.makedirs(os.path.dirname(target), exist_ok=True)
