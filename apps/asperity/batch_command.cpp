@@ -71,8 +71,9 @@ int run_batch(int argc, char** argv) {
   options.roughness = roughness_args(args, true, false).options;
   options.scales = parse_scales(args, options.roughness.scale);
   options.roughness.scale = options.scales[0];
-  options.jobs = args.integer("--jobs", options.jobs, 1, 256);
+  options.jobs = args.integer("--jobs", options.jobs, 1, experiments::kMaxBatchJobs);
   apply_threads(args);
+  experiments::validate(options);
   const bool quiet = args.flag("--quiet");
   experiments::BatchHooks hooks;
   if (!quiet)

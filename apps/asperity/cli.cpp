@@ -110,7 +110,7 @@ std::vector<double> Args::numbers(const std::string& name, std::vector<double> f
 }
 
 std::vector<double> parse_scales(const Args& args, double fallback) {
-  const std::vector<double> out = args.numbers("--scale", {fallback}, 1e-6, 0.25);
+  const std::vector<double> out = args.numbers("--scale", {fallback}, kMinScale, kMaxScale);
   for (size_t k = 0; k < out.size(); ++k)
     for (size_t j = 0; j < k; ++j)
       if (out[j] == out[k]) throw UsageError("--scale lists " + num(out[k]) + " twice");
@@ -328,13 +328,14 @@ void roughness_radius_options(const Args& args, RoughnessOptions& ro) {
   } else {
     throw UsageError("--radius-rule must be scale, auto or fixed, got '" + rule + "'");
   }
-  ro.curvature_radius = args.number("--curvature-radius", ro.curvature_radius, 1e-6, 1.0);
+  ro.curvature_radius =
+      args.number("--curvature-radius", ro.curvature_radius, kMinCurvatureRadius, 1.0);
 }
 }  // namespace
 
 void scale_option(const Args& args, RoughnessOptions& o) {
   o.auto_scale = args.value("--scale") == "auto";
-  if (!o.auto_scale) o.scale = args.number("--scale", o.scale, 1e-6, 0.25);
+  if (!o.auto_scale) o.scale = args.number("--scale", o.scale, kMinScale, kMaxScale);
 }
 
 RoughnessArgs roughness_args(const Args& args, bool smoothing, bool scale) {
@@ -370,7 +371,7 @@ void warn_below_ring(const std::string& input, const Roughness& r, bool quiet) {
 }
 
 void apply_threads(const Args& args) {
-  set_thread_count(args.integer("--threads", 0, 1, 1024));
+  set_thread_count(args.integer("--threads", 0, 1, kMaxThreads));
 }
 
 }  // namespace asperity::cli

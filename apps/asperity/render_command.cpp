@@ -45,8 +45,10 @@ whose roughness map is then computed first with the options of asperity roughnes
              views + "|all, or a comma list [default front]; all = front, back, left, right, "
                      "top, iso in a 3 x 2 grid"},
             {"--size", "W[xH]",
-             "picture size in pixels [default " + num(d.width) + "x" + num(d.height) +
-                 ", 64-8192]"},
+             "picture size in pixels [default " + num(d.width) + "x" + num(d.height) + ", " +
+                 num(kMinPicture) + "-" + num(kMaxPicture) +
+                 " each]; W alone keeps the default aspect (height at least " + num(kMinPicture) +
+                 ")"},
             {"--range", "R",
              "auto (1st-99th percentile, as the PLY colours) or LO,HI [default auto]"},
             {"--colormap", "M", maps + " [default viridis]"},
@@ -61,35 +63,33 @@ whose roughness map is then computed first with the options of asperity roughnes
 }
 
 std::vector<View> parse_views(const std::string& text) {
-  if (text == "all") return all_views();
-  std::vector<View> out;
-  size_t at = 0;
-  while (at <= text.size()) {
+  std::vector<std::string> names;
+  for (size_t at = 0; at <= text.size();) {
     const size_t comma = std::min(text.find(',', at), text.size());
-    const std::string one = text.substr(at, comma - at);
-    bool found = false;
-    for (const auto& [name, v] : view_names())
-      if (name == one) out.push_back(v), found = true;
-    if (!found)
-      throw UsageError("--view: unknown view '" + one +
-                       "' (front, back, left, right, top, bottom, iso or all)");
+    names.push_back(text.substr(at, comma - at));
     at = comma + 1;
   }
-  return out;
+  try {
+    return asperity::parse_views(names);
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--view: ") + e.what());
+  }
 }
 
-// "W" or "WxH"; a single number keeps the default aspect ratio.
+// "W" or "WxH"; a single number keeps the default aspect ratio, its height at least
+// kMinPicture (--size 128 is 128x128, not 128x96).
 void parse_size(const std::string& text, RenderOptions& o) {
   const auto x = text.find('x');
   auto number = [&](const std::string& s) {
     const double v = to_number(s).value_or(0);
-    if (!(v >= 64 && v <= 8192 && v == std::floor(v)))
-      throw UsageError("--size must be W or WxH with W, H in [64, 8192], got '" + text + "'");
+    if (!(v >= kMinPicture && v <= kMaxPicture && v == std::floor(v)))
+      throw UsageError("--size must be W or WxH with whole W, H in [" + num(kMinPicture) + ", " +
+                       num(kMaxPicture) + "], got '" + text + "'");
     return static_cast<int>(v);
   };
   if (x == std::string::npos) {
     const int w = number(text);
-    o.height = static_cast<int>(static_cast<long>(w) * o.height / o.width);
+    o.height = std::max(kMinPicture, static_cast<int>(static_cast<long>(w) * o.height / o.width));
     o.width = w;
   } else {
     o.width = number(text.substr(0, x));

@@ -8,6 +8,8 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <climits>
+#include <cmath>
 #include <cstring>
 #include <span>
 #include <string>
@@ -38,15 +40,116 @@ using namespace asperity;
 
 namespace {
 
+// ------------------------------------------------------------------------ arguments
+
+// Every argument is taken as a Python object and converted here, so that a wrong type or value
+// gets a one-line TypeError or ValueError naming the argument. (pybind11's own mismatch error
+// lists the repr of every argument, a list of a million vertices included, and reports a
+// number that does not fit, such as 10**400, as RuntimeError.) The ranges are the library's:
+// its validate() functions, which the CLI calls too, raise InvalidInput, a ValueError.
+
+std::string type_name(const py::handle& h) {
+  return py::str(py::type::handle_of(h).attr("__name__"));
+}
+
+// A real number: float, int, or anything with __float__ (numpy scalars of any width); not
+// bool, str or None. An int too large for a double (10**400) is a ValueError.
+double as_double(const py::handle& h, const std::string& name) {
+  if (h.is_none() || PyBool_Check(h.ptr()) || py::isinstance<py::str>(h) ||
+      py::isinstance<py::bytes>(h))
+    throw py::type_error(name + " must be a number, got " + type_name(h));
+  const double x = PyFloat_AsDouble(h.ptr());
+  if (x == -1.0 && PyErr_Occurred()) {
+    const bool overflow = PyErr_ExceptionMatches(PyExc_OverflowError);
+    PyErr_Clear();
+    if (overflow) throw py::value_error(name + " is too large to be a float");
+    throw py::type_error(name + " must be a number, got " + type_name(h));
+  }
+  return x;
+}
+
+// A whole number: int or a numpy integer (anything with __index__), not bool; one outside the
+// range of a C int is a ValueError (the library's checks then bound it further).
+int as_int(const py::handle& h, const std::string& name) {
+  if (PyBool_Check(h.ptr()) || !PyIndex_Check(h.ptr()))
+    throw py::type_error(name + " must be an integer, got " + type_name(h));
+  const auto index = py::reinterpret_steal<py::object>(PyNumber_Index(h.ptr()));
+  if (!index) throw py::error_already_set();
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  if (overflow != 0 || v < INT_MIN || v > INT_MAX) {
+    std::string text = py::str(index);
+    if (text.size() > 24) text = text.substr(0, 20) + "...";
+    throw py::value_error(name + " = " + text + " is out of range");
+  }
+  return static_cast<int>(v);
+}
+
+bool as_bool(const py::handle& h, const std::string& name) {
+  const bool numpy_bool = py::hasattr(h, "dtype") && py::hasattr(h, "ndim") &&
+                          py::cast<int>(h.attr("ndim")) == 0 &&
+                          py::str(h.attr("dtype").attr("kind")).cast<std::string>() == "b";
+  if (!PyBool_Check(h.ptr()) && !numpy_bool)
+    throw py::type_error(name + " must be True or False, got " + type_name(h));
+  return PyObject_IsTrue(h.ptr()) == 1;
+}
+
+std::string as_str(const py::handle& h, const std::string& name) {
+  if (!py::isinstance<py::str>(h))
+    throw py::type_error(name + " must be a str, got " + type_name(h));
+  return py::cast<std::string>(h);
+}
+
+// A file path: str or os.PathLike (pathlib.Path).
+std::string as_path(const py::handle& h, const std::string& name) {
+  if (py::isinstance<py::str>(h)) return py::cast<std::string>(h);
+  if (py::hasattr(h, "__fspath__")) {
+    const py::object p = h.attr("__fspath__")();
+    if (py::isinstance<py::str>(p)) return py::cast<std::string>(p);
+  }
+  throw py::type_error(name + " must be a path (str or os.PathLike), got " + type_name(h));
+}
+
+// A list or tuple (not a str, which would iterate its characters), each element converted.
+template <class T, class Convert>
+std::vector<T> as_list(const py::handle& h, const std::string& name, Convert convert) {
+  if (!py::isinstance<py::list>(h) && !py::isinstance<py::tuple>(h))
+    throw py::type_error(name + " must be a list, got " + type_name(h));
+  std::vector<T> out;
+  size_t k = 0;
+  for (const py::handle& e : h) out.push_back(convert(e, name + "[" + std::to_string(k++) + "]"));
+  return out;
+}
+
 // --------------------------------------------------------------------------- arrays
+
+// Any array-like (numpy array, nested lists) as a numpy array, or a short TypeError: the
+// argument's type, never its repr.
+py::array as_array(const py::handle& h, const std::string& name, const char* what) {
+  if (py::isinstance<py::array>(h)) return py::reinterpret_borrow<py::array>(h);
+  py::array a;
+  try {
+    a = py::module_::import("numpy").attr("asarray")(h);
+  } catch (const py::error_already_set&) {
+    throw py::type_error(name + " must be " + what + ", got a " + type_name(h) +
+                         " that numpy cannot read as one (ragged or not numbers)");
+  }
+  return a;
+}
+
+std::string shape_of(const py::array& a) {
+  std::string out = "(";
+  for (ssize_t k = 0; k < a.ndim(); ++k)
+    out += (k ? ", " : "") + std::to_string(a.shape(k)) + (a.ndim() == 1 ? "," : "");
+  return out + ")";
+}
 
 // A (n, 3) array of real numbers as the library's positions (one copy: TriMesh owns its
 // arrays). Integer arrays are converted; anything else is refused with the argument's name.
-Positions to_positions(const py::array& a, const char* name) {
+Positions to_positions(const py::handle& h, const char* name) {
+  const py::array a = as_array(h, name, "an (n, 3) array of real numbers");
   if (a.ndim() != 2 || a.shape(1) != 3)
-    throw py::value_error(std::string(name) + " must have shape (n, 3), got " +
-                          std::string(py::str(py::tuple(
-                              py::cast(std::vector<ssize_t>(a.shape(), a.shape() + a.ndim()))))));
+    throw py::value_error(std::string(name) + " must have shape (n, 3), got " + shape_of(a));
   const char kind = a.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u')
     throw py::value_error(std::string(name) + " must hold real numbers, got dtype " +
@@ -58,9 +161,10 @@ Positions to_positions(const py::array& a, const char* name) {
 }
 
 // A (m, 3) array of integer vertex indices as int32 (refused when a value does not fit).
-Triangles to_triangles(const py::array& a, const char* name) {
+Triangles to_triangles(const py::handle& h, const char* name) {
+  const py::array a = as_array(h, name, "an (m, 3) array of integers");
   if (a.ndim() != 2 || a.shape(1) != 3)
-    throw py::value_error(std::string(name) + " must have shape (m, 3)");
+    throw py::value_error(std::string(name) + " must have shape (m, 3), got " + shape_of(a));
   const char kind = a.dtype().kind();
   if (kind != 'i' && kind != 'u')
     throw py::value_error(std::string(name) + " must hold integers, got dtype " +
@@ -78,17 +182,25 @@ Triangles to_triangles(const py::array& a, const char* name) {
 }
 
 // A checked mesh from V, F (require_valid's message as ValueError).
-TriMesh to_mesh(const py::array& V, const py::array& F) {
-  TriMesh m{to_positions(V, "V"), to_triangles(F, "F")};
+TriMesh to_mesh(const py::handle& V, const py::handle& F, const char* v_name = "V",
+                const char* f_name = "F") {
+  TriMesh m{to_positions(V, v_name), to_triangles(F, f_name)};
   require_valid(m);
   return m;
 }
 
-std::vector<double> to_values(const py::array& a, Eigen::Index n, const char* name) {
+// One real number per vertex (NaN and inf are values: colorize and the pictures have a rule).
+std::vector<double> to_values(const py::handle& h, Eigen::Index n, const std::string& name) {
+  const py::array a = as_array(h, name, "a 1-D array of numbers");
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
+    throw py::value_error(name + " must hold real numbers, got dtype " +
+                          std::string(py::str(a.dtype())));
   const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  if (!d || d.ndim() != 1 || d.shape(0) != n)
-    throw py::value_error(std::string(name) + " must be a 1-D array of " + std::to_string(n) +
-                          " values (one per vertex)");
+  if (!d || d.ndim() != 1 || (n >= 0 && d.shape(0) != n))
+    throw py::value_error(name + " must be a 1-D array of " +
+                          (n >= 0 ? std::to_string(n) + " values (one per vertex)" : "numbers") +
+                          ", got shape " + shape_of(a));
   return {d.data(), d.data() + d.size()};
 }
 
@@ -129,6 +241,7 @@ py::dict stats_of(const Eigen::VectorXd& v) {
   d["p90"] = s.p90;
   d["p99"] = s.p99;
   d["zero_fraction"] = s.zero_fraction;
+  if (s.non_finite > 0) d["non_finite"] = s.non_finite;
   return d;
 }
 
@@ -151,30 +264,33 @@ E parse_enum(const std::string& value, const char* what,
   return parse_enum(value, what, std::span(names.begin(), names.size()));
 }
 
-RoughnessOptions roughness_options(double scale, const std::string& radius_rule,
-                                   double curvature_radius, const std::string& smoothing,
-                                   int iterations, bool fix_boundary) {
+// The options shared by roughness() and batch(); the scale is set by the caller.
+RoughnessOptions roughness_options(const py::handle& radius_rule,
+                                   const py::handle& curvature_radius, const py::handle& smoothing,
+                                   const py::handle& iterations, const py::handle& fix_boundary) {
   RoughnessOptions o;
-  o.scale = scale;
-  o.radius_rule = parse_enum<RoughnessRadiusRule>(radius_rule, "radius_rule",
+  o.radius_rule = parse_enum<RoughnessRadiusRule>(as_str(radius_rule, "radius_rule"), "radius_rule",
                                                   {{"scale", RoughnessRadiusRule::HalfScale},
                                                    {"auto", RoughnessRadiusRule::AtLeastMeanEdge},
                                                    {"fixed", RoughnessRadiusRule::Fixed}});
-  o.curvature_radius = curvature_radius;
-  o.smoothing.variant = parse_enum(smoothing, "smoothing", smoothing_variant_names());
-  o.smoothing.iterations = iterations;
-  o.smoothing.fix_boundary = fix_boundary;
+  o.curvature_radius = as_double(curvature_radius, "curvature_radius");
+  o.smoothing.variant =
+      parse_enum(as_str(smoothing, "smoothing"), "smoothing", smoothing_variant_names());
+  o.smoothing.iterations = as_int(iterations, "iterations");
+  o.smoothing.fix_boundary = as_bool(fix_boundary, "fix_boundary");
   return o;
 }
 
-// The process thread setting for one call (restored on return, also on error).
+// The process thread setting for one call (restored on return, also on error). The count is
+// checked by the library (validate_threads, as the CLI's --threads) before anything changes.
 struct ThreadScope {
   int previous;
-  explicit ThreadScope(int threads) : previous(thread_count()) {
-    if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores)");
+  ThreadScope(int threads, const char* what) : previous(thread_count()) {
+    validate_threads(threads, what);
     if (threads > 0) set_thread_count(threads);
   }
-  ~ThreadScope() { set_thread_count(previous); }
+  // Never throws: a count beyond kMaxThreads (a large OMP_NUM_THREADS) restores the default.
+  ~ThreadScope() { set_thread_count(previous <= kMaxThreads ? previous : 0); }
 };
 
 struct PyRoughness {
@@ -247,6 +363,9 @@ PYBIND11_MODULE(_asperity, m) {
       format(e.what());
     } catch (const IoError& e) {
       io(e.what());
+    } catch (const py::cast_error& e) {
+      // A conversion left to pybind11 (its default is RuntimeError): a wrong type.
+      PyErr_SetString(PyExc_TypeError, e.what());
     }
   });
 
@@ -301,7 +420,8 @@ PYBIND11_MODULE(_asperity, m) {
 
   m.def(
       "read_mesh",
-      [](const std::string& path) {
+      [](const py::object& path_arg) {
+        const std::string path = as_path(path_arg, "path");
         TriMesh mesh;
         {
           py::gil_scoped_release release;
@@ -315,7 +435,8 @@ PYBIND11_MODULE(_asperity, m) {
 
   m.def(
       "read_fields",
-      [](const std::string& path) {
+      [](const py::object& path_arg) {
+        const std::string path = as_path(path_arg, "path");
         MeshWithFields in;
         {
           py::gil_scoped_release release;
@@ -334,7 +455,8 @@ PYBIND11_MODULE(_asperity, m) {
 
   m.def(
       "write_mesh",
-      [](const std::string& path, const py::array& V, const py::array& F) {
+      [](const py::object& path_arg, const py::object& V, const py::object& F) {
+        const std::string path = as_path(path_arg, "path");
         const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
         py::gil_scoped_release release;
         write_mesh(path, mesh);
@@ -344,46 +466,63 @@ PYBIND11_MODULE(_asperity, m) {
 
   m.def(
       "colorize",
-      [](const py::array& values, const std::string& colormap) {
-        const auto d =
-            py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(values);
-        if (!d || d.ndim() != 1) throw py::value_error("values must be a 1-D array");
+      [](const py::object& values, const py::object& colormap) {
+        const std::vector<double> v = to_values(values, -1, "values");
         ColorOptions o;
-        o.map = parse_colormap(colormap);
-        const std::vector<Rgb> c = colorize({d.data(), static_cast<size_t>(d.size())}, o);
+        o.map = parse_colormap(as_str(colormap, "colormap"));
+        const std::vector<Rgb> c = colorize(v, o);
         py::array_t<uint8_t> out({static_cast<ssize_t>(c.size()), ssize_t{3}});
         if (!c.empty()) std::memcpy(out.mutable_data(), c.data(), 3 * c.size());
         return out;
       },
       py::arg("values"), py::arg("colormap") = "viridis",
-      "uint8 (n, 3) colours over the 1st-99th percentiles, as asperity's PLY outputs.");
+      "uint8 (n, 3) colours over the 1st-99th percentiles of the finite values, as asperity's "
+      "PLY outputs; NaN and +-inf are magenta (255, 0, 255).");
 
   m.def(
       "write_ply",
-      [](const std::string& path, const py::array& V, const py::array& F, const py::dict& fields,
-         const py::object& colors, const py::dict& units) {
+      [](const py::object& path_arg, const py::object& V, const py::object& F,
+         const py::object& fields, const py::object& colors, const py::object& units) {
+        const std::string path = as_path(path_arg, "path");
         const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
+        if (!py::isinstance<py::dict>(fields))
+          throw py::type_error("fields must be a dict {name: values}, got " + type_name(fields));
+        if (!py::isinstance<py::dict>(units))
+          throw py::type_error("units must be a dict {name: unit}, got " + type_name(units));
         std::vector<std::string> names;
         std::vector<std::vector<double>> values;
-        for (const auto& [k, v] : fields) {
-          names.push_back(py::cast<std::string>(k));
-          values.push_back(to_values(py::cast<py::array>(v), mesh.V.rows(), names.back().c_str()));
+        for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(fields)) {
+          names.push_back(as_str(k, "fields: a key"));
+          values.push_back(to_values(v, mesh.V.rows(), "fields['" + names.back() + "']"));
         }
         std::vector<Rgb> rgb;
         if (!colors.is_none()) {
-          const auto c =
-              py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(colors);
-          if (!c || c.ndim() != 2 || c.shape(0) != mesh.V.rows() || c.shape(1) != 3)
-            throw py::value_error("colors must be uint8 (n, 3), one row per vertex");
+          // Whole numbers in [0, 255] of any integer or float dtype; nothing is wrapped or
+          // rounded into a colour silently.
+          const py::array a = as_array(colors, "colors", "an (n, 3) array of integers");
+          const char kind = a.dtype().kind();
+          if (a.ndim() != 2 || a.shape(0) != mesh.V.rows() || a.shape(1) != 3 ||
+              (kind != 'i' && kind != 'u' && kind != 'f'))
+            throw py::value_error(
+                "colors must be (n, 3) integers in [0, 255], one row per vertex, "
+                "got shape " +
+                shape_of(a) + " of dtype " + std::string(py::str(a.dtype())));
+          const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
           rgb.resize(static_cast<size_t>(c.shape(0)));
-          if (!rgb.empty()) std::memcpy(rgb.data(), c.data(), 3 * rgb.size());
+          for (size_t i = 0; i < 3 * rgb.size(); ++i) {
+            const double x = c.data()[i];
+            if (!(x >= 0 && x <= 255 && x == std::floor(x)))
+              throw py::value_error("colors must be whole numbers in [0, 255], got " +
+                                    detail::format_number(x) + " at row " + std::to_string(i / 3));
+            rgb[i / 3][i % 3] = static_cast<uint8_t>(x);
+          }
         }
         std::vector<std::string> unit(names.size());
-        for (const auto& [k, u] : units) {
-          const auto it = std::find(names.begin(), names.end(), py::cast<std::string>(k));
-          if (it == names.end())
-            throw py::value_error("units: '" + py::cast<std::string>(k) + "' is not a field");
-          unit[static_cast<size_t>(it - names.begin())] = py::cast<std::string>(u);
+        for (const auto& [k, u] : py::reinterpret_borrow<py::dict>(units)) {
+          const std::string key = as_str(k, "units: a key");
+          const auto it = std::find(names.begin(), names.end(), key);
+          if (it == names.end()) throw py::value_error("units: '" + key + "' is not a field");
+          unit[static_cast<size_t>(it - names.begin())] = as_str(u, "units['" + key + "']");
         }
         std::vector<ScalarField> sf;
         for (size_t i = 0; i < names.size(); ++i) sf.push_back({names[i], values[i], unit[i]});
@@ -393,42 +532,56 @@ PYBIND11_MODULE(_asperity, m) {
       py::arg("path"), py::arg("V"), py::arg("F"), py::arg("fields") = py::dict(),
       py::arg("colors") = py::none(), py::arg("units") = py::dict(),
       "Binary PLY with float vertex properties from `fields` ({name: array}), optional "
-      "uint8 (n, 3) colours and the units of fields ({name: '1/L'}, header lines "
-      "`comment unit NAME UNIT`), written atomically (as asperity roughness writes it: its "
-      "maps are in 1/L).");
+      "(n, 3) colours (whole numbers in [0, 255]) and the units of fields ({name: '1/L'}, "
+      "header lines `comment unit NAME UNIT`), written atomically (as asperity roughness "
+      "writes it: its maps are in 1/L).");
 
   m.def(
       "roughness",
-      [](const py::array& V, const py::array& F, const py::object& scale,
-         const std::string& radius_rule, double curvature_radius, const std::string& smoothing,
-         int iterations, bool fix_boundary, const std::string& path, int threads) {
+      [](const py::object& V, const py::object& F, const py::object& scale,
+         const py::object& radius_rule, const py::object& curvature_radius,
+         const py::object& smoothing, const py::object& iterations, const py::object& fix_boundary,
+         const py::object& path, const py::object& threads_arg) {
         const TriMesh mesh = to_mesh(V, F);
         // scale: a number, "auto" (suggest_scale: the finest eps whose windows hold the
         // 1-ring of 95 % of the vertices), or a list of numbers (one map each, sharing the
         // order, the adjacency and, where rho repeats, the curvature: a list comes back).
-        const bool automatic =
-            py::isinstance<py::str>(scale) && scale.cast<std::string>() == "auto";
+        // It takes several types, so a wrong one is a ValueError naming them.
+        const bool automatic = py::isinstance<py::str>(scale);
+        if (automatic && scale.cast<std::string>() != "auto")
+          throw py::value_error(
+              "scale must be a number in [1e-06, 0.25], 'auto' or a list of "
+              "numbers, got '" +
+              scale.cast<std::string>() + "'");
         const bool several = py::isinstance<py::list>(scale) || py::isinstance<py::tuple>(scale);
         std::vector<double> scales;
-        if (several) {
-          for (const py::handle& e : scale) {
-            if (!py::isinstance<py::float_>(e) && !py::isinstance<py::int_>(e))
-              throw py::value_error("scale: every element of the list must be a number");
-            scales.push_back(e.cast<double>());
+        auto number = [](const py::handle& e, const std::string& name) {
+          try {
+            return as_double(e, name);
+          } catch (const py::type_error&) {
+            throw py::value_error(name +
+                                  ": scale must be a number in [1e-06, 0.25], 'auto' or "
+                                  "a list of numbers, got " +
+                                  type_name(e));
           }
-        } else if (!automatic && !py::isinstance<py::float_>(scale) &&
-                   !py::isinstance<py::int_>(scale)) {
-          throw py::value_error("scale must be a number in (0, 0.25], 'auto' or a list of numbers");
-        }
-        RoughnessOptions o = roughness_options(
-            automatic || several ? RoughnessOptions{}.scale : scale.cast<double>(), radius_rule,
-            curvature_radius, smoothing, iterations, fix_boundary);
+        };
+        if (several) scales = as_list<double>(scale, "scale", number);
+        RoughnessOptions o =
+            roughness_options(radius_rule, curvature_radius, smoothing, iterations, fix_boundary);
+        if (!automatic && !several) o.scale = number(scale, "scale");
         o.auto_scale = automatic;
-        o.path = parse_enum(path, "path", roughness_path_names());
+        o.path = parse_enum(as_str(path, "path"), "path", roughness_path_names());
+        const int threads = as_int(threads_arg, "threads");
+        validate_threads(threads, "roughness");
+        if (several) {
+          for (const double e : scales) validate_scale(e);
+        } else {
+          validate(o);
+        }
         std::vector<Roughness> maps;
         {
           py::gil_scoped_release release;
-          const ThreadScope scope(threads);
+          const ThreadScope scope(threads, "roughness");
           if (several)
             maps = compute_roughness(mesh, o, scales);
           else
@@ -445,27 +598,31 @@ PYBIND11_MODULE(_asperity, m) {
       py::arg("threads") = 0,
       R"(Lavoue 2009 local roughness R(v) = max(0, kav(v) - kav(v_s)), in 1/L.
 
-scale: eps, fraction of L, in (0, 0.25]: smoothing window eps, kav window 2 eps; or 'auto':
+scale: eps, fraction of L, in [1e-6, 0.25]: smoothing window eps, kav window 2 eps; or 'auto':
   the finest eps whose windows hold the 1-ring of 95 % of the vertices (.scale tells it); or a
   list of eps: a list of results, each equal to its own call, computed together (one spatial
   order and adjacency; one curvature of the original where rho repeats).
 radius_rule: 'scale' (rho = eps/2), 'auto' (the paper's max(curvature_radius, mean edge)),
-  'fixed' (rho = curvature_radius). curvature_radius: fraction of L, in (0, 1].
+  'fixed' (rho = curvature_radius). curvature_radius: fraction of L, in [1e-6, 1].
 smoothing: 'robust', 'literal' or 'feature' (docs/algorithms.md); iterations: Taubin iterations, 0-1000.
 path: 'exact' (the definition at every vertex) or 'proxy' (for meshes much finer than eps:
   kav and the smoothing on a simplified proxy, interpolated; approximate, docs/algorithms.md
   §8; runs exact when the mesh is not fine enough, .path tells which ran).
-threads: 0 = all cores; the result does not depend on it.)");
+threads: 0 = all cores, at most 1024; the result does not depend on it.
+Numbers may be Python or numpy scalars; a value out of range raises ValueError.)");
 
   m.def(
       "estimate",
-      [](const py::array& V, const py::array& F, const std::string& method, int threads) {
+      [](const py::object& V, const py::object& F, const py::object& method,
+         const py::object& threads_arg) {
         const TriMesh mesh = to_mesh(V, F);
-        const RoughnessMethod which = parse_method(method);
+        const RoughnessMethod which = parse_method(as_str(method, "method"));
+        const int threads = as_int(threads_arg, "threads");
+        validate_threads(threads, "estimate");
         Eigen::VectorXd r;
         {
           py::gil_scoped_release release;
-          const ThreadScope scope(threads);
+          const ThreadScope scope(threads, "estimate");
           r = estimate_roughness(mesh, which);
         }
         return to_numpy(std::move(r));
@@ -476,19 +633,23 @@ threads: 0 = all cores; the result does not depend on it.)");
 
   m.def(
       "curvature",
-      [](const py::array& V, const py::array& F, double radius, double radius_absolute,
-         const std::string& rule, int threads) {
+      [](const py::object& V, const py::object& F, const py::object& radius,
+         const py::object& radius_absolute, const py::object& rule, const py::object& threads_arg) {
         const TriMesh mesh = to_mesh(V, F);
         CurvatureOptions o;
-        o.radius = radius;
-        o.radius_absolute = radius_absolute;
+        o.radius = as_double(radius, "radius");
+        o.radius_absolute = as_double(radius_absolute, "radius_absolute");
         o.rule = parse_enum<RadiusRule>(
-            rule, "rule", {{"auto", RadiusRule::AtLeastMeanEdge}, {"fixed", RadiusRule::Fixed}});
+            as_str(rule, "rule"), "rule",
+            {{"auto", RadiusRule::AtLeastMeanEdge}, {"fixed", RadiusRule::Fixed}});
         o.directions = false;
+        const int threads = as_int(threads_arg, "threads");
+        validate_threads(threads, "curvature");
+        validate(o);
         Curvature c;
         {
           py::gil_scoped_release release;
-          const ThreadScope scope(threads);
+          const ThreadScope scope(threads, "curvature");
           c = compute_curvature(mesh, build_adjacency(mesh), o);
         }
         PyCurvature out;
@@ -501,15 +662,16 @@ threads: 0 = all cores; the result does not depend on it.)");
       py::arg("radius_absolute") = cd.radius_absolute, py::arg("rule") = "auto",
       py::arg("threads") = 0,
       "Normal-cycle principal curvatures over a ball (inverse input units). radius: fraction "
-      "of L, (0, 1]; radius_absolute > 0 overrides it in input units; rule: 'auto' (at least "
-      "the mean edge length) or 'fixed'.");
+      "of L, [1e-6, 1]; radius_absolute > 0 overrides it in input units; rule: 'auto' (at "
+      "least the mean edge length) or 'fixed'.");
 
   m.def(
       "compare",
-      [](const py::array& V, const py::array& F, const py::array& V2, const py::array& F2,
-         const std::string& metric, int scales, const std::string& direction, double samples,
-         int threads) {
-        const TriMesh ref = to_mesh(V, F), test = to_mesh(V2, F2);
+      [](const py::object& V, const py::object& F, const py::object& V2, const py::object& F2,
+         const py::object& metric_arg, const py::object& scales, const py::object& direction,
+         const py::object& samples, const py::object& threads_arg) {
+        const TriMesh ref = to_mesh(V, F), test = to_mesh(V2, F2, "V2", "F2");
+        const std::string metric = as_str(metric_arg, "metric");
         CompareOptions o;
         bool known = false;
         for (const auto& [name, value] : mesh_metric_names())
@@ -517,15 +679,16 @@ threads: 0 = all cores; the result does not depend on it.)");
         if (!known)
           throw py::value_error("metric must be msdm, msdm2, rms or hausdorff, got '" + metric +
                                 "'");
-        if (o.metric == MeshMetric::Msdm2) {
-          o.msdm2.scales = scales;
-          o.msdm2.direction = parse_enum(direction, "direction", msdm2_direction_names());
-        }
-        o.distance.samples_per_vertex = samples;
+        o.msdm2.scales = as_int(scales, "scales");
+        o.msdm2.direction =
+            parse_enum(as_str(direction, "direction"), "direction", msdm2_direction_names());
+        o.distance.samples_per_vertex = as_double(samples, "samples");
+        const int threads = as_int(threads_arg, "threads");
+        validate_threads(threads, "compare");
         Comparison c;
         {
           py::gil_scoped_release release;
-          const ThreadScope scope(threads);
+          const ThreadScope scope(threads, "compare");
           c = compare_meshes(ref, test, o);
         }
         PyComparison out;
@@ -551,16 +714,24 @@ threads: 0 = all cores; the result does not depend on it.)");
   const experiments::BatchOptions bd;
   m.def(
       "batch",
-      [](const std::vector<std::string>& inputs, const std::string& output_dir,
-         const std::vector<double>& scales, const std::string& radius_rule, double curvature_radius,
-         const std::string& smoothing, int iterations, bool fix_boundary, int jobs, int threads) {
+      [](const py::object& inputs_arg, const py::object& output_dir, const py::object& scales,
+         const py::object& radius_rule, const py::object& curvature_radius,
+         const py::object& smoothing, const py::object& iterations, const py::object& fix_boundary,
+         const py::object& jobs, const py::object& threads) {
+        const std::vector<std::string> inputs = as_list<std::string>(inputs_arg, "inputs", as_path);
         experiments::BatchOptions o;
-        o.output_dir = output_dir;
-        o.roughness = roughness_options(RoughnessOptions{}.scale, radius_rule, curvature_radius,
-                                        smoothing, iterations, fix_boundary);
-        o.scales = scales;
-        o.jobs = jobs;
-        o.threads = threads;
+        o.output_dir = as_path(output_dir, "output_dir");
+        o.roughness =
+            roughness_options(radius_rule, curvature_radius, smoothing, iterations, fix_boundary);
+        o.scales = as_list<double>(scales, "scales", as_double);
+        // The library reads no scale as "the default scale"; here scales= is that default, so
+        // an empty list is a mistake, not a request for 0.01.
+        if (o.scales.empty()) throw py::value_error("batch: scales must hold at least one scale");
+        o.roughness.scale = o.scales[0];
+        o.jobs = as_int(jobs, "jobs");
+        o.threads = as_int(threads, "threads");
+        if (inputs.empty()) throw py::value_error("batch: no input mesh");
+        experiments::validate(o);
         experiments::BatchResult r;
         {
           py::gil_scoped_release release;
@@ -601,28 +772,30 @@ others go on; meshes done by an earlier run with the same options are skipped.
 
 Returns one dict per input, in order: input, name, status ('ok', 'skipped' or 'failed'),
 error, seconds, vertices, faces, scales (a list of {scale, max, mean, p99}).
-jobs: meshes computed at once (the threads are shared between them); threads: 0 = all cores.)");
+scales: a non-empty list of distinct eps in [1e-6, 0.25]; jobs: meshes computed at once,
+1-256 (the threads are shared between them); threads: 0 = all cores, at most 1024.)");
 
   m.def(
       "compress",
-      [](const py::array& V, const py::array& F, const std::string& mode, int bits, int rough_bits,
-         double scale, const std::string& predictor, double beta, double masking_exponent,
-         int threads) {
+      [](const py::object& V, const py::object& F, const py::object& mode, const py::object& bits,
+         const py::object& rough_bits, const py::object& scale, const py::object& predictor,
+         const py::object& beta, const py::object& masking_exponent, const py::object& threads) {
         const TriMesh mesh = to_mesh(V, F);
         CodecOptions o;
-        o.mode = parse_enum<QuantizationMode>(mode, "mode",
+        o.mode = parse_enum<QuantizationMode>(as_str(mode, "mode"), "mode",
                                               {{"static", QuantizationMode::Static},
                                                {"two-level", QuantizationMode::TwoLevel},
                                                {"continuous", QuantizationMode::Continuous}});
-        o.bits = bits;
-        o.rough_bits = rough_bits;
-        o.scale = scale;
+        o.bits = as_int(bits, "bits");
+        o.rough_bits = as_int(rough_bits, "rough_bits");
+        o.scale = as_double(scale, "scale");
         o.predictor = parse_enum<Predictor>(
-            predictor, "predictor",
+            as_str(predictor, "predictor"), "predictor",
             {{"parallelogram", Predictor::Parallelogram}, {"previous", Predictor::Previous}});
-        o.mrf_beta = beta;
-        o.masking_exponent = masking_exponent;
-        o.threads = threads;
+        o.mrf_beta = as_double(beta, "beta");
+        o.masking_exponent = as_double(masking_exponent, "masking_exponent");
+        o.threads = as_int(threads, "threads");
+        validate(o);
         std::vector<uint8_t> bytes;
         {
           py::gil_scoped_release release;
@@ -636,12 +809,19 @@ jobs: meshes computed at once (the threads are shared between them); threads: 0 
       py::arg("masking_exponent") = kd.masking_exponent, py::arg("threads") = 0,
       "Encodes a mesh as an .asp stream (bytes), as `asperity compress`. mode: static, "
       "two-level or continuous; bits: smooth precision L / 2^bits, 4-20; rough_bits: the "
-      "coarsest precision of the adaptive modes, 2-bits.");
+      "coarsest precision of the adaptive modes, 2-bits; scale in [1e-6, 0.25]; beta in "
+      "[0, 100]; masking_exponent in [1e-6, 4]; threads: 0 = all cores, at most 1024.");
 
   m.def(
       "decompress",
-      [](const py::bytes& blob) {
-        const std::string data = blob;
+      [](const py::object& blob) {
+        if (!py::isinstance<py::bytes>(blob) && !PyByteArray_Check(blob.ptr()))
+          throw py::type_error("blob must be bytes, got " + type_name(blob));
+        const std::string data =
+            py::isinstance<py::bytes>(blob)
+                ? std::string(py::reinterpret_borrow<py::bytes>(blob))
+                : std::string(PyByteArray_AsString(blob.ptr()),
+                              static_cast<size_t>(PyByteArray_Size(blob.ptr())));
         TriMesh mesh;
         {
           py::gil_scoped_release release;
@@ -653,35 +833,52 @@ jobs: meshes computed at once (the threads are shared between them); threads: 0 
 
   m.def(
       "render",
-      [](const std::string& path, const py::array& V, const py::array& F, const py::array& values,
-         const std::string& field, const std::vector<std::string>& views, int width, int height,
-         const std::string& colormap, const py::object& range, const std::string& title) {
+      [](const py::object& path_arg, const py::object& V, const py::object& F,
+         const py::object& values, const py::object& field, const py::object& views,
+         const py::object& width, const py::object& height, const py::object& colormap,
+         const py::object& range, const py::object& title) {
+        const std::string path = as_path(path_arg, "path");
+        // The picture is a PNG whatever the name says: a name that says otherwise is refused,
+        // as the CLI refuses it.
+        if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
+          throw py::value_error("render: output '" + path + "' must end in .png");
         const TriMesh mesh = to_mesh(V, F);
         const std::vector<double> v = to_values(values, mesh.V.rows(), "values");
         RenderOptions o;
-        o.field = field;
+        o.field = as_str(field, "field");
         o.unit = "";
-        o.views.clear();
-        for (const std::string& name : views) {
-          if (name == "all") {
-            const auto all = all_views();
-            o.views.insert(o.views.end(), all.begin(), all.end());
-            continue;
+        // A str is one view or the CLI's comma list; a list holds names.
+        std::vector<std::string> names;
+        if (py::isinstance<py::str>(views)) {
+          const std::string text = views.cast<std::string>();
+          for (size_t at = 0; at <= text.size();) {
+            const size_t comma = std::min(text.find(',', at), text.size());
+            names.push_back(text.substr(at, comma - at));
+            at = comma + 1;
           }
-          bool found = false;
-          for (const auto& [n, view] : view_names())
-            if (n == name) o.views.push_back(view), found = true;
-          if (!found) throw py::value_error("unknown view '" + name + "'");
+        } else {
+          names = as_list<std::string>(views, "views", as_str);
         }
-        o.width = width;
-        o.height = height;
-        o.colormap = parse_colormap(colormap);
+        o.views = parse_views(names);
+        o.width = as_int(width, "width");
+        o.height = as_int(height, "height");
+        o.colormap = parse_colormap(as_str(colormap, "colormap"));
         if (!range.is_none()) {
-          const auto r = py::cast<std::pair<double, double>>(range);
-          o.range_low = r.first;
-          o.range_high = r.second;
+          if (!(py::isinstance<py::list>(range) || py::isinstance<py::tuple>(range)) ||
+              py::len(range) != 2)
+            throw py::value_error(
+                "range must be None or (low, high), got " +
+                (py::isinstance<py::list>(range) || py::isinstance<py::tuple>(range)
+                     ? "a " + type_name(range) + " of " + std::to_string(py::len(range)) + " items"
+                     : type_name(range)));
+          o.range_low = as_double(range[py::int_(0)], "range[0]");
+          o.range_high = as_double(range[py::int_(1)], "range[1]");
+          // NaN would mean "the percentile" to the library: here both ends are given.
+          if (!std::isfinite(o.range_low) || !std::isfinite(o.range_high))
+            throw py::value_error("range must be finite (low, high)");
         }
-        o.title = title;
+        o.title = as_str(title, "title");
+        validate(o);
         py::gil_scoped_release release;
         write_png(path, render_field(mesh, v, o));
       },
@@ -689,7 +886,8 @@ jobs: meshes computed at once (the threads are shared between them); threads: 0 
       py::arg("views") = std::vector<std::string>{"front"}, py::arg("width") = gd.width,
       py::arg("height") = gd.height, py::arg("colormap") = "viridis", py::arg("range") = py::none(),
       py::arg("title") = "",
-      "Writes a PNG picture of per-vertex `values` (as `asperity render`): views from front, "
-      "back, left, right, top, bottom, iso or all; range (low, high) or None for the 1st-99th "
-      "percentiles.");
+      "Writes a PNG picture (path must end in .png) of per-vertex `values` (as `asperity "
+      "render`): views from front, back, left, right, top, bottom, iso, or 'all' alone; width "
+      "and height 128-8192; range (low, high) with low < high, or None for the 1st-99th "
+      "percentiles of the finite values (NaN and inf are drawn magenta).");
 }

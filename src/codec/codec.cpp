@@ -13,6 +13,7 @@
 #include "asperity/codec/codec.h"
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
 #include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/classes.h"
@@ -96,20 +97,6 @@ class Reader {
   std::string msg = "asperity stream: ";
   msg += what;
   throw FormatError(msg);
-}
-
-void check_options(const CodecOptions& o) {
-  if (o.bits < 4 || o.bits > 20) throw InvalidInput("codec: bits must be in [4, 20]");
-  if (o.mode != QuantizationMode::Static && (o.rough_bits < 2 || o.rough_bits > o.bits))
-    throw InvalidInput("codec: rough_bits must be in [2, bits]");
-  if (o.bits - o.rough_bits > 7 && o.mode == QuantizationMode::Continuous)
-    throw InvalidInput("codec: continuous mode allows at most 7 bits between bits and rough_bits");
-  if (!(o.scale > 0 && o.scale <= 0.25)) throw InvalidInput("codec: scale must be in (0, 0.25]");
-  if (!(o.mrf_beta >= 0 && o.mrf_beta <= 100))
-    throw InvalidInput("codec: mrf_beta must be in [0, 100]");
-  if (!(o.masking_exponent > 0 && o.masking_exponent <= 4))
-    throw InvalidInput("codec: masking_exponent must be in (0, 4]");
-  if (o.threads < 0) throw InvalidInput("codec: threads must be >= 0");
 }
 
 // The step table of a mode, in grid units, and the grid exponent.
@@ -227,7 +214,7 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
                                  CodecReport* report) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  check_options(options);
+  validate(options);
   if (mesh.F.rows() > 0) require_valid(mesh);
   CodecReport local;
   CodecReport& rep = report ? *report : local;
@@ -452,6 +439,32 @@ std::vector<std::string> CodecReport::warnings() const {
   if (!cut.empty())
     out.push_back(cut + "; the decoded mesh has " + std::to_string(vertices) + " vertices");
   return out;
+}
+
+void validate(const CodecOptions& o) {
+  const std::string bits = std::to_string(o.bits), rough = std::to_string(o.rough_bits);
+  if (o.bits < 4 || o.bits > 20) throw InvalidInput("codec: bits must be in [4, 20], got " + bits);
+  if (o.mode != QuantizationMode::Static && o.mode != QuantizationMode::TwoLevel &&
+      o.mode != QuantizationMode::Continuous)
+    throw InvalidInput("codec: unknown quantization mode");
+  if (o.predictor != Predictor::Parallelogram && o.predictor != Predictor::Previous)
+    throw InvalidInput("codec: unknown predictor");
+  if (o.mode != QuantizationMode::Static && (o.rough_bits < 2 || o.rough_bits > o.bits))
+    throw InvalidInput("codec: rough_bits must be in [2, bits = " + bits + "], got " + rough);
+  if (o.bits - o.rough_bits > 7 && o.mode == QuantizationMode::Continuous)
+    throw InvalidInput("codec: continuous mode allows at most 7 bits between bits (" + bits +
+                       ") and rough_bits (" + rough + ")");
+  if (!(o.scale >= kMinScale && o.scale <= kMaxScale))
+    throw InvalidInput("codec: scale must be in [" + detail::format_number(kMinScale) + ", " +
+                       detail::format_number(kMaxScale) + "], got " +
+                       detail::format_number(o.scale));
+  if (!(o.mrf_beta >= 0 && o.mrf_beta <= 100))
+    throw InvalidInput("codec: mrf_beta must be in [0, 100], got " +
+                       detail::format_number(o.mrf_beta));
+  if (!(o.masking_exponent >= 1e-6 && o.masking_exponent <= 4))
+    throw InvalidInput("codec: masking_exponent must be in [1e-06, 4], got " +
+                       detail::format_number(o.masking_exponent));
+  validate_threads(o.threads, "codec");
 }
 
 }  // namespace asperity

@@ -15,33 +15,42 @@ double percentile_of_sorted(const std::vector<double>& sorted, double p) {
   return sorted[i] + f * (sorted[j] - sorted[i]);
 }
 
+// The finite values, sorted.
+std::vector<double> sorted_finite(std::span<const double> values) {
+  std::vector<double> sorted;
+  sorted.reserve(values.size());
+  for (const double v : values)
+    if (std::isfinite(v)) sorted.push_back(v);
+  std::sort(sorted.begin(), sorted.end());
+  return sorted;
+}
+
 }  // namespace
 
 double percentile(std::span<const double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::vector<double> sorted(values.begin(), values.end());
-  std::sort(sorted.begin(), sorted.end());
-  return percentile_of_sorted(sorted, p);
+  const std::vector<double> sorted = sorted_finite(values);
+  return sorted.empty() ? 0.0 : percentile_of_sorted(sorted, p);
 }
 
 Summary summarize(std::span<const double> values) {
   Summary s;
-  if (values.empty()) return s;
-  const auto n = static_cast<double>(values.size());
-  s.count = static_cast<int64_t>(values.size());
-  s.min = s.max = values[0];
-  double sum = 0;
+  const std::vector<double> sorted = sorted_finite(values);
+  s.non_finite = static_cast<int64_t>(values.size() - sorted.size());
+  if (sorted.empty()) return s;
+  const auto n = static_cast<double>(sorted.size());
+  s.count = static_cast<int64_t>(sorted.size());
+  s.min = s.max = sorted.front();
+  double sum = 0;  // in index order
   int64_t zeros = 0;
   for (const double v : values) {
-    s.min = std::min(s.min, v);
+    if (!std::isfinite(v)) continue;
+    s.min = std::min(s.min, v);  // not sorted's ends: the same zero's sign as before
     s.max = std::max(s.max, v);
     sum += v;
     zeros += v == 0;
   }
   s.mean = sum / n;
   s.zero_fraction = static_cast<double>(zeros) / n;
-  std::vector<double> sorted(values.begin(), values.end());
-  std::sort(sorted.begin(), sorted.end());
   s.median = percentile_of_sorted(sorted, 50);
   s.p90 = percentile_of_sorted(sorted, 90);
   s.p99 = percentile_of_sorted(sorted, 99);

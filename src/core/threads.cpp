@@ -1,15 +1,24 @@
 #include "asperity/core/threads.h"
 
+#include <string>
+
+#include "asperity/core/errors.h"
 #include "core/parallel.h"
 
 namespace asperity {
 
+void validate_threads(int threads, const char* what) {
+  if (threads < 0 || threads > kMaxThreads)
+    throw InvalidInput(std::string(what) + ": threads must be in [0, " +
+                       std::to_string(kMaxThreads) + "] (0: the process setting), got " +
+                       std::to_string(threads));
+}
+
 void set_thread_count(int threads) {
+  validate_threads(threads, "set_thread_count");
 #ifdef ASPERITY_WITH_OPENMP
   static const int default_threads = omp_get_max_threads();
   omp_set_num_threads(threads > 0 ? threads : default_threads);
-#else
-  (void)threads;
 #endif
 }
 

@@ -123,9 +123,17 @@ Rgb map_colour(double t, Colormap map) {
   return out;
 }
 
-std::pair<double, double> colour_range(std::span<const double> values, const ColorOptions& o) {
+void validate(const ColorOptions& o) {
   if (!(o.low_percentile >= 0 && o.low_percentile < o.high_percentile && o.high_percentile <= 100))
     throw InvalidInput("colorize: need 0 <= low_percentile < high_percentile <= 100");
+  bool known = false;
+  for (const auto& [name, map] : kNames) known |= map == o.map;
+  if (!known) throw InvalidInput("colorize: unknown colour map");
+}
+
+std::pair<double, double> colour_range(std::span<const double> values, const ColorOptions& o) {
+  validate(o);
+  // percentile() leaves the non-finite values out.
   return {percentile(values, o.low_percentile), percentile(values, o.high_percentile)};
 }
 
@@ -133,7 +141,10 @@ std::vector<Rgb> colorize(std::span<const double> values, const ColorOptions& o)
   const auto [lo, hi] = colour_range(values, o);
   std::vector<Rgb> out(values.size());
   for (size_t i = 0; i < values.size(); ++i)
-    out[i] = map_colour(hi > lo ? std::clamp((values[i] - lo) / (hi - lo), 0.0, 1.0) : 0.0, o.map);
+    out[i] =
+        !std::isfinite(values[i])
+            ? kNonFiniteColour
+            : map_colour(hi > lo ? std::clamp((values[i] - lo) / (hi - lo), 0.0, 1.0) : 0.0, o.map);
   return out;
 }
 

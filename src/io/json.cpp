@@ -81,14 +81,16 @@ std::string Json::str(int indent) const {
 
 Json to_json(const Summary& s) {
   Json j;
-  if (s.count == 0) return j;
-  return j.add("min", s.min)
-      .add("max", s.max)
-      .add("mean", s.mean)
-      .add("median", s.median)
-      .add("p90", s.p90)
-      .add("p99", s.p99)
-      .add("zero_fraction", s.zero_fraction);
+  if (s.count > 0)
+    j.add("min", s.min)
+        .add("max", s.max)
+        .add("mean", s.mean)
+        .add("median", s.median)
+        .add("p90", s.p90)
+        .add("p99", s.p99)
+        .add("zero_fraction", s.zero_fraction);
+  if (s.non_finite > 0) j.add("non_finite", s.non_finite);  // said only where there are some
+  return j;
 }
 
 Json to_json(const MeshReport& r) {

@@ -279,7 +279,14 @@ class PlyParser {
         elements_.push_back(std::move(element));
       } else if (keyword == "property") {
         if (elements_.empty()) fail_line("'property' before any 'element'");
-        elements_.back().properties.push_back(parse_property(words));
+        PlyProperty property = parse_property(words);
+        // Two columns of one name: a reader would have to pick one silently (and the
+        // report would list both under one name).
+        for (const PlyProperty& earlier : elements_.back().properties)
+          if (earlier.name == property.name)
+            fail_line("property '" + printable(property.name) + "' of element '" +
+                      printable(elements_.back().name) + "' is declared twice");
+        elements_.back().properties.push_back(std::move(property));
       } else {
         fail_line("unexpected header line '" + printable(line) + "'");
       }

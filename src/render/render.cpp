@@ -10,6 +10,7 @@
 #include <string>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
 #include "asperity/core/toolkit.h"
 #include "core/parallel.h"
 #include "render/text.h"
@@ -317,29 +318,77 @@ std::vector<View> all_views() {
   return {View::Front, View::Back, View::Left, View::Right, View::Top, View::Iso};
 }
 
+View parse_view(std::string_view name) {
+  std::string list;
+  for (const auto& [n, view] : kViews) {
+    if (n == name) return view;
+    list += std::string(n) + ", ";
+  }
+  throw InvalidInput("unknown view '" + std::string(name) + "' (" + list + "or all)");
+}
+
+std::vector<View> parse_views(std::span<const std::string> names) {
+  if (names.size() == 1 && names[0] == "all") return all_views();
+  std::vector<View> out;
+  for (const std::string& name : names) {
+    if (name == "all")
+      throw InvalidInput(
+          "views: 'all' stands alone (it is front, back, left, right, top and iso); give it "
+          "alone or list the views");
+    out.push_back(parse_view(name));
+  }
+  return out;
+}
+
+void validate(const RenderOptions& o) {
+  if (o.width < kMinPicture || o.width > kMaxPicture || o.height < kMinPicture ||
+      o.height > kMaxPicture)
+    throw InvalidInput("render: width and height must be in [" + std::to_string(kMinPicture) +
+                       ", " + std::to_string(kMaxPicture) + "], got " + std::to_string(o.width) +
+                       "x" + std::to_string(o.height));
+  if (o.supersample < 1 || o.supersample > 4)
+    throw InvalidInput("render: supersample must be in [1, 4], got " +
+                       std::to_string(o.supersample));
+  if (o.views.empty() || o.views.size() > 16) throw InvalidInput("render: need 1 to 16 views");
+  for (const View v : o.views)
+    if (static_cast<size_t>(v) >= kViews.size()) throw InvalidInput("render: unknown view");
+  bool known = false;
+  for (const auto& [name, map] : colormap_names()) known |= map == o.colormap;
+  if (!known) throw InvalidInput("render: unknown colour map");
+  // NaN means "the percentile"; anything else must be a finite end, low below high.
+  for (const double end : {o.range_low, o.range_high})
+    if (std::isinf(end)) throw InvalidInput("render: the colour range must be finite");
+  if (!std::isnan(o.range_low) && !std::isnan(o.range_high) && !(o.range_low < o.range_high))
+    throw InvalidInput("render: the colour range needs low < high, got " +
+                       detail::format_number(o.range_low) + ", " +
+                       detail::format_number(o.range_high));
+  validate_threads(o.threads, "render");
+}
+
 Image render_field(const TriMesh& mesh, std::span<const double> values, const RenderOptions& o) {
   if (static_cast<Eigen::Index>(values.size()) != mesh.V.rows())
     throw InvalidInput("render: need one value per vertex (" + std::to_string(mesh.V.rows()) +
                        "), got " + std::to_string(values.size()));
   if (mesh.F.rows() == 0) throw InvalidInput("render: the mesh has no face");
-  if (o.width < 64 || o.width > 8192 || o.height < 64 || o.height > 8192)
-    throw InvalidInput("render: width and height must be in [64, 8192]");
-  if (o.supersample < 1 || o.supersample > 4)
-    throw InvalidInput("render: supersample must be in [1, 4]");
-  if (o.views.empty() || o.views.size() > 16) throw InvalidInput("render: need 1 to 16 views");
+  validate(o);
 
-  // Colour range: the options' or the 1st-99th percentiles.
+  // Colour range: the options' or the 1st-99th percentiles of the finite values (colorize()'s
+  // rule, as the PLY colours); non-finite values get kNonFiniteColour.
   double lo = o.range_low, hi = o.range_high;
   if (std::isnan(lo) || std::isnan(hi)) {
     const auto [plo, phi] = colour_range(values);
     if (std::isnan(lo)) lo = plo;
     if (std::isnan(hi)) hi = phi;
   }
-  if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi)
-    throw InvalidInput("render: the colour range must be finite with low <= high");
+  if (lo > hi)
+    throw InvalidInput("render: the colour range needs low <= high, got " +
+                       detail::format_number(lo) + ", " + detail::format_number(hi) +
+                       " (one end given, the other from the percentiles)");
   std::vector<Rgb> colours(values.size());
   for (size_t i = 0; i < values.size(); ++i)
-    colours[i] = map_colour(hi > lo ? (values[i] - lo) / (hi - lo) : 0.0, o.colormap);
+    colours[i] = std::isfinite(values[i])
+                     ? map_colour(hi > lo ? (values[i] - lo) / (hi - lo) : 0.0, o.colormap)
+                     : kNonFiniteColour;
   const std::vector<uint8_t> referenced = referenced_mask(mesh);
   const Positions normals = vertex_normals(mesh);
 
@@ -360,7 +409,13 @@ Image render_field(const TriMesh& mesh, std::span<const double> values, const Re
   const int rows = (n + cols - 1) / cols;
   const int area_w = o.width - bar_w, area_h = o.height - title_h;
   const int cell_w = area_w / cols, cell_h = area_h / rows;
-  if (cell_w < 16 || cell_h < 16) throw InvalidInput("render: picture too small for the views");
+  if (cell_w < 16 || cell_h < 16)
+    throw InvalidInput("render: at " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                       " each of the " + std::to_string(n) + " views gets " +
+                       std::to_string(std::max(cell_w, 0)) + "x" +
+                       std::to_string(std::max(cell_h, 0)) +
+                       " pixels beside the colour bar and below the title, less than 16x16: "
+                       "make the picture larger or show fewer views");
   ViewRenderer renderer(mesh, normals, colours, referenced, o);
   for (int i = 0; i < n; ++i) {
     const int cx = (i % cols) * cell_w, cy = title_h + (i / cols) * cell_h;
@@ -394,7 +449,9 @@ Image render_field(const TriMesh& mesh, std::span<const double> values, const Re
         return hi > lo ? by1 - static_cast<int>(std::lround((v - lo) / (hi - lo) * (by1 - by0)))
                        : by1;
       };
-      const auto [vmin, vmax] = std::minmax_element(values.begin(), values.end());
+      double vmin = hi, vmax = lo;  // the finite values' ends
+      for (const double v : values)
+        if (std::isfinite(v)) vmin = std::min(vmin, v), vmax = std::max(vmax, v);
       const int gap = small.ascent() + 4;
       std::vector<std::pair<int, std::string>> labels;
       for (const double t : nice_ticks(lo, hi)) labels.push_back({y_of(t), tick_label(t)});
@@ -405,8 +462,8 @@ Image render_field(const TriMesh& mesh, std::span<const double> values, const Re
         labels.push_back({y, (clamped ? (v == hi ? "\u2265 " : "\u2264 ") : "") + tick_label(v)});
       };
       if (hi > lo) {
-        add_end(hi, *vmax > hi);
-        add_end(lo, *vmin < lo);
+        add_end(hi, vmax > hi);
+        add_end(lo, vmin < lo);
       }
       for (const auto& [y, text] : labels) {
         fill_rect(image, bx + bw, y, 4, 1, ink);

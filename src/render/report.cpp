@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
+#include <string_view>
+#include <utility>
 
 #include "asperity/core/errors.h"
 #include "asperity/core/stats.h"
@@ -32,11 +34,25 @@ std::string number(double v) {
   return buf;
 }
 
-// JSON text safe inside a <script> element: "</" would close it ("<\/" is the same string).
-std::string script_safe(std::string text) {
-  for (size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3))
-    text.replace(at, 2, "<\\/");
-  return text;
+// JSON text safe inside a <script> element. "</script" would close it, and "<!--" followed by
+// "<script" puts the parser in a state where even "</script>" no longer closes it (the page
+// then never runs its viewer): so no '<' may reach the page. In this JSON '<', '>' and '&' can
+// only stand inside strings (json_quote), where \u003c, \u003e and \u0026 are the same
+// characters to JSON.parse.
+std::string script_safe(const std::string& json) {
+  std::string out;
+  out.reserve(json.size());
+  for (const char c : json) {
+    if (c == '<')
+      out += "\\u003c";
+    else if (c == '>')
+      out += "\\u003e";
+    else if (c == '&')
+      out += "\\u0026";
+    else
+      out += c;
+  }
+  return out;
 }
 
 // The payload under construction: sections appended one after the other, each plane-shuffled
@@ -290,9 +306,26 @@ constexpr const char* kHead = R"(<!DOCTYPE html>
 <script type="application/json" id="asperity-meta">
 )";
 
-void replace_all(std::string& s, const std::string& key, const std::string& value) {
-  for (size_t at = s.find(key); at != std::string::npos; at = s.find(key, at + value.size()))
-    s.replace(at, key.size(), value);
+// The page's template with its %KEY% placeholders filled in one pass over the template: the
+// text put in (a title, a file name) is never scanned again, so a title "run %VERSION%"
+// stays literal. Any other '%' (the CSS's 100%) is copied.
+std::string fill_template(std::string_view page,
+                          std::span<const std::pair<std::string_view, std::string>> values) {
+  std::string out;
+  out.reserve(page.size());
+  for (size_t at = 0; at < page.size();) {
+    bool filled = false;
+    if (page[at] == '%')
+      for (const auto& [key, value] : values)
+        if (page.substr(at, key.size()) == key) {
+          out += value;
+          at += key.size();
+          filled = true;
+          break;
+        }
+    if (!filled) out += page[at++];
+  }
+  return out;
 }
 
 }  // namespace
@@ -320,16 +353,17 @@ std::string report_html(std::span<const ReportMesh> meshes, const ReportOptions&
       json_quote(std::string(colormap_names()[static_cast<size_t>(options.colormap)].first)) +
       ", \"colormaps\": " + colormap_meta() + ",\n\"meshes\": [" + list + "]}";
   std::string subtitle = std::to_string(meshes.size()) + (meshes.size() == 1 ? " mesh" : " meshes");
-  std::string head = kHead;
-  replace_all(head, "%TITLE%", html_escape(options.title));
-  replace_all(head, "%SUBTITLE%", html_escape(subtitle));
-  replace_all(head, "%VERSION%", html_escape(ASPERITY_VERSION));
-  replace_all(head, "%THREE%", html_escape(detail::kReportViewerThreeVersion));
-  char p[32];
-  std::snprintf(p, sizeof p, "%g", options.low_percentile);
-  replace_all(head, "%LOWP%", p);
-  std::snprintf(p, sizeof p, "%g", options.high_percentile);
-  replace_all(head, "%HIGHP%", p);
+  char low[32], high[32];
+  std::snprintf(low, sizeof low, "%g", options.low_percentile);
+  std::snprintf(high, sizeof high, "%g", options.high_percentile);
+  const std::pair<std::string_view, std::string> values[] = {
+      {"%TITLE%", html_escape(options.title)},
+      {"%SUBTITLE%", html_escape(subtitle)},
+      {"%VERSION%", html_escape(ASPERITY_VERSION)},
+      {"%THREE%", html_escape(detail::kReportViewerThreeVersion)},
+      {"%LOWP%", low},
+      {"%HIGHP%", high}};
+  std::string head = fill_template(kHead, values);
 
   std::string page = std::move(head);
   page += script_safe(meta);

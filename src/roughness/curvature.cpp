@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
@@ -93,16 +94,25 @@ struct CurvatureScratch {
 
 }  // namespace
 
-double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
-                        const CurvatureOptions& options) {
+void validate(const CurvatureOptions& options) {
   if (options.radius_absolute != 0) {
     if (!(options.radius_absolute > 0) || !std::isfinite(options.radius_absolute))
-      throw InvalidInput("curvature: radius_absolute must be a positive finite length");
-    return options.radius_absolute;
+      throw InvalidInput("curvature: radius_absolute must be a positive finite length, got " +
+                         detail::format_number(options.radius_absolute));
+  } else if (!(options.radius >= kMinCurvatureRadius && options.radius <= 1)) {
+    throw InvalidInput("curvature: radius must be in [" +
+                       detail::format_number(kMinCurvatureRadius) + ", 1] (a fraction of L), got " +
+                       detail::format_number(options.radius));
   }
-  if (!(options.radius > 0 && options.radius <= 1))
-    throw InvalidInput("curvature: radius must be in (0, 1] (a fraction of L), got " +
-                       std::to_string(options.radius));
+  if (options.rule != RadiusRule::AtLeastMeanEdge && options.rule != RadiusRule::Fixed)
+    throw InvalidInput("curvature: rule must be AtLeastMeanEdge or Fixed");
+  validate_threads(options.threads, "curvature");
+}
+
+double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
+                        const CurvatureOptions& options) {
+  validate(options);
+  if (options.radius_absolute != 0) return options.radius_absolute;
   const double rho = options.radius * bounding_box(mesh).max_side();
   if (options.rule == RadiusRule::Fixed) return rho;
   return std::max(rho, mean_edge_length(mesh.V, adjacency));
@@ -110,8 +120,7 @@ double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
 
 Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
                             const CurvatureOptions& options) {
-  if (options.threads < 0)
-    throw InvalidInput("curvature: threads must be >= 0 (0: the process setting)");
+  validate(options);
   {
     // The tensor sums squared lengths, which overflow beyond about 1e154 and lose precision
     // below 1e-154: far from L = 1 the mesh is scaled by a power of two 2^-e (exact, so the

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
 #include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
@@ -94,12 +95,6 @@ ScaleSuggestion suggest_scale(const TriMesh& mesh) {
 
 namespace {
 
-void check_scale(double scale) {
-  if (!(scale > 0 && scale <= 0.25))
-    throw InvalidInput("roughness: scale must be in (0, 0.25] (a fraction of L), got " +
-                       std::to_string(scale));
-}
-
 // What every scale of a mesh shares: the mesh scaled to L = 1 (centred) with its vertices in
 // spatial order for cache-friendly windows, its adjacency, the scale suggestion, and the
 // k_max fields of the original mesh computed so far (one per curvature radius rho).
@@ -151,7 +146,9 @@ Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool 
       .radius = o.curvature_radius, .directions = false, .k_min = false, .threads = o.threads};
   switch (o.radius_rule) {
     case RoughnessRadiusRule::HalfScale:  // rho tied to eps (docs/experiments.md §2)
-      copt.radius = eps / 2;
+      // Given in the unit mesh's units (the product curvature_radius() forms for a Fixed
+      // fraction, so the same bits): eps / 2 may be below kMinCurvatureRadius.
+      copt.radius_absolute = eps / 2 * bounding_box(unit).max_side();
       copt.rule = RadiusRule::Fixed;
       r.windows_below_ring = r.mean_edge > 2 * eps;
       break;
@@ -226,25 +223,42 @@ Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool 
   return r;
 }
 
-void check_options(const RoughnessOptions& o) {
-  if (o.threads < 0) throw InvalidInput("roughness: threads must be >= 0 (0: the process setting)");
+}  // namespace
+
+void validate_scale(double scale) {
+  if (!(scale >= kMinScale && scale <= kMaxScale))
+    throw InvalidInput("roughness: scale must be in [" + detail::format_number(kMinScale) + ", " +
+                       detail::format_number(kMaxScale) + "] (a fraction of L), got " +
+                       detail::format_number(scale));
+}
+
+void validate(const RoughnessOptions& o) {
+  if (!o.auto_scale) validate_scale(o.scale);
+  if (o.radius_rule != RoughnessRadiusRule::HalfScale &&
+      o.radius_rule != RoughnessRadiusRule::AtLeastMeanEdge &&
+      o.radius_rule != RoughnessRadiusRule::Fixed)
+    throw InvalidInput("roughness: radius_rule must be HalfScale, AtLeastMeanEdge or Fixed");
+  // Checked for every rule (HalfScale ignores it), as the CLI checks --curvature-radius.
+  if (!(o.curvature_radius >= kMinCurvatureRadius && o.curvature_radius <= 1))
+    throw InvalidInput("roughness: curvature_radius must be in [" +
+                       detail::format_number(kMinCurvatureRadius) + ", 1] (a fraction of L), got " +
+                       detail::format_number(o.curvature_radius));
+  validate_passes(o.smoothing, "roughness: smoothing");
+  validate_threads(o.threads, "roughness");
   if (o.path != RoughnessPath::Exact && o.path != RoughnessPath::Proxy)
     throw InvalidInput("roughness: path must be Exact or Proxy");
   if (o.path == RoughnessPath::Proxy) {
     if (!(o.proxy.edge >= 0.1 && o.proxy.edge <= 1))
       throw InvalidInput("roughness: proxy edge must be in [0.1, 1] (a fraction of eps), got " +
-                         std::to_string(o.proxy.edge));
+                         detail::format_number(o.proxy.edge));
     if (!(o.proxy.min_reduction >= 1 && o.proxy.min_reduction <= 1e6))
       throw InvalidInput("roughness: proxy min_reduction must be in [1, 1e6], got " +
-                         std::to_string(o.proxy.min_reduction));
+                         detail::format_number(o.proxy.min_reduction));
   }
 }
 
-}  // namespace
-
 Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
-  if (!o.auto_scale) check_scale(o.scale);
-  check_options(o);
+  validate(o);
   const auto t_start = Clock::now();
   Prepared p = prepare(mesh);
   Roughness r = roughness_at(p, o.auto_scale ? p.suggestion.scale : o.scale, o, true);
@@ -256,8 +270,8 @@ std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOpt
                                          std::span<const double> scales) {
   if (o.auto_scale) throw InvalidInput("roughness: auto_scale with a list of scales");
   if (scales.empty()) throw InvalidInput("roughness: no scale");
-  for (const double e : scales) check_scale(e);
-  check_options(o);
+  for (const double e : scales) validate_scale(e);
+  validate(o);
   auto t0 = Clock::now();
   Prepared p = prepare(mesh);
   std::vector<Roughness> maps;

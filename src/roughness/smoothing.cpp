@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
@@ -408,27 +409,39 @@ double flipped_faces_fraction(const Triangles& F, const Positions& before, const
   return counted ? static_cast<double>(flipped) / static_cast<double>(counted) : 0.0;
 }
 
+void validate_passes(const SmoothingOptions& o, const char* what) {
+  const std::string where = what;
+  if (o.iterations < 0 || o.iterations > 1000)
+    throw InvalidInput(where + ": iterations must be in [0, 1000], got " +
+                       std::to_string(o.iterations));
+  if (!(o.lambda > 0 && o.lambda < 1) || !(o.mu < 0 && o.mu > -1))
+    throw InvalidInput(where + ": lambda must be in (0, 1) and mu in (-1, 0)");
+  bool known = false;
+  for (const auto& [name, v] : smoothing_variant_names()) known |= v == o.variant;
+  if (!known) throw InvalidInput(where + ": unknown smoothing variant");
+  if (o.variant == SmoothingVariant::FeaturePreserving && !(o.influence > 0 && o.influence <= 10))
+    throw InvalidInput(where + ": influence must be in (0, 10] (a fraction of eps), got " +
+                       detail::format_number(o.influence));
+  validate_threads(o.threads, what);
+}
+
+void validate(const SmoothingOptions& o) {
+  if (o.scale_absolute != 0) {
+    if (!(o.scale_absolute > 0) || !std::isfinite(o.scale_absolute))
+      throw InvalidInput("smoothing: scale_absolute must be a positive finite length");
+  } else if (!(o.scale > 0 && o.scale <= 0.5)) {
+    throw InvalidInput("smoothing: scale must be in (0, 0.5] (a fraction of L), got " +
+                       detail::format_number(o.scale));
+  }
+  validate_passes(o, "smoothing");
+}
+
 SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
                                 const SmoothingOptions& o) {
-  double eps = o.scale_absolute;
-  if (eps != 0) {
-    if (!(eps > 0) || !std::isfinite(eps))
-      throw InvalidInput("smoothing: scale_absolute must be a positive finite length");
-  } else {
-    if (!(o.scale > 0 && o.scale <= 0.5))
-      throw InvalidInput("smoothing: scale must be in (0, 0.5] (a fraction of L), got " +
-                         std::to_string(o.scale));
-    eps = o.scale * bounding_box(mesh).max_side();
-  }
-  if (o.iterations < 0 || o.iterations > 1000)
-    throw InvalidInput("smoothing: iterations must be in [0, 1000]");
-  if (!(o.lambda > 0 && o.lambda < 1) || !(o.mu < 0 && o.mu > -1))
-    throw InvalidInput("smoothing: lambda must be in (0, 1) and mu in (-1, 0)");
-  if (o.threads < 0) throw InvalidInput("smoothing: threads must be >= 0 (0: the process setting)");
-
+  validate(o);
+  const double eps =
+      o.scale_absolute != 0 ? o.scale_absolute : o.scale * bounding_box(mesh).max_side();
   const bool feature = o.variant == SmoothingVariant::FeaturePreserving;
-  if (feature && !(o.influence > 0 && o.influence <= 10))
-    throw InvalidInput("smoothing: influence must be in (0, 10] (a fraction of eps)");
   const bool curve = o.variant != SmoothingVariant::Literal;
   const double sigma = feature ? o.influence * eps : 0;
   const auto nv = mesh.V.rows();

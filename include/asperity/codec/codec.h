@@ -46,14 +46,15 @@ struct CodecOptions {
   /// `continuous`. Ignored by `static`.
   int rough_bits = 9;
   Predictor predictor = Predictor::Parallelogram;
-  /// Roughness scale eps of the adaptive modes, fraction of L. Default 0.01; range (0, 0.25].
+  /// Roughness scale eps of the adaptive modes, fraction of L. Default 0.01; range
+  /// [kMinScale, kMaxScale].
   double scale = 0.01;
   /// Potts weight beta of the Markov random field that regularises the two classes
   /// (Lavoué & Wolf 2008). Default 1; range [0, 100]; 0 gives plain K-means.
   double mrf_beta = 1.0;
   /// Continuous mode: exponent gamma of the masking model, log2(step / smooth step) =
   /// (bits - rough_bits) t^gamma with t the roughness's position between the smooth and rough
-  /// class centres, clamped to [0, 1] (see docs/compression.md). Default 1; range (0, 4].
+  /// class centres, clamped to [0, 1] (see docs/compression.md). Default 1; range [1e-6, 4].
   double masking_exponent = 1.0;
   /// Worker threads for the roughness map; 0 = the process setting (set_thread_count, by
   /// default all cores). encode_mesh never changes that setting. The stream does not depend
@@ -91,6 +92,12 @@ struct CodecReport {
   /// non-manifold vertices; the decoded mesh has N vertices"); empty when nothing.
   std::vector<std::string> warnings() const;
 };
+
+/// Every option, with the CLI's ranges: bits in [4, 20], rough_bits in [2, bits] (adaptive
+/// modes; at least bits - 7 for continuous), scale in [kMinScale, kMaxScale], mrf_beta in
+/// [0, 100], masking_exponent in [1e-6, 4], threads in [0, kMaxThreads], known mode and
+/// predictor. encode_mesh() calls it first. \throws InvalidInput naming the option.
+void validate(const CodecOptions& options);
 
 /// Encodes a mesh. Faces with a repeated index and unreferenced vertices are dropped; edges
 /// shared by more than two faces or by two faces of opposite orientation are cut open, and

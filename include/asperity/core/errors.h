@@ -2,6 +2,7 @@
 /// \file errors.h
 /// \brief The three exception types thrown by asperity (PMP's exceptions.h pattern).
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -26,5 +27,14 @@ class FormatError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+namespace detail {
+/// A number as the messages print it (%g: "1e-300", "0.25", "nan", "inf").
+inline std::string format_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+}  // namespace detail
 
 }  // namespace asperity

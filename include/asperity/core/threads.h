@@ -4,7 +4,17 @@
 
 namespace asperity {
 
-/// Sets the number of threads (>= 1); 0 restores the default (all cores or OMP_NUM_THREADS).
+/// The largest thread count accepted anywhere (the CLI's --threads is in [1, kMaxThreads]):
+/// far more threads than cores only costs memory, and OpenMP aborts the process, which no
+/// caller can catch, when it cannot allocate them.
+inline constexpr int kMaxThreads = 1024;
+
+/// \throws InvalidInput "WHAT: threads must be in [0, 1024] (0: the process setting), got N"
+/// unless 0 <= threads <= kMaxThreads. Every options struct with a thread count checks it so.
+void validate_threads(int threads, const char* what);
+
+/// Sets the number of threads (1 to kMaxThreads); 0 restores the default (all cores or
+/// OMP_NUM_THREADS). \throws InvalidInput outside [0, kMaxThreads] (nothing is changed).
 void set_thread_count(int threads);
 
 /// Threads a parallel loop will use now.

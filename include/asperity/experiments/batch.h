@@ -23,20 +23,23 @@
 
 namespace asperity::experiments {
 
+/// The most meshes computed at once (`asperity batch --jobs`): each job is a thread.
+inline constexpr int kMaxBatchJobs = 256;
+
 struct BatchOptions {
   /// The output folder (required); created with its parents when missing.
   std::string output_dir;
   /// The options of every map (defaults of RoughnessOptions). `auto_scale` is refused (the
   /// field names carry the scale); `scale` is the scale when `scales` is empty.
   RoughnessOptions roughness = {};
-  /// Scales eps, fractions of L, each in (0, 0.25] and distinct, in the order of the fields
-  /// and summary columns. Default empty: {roughness.scale}.
+  /// Scales eps, fractions of L, each in [kMinScale, kMaxScale] and distinct, in the order of the
+  /// fields and summary columns. Default empty: {roughness.scale}.
   std::vector<double> scales = {};
-  /// Meshes computed at once, >= 1. Default 1. The threads are shared between them
+  /// Meshes computed at once, in [1, kMaxBatchJobs]. Default 1. The threads are shared between them
   /// (max(1, threads / jobs) each); the outputs do not depend on it.
   int jobs = 1;
-  /// Threads in all; 0 (default) = the calling thread's thread_count(). The calling thread's
-  /// thread count is restored on return.
+  /// Threads in all, in [0, kMaxThreads]; 0 (default) = the calling thread's thread_count(). The
+  /// calling thread's thread count is restored on return.
   int threads = 0;
 };
 
@@ -75,6 +78,12 @@ struct BatchHooks {
   /// that ran it, one call at a time.
   std::function<void(const BatchMesh& mesh, size_t done, size_t total)> finished;
 };
+
+/// Every option with the ranges of `asperity batch` (the CLI and the Python module call it
+/// before run_batch()): an output folder, jobs in [1, kMaxBatchJobs], threads in
+/// [0, kMaxThreads], no auto_scale, each scale by validate_scale() and distinct, and the map
+/// options by validate(RoughnessOptions). \throws InvalidInput naming the option.
+void validate(const BatchOptions& options);
 
 /// Runs the batch over `inputs` (mesh files, any format read_mesh reads).
 /// \throws InvalidInput for invalid options (no input, no output folder, a scale outside

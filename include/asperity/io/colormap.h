@@ -34,11 +34,21 @@ struct ColorOptions {
   Colormap map = Colormap::Viridis;
 };
 
-/// The value range [low, high] percentile of `values` that colorize() maps to [0, 1].
+/// The colour of a NaN or infinite value in colorize() and the pictures: magenta, which no
+/// colour map has, so that such a vertex stands out instead of passing for an extreme.
+inline constexpr Rgb kNonFiniteColour = {255, 0, 255};
+
+/// \throws InvalidInput unless 0 <= low_percentile < high_percentile <= 100.
+void validate(const ColorOptions& options);
+
+/// The value range [low, high] percentile of the finite values of `values` that colorize()
+/// maps to [0, 1] (NaN and +-inf are left out, so one of them cannot stretch the range to
+/// infinity and paint every other value one colour); {0, 0} when none is finite.
 std::pair<double, double> colour_range(std::span<const double> values,
                                        const ColorOptions& options = {});
 
-/// One colour per value over colour_range() (a constant field maps to the first colour).
+/// One colour per value over colour_range() (a constant field maps to the first colour);
+/// NaN, +inf and -inf get kNonFiniteColour.
 std::vector<Rgb> colorize(std::span<const double> values, const ColorOptions& options = {});
 
 /// One colour per label (region ids of `asperity segment`): a hash of the label into

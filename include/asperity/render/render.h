@@ -25,18 +25,30 @@ enum class View { Front, Back, Left, Right, Top, Bottom, Iso };
 std::span<const std::pair<std::string_view, View>> view_names();
 /// The six views of `--view all`: front, back, left, right, top, iso.
 std::vector<View> all_views();
+/// The view of a name of view_names(). \throws InvalidInput naming the valid names.
+View parse_view(std::string_view name);
+/// Views by name (the CLI's comma list, the Python module's list): "all" alone is
+/// all_views(); with other names it is refused (it would repeat them).
+/// \throws InvalidInput for "all" among others or an unknown name.
+std::vector<View> parse_views(std::span<const std::string> names);
+
+/// The range of RenderOptions::width and height, pixels. Below 128 the colour bar (with its
+/// label) alone takes the width; a picture in range can still be too small for its views (each
+/// needs 16 x 16 pixels beside the bar and below the title), which render_field() says.
+inline constexpr int kMinPicture = 128, kMaxPicture = 8192;
 
 struct RenderOptions {
   /// Size of the whole picture in pixels (views, colour bar and captions). Default
-  /// 1200 x 900; range 64-8192 each.
+  /// 1200 x 900; range [kMinPicture, kMaxPicture] each.
   int width = 1200, height = 900;
   /// The views, laid out in a near-square grid (3 x 2 for six). Default: front only.
   std::vector<View> views = {View::Front};
   /// Antialiasing: every pixel is the mean of supersample^2 samples. Default 3; range 1-4.
   int supersample = 3;
   Colormap colormap = Colormap::Viridis;
-  /// Values mapped to the ends of the colour map; NaN (default) takes the 1st and 99th
-  /// percentiles, as the PLY colours do. Values outside are clamped.
+  /// Values mapped to the ends of the colour map, finite, low < high when both are given;
+  /// NaN (default) takes the 1st and 99th percentile of the finite values, as the PLY
+  /// colours do. Values outside are clamped; NaN and +-inf values get kNonFiniteColour.
   double range_low = std::numeric_limits<double>::quiet_NaN();
   double range_high = std::numeric_limits<double>::quiet_NaN();
   /// Colour bar label: "<field> (<unit>)"; title line above the views. Plain UTF-8 text.
@@ -51,6 +63,11 @@ struct RenderOptions {
   /// Threads (0 = the process setting); the picture does not depend on it.
   int threads = 0;
 };
+
+/// \throws InvalidInput naming the option: width and height outside [kMinPicture,
+/// kMaxPicture], supersample outside [1, 4], 0 or more than 16 views, an infinite range end or
+/// low >= high, threads outside [0, kMaxThreads]. render_field() calls it.
+void validate(const RenderOptions& options);
 
 /// Renders `values` (one per vertex of `mesh`) coloured by options.colormap.
 /// Unreferenced vertices are ignored; faces are drawn from both sides.

@@ -15,6 +15,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/threads.h"  // kMaxThreads
 #include "asperity/core/toolkit.h"  // mean_edge_length, the AtLeastMeanEdge rule
 
 namespace asperity {
@@ -29,9 +30,13 @@ enum class RadiusRule {
   Fixed,
 };
 
+/// The smallest CurvatureOptions::radius (and RoughnessOptions::curvature_radius), a fraction
+/// of L: the CLI's lower bound; below it the ball sees nothing but rounding.
+inline constexpr double kMinCurvatureRadius = 1e-6;
+
 struct CurvatureOptions {
   /// Ball radius rho as a fraction of L (largest bounding-box side). Default 0.005 (the
-  /// MSDM default); range (0, 1].
+  /// MSDM default); range [kMinCurvatureRadius, 1].
   double radius = 0.005;
   /// When > 0, rho in the mesh's own units, overriding `radius` and `rule`.
   double radius_absolute = 0.0;
@@ -55,6 +60,11 @@ struct Curvature {
   Positions dir_min;  ///< unit direction of minimum curvature (empty unless requested)
   double radius = 0;  ///< rho actually used, in the mesh's units
 };
+
+/// \throws InvalidInput naming the field unless: radius_absolute is 0 or a positive finite
+/// length, else radius is in [kMinCurvatureRadius, 1]; rule is a RadiusRule; threads in
+/// [0, kMaxThreads]. compute_curvature() and curvature_radius() call it.
+void validate(const CurvatureOptions& options);
 
 /// The radius compute_curvature() will use, in the mesh's units.
 /// \throws InvalidInput when options.radius or radius_absolute is out of range.

@@ -78,9 +78,14 @@ struct ProxyOptions {
   bool centroids = true;
 };
 
+/// The range of eps, fractions of L (the CLI's --scale, the Python module's scale=, batch's
+/// scales): below 1e-6 L the windows hold nothing but rounding and the maps turn to NaN.
+inline constexpr double kMinScale = 1e-6, kMaxScale = 0.25;
+
 struct RoughnessOptions {
   /// Scale eps as a fraction of L (largest bounding-box side): the smoothing window radius;
-  /// the kav window radius is 2 eps. Default 0.01 (the paper's 1 %); range (0, 0.25].
+  /// the kav window radius is 2 eps. Default 0.01 (the paper's 1 %); range [kMinScale,
+  /// kMaxScale].
   /// Ignored when `auto_scale`.
   double scale = 0.01;
   /// Choose eps from the mesh instead (suggest_scale(mesh).scale, the CLI's `--scale auto`):
@@ -91,7 +96,7 @@ struct RoughnessOptions {
   /// same absolute radius is used on the original and the smoothed mesh.
   RoughnessRadiusRule radius_rule = RoughnessRadiusRule::HalfScale;
   /// R of AtLeastMeanEdge and Fixed, fraction of L; ignored by HalfScale. Default 0.005
-  /// (the paper's 0.5 %); range (0, 1].
+  /// (the paper's 0.5 %); range [kMinCurvatureRadius, 1] (checked for every rule).
   double curvature_radius = 0.005;
   /// Smoothing parameters; its scale fields are ignored (eps comes from `scale`).
   SmoothingOptions smoothing = {};
@@ -163,6 +168,17 @@ ScaleSuggestion suggest_scale(const TriMesh& mesh);
 /// The same from positions already in the unit box (unit_box_positions) and their adjacency.
 ScaleSuggestion suggest_scale(const Positions& unit_positions, const Adjacency& adjacency);
 
+/// \throws InvalidInput "roughness: scale must be in [1e-06, 0.25] ..., got X" unless
+/// kMinScale <= scale <= kMaxScale (NaN fails).
+void validate_scale(double scale);
+
+/// Every option of `options`, with the ranges the CLI and the Python module share: scale
+/// (unless auto_scale) by validate_scale(), curvature_radius in [kMinCurvatureRadius, 1], the
+/// smoothing passes (validate_passes(): iterations in [0, 1000], ...), threads in
+/// [0, kMaxThreads], path and proxy. compute_roughness() calls it first.
+/// \throws InvalidInput naming the option and the value.
+void validate(const RoughnessOptions& options);
+
 /// Computes the roughness of every vertex. Isolated vertices and components with no edge
 /// point get R = 0 from the definition (no smoothing move, equal kav). Never returns NaN.
 /// Internally the vertices are put in spatial order (and the adjacency built for that order)
@@ -170,13 +186,13 @@ ScaleSuggestion suggest_scale(const Positions& unit_positions, const Adjacency& 
 /// \pre require_valid(mesh). \throws InvalidInput for invalid options.
 Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& options = {});
 
-/// The maps at several scales eps (fractions of L, each in (0, 0.25]; `options.scale` is
+/// The maps at several scales eps (fractions of L, each by validate_scale(); `options.scale` is
 /// ignored), element k bit-identical to compute_roughness() with scale = scales[k]. What does
 /// not depend on eps is done once: the spatial order, the unit-box positions, the adjacency,
 /// the scale suggestion, and k_max of the original mesh for every scale whose curvature
 /// radius rho equals an earlier one's (RoughnessRadiusRule::Fixed and AtLeastMeanEdge give
 /// one rho for all; HalfScale one per eps). Timings: the shared work counts in the first map.
-/// \pre require_valid(mesh). 	hrows InvalidInput for an empty list, a scale out of range,
+/// \pre require_valid(mesh). \throws InvalidInput for an empty list, a scale out of range,
 /// `auto_scale` or other invalid options.
 std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& options,
                                          std::span<const double> scales);

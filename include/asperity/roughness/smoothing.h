@@ -80,6 +80,15 @@ struct SmoothingResult {
   double max_displacement = 0;  ///< largest |p_s - p|, in the mesh's units
 };
 
+/// \throws InvalidInput naming the field unless scale_absolute is 0 or a positive finite
+/// length, else scale is in (0, 0.5]; iterations in [0, 1000]; lambda in (0, 1), mu in
+/// (-1, 0); variant one of smoothing_variant_names(); influence in (0, 10] (FeaturePreserving);
+/// threads in [0, kMaxThreads]. smooth_adaptive() calls it.
+void validate(const SmoothingOptions& options);
+/// The same checks without the scale (compute_roughness() takes eps from its own options);
+/// `what` begins the messages.
+void validate_passes(const SmoothingOptions& options, const char* what);
+
 /// Adaptive smoothing of the geometry. Parallel per vertex within a pass (Jacobi update),
 /// bit-identical for any thread count. A vertex whose window has no edge point (a small
 /// component inside the ball, an isolated vertex) does not move.

@@ -1,0 +1,33 @@
+// The option checks of run_batch() (experiments/batch.h), shared by the CLI and the Python
+// module: the ranges of `asperity batch`.
+
+#include <string>
+
+#include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
+#include "asperity/experiments/batch.h"
+
+namespace asperity::experiments {
+
+void validate(const BatchOptions& o) {
+  if (o.output_dir.empty()) throw InvalidInput("batch: no output folder");
+  if (o.jobs < 1 || o.jobs > kMaxBatchJobs)
+    throw InvalidInput("batch: jobs must be in [1, " + std::to_string(kMaxBatchJobs) + "], got " +
+                       std::to_string(o.jobs));
+  validate_threads(o.threads, "batch");
+  if (o.roughness.auto_scale)
+    throw InvalidInput("batch: auto_scale is not supported (give the scales)");
+  for (size_t k = 0; k < o.scales.size(); ++k) {
+    validate_scale(o.scales[k]);
+    for (size_t i = 0; i < k; ++i)
+      if (o.scales[i] == o.scales[k])
+        throw InvalidInput("batch: the scale " + detail::format_number(o.scales[k]) +
+                           " is given twice");
+  }
+  // The map options; their own scale is the scale only when `scales` is empty.
+  RoughnessOptions r = o.roughness;
+  if (!o.scales.empty()) r.scale = o.scales[0];
+  validate(r);
+}
+
+}  // namespace asperity::experiments
