@@ -395,6 +395,7 @@ int run_compare(int argc, char** argv) {
   o.distance.samples_per_vertex = args.number("--samples", o.distance.samples_per_vertex, 0, 1000);
   o.msdm2.direction = args.choice("--direction", o.msdm2.direction, msdm2_direction_names());
   o.msdm2.scales = args.integer("--scales", o.msdm2.scales, 1, 10);
+  validate(o);
   const bool quiet = args.flag("--quiet");
   apply_threads(args);
   Outputs outputs({ref_path, test_path});

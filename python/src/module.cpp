@@ -683,6 +683,7 @@ Numbers may be Python or numpy scalars; a value out of range raises ValueError.)
         o.msdm2.direction =
             parse_enum(as_str(direction, "direction"), "direction", msdm2_direction_names());
         o.distance.samples_per_vertex = as_double(samples, "samples");
+        validate(o);
         const int threads = as_int(threads_arg, "threads");
         validate_threads(threads, "compare");
         Comparison c;

@@ -40,6 +40,12 @@ struct CompareOptions {
   SurfaceDistanceOptions distance = {};   ///< for Rms and Hausdorff: samples per vertex, seed
 };
 
+/// Every option with the ranges of `asperity compare`, whatever the metric: a known metric,
+/// distance.samples_per_vertex in [0, 1000], msdm2.scales in [1, 10], a known direction
+/// (the thread count is the process setting, set_thread_count()). The CLI and the Python
+/// module call it before compare_meshes(). \throws InvalidInput naming the option.
+void validate(const CompareOptions& options);
+
 struct Comparison {
   CompareOptions options;  ///< as given
   double value = 0;        ///< the metric: [0, 1) for MSDM / MSDM2, units of L for distances
