@@ -7,7 +7,11 @@
 // Checks: the page sets its own ready flag; no console error, no page error and no request
 // leaves the machine (the page must work offline); the canvas is not blank (pixels inside the
 // mesh's silhouette differ from the background, the corners are background); switching the
-// scale, the field, the mesh, and dragging to rotate each change the picture.
+// scale, the field, the mesh, and dragging to rotate each change the picture. A second page is
+// built from hostile text in every place user text reaches (the title, a mesh file name, a PLY
+// property name, a PLY unit comment, the NAME.json beside a PLY: "<!--<script>", "</script>",
+// placeholders of the page's template): it must draw, show that text as it is, and report no
+// error.
 // Exit 0: passed; 1: failed; 77: skipped (no Chromium; CI=true turns that into a failure).
 import { createRequire } from 'node:module';
 import { execFileSync } from 'node:child_process';
@@ -160,6 +164,61 @@ try {
   check(distance(fourth, fifth) > 1, 'dragging rotates the view');
   await page.locator('#histogram').screenshot({ path: path.join(work, 'histogram.png') });
   await page.screenshot({ path: path.join(work, 'page.png') });
+
+  // ---- hostile text in every place (issue 21)
+  const hostileDir = path.join(work, 'hostile');
+  mkdirSync(hostileDir, { recursive: true });
+  const evil = '<!--<script>';
+  const meshName = `${evil}%TITLE%%LOWP%.off`;
+  writeFileSync(path.join(hostileDir, meshName), bumpySphere(16));
+  // An ASCII PLY with a hostile property name and unit, and its hostile NAME.json.
+  const lines = bumpySphere(16).trim().split('\n');
+  const [nv, nf] = lines[1].split(' ').map(Number);
+  const plyName = `${evil}x.ply`;
+  const prop = `${evil}</script>`;
+  const ply = ['ply', 'format ascii 1.0', `comment unit ${prop} ${evil} %VERSION% </script>`,
+    `element vertex ${nv}`, 'property float x', 'property float y', 'property float z',
+    `property float ${prop}`, `element face ${nf}`, 'property list uchar int vertex_indices',
+    'end_header',
+    ...lines.slice(2, 2 + nv).map((l) => `${l} ${Number(l.split(' ')[1]).toFixed(6)}`),
+    ...lines.slice(2 + nv)].join('\n') + '\n';
+  writeFileSync(path.join(hostileDir, plyName), ply);
+  const note = `${evil} </script> %TITLE%`;
+  writeFileSync(path.join(hostileDir, `${evil}x.json`), JSON.stringify({ note }));
+  const title = `run %VERSION% p=%LOWP% ${evil}</script>`;
+  const hostilePage = path.join(hostileDir, 'report.html');
+  run('report', path.join(hostileDir, meshName), path.join(hostileDir, plyName), '-o', hostilePage,
+    '--scale', '0.05', '--title', title, '--quiet');
+  const page2 = await browser.newPage({ viewport: { width: 1100, height: 720 } });
+  const errors2 = [];
+  page2.on('console', (m) => m.type() === 'error' && errors2.push(m.text()));
+  page2.on('pageerror', (e) => errors2.push(String(e)));
+  await page2.goto('file://' + hostilePage);
+  await page2.waitForFunction(() => window.asperityReady || window.asperityError,
+    null, { timeout: 90000 });
+  const failed2 = await page2.evaluate(() => window.asperityError || '');
+  check(failed2 === '', 'hostile text: the page runs its viewer' + (failed2 ? ': ' + failed2 : ''));
+  const meshes2 = await page2.$$eval('#mesh option', (o) => o.map((x) => x.textContent));
+  check(JSON.stringify(meshes2) === JSON.stringify([meshName, plyName]),
+    `hostile text: the mesh list shows the file names as they are (${JSON.stringify(meshes2)})`);
+  const h1 = await page2.$eval('h1', (e) => e.textContent);
+  check(h1 === title && (await page2.title()) === title,
+    `hostile text: the title is shown as given, placeholders included (${JSON.stringify(h1)})`);
+  const shot2 = PNG.sync.read(await page2.locator('#view').screenshot());
+  check(differs(shot2, shot2.width >> 1, shot2.height >> 1), 'hostile text: the mesh is drawn');
+  await page2.selectOption('#mesh', { index: 1 });
+  const fields3 = await page2.$$eval('#field option', (o) => o.map((x) => x.textContent));
+  check(fields3.includes(prop), `hostile text: the PLY's property is offered (${JSON.stringify(fields3)})`);
+  await page2.selectOption('#field', { label: prop });
+  const caption = await page2.$eval('#field-caption', (e) => e.textContent);
+  check(caption === `${prop} (${evil} %VERSION% </script>)`,
+    `hostile text: the property's unit is shown as written (${JSON.stringify(caption)})`);
+  const details2 = await page2.$$eval('#details tr', (rows) => rows.map((r) => r.textContent));
+  check(details2.some((t) => t === 'note' + note),
+    `hostile text: the NAME.json beside the PLY is shown (${JSON.stringify(details2)})`);
+  const scripts = await page2.evaluate(() => document.scripts.length);
+  check(scripts === 3, `hostile text: still three script elements (${scripts})`);
+  check(errors2.length === 0, 'hostile text: no console error' + (errors2.length ? ': ' + errors2.join(' | ') : ''));
 
   check(errors.length === 0, 'no console error' + (errors.length ? ': ' + errors.join(' | ') : ''));
   check(remote.length === 0, 'no request leaves the machine' + (remote.length ? ': ' + remote.join(', ') : ''));
