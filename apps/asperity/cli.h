@@ -192,7 +192,7 @@ struct RoughnessArgs {
 };
 RoughnessArgs roughness_args(const Args& args, bool smoothing = true, bool scale = true);
 
-/// --scale E[,E...] of roughness, batch and report: distinct scales in (0, 0.25], in the given
+/// --scale E[,E...] of roughness, batch and report: distinct scales in [1e-6, 0.25], in the given
 /// order; {fallback} when absent.
 std::vector<double> parse_scales(const Args& args, double fallback);
 

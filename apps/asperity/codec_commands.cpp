@@ -47,7 +47,7 @@ edges and vertices are cut open (a warning says how many). Prints a one-line sum
                   " (at most --bits), range 2 to --bits]"},
              {"--scale", "E",
               "roughness scale eps of the adaptive modes, fraction of L [default " + num(d.scale) +
-                  ", range (0, 0.25]]"},
+                  ", range [1e-6, 0.25]]"},
              {"--predictor", "P",
               "parallelogram (mean of the available parallelograms) or previous (the paper's "
               "delta to the previous vertex) [default " +
@@ -57,7 +57,7 @@ edges and vertices are cut open (a warning says how many). Prints a one-line sum
                   num(d.mrf_beta) + ", range 0-100]"},
              {"--masking-exponent", "G",
               "continuous: exponent of the masking model [default " + num(d.masking_exponent) +
-                  ", (0, 4]]"},
+                  ", [1e-6, 4]]"},
              opt::json("sizes (bytes, per part), bpv (8 bytes / vertices referenced by faces), "
                        "errors (units of L), counts, timings"),
              opt::threads(

@@ -35,7 +35,7 @@ Options lavoue2009_options() {
   return Options{{"--scale", "E|auto|E1,E2,..",
                   "scale eps, fraction of L; smoothing window eps, kav window 2 eps [default " +
                       num(d.scale) +
-                      ", range (0, 0.25]]; auto: the smallest eps whose windows span the 1-ring "
+                      ", range [1e-6, 0.25]]; auto: the smallest eps whose windows span the 1-ring "
                       "of 95 % of the vertices (asperity info prints it); a comma list: one map "
                       "per scale in the same files (fields roughness_E, kmax_E, ...; columns "
                       "roughness_E, kmax_E, kav_E, kav_smoothed_E; `quality` and the colours "
@@ -95,7 +95,7 @@ and viridis colours of kmax.
         {opt::output("FILE", "output PLY (required)"),
          {"--radius", "R",
           "ball radius, fraction of L [default " + num(CurvatureOptions{}.radius) +
-              ", range (0, 1]]"},
+              ", range [1e-6, 1]]"},
          {"--radius-absolute", "R", "ball radius in input units (overrides --radius and the rule)"},
          {"--radius-rule", "RULE", "auto: at least the mean edge length; fixed [default auto]"},
          opt::csv("CSV: vertex,kmin,kmax"),
@@ -161,7 +161,7 @@ OUT keeps the connectivity and vertex order (.off, .obj, .ply or .stl).
             {"--on", "CLASS", "rough or smooth (required)"},
             {"--rms", "R", "RMS vertex displacement, fraction of L (required, (0, 0.1])"},
             opt::seed("noise seed; the same seed gives the same output", MaskNoiseOptions{}.seed),
-            opt::scale("E|auto", "roughness scale eps, fraction of L, (0, 0.25]")} +
+            opt::scale("E|auto", "roughness scale eps, fraction of L, [1e-6, 0.25]")} +
             opt::radius_rule() +
             Options{opt::json("classes, amplitude, achieved RMS"), opt::threads(),
                     opt::quiet("no warnings on stderr")}}}};

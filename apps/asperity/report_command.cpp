@@ -46,7 +46,7 @@ field.
                 {"--colormap", "M", "initial colour map, " + maps + " [default viridis]"},
                 opt::scale("E[,E...]",
                            "roughness scales eps when maps are computed, fractions of L, "
-                           "each in (0, 0.25]")} +
+                           "each in [1e-6, 0.25]")} +
             opt::radius_rule() + opt::smoothing(true) +
             Options{opt::threads(), opt::quiet("no summary or warnings on stderr")}}}};
 }

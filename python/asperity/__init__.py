@@ -13,8 +13,9 @@ fractions of L, the largest side of the bounding box, unless their name ends in 
     >>> r.roughness.max(), r.stats["p99"]
     >>> asperity.write_ply("out.ply", V, F, fields={"roughness": r.roughness})
 
-Errors: ValueError for bad meshes, options and file contents (asperity.InvalidInput,
-asperity.FormatError), OSError for files that cannot be read or written (asperity.IoError).
+Errors: ValueError for bad meshes, options out of range (the CLI's ranges) and file contents
+(asperity.InvalidInput, asperity.FormatError), TypeError for an argument of the wrong type,
+OSError for files that cannot be read or written (asperity.IoError).
 """
 
 from ._asperity import (  # noqa: F401
