@@ -289,8 +289,8 @@ struct ThreadScope {
     validate_threads(threads, what);
     if (threads > 0) set_thread_count(threads);
   }
-  // Never throws: a count beyond kMaxThreads (a large OMP_NUM_THREADS) restores the default.
-  ~ThreadScope() { set_thread_count(previous <= kMaxThreads ? previous : 0); }
+  // Never throws: `previous` is a count set_thread_count() took, or the default.
+  ~ThreadScope() { set_thread_count(previous); }
 };
 
 struct PyRoughness {

@@ -230,3 +230,25 @@ def test_non_finite_values_are_magenta_and_left_out_of_the_colour_range():
         others = np.delete(c, 50, axis=0).astype(int) - np.delete(plain, 50, axis=0)
         assert np.abs(others).max() <= 2
         assert not np.array_equal(c[0], c[100])  # one inf used to paint all one colour
+
+
+def test_a_default_beyond_1024_threads_is_restored_not_refused(tmp_path):
+    # OMP_NUM_THREADS above kMaxThreads: a call with threads= sets its count and must be able to
+    # set the default back (before, a refusal there would have aborted the interpreter).
+    code = textwrap.dedent(
+        """
+        import sys, numpy as np, asperity
+        V = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+        F = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4],
+                      [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+        r = asperity.roughness(V, F, threads=2)
+        asperity.write_mesh(sys.argv[1] + "/o.off", V, F)
+        b = asperity.batch([sys.argv[1] + "/o.off"], sys.argv[1] + "/b", threads=2)
+        print(r.stats["max"] >= 0, b[0]["status"])
+        """
+    )
+    env = dict(os.environ, OMP_NUM_THREADS="1500")
+    child = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True,
+                           text=True, env=env, timeout=300)
+    assert child.returncode == 0, child.stderr[-2000:]
+    assert child.stdout.split() == ["True", "ok"]

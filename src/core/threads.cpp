@@ -15,10 +15,14 @@ void validate_threads(int threads, const char* what) {
 }
 
 void set_thread_count(int threads) {
-  validate_threads(threads, "set_thread_count");
 #ifdef ASPERITY_WITH_OPENMP
   static const int default_threads = omp_get_max_threads();
+  // The default itself (OMP_NUM_THREADS may exceed kMaxThreads) can always be restored, so that
+  // code that saves thread_count() and sets it back never fails.
+  if (threads != default_threads) validate_threads(threads, "set_thread_count");
   omp_set_num_threads(threads > 0 ? threads : default_threads);
+#else
+  validate_threads(threads, "set_thread_count");
 #endif
 }
 

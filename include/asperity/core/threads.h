@@ -13,8 +13,8 @@ inline constexpr int kMaxThreads = 1024;
 /// unless 0 <= threads <= kMaxThreads. Every options struct with a thread count checks it so.
 void validate_threads(int threads, const char* what);
 
-/// Sets the number of threads (1 to kMaxThreads); 0 restores the default (all cores or
-/// OMP_NUM_THREADS). \throws InvalidInput outside [0, kMaxThreads] (nothing is changed).
+/// Sets the number of threads (1 to kMaxThreads, or the default); 0 restores the default (all
+/// cores or OMP_NUM_THREADS). \throws InvalidInput for any other count (nothing is changed).
 void set_thread_count(int threads);
 
 /// Threads a parallel loop will use now.
