@@ -11,6 +11,7 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <span>
 #include <string>
 #include <utility>
@@ -482,13 +483,16 @@ PYBIND11_MODULE(_asperity, m) {
   m.def(
       "write_ply",
       [](const py::object& path_arg, const py::object& V, const py::object& F,
-         const py::object& fields, const py::object& colors, const py::object& units) {
+         const py::object& fields, const py::object& colors, const py::object& units,
+         const py::object& scales) {
         const std::string path = as_path(path_arg, "path");
         const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
         if (!py::isinstance<py::dict>(fields))
           throw py::type_error("fields must be a dict {name: values}, got " + type_name(fields));
         if (!py::isinstance<py::dict>(units))
           throw py::type_error("units must be a dict {name: unit}, got " + type_name(units));
+        if (!py::isinstance<py::dict>(scales))
+          throw py::type_error("scales must be a dict {name: eps}, got " + type_name(scales));
         std::vector<std::string> names;
         std::vector<std::vector<double>> values;
         for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(fields)) {
@@ -524,17 +528,30 @@ PYBIND11_MODULE(_asperity, m) {
           if (it == names.end()) throw py::value_error("units: '" + key + "' is not a field");
           unit[static_cast<size_t>(it - names.begin())] = as_str(u, "units['" + key + "']");
         }
+        std::vector<double> scale(names.size(), std::numeric_limits<double>::quiet_NaN());
+        for (const auto& [k, e] : py::reinterpret_borrow<py::dict>(scales)) {
+          const std::string key = as_str(k, "scales: a key");
+          const auto it = std::find(names.begin(), names.end(), key);
+          if (it == names.end()) throw py::value_error("scales: '" + key + "' is not a field");
+          const double x = as_double(e, "scales['" + key + "']");
+          if (!(std::isfinite(x) && x > 0))
+            throw py::value_error("scales['" + key + "'] must be a positive finite eps, got " +
+                                  detail::format_number(x));
+          scale[static_cast<size_t>(it - names.begin())] = x;
+        }
         std::vector<ScalarField> sf;
-        for (size_t i = 0; i < names.size(); ++i) sf.push_back({names[i], values[i], unit[i]});
+        for (size_t i = 0; i < names.size(); ++i)
+          sf.push_back({names[i], values[i], unit[i], scale[i]});
         py::gil_scoped_release release;
         write_ply(path, mesh, sf, rgb);
       },
       py::arg("path"), py::arg("V"), py::arg("F"), py::arg("fields") = py::dict(),
-      py::arg("colors") = py::none(), py::arg("units") = py::dict(),
+      py::arg("colors") = py::none(), py::arg("units") = py::dict(), py::arg("scales") = py::dict(),
       "Binary PLY with float vertex properties from `fields` ({name: array}), optional "
-      "(n, 3) colours (whole numbers in [0, 255]) and the units of fields ({name: '1/L'}, "
-      "header lines `comment unit NAME UNIT`), written atomically (as asperity roughness "
-      "writes it: its maps are in 1/L).");
+      "(n, 3) colours (whole numbers in [0, 255]), the units of fields ({name: '1/L'}, "
+      "header lines `comment unit NAME UNIT`) and the eps of roughness maps ({name: 0.01}, "
+      "lines `comment scale NAME E`, which render and report caption them with), written "
+      "atomically (as asperity roughness writes it: its maps are in 1/L).");
 
   m.def(
       "roughness",

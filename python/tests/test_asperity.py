@@ -83,8 +83,10 @@ def test_maps_equal_the_cli_byte_for_byte(dragon, tmp_path):
     fields = {"roughness": r.roughness, "quality": r.roughness, "kmax": r.kmax, "kav": r.kav,
               "kmax_smoothed": r.kmax_smoothed, "kav_smoothed": r.kav_smoothed}
     asperity.write_ply(str(mine), V, F, fields=fields, colors=asperity.colorize(r.roughness),
-                       units={n: "1/L" for n in fields})
+                       units={n: "1/L" for n in fields}, scales={n: 0.02 for n in fields})
     assert mine.read_bytes() == out.read_bytes()
+    with pytest.raises(ValueError, match="positive finite"):
+        asperity.write_ply(str(mine), V, F, fields=fields, scales={"kav": float("nan")})
     with pytest.raises(ValueError, match="not a field"):
         asperity.write_ply(str(mine), V, F, fields=fields, units={"kmin": "1/L"})
     # The PLY's float properties read back as the module's values rounded to float.
