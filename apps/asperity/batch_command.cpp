@@ -68,7 +68,7 @@ int run_batch(int argc, char** argv) {
   if (inputs.empty()) throw UsageError("no input mesh (give paths or --list FILE)");
   experiments::BatchOptions options;
   options.output_dir = args.output("DIR");
-  options.roughness = roughness_args(args, true, false).options;
+  options.roughness = roughness_args(args, true, false);
   options.scales = parse_scales(args, options.roughness.scale);
   options.roughness.scale = options.scales[0];
   options.jobs = args.integer("--jobs", options.jobs, 1, 256);

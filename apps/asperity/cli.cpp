@@ -313,20 +313,16 @@ RadiusRule radius_rule(const Args& args) {
 
 namespace {
 void roughness_radius_options(const Args& args, RoughnessOptions& ro) {
-  const auto radius = args.value("--curvature-radius");
-  const std::string rule = args.value("--radius-rule").value_or(radius ? "fixed" : "scale");
-  if (rule == "scale") {
-    if (radius)
-      throw UsageError(
-          "--curvature-radius does not apply to --radius-rule scale (rho = eps/2); use "
-          "--radius-rule fixed or auto");
-    ro.radius_rule = RoughnessRadiusRule::HalfScale;
-  } else if (rule == "auto") {
-    ro.radius_rule = RoughnessRadiusRule::AtLeastMeanEdge;
-  } else if (rule == "fixed") {
-    ro.radius_rule = RoughnessRadiusRule::Fixed;
-  } else {
-    throw UsageError("--radius-rule must be scale, auto or fixed, got '" + rule + "'");
+  std::optional<RoughnessRadiusRule> rule;
+  if (args.value("--radius-rule"))
+    rule = args.choice("--radius-rule", ro.radius_rule, roughness_radius_rule_names());
+  // The library's rule: a radius alone means fixed (its refusal in the CLI's words).
+  try {
+    ro.radius_rule = resolve_radius_rule(rule, args.value("--curvature-radius").has_value());
+  } catch (const InvalidInput&) {
+    throw UsageError(
+        "--curvature-radius does not apply to --radius-rule scale (rho = eps/2); use "
+        "--radius-rule fixed or auto");
   }
   ro.curvature_radius = args.number("--curvature-radius", ro.curvature_radius, 1e-6, 1.0);
 }
@@ -337,9 +333,8 @@ void scale_option(const Args& args, RoughnessOptions& o) {
   if (!o.auto_scale) o.scale = args.number("--scale", o.scale, 1e-6, 0.25);
 }
 
-RoughnessArgs roughness_args(const Args& args, bool smoothing, bool scale) {
-  RoughnessArgs r;
-  RoughnessOptions& o = r.options;
+RoughnessOptions roughness_args(const Args& args, bool smoothing, bool scale) {
+  RoughnessOptions o;
   if (scale) scale_option(args, o);
   roughness_radius_options(args, o);
   if (smoothing) {
@@ -348,9 +343,7 @@ RoughnessArgs roughness_args(const Args& args, bool smoothing, bool scale) {
     o.smoothing.variant =
         args.choice("--smoothing", o.smoothing.variant, smoothing_variant_names());
   }
-  r.rule = experiments::radius_rule_label(o.radius_rule);
-  r.smoothing = experiments::smoothing_variant_label(o.smoothing.variant);
-  return r;
+  return o;
 }
 
 SegmentationOptions segmentation_args(const Args& args, SegmentationOptions so) {

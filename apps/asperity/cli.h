@@ -139,15 +139,6 @@ E Args::choice(const std::string& name, E fallback,
   throw UsageError(name + " must be one of " + list + ", got '" + *v + "'");
 }
 
-/// The CLI name of an enumerated value (the inverse of Args::choice).
-template <class E>
-std::string name_of(E value,
-                    std::type_identity_t<std::span<const std::pair<std::string_view, E>>> names) {
-  for (const auto& [n, e] : names)
-    if (e == value) return std::string(n);
-  return "?";
-}
-
 /// `text` as a finite number (the whole text, as std::from_chars reads it), else nullopt.
 std::optional<double> to_number(std::string_view text);
 
@@ -184,13 +175,8 @@ RadiusRule radius_rule(const Args& args);
 /// three only when `smoothing`; --scale only when `scale`), with the defaults of
 /// RoughnessOptions. The curvature radius: --radius-rule scale (rho = eps/2) is the default;
 /// an explicit --curvature-radius without --radius-rule means fixed; --curvature-radius with
-/// --radius-rule scale is a usage error.
-struct RoughnessArgs {
-  RoughnessOptions options;
-  std::string rule;       ///< CLI name of the radius rule
-  std::string smoothing;  ///< CLI name of the smoothing variant
-};
-RoughnessArgs roughness_args(const Args& args, bool smoothing = true, bool scale = true);
+/// --radius-rule scale is an error (resolve_radius_rule, the library's rule for every door).
+RoughnessOptions roughness_args(const Args& args, bool smoothing = true, bool scale = true);
 
 /// --scale E[,E...] of roughness, batch and report: distinct scales in (0, 0.25], in the given
 /// order; {fallback} when absent.

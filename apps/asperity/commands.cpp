@@ -246,7 +246,7 @@ int run_roughness(int argc, char** argv) {
   // objects roughness_E); one scale: plain field names and a flat JSON.
   const auto scale_text = args.value("--scale");
   const bool several = scale_text && scale_text->find(',') != std::string::npos;
-  RoughnessOptions opt = roughness_args(args, true, !several).options;
+  RoughnessOptions opt = roughness_args(args, true, !several);
   opt.path = args.choice("--path", opt.path, roughness_path_names());
   opt.proxy.edge = args.number("--proxy-edge", opt.proxy.edge, 0.1, 1.0);
   if (args.value("--proxy-edge") && opt.path != RoughnessPath::Proxy)
@@ -446,7 +446,7 @@ int run_mask_noise(int argc, char** argv) {
   mo.target = on == "rough" ? NoiseClass::Rough : NoiseClass::Smooth;
   mo.rms = args.number("--rms", mo.rms, 1e-12, 0.1);
   mo.seed = static_cast<uint64_t>(args.integer("--seed", static_cast<int>(mo.seed), 0, 2147483647));
-  const RoughnessOptions ro = roughness_args(args, false).options;
+  const RoughnessOptions ro = roughness_args(args, false);
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp_out = outputs.add(out);

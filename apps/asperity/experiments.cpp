@@ -241,7 +241,7 @@ class Run {
 // The roughness options of an experiment. An experiment compares meshes and levels at one
 // eps, so `--scale auto` (a different eps per mesh) is refused.
 RoughnessOptions experiment_roughness(const Args& args) {
-  RoughnessOptions o = roughness_args(args, false).options;
+  RoughnessOptions o = roughness_args(args, false);
   if (o.auto_scale)
     throw UsageError(
         "--scale auto is not available for experiments, which compare meshes at "

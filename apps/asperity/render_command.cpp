@@ -136,7 +136,7 @@ int run_render(int argc, char** argv) {
     }
   }
   ro.supersample = args.integer("--supersample", ro.supersample, 1, 4);
-  const RoughnessOptions rough = roughness_args(args).options;
+  const RoughnessOptions rough = roughness_args(args);
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp = outputs.add(out);

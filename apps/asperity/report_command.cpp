@@ -80,7 +80,7 @@ int run_report(int argc, char** argv) {
     }
   }
   const std::vector<double> scales = parse_scales(args, RoughnessOptions{}.scale);
-  RoughnessArgs rough = roughness_args(args, true, false);
+  RoughnessOptions rough = roughness_args(args, true, false);
   apply_threads(args);
   Outputs outputs(args.positional());
   const std::string tmp = outputs.add(out);
@@ -97,7 +97,7 @@ int run_report(int argc, char** argv) {
       const fs::path json = fs::path(path).replace_extension(".json");
       if (fs::is_regular_file(json)) one.details = read_file(json.string());
     } else {
-      const std::vector<Roughness> maps = compute_roughness(one.mesh, rough.options, scales);
+      const std::vector<Roughness> maps = compute_roughness(one.mesh, rough, scales);
       const bool several = maps.size() > 1;
       for (const Roughness& r : maps) warn_below_ring(path, r, quiet);
       // The fields of `asperity roughness --all-fields` (one scale) or of its roughness_E
@@ -109,10 +109,10 @@ int run_report(int argc, char** argv) {
       // The same fields as `asperity roughness --json`, with this run's timings.
       Json runs;
       for (size_t k = 0; k < maps.size(); ++k) {
-        rough.options.scale = maps[k].scale;
+        rough.scale = maps[k].scale;
         runs.add(
             several ? "eps " + num(maps[k].scale) : "run",
-            experiments::to_json(maps[k], rough.options, bounding_box(one.mesh).max_side())
+            experiments::to_json(maps[k], rough, bounding_box(one.mesh).max_side())
                 .add("timings_s",
                      experiments::to_json(maps[k].timings).add("total", maps[k].timings.total)));
       }

@@ -128,7 +128,7 @@ std::optional<Mark> parse_bits(const Args& args) {
 // share), with the warning of a roughness map whose windows are below one ring.
 WatermarkAnalysis analyse(const std::string& name, const TriMesh& mesh, const MeshReport& report,
                           const Args& args, bool quiet) {
-  const RoughnessOptions ro = roughness_args(args, false).options;
+  const RoughnessOptions ro = roughness_args(args, false);
   WatermarkAnalysis a = analyse_for_watermark(mesh, ro, segmentation_args(args), &report);
   warn_below_ring(name, a.roughness, quiet);
   return a;
@@ -236,7 +236,7 @@ int run_segment(int argc, char** argv) {
   const bool quiet = args.flag("--quiet");
   const std::string out = args.output("OUT", ".ply");
   const SegmentationOptions so = segmentation_args(args);
-  const RoughnessOptions ro = roughness_args(args, false).options;
+  const RoughnessOptions ro = roughness_args(args, false);
   apply_threads(args);
   Outputs outputs({input});
   const std::string tmp = outputs.add(out);

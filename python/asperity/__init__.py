@@ -26,6 +26,8 @@ from ._asperity import (  # noqa: F401
     Roughness,
     __version__,
     batch,
+    batch_mesh,
+    batch_names,
     colorize,
     compare,
     compress,
@@ -37,6 +39,7 @@ from ._asperity import (  # noqa: F401
     render,
     roughness,
     roughness_defaults,
+    write_batch_summaries,
     write_mesh,
     write_ply,
 )
@@ -49,6 +52,8 @@ __all__ = [
     "IoError",
     "Roughness",
     "batch",
+    "batch_mesh",
+    "batch_names",
     "colorize",
     "compare",
     "compress",
@@ -60,6 +65,7 @@ __all__ = [
     "render",
     "roughness",
     "roughness_defaults",
+    "write_batch_summaries",
     "write_mesh",
     "write_ply",
 ]

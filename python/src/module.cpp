@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -21,6 +22,7 @@
 #include "asperity/core/threads.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/experiments/batch.h"
+#include "asperity/experiments/report.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/image.h"
 #include "asperity/io/mesh_io.h"
@@ -151,16 +153,19 @@ E parse_enum(const std::string& value, const char* what,
   return parse_enum(value, what, std::span(names.begin(), names.size()));
 }
 
-RoughnessOptions roughness_options(double scale, const std::string& radius_rule,
-                                   double curvature_radius, const std::string& smoothing,
+// radius_rule and curvature_radius may be None (not given): resolve_radius_rule, the rule of
+// every door (a radius alone means 'fixed').
+RoughnessOptions roughness_options(double scale, const py::object& radius_rule,
+                                   const py::object& curvature_radius, const std::string& smoothing,
                                    int iterations, bool fix_boundary) {
   RoughnessOptions o;
   o.scale = scale;
-  o.radius_rule = parse_enum<RoughnessRadiusRule>(radius_rule, "radius_rule",
-                                                  {{"scale", RoughnessRadiusRule::HalfScale},
-                                                   {"auto", RoughnessRadiusRule::AtLeastMeanEdge},
-                                                   {"fixed", RoughnessRadiusRule::Fixed}});
-  o.curvature_radius = curvature_radius;
+  std::optional<RoughnessRadiusRule> rule;
+  if (!radius_rule.is_none())
+    rule = parse_enum(py::cast<std::string>(radius_rule), "radius_rule",
+                      roughness_radius_rule_names());
+  o.radius_rule = resolve_radius_rule(rule, !curvature_radius.is_none());
+  if (!curvature_radius.is_none()) o.curvature_radius = py::cast<double>(curvature_radius);
   o.smoothing.variant = parse_enum(smoothing, "smoothing", smoothing_variant_names());
   o.smoothing.iterations = iterations;
   o.smoothing.fix_boundary = fix_boundary;
@@ -400,8 +405,9 @@ PYBIND11_MODULE(_asperity, m) {
   m.def(
       "roughness",
       [](const py::array& V, const py::array& F, const py::object& scale,
-         const std::string& radius_rule, double curvature_radius, const std::string& smoothing,
-         int iterations, bool fix_boundary, const std::string& path, int threads) {
+         const py::object& radius_rule, const py::object& curvature_radius,
+         const std::string& smoothing, int iterations, bool fix_boundary, const std::string& path,
+         int threads) {
         const TriMesh mesh = to_mesh(V, F);
         // scale: a number, "auto" (suggest_scale: the finest eps whose windows hold the
         // 1-ring of 95 % of the vertices), or a list of numbers (one map each, sharing the
@@ -438,8 +444,8 @@ PYBIND11_MODULE(_asperity, m) {
         for (Roughness& r : maps) results.append(to_python(std::move(r)));
         return several ? py::object(results) : results[0];
       },
-      py::arg("V"), py::arg("F"), py::arg("scale") = rd.scale, py::arg("radius_rule") = "scale",
-      py::arg("curvature_radius") = rd.curvature_radius, py::arg("smoothing") = "robust",
+      py::arg("V"), py::arg("F"), py::arg("scale") = rd.scale, py::arg("radius_rule") = py::none(),
+      py::arg("curvature_radius") = py::none(), py::arg("smoothing") = "robust",
       py::arg("iterations") = rd.smoothing.iterations,
       py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("path") = "exact",
       py::arg("threads") = 0,
@@ -450,7 +456,8 @@ scale: eps, fraction of L, in (0, 0.25]: smoothing window eps, kav window 2 eps;
   list of eps: a list of results, each equal to its own call, computed together (one spatial
   order and adjacency; one curvature of the original where rho repeats).
 radius_rule: 'scale' (rho = eps/2), 'auto' (the paper's max(curvature_radius, mean edge)),
-  'fixed' (rho = curvature_radius). curvature_radius: fraction of L, in (0, 1].
+  'fixed' (rho = curvature_radius); None: 'scale', or 'fixed' when curvature_radius is given
+  (as the CLI). curvature_radius: fraction of L, in (0, 1]; None: roughness_defaults['curvature_radius'].
 smoothing: 'robust', 'literal' or 'feature' (docs/algorithms.md); iterations: Taubin iterations, 0-1000.
 path: 'exact' (the definition at every vertex) or 'proxy' (for meshes much finer than eps:
   kav and the smoothing on a simplified proxy, interpolated; approximate, docs/algorithms.md
@@ -549,59 +556,138 @@ threads: 0 = all cores; the result does not depend on it.)");
       "meshes. float(result) is the value; result.local is per vertex of the test mesh.");
 
   const experiments::BatchOptions bd;
+  // The options of batch and batch_mesh, as `asperity batch` takes them.
+  auto batch_options = [](const std::string& output_dir, const std::vector<double>& scales,
+                          const py::object& radius_rule, const py::object& curvature_radius,
+                          const std::string& smoothing, int iterations, bool fix_boundary, int jobs,
+                          int threads) {
+    experiments::BatchOptions o;
+    o.output_dir = output_dir;
+    o.roughness = roughness_options(RoughnessOptions{}.scale, radius_rule, curvature_radius,
+                                    smoothing, iterations, fix_boundary);
+    o.scales = scales;
+    o.jobs = jobs;
+    o.threads = threads;
+    return o;
+  };
+  // A BatchMesh as a dict of plain values (picklable: Dask sends it from worker to client).
+  auto mesh_dict = [](const experiments::BatchMesh& mesh) {
+    py::dict d;
+    d["input"] = mesh.input;
+    d["name"] = mesh.name;
+    d["status"] = std::string(experiments::batch_status_name(mesh.status));
+    d["error"] = mesh.error;
+    d["seconds"] = mesh.seconds;
+    d["vertices"] = mesh.vertices;
+    d["faces"] = mesh.faces;
+    py::list per_scale;
+    for (const experiments::BatchScale& x : mesh.scales) {
+      py::dict e;
+      e["scale"] = x.scale;
+      e["max"] = x.max;
+      e["mean"] = x.mean;
+      e["p99"] = x.p99;
+      per_scale.append(e);
+    }
+    d["scales"] = per_scale;
+    d["summary_row"] = mesh.summary_row;
+    d["summary_line"] = mesh.summary_line;
+    return d;
+  };
   m.def(
       "batch",
-      [](const std::vector<std::string>& inputs, const std::string& output_dir,
-         const std::vector<double>& scales, const std::string& radius_rule, double curvature_radius,
-         const std::string& smoothing, int iterations, bool fix_boundary, int jobs, int threads) {
-        experiments::BatchOptions o;
-        o.output_dir = output_dir;
-        o.roughness = roughness_options(RoughnessOptions{}.scale, radius_rule, curvature_radius,
-                                        smoothing, iterations, fix_boundary);
-        o.scales = scales;
-        o.jobs = jobs;
-        o.threads = threads;
+      [=](const std::vector<std::string>& inputs, const std::string& output_dir,
+          const std::vector<double>& scales, const py::object& radius_rule,
+          const py::object& curvature_radius, const std::string& smoothing, int iterations,
+          bool fix_boundary, int jobs, int threads) {
+        const experiments::BatchOptions o =
+            batch_options(output_dir, scales, radius_rule, curvature_radius, smoothing, iterations,
+                          fix_boundary, jobs, threads);
         experiments::BatchResult r;
         {
           py::gil_scoped_release release;
           r = experiments::run_batch(inputs, o);
         }
         py::list out;
-        for (const experiments::BatchMesh& mesh : r.meshes) {
-          py::dict d;
-          d["input"] = mesh.input;
-          d["name"] = mesh.name;
-          d["status"] = std::string(experiments::batch_status_name(mesh.status));
-          d["error"] = mesh.error;
-          d["seconds"] = mesh.seconds;
-          d["vertices"] = mesh.vertices;
-          d["faces"] = mesh.faces;
-          py::list per_scale;
-          for (const experiments::BatchScale& x : mesh.scales) {
-            py::dict e;
-            e["scale"] = x.scale;
-            e["max"] = x.max;
-            e["mean"] = x.mean;
-            e["p99"] = x.p99;
-            per_scale.append(e);
-          }
-          d["scales"] = per_scale;
-          out.append(d);
-        }
+        for (const experiments::BatchMesh& mesh : r.meshes) out.append(mesh_dict(mesh));
         return out;
       },
       py::arg("inputs"), py::arg("output_dir"), py::arg("scales") = std::vector<double>{rd.scale},
-      py::arg("radius_rule") = "scale", py::arg("curvature_radius") = rd.curvature_radius,
+      py::arg("radius_rule") = py::none(), py::arg("curvature_radius") = py::none(),
       py::arg("smoothing") = "robust", py::arg("iterations") = rd.smoothing.iterations,
       py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("jobs") = bd.jobs,
       py::arg("threads") = bd.threads,
       R"(The roughness maps of many mesh files into output_dir, as `asperity batch`: NAME.ply and
 NAME.json per mesh, summary.csv and summary.jsonl; a mesh that fails is reported and the
-others go on; meshes done by an earlier run with the same options are skipped.
+others go on; meshes done by an earlier run with the same options and input are skipped.
 
 Returns one dict per input, in order: input, name, status ('ok', 'skipped' or 'failed'),
-error, seconds, vertices, faces, scales (a list of {scale, max, mean, p99}).
-jobs: meshes computed at once (the threads are shared between them); threads: 0 = all cores.)");
+error, seconds, vertices, faces, scales (a list of {scale, max, mean, p99}), summary_row and
+summary_line (what write_batch_summaries writes).
+jobs: meshes computed at once (the threads are shared between them); threads: 0 = all cores.
+radius_rule, curvature_radius: as roughness().)");
+
+  m.def(
+      "batch_mesh",
+      [=](const std::string& input, const std::string& name, const std::string& output_dir,
+          const std::vector<double>& scales, const py::object& radius_rule,
+          const py::object& curvature_radius, const std::string& smoothing, int iterations,
+          bool fix_boundary, int threads) {
+        const experiments::BatchOptions o =
+            batch_options(output_dir, scales, radius_rule, curvature_radius, smoothing, iterations,
+                          fix_boundary, 1, threads);
+        experiments::BatchMesh r;
+        {
+          py::gil_scoped_release release;
+          r = experiments::run_batch_mesh(input, name, o);
+        }
+        return mesh_dict(r);
+      },
+      py::arg("input"), py::arg("name"), py::arg("output_dir"),
+      py::arg("scales") = std::vector<double>{rd.scale}, py::arg("radius_rule") = py::none(),
+      py::arg("curvature_radius") = py::none(), py::arg("smoothing") = "robust",
+      py::arg("iterations") = rd.smoothing.iterations,
+      py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("threads") = bd.threads,
+      "One mesh of batch(), the library's own step (asperity.dask_batch runs it on its "
+      "workers): skipped when its record matches, otherwise computed with `threads` threads "
+      "(0 = all cores) and written to output_dir/NAME.ply, NAME.json and its record. name: "
+      "its NAME among all the inputs (batch_names). Returns the dict of one mesh of batch(); "
+      "a failure is status 'failed', not an exception.");
+
+  m.def(
+      "write_batch_summaries",
+      [=](const std::string& output_dir, const std::vector<py::dict>& meshes,
+          const std::vector<double>& scales) {
+        experiments::BatchOptions o;
+        o.output_dir = output_dir;
+        o.scales = scales;
+        std::vector<experiments::BatchMesh> all;
+        for (const py::dict& d : meshes) {
+          experiments::BatchMesh mesh;
+          mesh.input = py::cast<std::string>(d["input"]);
+          mesh.name = py::cast<std::string>(d["name"]);
+          const auto status = py::cast<std::string>(d["status"]);
+          bool known = false;
+          for (const auto s : {experiments::BatchStatus::Ok, experiments::BatchStatus::Skipped,
+                               experiments::BatchStatus::Failed})
+            if (experiments::batch_status_name(s) == status) mesh.status = s, known = true;
+          if (!known) throw py::value_error("status must be ok, skipped or failed");
+          mesh.error = py::cast<std::string>(d["error"]);
+          mesh.seconds = py::cast<double>(d["seconds"]);
+          mesh.summary_row = py::cast<std::string>(d["summary_row"]);
+          mesh.summary_line = py::cast<std::string>(d["summary_line"]);
+          all.push_back(std::move(mesh));
+        }
+        py::gil_scoped_release release;
+        return experiments::write_batch_summaries(o, all);
+      },
+      py::arg("output_dir"), py::arg("meshes"), py::arg("scales") = std::vector<double>{rd.scale},
+      "Writes output_dir/summary.csv and summary.jsonl of `meshes` (dicts of batch_mesh, in "
+      "input order), as batch() does. Returns the path of summary.csv.");
+
+  m.def("batch_names", &experiments::mesh_names, py::arg("inputs"),
+        "NAME of each input of a batch: its file name without extension, other characters than "
+        "letters, digits, '-' and '_' as '_', made unique with _2, _3, ...");
 
   m.def(
       "compress",

@@ -11,19 +11,24 @@
 #include <mutex>
 #include <new>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/hash.h"
 #include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
 #include "asperity/experiments/report.h"
+#include "asperity/experiments/result_json.h"
 #include "asperity/experiments/roughness_maps.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/json.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/io/output_files.h"
+#include "asperity/roughness/option_fields.h"
 #include "experiments/common.h"
 
 namespace asperity::experiments {
@@ -47,16 +52,55 @@ std::string g9(double x) {
   return buf;
 }
 
-// Everything that changes the outputs: a finished mesh is skipped only when its record
-// was made with the same fingerprint.
-std::string fingerprint(const RoughnessOptions& r, const std::vector<double>& scales) {
-  std::string s = "asperity " ASPERITY_VERSION " rule=" + radius_rule_label(r.radius_rule) +
-                  " radius=" + g9(r.curvature_radius) +
-                  " smoothing=" + smoothing_variant_label(r.smoothing.variant) +
-                  " iterations=" + std::to_string(r.smoothing.iterations) +
-                  " fix_boundary=" + std::to_string(r.smoothing.fix_boundary) + " scales=";
-  for (const double e : scales) s += g9(e) + ",";
-  return s;
+// "%.17g": the fingerprint tells apart any two different doubles.
+std::string g17(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+// Everything of the options that changes the outputs, one "name=value" line per option of
+// for_each_roughness_option() (the same description as the JSON "parameters" block), then the
+// scales and the version: a new option changes it without being named here.
+std::string options_fingerprint(const RoughnessOptions& r, const std::vector<double>& scales) {
+  std::string s = "asperity " ASPERITY_VERSION "\n";
+  for_each_roughness_option(r, [&](std::string_view name, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    s += std::string(name) + "=";
+    if constexpr (std::is_same_v<T, double>)
+      s += g17(value);
+    else
+      s += std::to_string(static_cast<int64_t>(value));  // bool, int, an enum's value
+    s += "\n";
+  });
+  s += "scales=";
+  for (const double e : scales) s += g17(e) + ",";
+  return s + "\n";
+}
+
+// The input as given, its size and the FNV-1a hash of its bytes: a changed file, or another
+// file under the same name, is computed again.
+std::string input_fingerprint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open '" + path + "'");
+  uint64_t hash = kFnv1a64Basis, size = 0;
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const auto n = static_cast<size_t>(in.gcount());
+    hash = fnv1a64({buf.data(), n}, hash);
+    size += n;
+  }
+  if (in.bad()) throw IoError("cannot read '" + path + "'");
+  return "input=" + path + "\nsize=" + std::to_string(size) + "\ncontent=" + std::to_string(hash);
+}
+
+// The record's first line: the hash of both, in hexadecimal.
+std::string fingerprint(const std::string& options_part, const std::string& input_part) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx",
+                static_cast<unsigned long long>(fnv1a64(input_part, fnv1a64(options_part))));
+  return std::string("fingerprint ") + buf;
 }
 
 // The fields of a summary row `"name","input",status,V,F,max,mean,p99,...` (quoted fields
@@ -95,34 +139,81 @@ double number(const std::string& text) {
   return x;
 }
 
-// One mesh of the batch: its public result, and its summary row and line (status "ok";
-// the summaries say what this run did).
+// One mesh of the batch: its public result (with its summary row and line, status "ok"; the
+// summaries say what this run did) and its fingerprint.
 struct Job {
   BatchMesh mesh;
-  std::string csv_row, json_line;
-  size_t csv_status_at = 0;
+  std::string fingerprint;
 };
+
+// The scales of a batch, checked: options.scales, or {roughness.scale}.
+std::vector<double> checked_scales(const BatchOptions& options) {
+  if (options.output_dir.empty()) throw InvalidInput("run_batch: no output folder");
+  if (options.jobs < 1) throw InvalidInput("run_batch: jobs must be at least 1");
+  if (options.threads < 0) throw InvalidInput("run_batch: threads must be at least 0");
+  if (options.roughness.auto_scale)
+    throw InvalidInput("run_batch: auto_scale is not supported (give the scales)");
+  std::vector<double> scales = options.scales;
+  if (scales.empty()) scales.push_back(options.roughness.scale);
+  for (size_t k = 0; k < scales.size(); ++k) {
+    if (!(scales[k] > 0 && scales[k] <= 0.25))
+      throw InvalidInput("run_batch: every scale must be in (0, 0.25]");
+    for (size_t i = 0; i < k; ++i)
+      if (scales[i] == scales[k]) throw InvalidInput("run_batch: a scale is given twice");
+  }
+  return scales;
+}
 
 class Batch {
  public:
-  Batch(const BatchOptions& o, std::vector<double> scales)
-      : dir_(o.output_dir),
-        rough_(o.roughness),
-        scales_(std::move(scales)),
-        fingerprint_(fingerprint(rough_, scales_)) {}
+  explicit Batch(const BatchOptions& o)
+      : dir_(o.output_dir), rough_(o.roughness), scales_(checked_scales(o)) {
+    // `scale` is not used (the scales are), but is written in the JSON's parameters and the
+    // fingerprint: one value for every door.
+    rough_.scale = scales_[0];
+    options_fingerprint_ = options_fingerprint(rough_, scales_);
+  }
 
   std::string path(const Job& job, const char* ext) const {
     return dir_ + "/" + job.mesh.name + ext;
   }
   std::string record(const Job& job) const { return dir_ + "/.asperity-batch/" + job.mesh.name; }
 
-  // True when an earlier run finished this mesh with the same options: its record holds
-  // the fingerprint, the CSV row and the JSON line, and both outputs exist.
+  void create_folders() const {
+    std::error_code ec;
+    fs::create_directories(dir_ + "/.asperity-batch", ec);
+    if (ec) throw IoError("cannot create '" + dir_ + "': " + ec.message());
+  }
+
+  // The mesh skipped, or computed: never throws (a failure is recorded in the result).
+  void step(Job& job) const {
+    try {
+      if (!resume(job)) run(job);
+    } catch (const std::bad_alloc&) {
+      job.mesh.error = "out of memory";
+    } catch (const std::exception& e) {
+      job.mesh.error = e.what();
+    }
+  }
+
+  // True when an earlier run finished this mesh with the same options and input: its record
+  // holds the fingerprint, the CSV row and the JSON line (each ending in a newline), and both
+  // outputs exist.
   bool resume(Job& job) const {
+    {
+      std::ifstream readable(job.mesh.input, std::ios::binary);
+      if (!readable) return false;  // run() says why, as read_mesh words it
+    }
+    job.fingerprint = fingerprint(options_fingerprint_, input_fingerprint(job.mesh.input));
     std::ifstream in(record(job));
     std::string fp, csv, json;
     if (!std::getline(in, fp) || !std::getline(in, csv) || !std::getline(in, json)) return false;
-    if (fp != fingerprint_ || !fs::exists(path(job, ".ply")) || !fs::exists(path(job, ".json")))
+    if (in.eof()) return false;  // the last line was cut short (no newline)
+    if (fp != job.fingerprint || !fs::exists(path(job, ".ply")) || !fs::exists(path(job, ".json")))
+      return false;
+    // A damaged line is redone, not trusted: the summaries rewrite its status.
+    if (json.rfind("{\"mesh\": ", 0) != 0 || json.back() != '}' ||
+        json.find("\"status\": \"ok\"") == std::string::npos)
       return false;
     // The counts and statistics of the result, read back from the row.
     size_t status_at = 0;
@@ -140,9 +231,8 @@ class Batch {
       return false;
     }
     m.status = BatchStatus::Skipped;
-    job.csv_row = csv;
-    job.csv_status_at = status_at;
-    job.json_line = json;
+    m.summary_row = csv;
+    m.summary_line = json;
     return true;
   }
 
@@ -155,6 +245,9 @@ class Batch {
     const auto t_read = std::chrono::steady_clock::now();
     const TriMesh mesh = read_mesh(m.input);
     const double read_seconds = seconds_since(t_read);
+    // The fingerprint of what was read (resume() made it unless the file was unreadable then).
+    if (job.fingerprint.empty())
+      job.fingerprint = fingerprint(options_fingerprint_, input_fingerprint(m.input));
     require_valid(mesh);
     const MeshReport report = analyze(mesh);
     const std::vector<Roughness> maps = compute_roughness(mesh, rough_, scales_);
@@ -170,7 +263,6 @@ class Batch {
         .add("radius_rule", radius_rule_label(rough_.radius_rule))
         .add("smoothing_variant", smoothing_variant_label(rough_.smoothing.variant));
     std::string csv = csv_quote(m.name) + "," + csv_quote(m.input) + ",";
-    job.csv_status_at = csv.size();
     csv += "ok," + std::to_string(report.vertices) + "," + std::to_string(report.faces);
     std::string line = "{\"mesh\": " + json_quote(m.name) + ", \"input\": " + json_quote(m.input) +
                        ", \"status\": \"ok\", \"vertices\": " + std::to_string(report.vertices) +
@@ -195,15 +287,16 @@ class Batch {
               "}";
     }
     m.seconds = seconds_since(t0);
-    j.add("timings_s", Json().add("read", read_seconds).add("total", m.seconds))
+    j.add("parameters", roughness_parameters(rough_))
+        .add("timings_s", Json().add("read", read_seconds).add("total", m.seconds))
         .add("version", std::string(ASPERITY_VERSION));
     write_text_file(tmp_json, j.str() + "\n");
     outputs.commit();
     m.status = BatchStatus::Ok;
-    job.csv_row = csv;
-    job.json_line = line + "}";
+    m.summary_row = csv;
+    m.summary_line = line + "}";
     // The record comes last: a kill before it makes the next run redo this mesh.
-    write_text_file(record(job), fingerprint_ + "\n" + csv + "\n" + job.json_line + "\n");
+    write_text_file(record(job), job.fingerprint + "\n" + csv + "\n" + m.summary_line + "\n");
   }
 
   std::string csv_header() const {
@@ -217,8 +310,7 @@ class Batch {
   }
 
   // The rows of summary.csv and summary.jsonl for one mesh.
-  void summarise(const Job& job, std::string& csv, std::string& jsonl) const {
-    const BatchMesh& m = job.mesh;
+  void summarise(const BatchMesh& m, std::string& csv, std::string& jsonl) const {
     if (m.status == BatchStatus::Failed) {
       csv += csv_quote(m.name) + "," + csv_quote(m.input) + ",failed,,";
       for (size_t k = 0; k < scales_.size(); ++k) csv += ",,,";
@@ -227,11 +319,15 @@ class Batch {
                ", \"status\": \"failed\", \"error\": " + json_quote(m.error) + "}\n";
       return;
     }
-    std::string row = job.csv_row, line = job.json_line;
+    std::string row = m.summary_row, line = m.summary_line;
     const bool ok = m.status == BatchStatus::Ok;
     if (!ok) {  // the record says ok: say what this run did
-      row.replace(job.csv_status_at, 2, "skipped");
       const std::string status = "\"status\": \"ok\"";
+      const size_t status_at = csv_quote(m.name).size() + csv_quote(m.input).size() + 2;
+      if (status_at + 3 > row.size() || row.compare(status_at, 3, "ok,") != 0 ||
+          line.find(status) == std::string::npos)
+        throw InvalidInput("run_batch: the summary row of '" + m.name + "' is not one of a batch");
+      row.replace(status_at, 2, "skipped");
       line.replace(line.find(status), status.size(), "\"status\": \"skipped\"");
     }
     csv += row + "," + (ok ? g9(m.seconds) : "") + ",\n";
@@ -239,11 +335,19 @@ class Batch {
     jsonl += line + ", \"seconds\": " + (ok ? g9(m.seconds) : "null") + "}\n";
   }
 
+  std::string summary_csv(const std::vector<BatchMesh>& meshes) const {
+    std::string csv = csv_header() + "\n", jsonl;
+    for (const BatchMesh& m : meshes) summarise(m, csv, jsonl);
+    write_text_file(dir_ + "/summary.csv", csv);
+    write_text_file(dir_ + "/summary.jsonl", jsonl);
+    return dir_ + "/summary.csv";
+  }
+
  private:
   std::string dir_;
   RoughnessOptions rough_;
   std::vector<double> scales_;
-  std::string fingerprint_;
+  std::string options_fingerprint_;
 };
 
 // Restores the calling thread's thread count (run_batch sets the share of each worker).
@@ -272,26 +376,30 @@ int BatchResult::failed() const {
   }));
 }
 
+BatchMesh run_batch_mesh(const std::string& input, const std::string& name,
+                         const BatchOptions& options) {
+  if (name.empty()) throw InvalidInput("run_batch_mesh: no name");
+  const Batch batch(options);
+  batch.create_folders();
+  const ThreadCountScope restore;
+  if (options.threads > 0) set_thread_count(options.threads);
+  Job job;
+  job.mesh.input = input;
+  job.mesh.name = name;
+  batch.step(job);
+  return std::move(job.mesh);
+}
+
+std::string write_batch_summaries(const BatchOptions& options,
+                                  const std::vector<BatchMesh>& meshes) {
+  return Batch(options).summary_csv(meshes);
+}
+
 BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions& options,
                       const BatchHooks& hooks) {
   if (inputs.empty()) throw InvalidInput("run_batch: no input mesh");
-  if (options.output_dir.empty()) throw InvalidInput("run_batch: no output folder");
-  if (options.jobs < 1) throw InvalidInput("run_batch: jobs must be at least 1");
-  if (options.threads < 0) throw InvalidInput("run_batch: threads must be at least 0");
-  if (options.roughness.auto_scale)
-    throw InvalidInput("run_batch: auto_scale is not supported (give the scales)");
-  std::vector<double> scales = options.scales;
-  if (scales.empty()) scales.push_back(options.roughness.scale);
-  for (size_t k = 0; k < scales.size(); ++k) {
-    if (!(scales[k] > 0 && scales[k] <= 0.25))
-      throw InvalidInput("run_batch: every scale must be in (0, 0.25]");
-    for (size_t i = 0; i < k; ++i)
-      if (scales[i] == scales[k]) throw InvalidInput("run_batch: a scale is given twice");
-  }
-  const std::string& dir = options.output_dir;
-  std::error_code ec;
-  fs::create_directories(dir + "/.asperity-batch", ec);
-  if (ec) throw IoError("cannot create '" + dir + "': " + ec.message());
+  const Batch batch(options);
+  batch.create_folders();
 
   std::vector<Job> work(inputs.size());
   const std::vector<std::string> names = mesh_names(inputs);
@@ -299,7 +407,6 @@ BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions
     work[i].mesh.input = inputs[i];
     work[i].mesh.name = names[i];
   }
-  const Batch batch(options, scales);
 
   // Workers take meshes in input order; each one has its share of the threads (an OpenMP
   // thread count is per calling thread, so the workers do not disturb each other).
@@ -313,13 +420,7 @@ BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions
     set_thread_count(per_job);
     for (size_t i; (i = next++) < work.size();) {
       Job& job = work[i];
-      try {
-        if (!batch.resume(job)) batch.run(job);
-      } catch (const std::bad_alloc&) {
-        job.mesh.error = "out of memory";
-      } catch (const std::exception& e) {
-        job.mesh.error = e.what();
-      }
+      batch.step(job);
       const std::lock_guard<std::mutex> lock(report);
       ++finished;
       if (hooks.finished) hooks.finished(job.mesh, finished, work.size());
@@ -331,15 +432,9 @@ BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions
   worker();
   for (std::thread& t : pool) t.join();
 
-  std::string csv = batch.csv_header() + "\n", jsonl;
   BatchResult result;
-  for (Job& job : work) {
-    batch.summarise(job, csv, jsonl);
-    result.meshes.push_back(std::move(job.mesh));
-  }
-  result.summary_csv = dir + "/summary.csv";
-  write_text_file(result.summary_csv, csv);
-  write_text_file(dir + "/summary.jsonl", jsonl);
+  for (Job& job : work) result.meshes.push_back(std::move(job.mesh));
+  result.summary_csv = batch.summary_csv(result.meshes);
   return result;
 }
 

@@ -1,10 +1,13 @@
 #include "asperity/experiments/result_json.h"
 
 #include <string>
+#include <string_view>
+#include <type_traits>
 
 #include "asperity/core/stats.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/experiments/report.h"
+#include "asperity/roughness/option_fields.h"
 
 namespace asperity::experiments {
 
@@ -28,6 +31,34 @@ Json to_json(const Roughness& r, const RoughnessOptions& o, double bbox_side) {
                             .add("flipped_faces_fraction", r.flipped_faces_fraction)
                             .add("max_displacement", r.max_displacement));
   return j;
+}
+
+Json roughness_parameters(const RoughnessOptions& o) {
+  Json top, smoothing, proxy;
+  top.add("method", std::string("lavoue2009"));
+  for_each_roughness_option(o, [&](std::string_view full, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    const size_t dot = full.find('.');
+    Json& into = dot == std::string_view::npos    ? top
+                 : full.substr(0, dot) == "proxy" ? proxy
+                                                  : smoothing;
+    const std::string key(dot == std::string_view::npos ? full : full.substr(dot + 1));
+    if constexpr (std::is_same_v<T, bool>)
+      into.add_bool(key, value);
+    else if constexpr (std::is_same_v<T, int>)
+      into.add(key, static_cast<int64_t>(value));
+    else if constexpr (std::is_same_v<T, double>)
+      into.add(key, value);
+    else if constexpr (std::is_same_v<T, RoughnessRadiusRule>)
+      into.add(key, std::string(roughness_radius_rule_name(value)));
+    else if constexpr (std::is_same_v<T, SmoothingVariant>)
+      into.add(key, smoothing_variant_label(value));
+    else if constexpr (std::is_same_v<T, RoughnessPath>)
+      into.add(key, std::string(roughness_path_name(value)));
+    else
+      static_assert(!sizeof(T), "an option type without a JSON form");
+  });
+  return top.add("smoothing", smoothing).add("proxy", proxy);
 }
 
 Json to_json(const CodecReport& rep, const CodecOptions& o, double bbox_side) {

@@ -51,6 +51,10 @@ Json& Json::add(const std::string& key, const std::string& value) {
   items_.push_back({key, json_quote(value)});
   return *this;
 }
+Json& Json::add_bool(const std::string& key, bool value) {
+  items_.push_back({key, value ? "true" : "false"});
+  return *this;
+}
 Json& Json::add(const std::string& key, const Json& object) {
   objects_.push_back(object);
   items_.push_back({key, "", static_cast<int>(objects_.size()) - 1});

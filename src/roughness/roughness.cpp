@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,6 +53,31 @@ double round_up_3_digits(double x) {
 
 const char* roughness_path_name(RoughnessPath path) {
   return path == RoughnessPath::Proxy ? "proxy" : "exact";
+}
+
+std::span<const std::pair<std::string_view, RoughnessRadiusRule>> roughness_radius_rule_names() {
+  static constexpr std::pair<std::string_view, RoughnessRadiusRule> names[] = {
+      {"scale", RoughnessRadiusRule::HalfScale},
+      {"auto", RoughnessRadiusRule::AtLeastMeanEdge},
+      {"fixed", RoughnessRadiusRule::Fixed}};
+  return names;
+}
+
+std::string_view roughness_radius_rule_name(RoughnessRadiusRule rule) {
+  for (const auto& [name, r] : roughness_radius_rule_names())
+    if (r == rule) return name;
+  throw InvalidInput("roughness: radius rule " + std::to_string(static_cast<int>(rule)) +
+                     " is not a RoughnessRadiusRule");
+}
+
+RoughnessRadiusRule resolve_radius_rule(std::optional<RoughnessRadiusRule> rule,
+                                        bool radius_given) {
+  if (!rule) return radius_given ? RoughnessRadiusRule::Fixed : RoughnessRadiusRule::HalfScale;
+  if (*rule == RoughnessRadiusRule::HalfScale && radius_given)
+    throw InvalidInput(
+        "a curvature radius does not apply to the radius rule 'scale' (rho = eps/2); use the "
+        "rule 'fixed' or 'auto'");
+  return *rule;
 }
 
 std::span<const std::pair<std::string_view, RoughnessPath>> roughness_path_names() {

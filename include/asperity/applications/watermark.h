@@ -63,7 +63,7 @@ struct WatermarkAnalysis {
 
 /// compute_roughness(mesh, roughness), segment_by_roughness on its map, and the
 /// SpectralBasis of the regions. `report`, when given, is analyze(mesh) (trusted).
-/// 	hrows InvalidInput as those three (a non-manifold mesh, invalid options).
+/// \throws InvalidInput as those three (a non-manifold mesh, invalid options).
 WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness = {},
                                         const SegmentationOptions& segmentation = {},
                                         const MeshReport* report = nullptr);

@@ -10,7 +10,10 @@
 /// timings), NAME from mesh_names() (report.h). Both files of a mesh are committed together
 /// (OutputFiles); then its record DIR/.asperity-batch/NAME (the fingerprint of everything
 /// that changes the outputs, its summary row and line) is written, so a later run with the
-/// same options skips it, and a kill before the record makes the next run redo it. Last,
+/// same options and input skips it, and a kill before the record makes the next run redo it.
+/// The fingerprint hashes every option of for_each_roughness_option() (the JSON's
+/// "parameters", roughness/option_fields.h), the scales, the asperity version, and the input:
+/// its path, size and the FNV-1a hash of its bytes (a changed or replaced file is redone). Last,
 /// DIR/summary.csv and DIR/summary.jsonl list every mesh in input order.
 
 #include <cstdint>
@@ -62,6 +65,9 @@ struct BatchMesh {
   double seconds = 0;  ///< Ok: read, maps and writes of this mesh
   int64_t vertices = 0, faces = 0;  ///< Ok and Skipped
   std::vector<BatchScale> scales;   ///< Ok and Skipped, one per scale
+  /// Ok and Skipped: the mesh's row of summary.csv and line of summary.jsonl as its record
+  /// holds them (status "ok", no seconds); write_batch_summaries() writes them.
+  std::string summary_row, summary_line;
 };
 
 struct BatchResult {
@@ -82,5 +88,21 @@ struct BatchHooks {
 /// or a summary cannot be written. A mesh that fails is recorded in the result, not thrown.
 BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions& options,
                       const BatchHooks& hooks = {});
+
+/// The step of run_batch() for one mesh, for running the meshes of a batch elsewhere
+/// (asperity.dask_batch runs it on its workers): skipped when its record matches, otherwise
+/// computed, its two outputs committed and its record written, as above; `name` is its NAME
+/// (mesh_names() of all the inputs). `options.threads` > 0 is this call's thread count
+/// (restored on return); `jobs` is not used. A failure of the mesh is a Failed result, not
+/// an exception. 	hrows InvalidInput for invalid options, IoError when the folder cannot be
+/// created.
+BatchMesh run_batch_mesh(const std::string& input, const std::string& name,
+                         const BatchOptions& options);
+
+/// Writes DIR/summary.csv and DIR/summary.jsonl of `meshes` (results of run_batch_mesh() with
+/// the same options, in input order) as run_batch() does; returns the path of summary.csv.
+/// 	hrows InvalidInput for invalid options or a summary row that is not a batch's, IoError.
+std::string write_batch_summaries(const BatchOptions& options,
+                                  const std::vector<BatchMesh>& meshes);
 
 }  // namespace asperity::experiments

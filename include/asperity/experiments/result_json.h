@@ -25,6 +25,11 @@ namespace asperity::experiments {
 /// displacement).
 Json to_json(const Roughness& roughness, const RoughnessOptions& options, double bbox_side);
 
+/// The "parameters" block of a roughness result: "method": "lavoue2009" and every option of
+/// for_each_roughness_option() (roughness/option_fields.h) under its name, nested ones as
+/// "smoothing": {...} and "proxy": {...}; enums by their names, booleans as true/false.
+Json roughness_parameters(const RoughnessOptions& options);
+
 /// Sizes (bytes, per part, bpv), the options, the errors (units of L, `bbox_side` L) and the
 /// counts of what was dropped, cut and coded.
 Json to_json(const CodecReport& report, const CodecOptions& options, double bbox_side);

@@ -19,6 +19,8 @@ class Json {
   Json& add(const std::string& key, int64_t value);
   Json& add(const std::string& key, const std::string& value);
   Json& add(const std::string& key, const Json& object);
+  /// true or false (not an overload of add: a string literal would convert to bool).
+  Json& add_bool(const std::string& key, bool value);
   /// Appends the members of `other` after this object's own (a report made of parts).
   Json& merge(const Json& other);
   /// The object as text; `indent` spaces before the closing brace (nested objects).

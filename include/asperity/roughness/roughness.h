@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -33,6 +34,19 @@ enum class RoughnessRadiusRule {
   /// rho = curvature_radius exactly.
   Fixed,
 };
+
+/// "scale", "auto", "fixed": the names of the CLI's --radius-rule, Python's radius_rule= and
+/// the JSON, in enum order.
+std::span<const std::pair<std::string_view, RoughnessRadiusRule>> roughness_radius_rule_names();
+/// The name of `rule`. \throws InvalidInput for a value outside the enum.
+std::string_view roughness_radius_rule_name(RoughnessRadiusRule rule);
+
+/// The rule of a request that may leave the rule, the radius or both unsaid (every door: the
+/// CLI's --radius-rule / --curvature-radius, Python's radius_rule= / curvature_radius=, batch
+/// and Dask): no rule means HalfScale, unless a radius is given, which alone means Fixed (a
+/// radius is only used by AtLeastMeanEdge and Fixed). \throws InvalidInput for HalfScale
+/// with a radius (HalfScale ignores it: rho = eps/2).
+RoughnessRadiusRule resolve_radius_rule(std::optional<RoughnessRadiusRule> rule, bool radius_given);
 
 /// Which computation compute_roughness() runs (docs/algorithms.md §8).
 enum class RoughnessPath {
@@ -176,7 +190,7 @@ Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& options
 /// the scale suggestion, and k_max of the original mesh for every scale whose curvature
 /// radius rho equals an earlier one's (RoughnessRadiusRule::Fixed and AtLeastMeanEdge give
 /// one rho for all; HalfScale one per eps). Timings: the shared work counts in the first map.
-/// \pre require_valid(mesh). 	hrows InvalidInput for an empty list, a scale out of range,
+/// \pre require_valid(mesh). \throws InvalidInput for an empty list, a scale out of range,
 /// `auto_scale` or other invalid options.
 std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& options,
                                          std::span<const double> scales);
