@@ -7,14 +7,20 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/hash.h"
 #include "asperity/experiments/batch.h"
+#include "asperity/experiments/report.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/roughness/option_fields.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -207,6 +213,165 @@ TEST_F(Batch, RefusesInvalidOptions) {
   o.roughness.auto_scale = true;
   EXPECT_THROW(ex::run_batch(inputs, o), InvalidInput);
   EXPECT_FALSE(fs::exists(o.output_dir));
+}
+
+// Every option that can change a map, each set here by hand to another valid value. The test
+// fails when the options grow a field this table does not know (the table must be extended),
+// so each new option is tested to change the fingerprint.
+std::map<std::string, std::function<void(RoughnessOptions&)>> changed_options() {
+  return {
+      {"scale", [](RoughnessOptions& o) { o.scale = 0.07; }},
+      {"auto_scale", [](RoughnessOptions& o) { o.auto_scale = true; }},
+      {"radius_rule", [](RoughnessOptions& o) { o.radius_rule = RoughnessRadiusRule::Fixed; }},
+      {"curvature_radius", [](RoughnessOptions& o) { o.curvature_radius = 0.02; }},
+      {"smoothing.variant",
+       [](RoughnessOptions& o) { o.smoothing.variant = SmoothingVariant::FeaturePreserving; }},
+      {"smoothing.iterations", [](RoughnessOptions& o) { o.smoothing.iterations = 2; }},
+      {"smoothing.lambda", [](RoughnessOptions& o) { o.smoothing.lambda = 0.5; }},
+      {"smoothing.mu", [](RoughnessOptions& o) { o.smoothing.mu = -0.55; }},
+      {"smoothing.influence", [](RoughnessOptions& o) { o.smoothing.influence = 0.8; }},
+      {"smoothing.fix_boundary", [](RoughnessOptions& o) { o.smoothing.fix_boundary = true; }},
+      {"shared_windows", [](RoughnessOptions& o) { o.shared_windows = false; }},
+      {"path", [](RoughnessOptions& o) { o.path = RoughnessPath::Proxy; }},
+      {"proxy.edge", [](RoughnessOptions& o) { o.proxy.edge = 0.6; }},
+      {"proxy.min_reduction", [](RoughnessOptions& o) { o.proxy.min_reduction = 2; }},
+      {"proxy.detail", [](RoughnessOptions& o) { o.proxy.detail = false; }},
+      {"proxy.centroids", [](RoughnessOptions& o) { o.proxy.centroids = false; }},
+  };
+}
+
+// The options as text, from the visited members themselves (so that a setter of the table
+// that changes nothing is caught).
+std::string describe(const RoughnessOptions& o) {
+  std::ostringstream s;
+  s.precision(17);
+  for_each_roughness_option(o, [&](std::string_view name, const auto& v) {
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (std::is_enum_v<T>)
+      s << name << '=' << static_cast<int>(v) << ';';
+    else
+      s << name << '=' << v << ';';
+  });
+  return s.str();
+}
+
+TEST_F(Batch, ResumeRecomputesWhenAnyOptionChanges) {
+  std::set<std::string> visited;
+  RoughnessOptions defaults;
+  for_each_roughness_option(
+      defaults, [&](std::string_view name, auto&) { visited.insert(std::string(name)); });
+  const auto table = changed_options();
+  std::set<std::string> known;
+  for (const auto& [name, set] : table) known.insert(name);
+  ASSERT_EQ(visited, known) << "an option without a test of its fingerprint";
+
+  const std::vector<std::string> inputs = {input("cube.obj")};
+  const ex::BatchOptions base = options("out");
+  ASSERT_EQ(ex::run_batch(inputs, base).meshes[0].status, ex::BatchStatus::Ok);
+  ASSERT_EQ(ex::run_batch(inputs, base).meshes[0].status, ex::BatchStatus::Skipped);
+  for (const auto& [name, set] : table) {
+    if (name == "auto_scale") continue;  // refused by run_batch: its fingerprint is moot
+    ex::BatchOptions o = base;
+    set(o.roughness);
+    ASSERT_NE(describe(o.roughness), describe(base.roughness)) << name;
+    const ex::BatchMesh changed = ex::run_batch(inputs, o).meshes[0];
+    EXPECT_EQ(changed.status, ex::BatchStatus::Ok) << name << ": " << changed.error;
+    EXPECT_EQ(ex::run_batch(inputs, o).meshes[0].status, ex::BatchStatus::Skipped) << name;
+    // Back to the base options: their record was replaced, so this is computed again.
+    EXPECT_EQ(ex::run_batch(inputs, base).meshes[0].status, ex::BatchStatus::Ok) << name;
+  }
+  // The scales and their order.
+  ex::BatchOptions two = base;
+  two.scales = {0.05, 0.08};
+  EXPECT_EQ(ex::run_batch(inputs, two).meshes[0].status, ex::BatchStatus::Ok);
+  two.scales = {0.08, 0.05};
+  EXPECT_EQ(ex::run_batch(inputs, two).meshes[0].status, ex::BatchStatus::Ok);
+  EXPECT_EQ(ex::run_batch(inputs, two).meshes[0].status, ex::BatchStatus::Skipped);
+}
+
+TEST_F(Batch, ResumeRecomputesWhenTheInputChanges) {
+  const std::vector<std::string> inputs = {input("sphere.off")};
+  const ex::BatchOptions o = options("out");
+  const ex::BatchMesh first = ex::run_batch(inputs, o).meshes[0];
+  ASSERT_EQ(first.status, ex::BatchStatus::Ok) << first.error;
+  // Same name, same size class, other content: a finer sphere.
+  write_mesh(input("sphere.off"), shapes::geodesic_sphere(2));
+  const ex::BatchMesh second = ex::run_batch(inputs, o).meshes[0];
+  EXPECT_EQ(second.status, ex::BatchStatus::Ok);
+  EXPECT_NE(second.vertices, first.vertices);
+  EXPECT_EQ(read_mesh((fs::path(o.output_dir) / "sphere.ply").string()).V.rows(), second.vertices);
+  // One byte changed, same size (a digit of a coordinate): computed again.
+  std::string text = slurp(input("sphere.off"));
+  const size_t digit = text.find_first_of("123456789", text.find('\n', text.find('\n') + 1));
+  text[digit] = text[digit] == '1' ? '2' : '1';
+  std::ofstream(input("sphere.off"), std::ios::binary) << text;
+  EXPECT_EQ(ex::run_batch(inputs, o).meshes[0].status, ex::BatchStatus::Ok);
+  // Unchanged bytes, rewritten (a new modification time): skipped.
+  std::ofstream(input("sphere.off"), std::ios::binary) << text;
+  EXPECT_EQ(ex::run_batch(inputs, o).meshes[0].status, ex::BatchStatus::Skipped);
+  // The same bytes under another path with the same NAME: computed (the record's input).
+  fs::create_directories(dir_ / "in" / "other");
+  fs::copy_file(input("sphere.off"), dir_ / "in" / "other" / "sphere.off");
+  const ex::BatchMesh moved =
+      ex::run_batch({(dir_ / "in" / "other" / "sphere.off").string()}, o).meshes[0];
+  EXPECT_EQ(moved.status, ex::BatchStatus::Ok);
+  EXPECT_NE(slurp(fs::path(o.output_dir) / "summary.csv").find("other"), std::string::npos);
+}
+
+TEST_F(Batch, ARecordCutShortIsRedoneAndTheSummariesAreWritten) {
+  const std::vector<std::string> inputs = {input("sphere.off"), input("cube.obj")};
+  const ex::BatchOptions o = options("out");
+  ASSERT_EQ(ex::run_batch(inputs, o).failed(), 0);
+  const fs::path record = fs::path(o.output_dir) / ".asperity-batch" / "cube";
+  const std::string full = slurp(record);
+  for (const size_t keep : {full.size() - 1, full.rfind('\n', full.size() - 2) + 12}) {
+    std::ofstream(record, std::ios::binary) << full.substr(0, keep);  // a kill mid-write
+    fs::remove(fs::path(o.output_dir) / "summary.csv");
+    ex::BatchResult r;
+    ASSERT_NO_THROW(r = ex::run_batch(inputs, o)) << keep;
+    EXPECT_EQ(r.meshes[0].status, ex::BatchStatus::Skipped);
+    EXPECT_EQ(r.meshes[1].status, ex::BatchStatus::Ok) << r.meshes[1].error;
+    const auto csv = lines(slurp(r.summary_csv));
+    ASSERT_EQ(csv.size(), 3u);
+    EXPECT_NE(csv[2].find(",ok,"), std::string::npos) << csv[2];
+    EXPECT_EQ(slurp(record), full);  // made again, whole
+  }
+}
+
+TEST_F(Batch, OneMeshStepsGiveTheBatchsOutputs) {
+  const std::vector<std::string> inputs = {input("sphere.off"), input("broken.off"),
+                                           input("cube.obj")};
+  ex::BatchOptions whole = options("whole");
+  whole.scales = {0.05, 0.1};
+  ex::BatchOptions steps = whole;
+  steps.output_dir = (dir_ / "steps").string();
+  steps.threads = 2;
+  ex::run_batch(inputs, whole);
+  const std::vector<std::string> names = ex::mesh_names(inputs);
+  std::vector<ex::BatchMesh> meshes;
+  for (size_t i = inputs.size(); i-- > 0;)  // in another order, as workers may
+    meshes.insert(meshes.begin(), ex::run_batch_mesh(inputs[i], names[i], steps));
+  EXPECT_EQ(meshes[1].status, ex::BatchStatus::Failed);
+  ex::write_batch_summaries(steps, meshes);
+  for (const char* name : {"sphere.ply", "cube.ply", ".asperity-batch/sphere"})
+    EXPECT_EQ(slurp(dir_ / "steps" / name), slurp(dir_ / "whole" / name)) << name;
+  const auto a = lines(slurp(dir_ / "whole" / "summary.csv"));
+  const auto b = lines(slurp(dir_ / "steps" / "summary.csv"));
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(without_seconds(a[i]), without_seconds(b[i]));
+  // A second round of steps skips what is done, and says so in the summaries.
+  const ex::BatchMesh again = ex::run_batch_mesh(inputs[0], names[0], steps);
+  EXPECT_EQ(again.status, ex::BatchStatus::Skipped);
+  ex::write_batch_summaries(steps, {again});
+  EXPECT_NE(slurp(dir_ / "steps" / "summary.csv").find(",skipped,"), std::string::npos);
+}
+
+TEST(Fnv1a64, KnownValuesAndStreaming) {
+  // The published FNV-1a 64-bit test vectors.
+  EXPECT_EQ(fnv1a64(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(fnv1a64("foobar"), 0x85944171f73967e8ULL);
+  EXPECT_EQ(fnv1a64("bar", fnv1a64("foo")), fnv1a64("foobar"));
 }
 
 }  // namespace

@@ -1,8 +1,13 @@
-"""asperity.dask_batch on a LocalCluster of 2 workers gives the outputs of `asperity batch`."""
+"""asperity.dask_batch runs the library's batch step on Dask workers: its outputs are
+`asperity batch`'s byte for byte (timings aside) for every input format and option, a re-run
+after any change recomputes, and a cluster it cannot use is said in one line."""
 
+import json
 import os
+import socket
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -12,43 +17,180 @@ from test_asperity import CLI, bumpy_sphere, icosphere
 
 pytest.importorskip("dask.distributed")
 
-
-def columns(path, keep):
-    with open(path) as f:
-        return [",".join(line.rstrip("\n").split(",")[:keep]) for line in f]
+ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 
 
-def test_dask_batch_equals_cli_batch(tmp_path):
+def float_ply(path, V, F):
+    """A binary little-endian PLY with float32 positions, written here (not by asperity)."""
+    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(V)}\n"
+              "property float x\nproperty float y\nproperty float z\n"
+              f"element face {len(F)}\nproperty list uchar int vertex_indices\nend_header\n")
+    faces = np.zeros(len(F), dtype=[("n", "u1"), ("v", "<i4", (3,))])
+    faces["n"], faces["v"] = 3, F
+    with open(path, "wb") as f:
+        f.write(header.encode())
+        f.write(np.asarray(V, dtype="<f4").tobytes())
+        f.write(faces.tobytes())
+
+
+def inputs_of_every_format(folder):
+    """Text OFF and OBJ, float PLY, double PLY, binary STL, and a broken file."""
+    folder.mkdir()
+    paths = []
+    for k, (ext, (V, F)) in enumerate([(".off", bumpy_sphere(3, seed=1)),
+                                       (".obj", bumpy_sphere(3, seed=2)),
+                                       ("_float.ply", bumpy_sphere(3, seed=3)),
+                                       ("_double.ply", bumpy_sphere(3, seed=4)),
+                                       (".stl", icosphere(3, radius=3.0))]):
+        path = folder / f"mesh{k}{ext}"
+        if ext == "_float.ply":
+            float_ply(path, V, F)
+        else:
+            asperity.write_mesh(str(path), V, F)
+        paths.append(str(path))
+    assert b"property double x" in open(paths[3], "rb").read(300)
+    broken = folder / "broken.off"
+    broken.write_text("OFF\n3 1 0\n0 0 0\n")
+    return paths + [str(broken)]
+
+
+TIMINGS = {"timings_s", "seconds"}
+
+
+def comparable(path):
+    """A file's bytes; JSON without its timings; summaries without their seconds."""
+    text = path.read_bytes()
+    if path.suffix == ".json":
+        return {k: v for k, v in json.loads(text).items() if k not in TIMINGS}
+    if path.name == "summary.jsonl":
+        return [{k: v for k, v in json.loads(line).items() if k not in TIMINGS}
+                for line in text.decode().splitlines()]
+    if path.name == "summary.csv":  # the seconds column is the one before the error
+        rows = []
+        for line in text.decode().splitlines():
+            head, seconds, error = line.rsplit(",", 2) if line.count(",") >= 2 else (line, "", "")
+            rows.append((head, error))
+        return rows
+    return text
+
+
+def every_file(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+def dask_batch(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "asperity.dask_batch", *map(str, args)],
+                          capture_output=True, text=True, env=ENV, timeout=timeout)
+
+
+@pytest.mark.parametrize("options", [
+    [],
+    ["--smoothing", "feature", "--iterations", "3", "--fix-boundary", "--curvature-radius",
+     "0.03", "--threads", "2"],
+])
+def test_dask_batch_equals_cli_batch_byte_for_byte(tmp_path, options):
     if not os.path.exists(CLI):
         pytest.skip(f"no CLI at {CLI}")
-    meshes = []
-    for k, (V, F) in enumerate([bumpy_sphere(3, seed=1), bumpy_sphere(4, seed=2),
-                                icosphere(3, radius=3.0)]):
-        path = tmp_path / f"mesh{k}.off"
-        asperity.write_mesh(str(path), V, F)
-        meshes.append(str(path))
-    broken = tmp_path / "broken.off"
-    broken.write_text("OFF\n3 1 0\n0 0 0\n")
-    meshes.append(str(broken))
+    meshes = inputs_of_every_format(tmp_path / "in")
     cli_dir, dask_dir = tmp_path / "cli", tmp_path / "dask"
-    scales = "0.02,0.04"
+    scales = "0.04,0.08"
     cli = subprocess.run([CLI, "batch", *meshes, "-o", str(cli_dir), "--scale", scales,
-                          "--quiet"], capture_output=True, text=True)
-    assert cli.returncode == 2  # one mesh failed
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
-    run = subprocess.run([sys.executable, "-m", "asperity.dask_batch", *meshes, "-o",
-                          str(dask_dir), "--scale", scales, "--workers", "2", "--quiet"],
-                         capture_output=True, text=True, env=env, timeout=300)
+                          "--quiet", *options], capture_output=True, text=True)
+    assert cli.returncode == 2, cli.stderr  # one mesh failed
+    run = dask_batch(*meshes, "-o", dask_dir, "--scale", scales, "--workers", "2", "--quiet",
+                     *options)
     assert run.returncode == 2, run.stderr
-    for k in range(3):
-        assert (dask_dir / f"mesh{k}.ply").read_bytes() == (cli_dir / f"mesh{k}.ply").read_bytes()
-    # Same summary, timings aside: mesh, input, status, counts and three statistics per scale.
-    assert columns(dask_dir / "summary.csv", 11) == columns(cli_dir / "summary.csv", 11)
-    assert "broken.off" in (dask_dir / "summary.csv").read_text()
-    # A second run finds every finished mesh and skips it.
-    again = subprocess.run([sys.executable, "-m", "asperity.dask_batch", *meshes[:3], "-o",
-                            str(dask_dir), "--scale", scales, "--workers", "2", "--quiet"],
-                           capture_output=True, text=True, env=env, timeout=300)
+    files = every_file(cli_dir)
+    assert len(files) == 5 * 3 + 2  # PLY, JSON and record per mesh; two summaries
+    assert every_file(dask_dir) == files
+    for name in files:
+        assert comparable(dask_dir / name) == comparable(cli_dir / name), name
+    record = json.loads((cli_dir / "mesh2_float.json").read_text())
+    assert record["parameters"]["smoothing"]["variant"] == (
+        "feature" if options else "robust")
+    # A second run finds every finished mesh and skips it; a changed input is computed again.
+    V, F = icosphere(2)
+    asperity.write_mesh(meshes[0], V, F)
+    again = dask_batch(*meshes[:5], "-o", dask_dir, "--scale", scales, "--workers", "2",
+                       "--quiet", *options)
     assert again.returncode == 0, again.stderr
-    statuses = [line.split(",")[2] for line in columns(dask_dir / "summary.csv", 3)[1:]]
-    assert statuses == ["skipped"] * 3
+    statuses = [line.split(",")[2] for line in
+                (dask_dir / "summary.csv").read_text().splitlines()[1:]]
+    assert statuses == ["ok"] + ["skipped"] * 4
+
+
+def test_every_option_and_the_input_change_the_batch_step(tmp_path):
+    """batch_mesh, the step dask_batch runs: each keyword changed in turn is computed again,
+    the same call again is skipped."""
+    path = tmp_path / "m.off"
+    asperity.write_mesh(str(path), *bumpy_sphere(3))
+    out = str(tmp_path / "out")
+    base = {"scales": [0.05]}
+    changes = [{"scales": [0.06]}, {"scales": [0.05, 0.06]}, {"radius_rule": "auto"},
+               {"curvature_radius": 0.02}, {"radius_rule": "auto", "curvature_radius": 0.02},
+               {"smoothing": "literal"}, {"smoothing": "feature"}, {"iterations": 3},
+               {"fix_boundary": True}]
+
+    def step(**kw):
+        return asperity.batch_mesh(str(path), "m", out, **{**base, **kw})["status"]
+
+    assert step() == "ok" and step() == "skipped"
+    for change in changes:
+        assert step(**change) == "ok", change
+        assert step(**change) == "skipped", change
+        assert step() == "ok", change
+    assert step(threads=2) == "skipped"  # threads change no output
+    path.write_text(path.read_text().replace("OFF", "OFF\n# same mesh, other bytes", 1))
+    assert step() == "ok"
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def one_line_error(run):
+    lines = run.stderr.strip().splitlines()
+    assert run.returncode == 2 and len(lines) == 1, run.stderr
+    return lines[0]
+
+
+def test_an_unreachable_scheduler_is_one_line(tmp_path):
+    mesh = tmp_path / "m.off"
+    asperity.write_mesh(str(mesh), *icosphere(2))
+    run = dask_batch(mesh, "-o", tmp_path / "out", "--scheduler",
+                     f"tcp://127.0.0.1:{free_port()}", "--timeout", "2")
+    assert "cannot reach the scheduler" in one_line_error(run)
+
+
+def test_no_worker_and_a_worker_without_asperity_are_one_line(tmp_path):
+    mesh = tmp_path / "m.off"
+    asperity.write_mesh(str(mesh), *icosphere(2))
+    address = f"tcp://127.0.0.1:{free_port()}"
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", address.rsplit(":", 1)[1], "--dashboard-address", ":0"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ENV)
+    worker = None
+    try:
+        time.sleep(3)
+        run = dask_batch(mesh, "-o", tmp_path / "out", "--scheduler", address, "--timeout", "3")
+        assert "no Dask worker joined" in one_line_error(run)
+        # A worker whose interpreter cannot import asperity (no PYTHONPATH to the module).
+        bare = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+        if subprocess.run([sys.executable, "-c", "import asperity"], env=bare,
+                          capture_output=True, cwd=tmp_path).returncode == 0:
+            pytest.skip("asperity is importable without PYTHONPATH here")
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+             "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=bare,
+            cwd=tmp_path)
+        run = dask_batch(mesh, "-o", tmp_path / "out", "--scheduler", address, "--timeout", "30")
+        line = one_line_error(run)
+        assert "cannot import asperity" in line and "PYTHONPATH=" in line, line
+    finally:
+        for p in (worker, scheduler):
+            if p is not None:
+                p.terminate()
+                p.wait(timeout=30)
