@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "asperity/core/errors.h"
 #include "asperity/experiments/result_json.h"
 #include "asperity/metrics/compare.h"
 #include "shapes.h"
@@ -87,6 +88,40 @@ TEST(Compare, JsonHoldsTheReportFields) {
       experiments::to_json(compare_meshes(p.reference, p.test, o), "a.off", "b.off").str();
   EXPECT_EQ(j2.find("\"one_sided\""), std::string::npos);
   EXPECT_NE(j2.find("\"direction\": \"symmetric\""), std::string::npos) << j2;
+}
+
+// One policy for every door: each metric refuses a non-manifold mesh (two triangles that share
+// one vertex only), on either side, with or without the caller's reports.
+TEST(Compare, EveryMetricRefusesANonManifoldMesh) {
+  TriMesh bowtie;
+  bowtie.V.resize(5, 3);
+  bowtie.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, -1, 0, 0.1, 0, -1, 0.2;
+  bowtie.F.resize(2, 3);
+  bowtie.F << 0, 1, 2, 0, 3, 4;
+  const TriMesh& good = pair().reference;
+  for (const auto& [name, metric] : mesh_metric_names()) {
+    CompareOptions o;
+    o.metric = metric;
+    EXPECT_THROW(compare_meshes(bowtie, bowtie, o), InvalidInput) << name;
+    const MeshReport report = analyze(bowtie);
+    EXPECT_THROW(compare_meshes(bowtie, bowtie, o, &report, &report), InvalidInput) << name;
+    if (metric != MeshMetric::Msdm) {  // MSDM needs one connectivity for both
+      EXPECT_THROW(compare_meshes(good, bowtie, o), InvalidInput) << name;
+    }
+  }
+}
+
+TEST(RoughnessRadiusRule, ARadiusAloneMeansFixed) {
+  EXPECT_EQ(resolve_radius_rule(std::nullopt, false), RoughnessRadiusRule::HalfScale);
+  EXPECT_EQ(resolve_radius_rule(std::nullopt, true), RoughnessRadiusRule::Fixed);
+  EXPECT_EQ(resolve_radius_rule(RoughnessRadiusRule::AtLeastMeanEdge, true),
+            RoughnessRadiusRule::AtLeastMeanEdge);
+  EXPECT_EQ(resolve_radius_rule(RoughnessRadiusRule::HalfScale, false),
+            RoughnessRadiusRule::HalfScale);
+  EXPECT_THROW(resolve_radius_rule(RoughnessRadiusRule::HalfScale, true), InvalidInput);
+  for (const auto& [name, rule] : roughness_radius_rule_names())
+    EXPECT_EQ(roughness_radius_rule_name(rule), name);
+  EXPECT_THROW(roughness_radius_rule_name(static_cast<RoughnessRadiusRule>(7)), InvalidInput);
 }
 
 }  // namespace

@@ -404,8 +404,6 @@ int run_compare(int argc, char** argv) {
   const auto tmp_map = outputs.add(map);
 
   const Loaded ref = load(ref_path, quiet), test = load(test_path, quiet);
-  require_manifold(ref.report, ref_path, "distances need a manifold surface");
-  require_manifold(test.report, test_path, "distances need a manifold surface");
   const auto t0 = Clock::now();
   const Comparison c = compare_meshes(ref.mesh, test.mesh, o, &ref.report, &test.report);
   const double t_metric = seconds_since(t0);

@@ -281,3 +281,41 @@ def test_a_list_of_scales_gives_each_single_map(dragon):
         asperity.roughness(V, F, scale=[0.01, "x"])
     with pytest.raises(ValueError, match="scale"):
         asperity.roughness(V, F, scale=[])
+
+
+def test_a_curvature_radius_alone_means_fixed_as_in_the_cli(tmp_path):
+    V, F = bumpy_sphere(3)
+    r = asperity.roughness(V, F, scale=0.05, curvature_radius=0.05)
+    assert r.curvature_radius == 0.05  # fixed: rho is the radius given, not eps/2
+    assert asperity.roughness(V, F, scale=0.05).curvature_radius == 0.025  # rho = eps/2
+    with pytest.raises(ValueError, match="does not apply"):
+        asperity.roughness(V, F, radius_rule="scale", curvature_radius=0.05)
+    mesh, out = tmp_path / "m.off", tmp_path / "cli.ply"
+    asperity.write_mesh(str(mesh), V, F)
+    cli("roughness", mesh, "-o", out, "--scale", 0.05, "--curvature-radius", 0.05, "--quiet")
+    mine = tmp_path / "py.ply"
+    asperity.write_ply(str(mine), V, F, fields={"roughness": r.roughness, "quality": r.roughness},
+                       colors=asperity.colorize(r.roughness),
+                       units={"roughness": "1/L", "quality": "1/L"})
+    assert mine.read_bytes() == out.read_bytes()
+
+
+def bowtie():
+    """Two triangles sharing one vertex only: a non-manifold vertex."""
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0.1], [0, -1, 0.2]], float)
+    F = np.array([[0, 1, 2], [0, 3, 4]], np.int32)
+    return V, F
+
+
+@pytest.mark.parametrize("metric", ["hausdorff", "rms", "msdm", "msdm2"])
+def test_compare_refuses_a_non_manifold_mesh_as_the_cli(tmp_path, metric):
+    V, F = bowtie()
+    with pytest.raises(ValueError, match="non-manifold"):
+        asperity.compare(V, F, V, F, metric=metric)
+    path = tmp_path / "bowtie.off"
+    asperity.write_mesh(str(path), V, F)
+    if not os.path.exists(CLI):
+        pytest.skip(f"no CLI at {CLI}")
+    run = subprocess.run([CLI, "compare", str(path), str(path), "--metric", metric],
+                         capture_output=True, text=True)
+    assert run.returncode == 2 and "non-manifold" in run.stderr, run.stderr

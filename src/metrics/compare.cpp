@@ -38,6 +38,14 @@ std::string msdm2_direction_name(Msdm2Direction direction) {
 Comparison compare_meshes(const TriMesh& reference, const TriMesh& test,
                           const CompareOptions& options, const MeshReport* reference_report,
                           const MeshReport* test_report) {
+  // One policy for every door (the CLI, Python): every metric needs manifold meshes (MSDM's
+  // curvature windows, MSDM2's closest-point matching, the distances' surface sampling). The
+  // reports made here are passed on, so each mesh is analysed once.
+  MeshReport own_reference, own_test;
+  if (!reference_report) reference_report = &(own_reference = analyze(reference));
+  if (!test_report) test_report = &(own_test = analyze(test));
+  require_manifold(*reference_report, "the reference", "compare needs manifold meshes");
+  require_manifold(*test_report, "the test mesh", "compare needs manifold meshes");
   Comparison c;
   c.options = options;
   c.bbox_side =

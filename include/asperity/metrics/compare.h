@@ -60,8 +60,10 @@ struct Comparison {
 
 /// The metric `options.metric` of `test` against `reference`. Identical meshes give exactly
 /// 0. `reference_report` and `test_report`, when given, are analyze() of the meshes (used by
-/// MSDM2; a caller that has them saves the analysis).
-/// \pre require_valid on both. \throws InvalidInput as the metric's own function.
+/// MSDM2 and the manifold check; a caller that has them saves the analysis).
+/// \pre require_valid on both. \throws InvalidInput for a non-manifold mesh, for every metric
+/// (require_manifold: "the reference: non-manifold mesh (...)"), and as the metric's own
+/// function.
 Comparison compare_meshes(const TriMesh& reference, const TriMesh& test,
                           const CompareOptions& options = {},
                           const MeshReport* reference_report = nullptr,
