@@ -8,9 +8,13 @@
 # `asperity::asperity` is the whole library. Each folder of src/ is one layer; its public
 # headers are include/asperity/<layer>/, its private ones sit beside its sources.
 include(GNUInstallDirs)
+# asperity_add_layer(LAYER SOURCES a.cpp b.cpp ... [LINKS deps...]): the sources of LAYER/ are
+# listed (no glob: a file is built because it is named here; scripts/check-sources checks
+# that every one is).
 function(asperity_add_layer layer)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
-  add_library(asperity_${layer} STATIC ${sources})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LINKS")
+  list(TRANSFORM arg_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/)
+  add_library(asperity_${layer} STATIC ${arg_SOURCES})
   add_library(asperity::${layer} ALIAS asperity_${layer})
   target_include_directories(
     asperity_${layer} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
@@ -18,13 +22,22 @@ function(asperity_add_layer layer)
                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   set_target_properties(asperity_${layer} PROPERTIES EXPORT_NAME ${layer})
   set_property(GLOBAL APPEND PROPERTY ASPERITY_LAYERS asperity_${layer})
-  target_link_libraries(asperity_${layer} PUBLIC ${ARGN})
+  target_link_libraries(asperity_${layer} PUBLIC ${arg_LINKS})
   asperity_set_warnings(asperity_${layer})
   # sqrt without the errno fallback call: same results, no branch in the window loops.
   target_compile_options(asperity_${layer} PRIVATE -fno-math-errno)
 endfunction()
 
-asperity_add_layer(core Eigen3::Eigen)
+asperity_add_layer(
+  core
+  SOURCES
+    adjacency.cpp
+    mesh.cpp
+    stats.cpp
+    threads.cpp
+    timing.cpp
+    toolkit.cpp
+  LINKS Eigen3::Eigen)
 target_compile_definitions(asperity_core PUBLIC ASPERITY_VERSION="${PROJECT_VERSION}")
 if(ASPERITY_WITH_OPENMP)
   target_link_libraries(asperity_core PUBLIC OpenMP::OpenMP_CXX)
@@ -32,25 +45,77 @@ if(ASPERITY_WITH_OPENMP)
 endif()
 # libpng writes the pictures of `asperity render` (io/image.h).
 find_package(PNG REQUIRED)
-asperity_add_layer(io asperity_core PNG::PNG)
+asperity_add_layer(
+  io
+  SOURCES
+    colormap.cpp
+    image.cpp
+    json.cpp
+    obj.cpp
+    off.cpp
+    output_files.cpp
+    ply.cpp
+    read_mesh.cpp
+    stl.cpp
+    write.cpp
+  LINKS asperity_core PNG::PNG)
 # meshoptimizer: the simplifier of the proxy scale path (roughness/proxy.cpp), of the
 # simplification experiment, and the rival codecs of the compression experiment.
 find_package(meshoptimizer REQUIRED)
-asperity_add_layer(roughness asperity_core)
+asperity_add_layer(
+  roughness
+  SOURCES
+    classes.cpp
+    curvature.cpp
+    proxy.cpp
+    roughness.cpp
+    shared_window.cpp
+    smoothing.cpp
+    window.cpp
+  LINKS asperity_core)
 target_link_libraries(asperity_roughness PRIVATE meshoptimizer::meshoptimizer)
 # The shared window traversal's ball test has an AVX2 version behind runtime dispatch (a target
 # attribute, no FMA); no contraction either, so both versions give the same bits.
 # Kept out of unity builds (CMAKE_UNITY_BUILD), where its own options would not apply.
 set_source_files_properties(roughness/shared_window.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off
                                                                    SKIP_UNITY_BUILD_INCLUSION ON)
-asperity_add_layer(metrics asperity_roughness)
-asperity_add_layer(applications asperity_roughness)
-asperity_add_layer(codec asperity_roughness)
+asperity_add_layer(
+  metrics
+  SOURCES
+    compare.cpp
+    distance.cpp
+    estimators.cpp
+    mepp_curvature.cpp
+    msdm.cpp
+    msdm2.cpp
+  LINKS asperity_roughness)
+asperity_add_layer(
+  applications
+  SOURCES
+    attacks.cpp
+    masking.cpp
+    registration.cpp
+    segmentation.cpp
+    watermark.cpp
+  LINKS asperity_roughness)
+asperity_add_layer(
+  codec
+  SOURCES
+    codec.cpp
+    connectivity.cpp
+    geometry.cpp
+  LINKS asperity_roughness)
 # FreeType draws the captions and colour-bar numbers of the pictures, in DejaVu Sans.
 find_package(Freetype REQUIRED)
 find_file(ASPERITY_FONT DejaVuSans.ttf PATHS /usr/share/fonts/truetype/dejavu REQUIRED
           NO_DEFAULT_PATH)
-asperity_add_layer(render asperity_io Freetype::Freetype)
+asperity_add_layer(
+  render
+  SOURCES
+    render.cpp
+    report.cpp
+    text.cpp
+  LINKS asperity_io Freetype::Freetype)
 target_compile_definitions(asperity_render PRIVATE ASPERITY_FONT="${ASPERITY_FONT}")
 # The report page (render/report.h): zlib compresses its payload, and its viewer script is
 # web/src/viewer.js bundled with three.js from npm by esbuild (web/build.mjs) into a generated
@@ -87,7 +152,20 @@ else()
        "const char kReportViewerThreeVersion[] = \"\";\n}\n")
 endif()
 target_sources(asperity_render PRIVATE ${viewer_cpp})
-asperity_add_layer(experiments asperity_io asperity_metrics asperity_applications asperity_codec
+asperity_add_layer(
+  experiments
+  SOURCES
+    batch.cpp
+    charts.cpp
+    compression.cpp
+    estimators.cpp
+    masking.cpp
+    report.cpp
+    result_json.cpp
+    roughness_maps.cpp
+    simplification.cpp
+    watermark.cpp
+  LINKS asperity_io asperity_metrics asperity_applications asperity_codec
                    meshoptimizer::meshoptimizer)
 
 add_library(asperity INTERFACE)

@@ -763,9 +763,31 @@ TEST(IoErrors, ObjMessagesNameTheLine) {
             p + ":4: unexpected '!junk' (not an OBJ directive)");
   EXPECT_NE(format_error_of(dir, "e.obj", std::string("v 0 0 0\n\0\n", 10)).find(":2: binary data"),
             std::string::npos);
+  // No face at all: the file is named (not require_valid's "empty mesh" later).
+  EXPECT_EQ(format_error_of(dir, "e.obj", "# made by hand\no thing\nv 0 0 0\n"),
+            p + ": no faces ('f' lines): not an OBJ mesh (1 vertices)");
+  EXPECT_EQ(format_error_of(dir, "e.obj", "mtllib x.mtl\n"),
+            p + ": no faces ('f' lines): not an OBJ mesh (0 vertices)");
   // Forward references are resolved at the end of the file.
   write_bytes(p, "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
   EXPECT_EQ(read_mesh(p).F, Triangles(Eigen::RowVector3i(0, 1, 2)));
+}
+
+// A text mesh named .stl is said to be text, not a binary STL "truncated (expected 942681648
+// triangles)" (the count its bytes 80-83 would give).
+TEST(IoErrors, TextNamedStlIsNotABinaryStl) {
+  TempDir dir;
+  std::string obj = "# an OBJ file that was named .stl by mistake, long enough for a header\n";
+  for (int i = 0; i < 20; ++i) obj += "v " + std::to_string(i) + " 0.5 1.25\n";
+  obj += "f 1 2 3\n";
+  const std::string message = format_error_of(dir, "mesh.stl", obj);
+  EXPECT_EQ(message.rfind(dir.file("mesh.stl") + ": not an STL file: text", 0), 0u) << message;
+  EXPECT_EQ(message.find("truncated"), std::string::npos) << message;
+  // A real binary STL cut short still says truncated.
+  const std::string cut =
+      std::string(80, 'h') + std::string("\x05\0\0\0", 4) + std::string(60, '\0');
+  EXPECT_NE(format_error_of(dir, "cut.stl", cut).find("truncated (expected 5 triangles, got 1)"),
+            std::string::npos);
 }
 
 TEST(IoErrors, OffMessages) {

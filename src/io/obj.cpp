@@ -92,6 +92,10 @@ class ObjParser {
     TriMesh mesh;
     mesh.V = vertices_.take();
     mesh.F = faces_.take();
+    // OBJ skips what it does not know, so any text "parses": say which file has no mesh.
+    if (mesh.F.rows() == 0)
+      throw_format(path_, "no faces ('f' lines): not an OBJ mesh (" +
+                              std::to_string(mesh.V.rows()) + " vertices)");
     return mesh;
   }
 

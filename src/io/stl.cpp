@@ -1,5 +1,6 @@
 // STL (stereolithography), ASCII and binary. STL stores each triangle's corners by position,
 // so shared vertices are recovered by merging equal positions.
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -172,6 +173,16 @@ TriMesh parse_stl(std::string_view data, const std::string& path) {
   if (data.size() < kHeaderSize)
     throw_format(path, "not an STL file (too short for binary STL: " + std::to_string(data.size()) +
                            " bytes, no 'solid')");
+  // Binary records hold floats (zero bytes, controls); text holds none: a text file named .stl
+  // (an OBJ, an OFF) is said to be one, not a binary STL with an absurd triangle count.
+  const std::string_view head = data.substr(0, 4096);
+  if (std::all_of(head.begin(), head.end(), [](char c) {
+        const auto u = static_cast<unsigned char>(c);
+        return u >= 0x20 ? u != 0x7f : (u >= '\t' && u <= '\r');
+      }))
+    throw_format(path,
+                 "not an STL file: text that does not begin with 'solid' (an OBJ or OFF "
+                 "named .stl?), and not the size of a binary STL");
   const uint64_t count = binary_triangle_count(data);
   const uint64_t got = (data.size() - kHeaderSize) / kRecordSize;
   if (got < count)

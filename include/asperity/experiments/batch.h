@@ -94,14 +94,14 @@ BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions
 /// computed, its two outputs committed and its record written, as above; `name` is its NAME
 /// (mesh_names() of all the inputs). `options.threads` > 0 is this call's thread count
 /// (restored on return); `jobs` is not used. A failure of the mesh is a Failed result, not
-/// an exception. 	hrows InvalidInput for invalid options, IoError when the folder cannot be
+/// an exception. \throws InvalidInput for invalid options, IoError when the folder cannot be
 /// created.
 BatchMesh run_batch_mesh(const std::string& input, const std::string& name,
                          const BatchOptions& options);
 
 /// Writes DIR/summary.csv and DIR/summary.jsonl of `meshes` (results of run_batch_mesh() with
 /// the same options, in input order) as run_batch() does; returns the path of summary.csv.
-/// 	hrows InvalidInput for invalid options or a summary row that is not a batch's, IoError.
+/// \throws InvalidInput for invalid options or a summary row that is not a batch's, IoError.
 std::string write_batch_summaries(const BatchOptions& options,
                                   const std::vector<BatchMesh>& meshes);
 
