@@ -173,12 +173,13 @@ TriMesh parse_stl(std::string_view data, const std::string& path) {
   if (data.size() < kHeaderSize)
     throw_format(path, "not an STL file (too short for binary STL: " + std::to_string(data.size()) +
                            " bytes, no 'solid')");
-  // Binary records hold floats (zero bytes, controls); text holds none: a text file named .stl
-  // (an OBJ, an OFF) is said to be one, not a binary STL with an absurd triangle count.
+  // Binary records and counts hold controls and bytes above ASCII; an ASCII text file holds
+  // none: a text file named .stl (an OBJ, an OFF) is said to be one, not a binary STL with an
+  // absurd triangle count.
   const std::string_view head = data.substr(0, 4096);
   if (std::all_of(head.begin(), head.end(), [](char c) {
         const auto u = static_cast<unsigned char>(c);
-        return u >= 0x20 ? u != 0x7f : (u >= '\t' && u <= '\r');
+        return (u >= 0x20 && u < 0x7f) || (u >= '\t' && u <= '\r');
       }))
     throw_format(path,
                  "not an STL file: text that does not begin with 'solid' (an OBJ or OFF "
