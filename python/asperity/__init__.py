@@ -27,6 +27,8 @@ from ._asperity import (  # noqa: F401
     Roughness,
     __version__,
     batch,
+    batch_mesh,
+    batch_names,
     colorize,
     compare,
     compress,
@@ -38,6 +40,7 @@ from ._asperity import (  # noqa: F401
     render,
     roughness,
     roughness_defaults,
+    write_batch_summaries,
     write_mesh,
     write_ply,
 )
@@ -50,6 +53,8 @@ __all__ = [
     "IoError",
     "Roughness",
     "batch",
+    "batch_mesh",
+    "batch_names",
     "colorize",
     "compare",
     "compress",
@@ -61,6 +66,7 @@ __all__ = [
     "render",
     "roughness",
     "roughness_defaults",
+    "write_batch_summaries",
     "write_mesh",
     "write_ply",
 ]

@@ -45,6 +45,9 @@ CHILD = textwrap.dedent(
     NUMBER_TYPES = ["0.1", None, [0.1], b"x", True]
     FRACTION = [1e-300, 5e-7, 1e300, -0.01, math.nan, math.inf, -math.inf, 10**400]
     TEXT = [1, None, b"x", "nope"]
+    # None is these two's default ("not given": resolve_radius_rule), not a hostile value.
+    RULE_TEXT = [t for t in TEXT if t is not None]
+    RADIUS_TYPES = [t for t in NUMBER_TYPES if t is not None]
 
     def mesh_args(f):
         return {"V": [[[0, 0], [1, 0, 0]], "x", None, np.zeros((n, 2)), V.astype(str)],
@@ -53,8 +56,8 @@ CHILD = textwrap.dedent(
     cases = {
         "roughness": (lambda **k: asperity.roughness(**{"V": V, "F": F, **k}), {
             "scale": FRACTION + ["nope", [1e-300], [0.01, "x"], [], None, b"x"],
-            "radius_rule": TEXT,
-            "curvature_radius": FRACTION + NUMBER_TYPES,
+            "radius_rule": RULE_TEXT,
+            "curvature_radius": FRACTION + RADIUS_TYPES,
             "smoothing": TEXT,
             "iterations": [-1, 1001] + BIG + [1.5, "5", None],
             "fix_boundary": ["yes", 2, None],
@@ -87,8 +90,8 @@ CHILD = textwrap.dedent(
             "inputs": [mesh_file, [1], None, []],
             "output_dir": [1, None, ""],
             "scales": [[], [1e-300], [1e300], [math.nan], [0.01, 0.01], 0.01, ["x"], [10**400]],
-            "radius_rule": TEXT,
-            "curvature_radius": FRACTION + NUMBER_TYPES,
+            "radius_rule": RULE_TEXT,
+            "curvature_radius": FRACTION + RADIUS_TYPES,
             "smoothing": TEXT,
             "iterations": [-1, 1001] + BIG + [None],
             "fix_boundary": ["yes", None],
