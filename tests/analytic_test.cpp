@@ -285,6 +285,68 @@ TEST(Analytic, TaubinTransferOfASinusoidOnAPlane) {
 }
 
 // ---------------------------------------------------------------------------------------
+// A sphere with one inward bump of amplitude a against the smooth sphere. R is local: a
+// vertex's R reads k_max within 2 eps (+ one edge) of it, k_max reads positions within
+// rho (+ one edge), and each of the 10 smoothing passes reads positions within eps (+ one
+// edge). So beyond D = b + 10 (eps + l) + 2 eps + rho + 2 l of the bump (radius b, l the
+// longest edge) the two maps agree to rounding, while on the bump R grows with a and
+// stands far above the smooth sphere's. The bump is away from the box's extremes, so L
+// does not change.
+TEST(Analytic, BumpAgainstTheSmoothSphere) {
+  const TriMesh smooth = shapes::geodesic_sphere(24, 0.5);
+  const Eigen::Vector3d centre = Eigen::Vector3d(1, 1, 1).normalized() * 0.5;
+  const double b = 0.1;
+  auto bumped = [&](double a) {
+    TriMesh m = smooth;
+    shapes::displace(
+        m, -a,
+        [&](const Eigen::Vector3d& p) {
+          const double d = (p - centre).norm() / b;
+          return d < 1 ? std::pow(std::cos(pi / 2 * d), 2) : 0.0;
+        },
+        [](const Eigen::Vector3d& p) { return p.normalized(); },
+        [](const Eigen::Vector3d&) { return true; });
+    return m;
+  };
+  RoughnessOptions o;
+  o.scale = 0.03;
+  const Roughness base = compute_roughness(smooth, o);
+  const double L = bounding_box(smooth).max_side();
+  double l = 0;
+  for (Eigen::Index f = 0; f < smooth.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      l = std::max(l,
+                   (smooth.V.row(smooth.F(f, k)) - smooth.V.row(smooth.F(f, (k + 1) % 3))).norm());
+  const double eps = o.scale * L, rho = eps / 2;
+  const double reach = b + 10 * (eps + l) + 2 * eps + rho + 2 * l;
+  auto cap_mean = [&](const Eigen::VectorXd& R) {
+    double sum = 0;
+    int n = 0;
+    for (Eigen::Index v = 0; v < R.size(); ++v)
+      if ((smooth.V.row(v).transpose() - centre).norm() < b / 2) sum += R[v], ++n;
+    return sum / n;
+  };
+  double previous = cap_mean(base.roughness);
+  for (const double a : {0.002, 0.004}) {
+    const TriMesh m = bumped(a);
+    ASSERT_EQ(bounding_box(m).max_side(), L);
+    const Roughness r = compute_roughness(m, o);
+    int far = 0;
+    const double tol = 1e-12 * base.kav.maxCoeff();
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+      if ((smooth.V.row(v).transpose() - centre).norm() < reach) continue;
+      EXPECT_NEAR(r.roughness[v], base.roughness[v], tol) << "a " << a << " vertex " << v;
+      ++far;
+    }
+    EXPECT_GT(far, 1000) << a;
+    const double bump = cap_mean(r.roughness);
+    EXPECT_GT(bump, 10 * base.roughness.mean()) << a;
+    EXPECT_GT(bump, 1.5 * previous) << a;  // doubling a: more than half as rough again
+    previous = bump;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
 // Eqs. 6-7: R(v) = kav(v) - kav_s(v) where positive, else 0, at every vertex, from the two
 // window means the call returns; on a sphere with a rough cap, where both signs occur.
 TEST(Analytic, RoughnessIsTheAsymmetricDifference) {

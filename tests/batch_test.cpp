@@ -15,6 +15,9 @@
 #include "asperity/core/errors.h"
 #include "asperity/experiments/batch.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/roughness/roughness.h"
+#include "flat_json.h"
+#include "plain_stats.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -91,17 +94,38 @@ TEST_F(Batch, WritesEveryOutputAndSummaries) {
     EXPECT_EQ(m.status, ex::BatchStatus::Ok) << m.error;
     EXPECT_GT(m.vertices, 0);
     ASSERT_EQ(m.scales.size(), 2u);
-    EXPECT_EQ(m.scales[1].scale, 0.1);
-    EXPECT_GE(m.scales[0].max, m.scales[0].p99);
     const fs::path out = o.output_dir;
     EXPECT_TRUE(fs::exists(out / (m.name + ".json")));
     EXPECT_TRUE(fs::exists(out / ".asperity-batch" / m.name));
     const MeshWithFields ply = read_mesh_with_fields((out / (m.name + ".ply")).string());
     EXPECT_EQ(ply.mesh.V.rows(), m.vertices);
-    std::set<std::string> names;
-    for (const VertexField& f : ply.fields) names.insert(f.name);
-    EXPECT_TRUE(names.count("roughness_0.05") && names.count("roughness_0.1") &&
-                names.count("quality"));
+    // Each scale's map is compute_roughness() of the input at that scale (the PLY holds it
+    // as float), and the summaries are its max, mean and p99, recomputed here.
+    const TriMesh input = read_mesh(m.input);
+    for (size_t k = 0; k < 2; ++k) {
+      RoughnessOptions ro = o.roughness;
+      ro.scale = o.scales[k];
+      const Eigen::VectorXd R = compute_roughness(input, ro).roughness;
+      const std::vector<double> values(R.data(), R.data() + R.size());
+      const ex::BatchScale& s = m.scales[k];
+      EXPECT_EQ(s.scale, o.scales[k]);
+      EXPECT_NEAR(s.max, R.maxCoeff(), 1e-12 * R.maxCoeff()) << m.name << " " << k;
+      EXPECT_NEAR(s.mean, R.mean(), 1e-12 * R.mean()) << m.name << " " << k;
+      EXPECT_NEAR(s.p99, test_support::plain_percentile(values, 99), 1e-12 * R.maxCoeff())
+          << m.name << " " << k;
+      if (m.name == "cube") {  // not a constant map (the coarse sphere's is 0 everywhere)
+        EXPECT_GT(s.max, s.mean) << k;
+      }
+      std::vector<std::string> names = {k == 0 ? "roughness_0.05" : "roughness_0.1"};
+      if (k == 0) names.push_back("quality");  // the first scale's map
+      for (const std::string& name : names) {
+        const std::vector<double>& stored = test_support::field_values(ply, name);
+        ASSERT_EQ(stored.size(), values.size()) << name;
+        for (size_t v = 0; v < values.size(); ++v)
+          ASSERT_EQ(stored[v], static_cast<double>(static_cast<float>(values[v])))
+              << m.name << " " << name << " " << v;
+      }
+    }
   }
   const auto csv = lines(slurp(r.summary_csv));
   ASSERT_EQ(csv.size(), 3u);
@@ -135,7 +159,10 @@ TEST_F(Batch, FailingMeshIsRecordedAndTheOthersGoOn) {
   EXPECT_NE(csv[2].find(",ok,"), std::string::npos);
   const auto jsonl = lines(slurp(fs::path(options("out").output_dir) / "summary.jsonl"));
   ASSERT_EQ(jsonl.size(), 3u);
-  EXPECT_NE(jsonl[0].find("\"status\": \"failed\", \"error\": "), std::string::npos);
+  const test_support::FlatJson failed(jsonl[0]);
+  EXPECT_EQ(failed.text("status"), "failed");
+  EXPECT_EQ(failed.text("error"), r.meshes[0].error);
+  EXPECT_EQ(test_support::FlatJson(jsonl[1]).text("status"), "ok");
   EXPECT_FALSE(fs::exists(fs::path(options("out").output_dir) / "broken.ply"));
   EXPECT_FALSE(fs::exists(fs::path(options("out").output_dir) / ".asperity-batch" / "broken"));
 }
@@ -171,8 +198,9 @@ TEST_F(Batch, ResumeSkipsWhatIsDoneAndRedoesAMissingRecord) {
   const auto jsonl = lines(slurp(fs::path(o.output_dir) / "summary.jsonl"));
   ASSERT_EQ(jsonl.size(), 3u);
   EXPECT_EQ(jsonl[1].rfind("{\"mesh\": \"ok\", ", 0), 0u) << jsonl[1];
-  EXPECT_NE(jsonl[1].find("\"status\": \"skipped\""), std::string::npos) << jsonl[1];
-  EXPECT_NE(jsonl[1].find("\"seconds\": null}"), std::string::npos) << jsonl[1];
+  const test_support::FlatJson skipped(jsonl[1]);
+  EXPECT_EQ(skipped.text("status"), "skipped") << jsonl[1];
+  EXPECT_EQ(skipped.text("seconds"), "null") << jsonl[1];
   // Other options: nothing is skipped.
   ex::BatchOptions other = o;
   other.roughness.smoothing.iterations = 2;

@@ -24,6 +24,8 @@
 #include "asperity/io/mesh_io.h"
 #include "asperity/roughness/roughness.h"
 #include "cli_runner.h"
+#include "flat_json.h"
+#include "plain_stats.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -34,6 +36,7 @@ using Result = test_support::CliResult;
 Result run(const std::string& args) {
   return test_support::run_cli(args);
 }
+using test_support::FlatJson;
 using test_support::slurp;
 
 class Cli : public ::testing::Test {
@@ -134,50 +137,90 @@ TEST_F(Cli, BadUsageExitsTwoWithOneLine) {
   EXPECT_EQ(file_count(), 1u) << "a failed run left a file behind";
 }
 
+// The three outputs hold the map of compute_roughness() on the same file: the PLY's fields
+// to float precision, the CSV's to its 9 significant digits (and each row's R is the
+// asymmetric difference of its kav and kav_smoothed), and the JSON's summary is that of the
+// map, recomputed here.
 TEST_F(Cli, RoughnessWritesPlyCsvJson) {
   const Result r =
       run("roughness " + path("sphere.off") + " -o " + path("r.ply") + " --scale 0.1" + " --csv " +
           path("r.csv") + " --json " + path("r.json") + " --all-fields --quiet");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(r.out.empty()) << "--quiet printed: " << r.out;
-  const std::string ply = slurp(path("r.ply"));
-  for (const char* prop :
-       {"property float roughness", "property float quality", "property float kmax",
-        "property float kav", "property float kav_smoothed", "property uchar red"})
-    EXPECT_NE(ply.find(prop), std::string::npos) << prop;
-  EXPECT_EQ(read_mesh(path("r.ply")).V.rows(), 642);
+  const TriMesh input = read_mesh(path("sphere.off"));
+  RoughnessOptions o;
+  o.scale = 0.1;
+  const Roughness want = compute_roughness(input, o);
+  const std::vector<double> R(want.roughness.data(), want.roughness.data() + want.roughness.size());
+
+  const MeshWithFields ply = read_mesh_with_fields(path("r.ply"));
+  EXPECT_EQ(ply.mesh.V.rows(), 642);
+  EXPECT_EQ(ply.mesh.F.rows(), 1280);
+  for (const auto& [name, field] :
+       {std::pair{"roughness", &want.roughness}, std::pair{"quality", &want.roughness},
+        std::pair{"kmax", &want.k_max}, std::pair{"kav", &want.kav},
+        std::pair{"kav_smoothed", &want.kav_smoothed}}) {
+    const std::vector<double>& stored = test_support::field_values(ply, name);
+    ASSERT_EQ(static_cast<Eigen::Index>(stored.size()), field->size()) << name;
+    for (Eigen::Index v = 0; v < field->size(); ++v)
+      ASSERT_EQ(stored[v], static_cast<double>(static_cast<float>((*field)[v])))
+          << name << " " << v;
+  }
+  EXPECT_NE(slurp(path("r.ply")).find("property uchar red"), std::string::npos);
+
   const std::string csv = slurp(path("r.csv"));
   EXPECT_EQ(csv.rfind("vertex,roughness,kmax,kav,kav_smoothed\n", 0), 0u);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 643);
-  const std::string json = slurp(path("r.json"));
-  for (const char* key : {"\"input\"",
-                          "\"vertices\": 642",
-                          "\"faces\": 1280",
-                          "\"bbox_side\"",
-                          "\"scale\": 0.1",
-                          "\"scale_absolute\"",
-                          "\"curvature_radius\"",
-                          "\"roughness\"",
-                          "\"min\"",
-                          "\"max\"",
-                          "\"mean\"",
-                          "\"median\"",
-                          "\"p90\"",
-                          "\"p99\"",
-                          "\"zero_fraction\"",
-                          "\"smoothing\"",
-                          "\"flipped_faces_fraction\"",
-                          "\"max_displacement\"",
-                          "\"timings_s\"",
-                          "\"read\"",
-                          "\"curvature\"",
-                          "\"windows\"",
-                          "\"total\"",
-                          "\"threads\"",
-                          "\"peak_rss_bytes\"",
-                          "\"version\""})
-    EXPECT_NE(json.find(key), std::string::npos) << key;
-  EXPECT_EQ(json.find("nan"), std::string::npos);
+  std::istringstream rows(csv.substr(csv.find('\n') + 1));
+  const double digits = 1e-8 * want.kav.cwiseAbs().maxCoeff();  // 9 significant digits
+  int64_t count = 0;
+  for (std::string row; std::getline(rows, row); ++count) {
+    std::istringstream cells(row);
+    double x[5];
+    char comma = 0;
+    cells >> x[0];
+    for (int k = 1; k < 5; ++k) cells >> comma >> x[k];
+    ASSERT_TRUE(cells) << row;
+    const auto v = static_cast<Eigen::Index>(x[0]);
+    ASSERT_EQ(v, count);
+    EXPECT_NEAR(x[1], std::max(0.0, x[3] - x[4]), 2 * digits) << row;
+    EXPECT_NEAR(x[1], want.roughness[v], digits) << row;
+    EXPECT_NEAR(x[2], want.k_max[v], 1e-8 * want.k_max[v]) << row;
+  }
+  EXPECT_EQ(count, 642);
+
+  const FlatJson j(slurp(path("r.json")));
+  EXPECT_EQ(j.text("input"), path("sphere.off"));
+  EXPECT_EQ(j.number("vertices"), 642);
+  EXPECT_EQ(j.number("faces"), 1280);
+  const double L = bounding_box(input).max_side();
+  EXPECT_NEAR(j.number("bbox_side"), L, 1e-8 * L);
+  EXPECT_EQ(j.number("scale"), 0.1);
+  EXPECT_NEAR(j.number("scale_absolute"), 0.1 * L, 1e-8 * L);
+  EXPECT_NEAR(j.number("curvature_radius"), 0.05, 1e-12);
+  const double zeros = static_cast<double>(std::count(R.begin(), R.end(), 0.0));
+  double mean = 0;
+  for (const double x : R) mean += x / static_cast<double>(R.size());
+  for (const auto& [key, value] :
+       {std::pair{"min", *std::min_element(R.begin(), R.end())},
+        std::pair{"max", *std::max_element(R.begin(), R.end())}, std::pair{"mean", mean},
+        std::pair{"median", test_support::plain_percentile(R, 50)},
+        std::pair{"p90", test_support::plain_percentile(R, 90)},
+        std::pair{"p99", test_support::plain_percentile(R, 99)},
+        std::pair{"zero_fraction", zeros / static_cast<double>(R.size())}})
+    EXPECT_NEAR(j.number(std::string("roughness/") + key), value, 1e-8 * std::abs(value) + 1e-15)
+        << key;
+  EXPECT_GT(j.number("roughness/max"), j.number("roughness/p99"));  // a map, not a constant
+  EXPECT_NEAR(j.number("smoothing/max_displacement"), want.max_displacement,
+              1e-8 * want.max_displacement);
+  EXPECT_EQ(j.number("smoothing/flipped_faces_fraction"), want.flipped_faces_fraction);
+  for (const char* stage : {"read", "curvature", "windows", "total"})
+    EXPECT_GE(j.number(std::string("timings_s/") + stage), 0) << stage;
+  EXPECT_GE(j.number("timings_s/total"), j.number("timings_s/curvature"));
+  EXPECT_GE(j.number("threads"), 1);
+  EXPECT_GT(j.number("peak_rss_bytes"), 1e6);
+  EXPECT_FALSE(j.text("version").empty());
+  EXPECT_EQ(slurp(path("r.json")).find("nan"), std::string::npos);
   EXPECT_EQ(file_count(), 4u) << "temporary files left behind";
 }
 
@@ -242,14 +285,17 @@ TEST_F(Cli, RoughnessPathIsChosenAndReported) {
   const std::string in = path("sphere.off"), json = path("p.json");
   const std::string base = "roughness " + in + " -o " + path("p.ply") + " --json " + json;
   ASSERT_EQ(run(base + " --scale 0.25 --quiet").code, 0);
-  EXPECT_NE(slurp(json).find("\"path\": \"exact\""), std::string::npos);
+  EXPECT_EQ(FlatJson(slurp(json)).text("path"), "exact");
   ASSERT_EQ(run(base + " --scale 0.25 --path proxy --proxy-edge 1 --quiet").code, 0);
-  EXPECT_NE(slurp(json).find("\"path\": \"proxy\""), std::string::npos) << slurp(json);
-  EXPECT_NE(slurp(json).find("\"proxy_vertices\""), std::string::npos);
-  EXPECT_NE(slurp(json).find("\"proxy_transfer\""), std::string::npos);  // its own stages
-  ASSERT_EQ(run(base + " --scale 0.02 --path proxy --quiet").code, 0);   // not fine enough
-  EXPECT_NE(slurp(json).find("\"path\": \"exact\""), std::string::npos);
-  EXPECT_EQ(slurp(json).find("\"proxy_transfer\""), std::string::npos);
+  const FlatJson proxy(slurp(json));
+  EXPECT_EQ(proxy.text("path"), "proxy") << slurp(json);
+  EXPECT_GT(proxy.number("proxy_vertices"), 0);
+  EXPECT_LT(proxy.number("proxy_vertices"), 642 / 4);
+  EXPECT_TRUE(proxy.has("timings_s/proxy_transfer"));                   // its own stages
+  ASSERT_EQ(run(base + " --scale 0.02 --path proxy --quiet").code, 0);  // not fine enough
+  const FlatJson fallback(slurp(json));
+  EXPECT_EQ(fallback.text("path"), "exact");
+  EXPECT_FALSE(fallback.has("timings_s/proxy_transfer"));
   EXPECT_EQ(run(base + " --path fast").code, 2);
   EXPECT_EQ(run(base + " --proxy-edge 0.5").code, 2);  // only with --path proxy
   EXPECT_EQ(run(base + " --path proxy --proxy-edge 2").code, 2);
@@ -267,16 +313,17 @@ TEST_F(Cli, RoughnessRadiusRules) {
   Result r = rough("--scale 0.1");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
-  std::string j = slurp(json);
-  EXPECT_NE(j.find("\"radius_rule\": \"scale\""), std::string::npos) << j;
-  EXPECT_NE(j.find("\"curvature_radius\": 0.05,"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"mean_edge\""), std::string::npos) << j;
+  FlatJson j(slurp(json));
+  EXPECT_EQ(j.text("radius_rule"), "scale");
+  EXPECT_EQ(j.number("curvature_radius"), 0.05);
+  EXPECT_GT(j.number("mean_edge"), 0.05);  // 0.075 L (see above)
+  EXPECT_LT(j.number("mean_edge"), 0.1);
 
   r = rough("--scale 0.1 --curvature-radius 0.03");
   ASSERT_EQ(r.code, 0) << r.out;
-  j = slurp(json);
-  EXPECT_NE(j.find("\"radius_rule\": \"fixed\""), std::string::npos) << j;
-  EXPECT_NE(j.find("\"curvature_radius\": 0.03,"), std::string::npos) << j;
+  j = FlatJson(slurp(json));
+  EXPECT_EQ(j.text("radius_rule"), "fixed");
+  EXPECT_EQ(j.number("curvature_radius"), 0.03);
 
   r = rough("--scale 0.02");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -286,7 +333,7 @@ TEST_F(Cli, RoughnessRadiusRules) {
   r = rough("--scale 0.02 --radius-rule auto");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
-  EXPECT_NE(slurp(json).find("\"radius_rule\": \"auto\""), std::string::npos);
+  EXPECT_EQ(FlatJson(slurp(json)).text("radius_rule"), "auto");
 
   for (const char* bad : {"--radius-rule scale --curvature-radius 0.01", "--radius-rule magic"}) {
     r = rough(bad);

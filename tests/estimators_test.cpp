@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "asperity/core/errors.h"
@@ -263,16 +265,56 @@ TEST(EstimatorHandComputed, FmpdOfLiftedHexFan) {
   }
 }
 
-// The options take effect: M1's two stars differ on a noisy sphere, and so do M2 with one
-// scale and with three.
+// M1 on a roof (a grid folded along the grid line x = 0, so the crease edges have the
+// dihedral angle 2 alpha and every other edge 0): over E(v) with a fraction p of crease edges
+// the population variance is p (1 - p) (2 alpha)^2. A vertex on the crease has two crease
+// edges among its incident ones; a vertex one column away has none incident, but where a crease
+// edge is opposite it in one of its triangles the closed star adds it. E(v) is counted here from
+// the faces, for both stars.
 TEST(EstimatorOptionsEffect, M1StarChangesValues) {
-  const TriMesh m = noisy_sphere(0.003);
+  const int n = 8;
+  const double alpha = 0.3;
+  TriMesh roof = shapes::grid(n, 1.0);
+  for (Eigen::Index v = 0; v < roof.V.rows(); ++v) {
+    roof.V(v, 0) -= 0.5;
+    roof.V(v, 2) = -std::abs(roof.V(v, 0)) * std::tan(alpha);
+  }
   EstimatorOptions incident;
   incident.m1_star = DihedralStar::Incident;
-  const Eigen::VectorXd closed = estimate_roughness(m, RoughnessMethod::M1);
-  const Eigen::VectorXd inc = estimate_roughness(m, RoughnessMethod::M1, incident);
-  EXPECT_FALSE(closed == inc);
-  EXPECT_GT(closed.minCoeff(), 0.0);
+  const Eigen::VectorXd closed = estimate_roughness(roof, RoughnessMethod::M1);
+  const Eigen::VectorXd inc = estimate_roughness(roof, RoughnessMethod::M1, incident);
+  auto on_crease = [&](int32_t v) { return roof.V(v, 0) == 0; };
+  int checked = 0, differ = 0;
+  for (int32_t v = 0; v < roof.V.rows(); ++v) {
+    const double x = roof.V(v, 0), y = roof.V(v, 1);
+    if (std::abs(x) > 1.5 / n || y < 1.5 / n || y > 1 - 1.5 / n) continue;  // no rim edge
+    std::set<std::pair<int32_t, int32_t>> incident_edges, closed_edges;
+    for (Eigen::Index f = 0; f < roof.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        if (roof.F(f, k) != v) continue;
+        const int32_t b = roof.F(f, (k + 1) % 3), c = roof.F(f, (k + 2) % 3);
+        incident_edges.insert({std::min(v, b), std::max(v, b)});
+        incident_edges.insert({std::min(v, c), std::max(v, c)});
+        closed_edges.insert({std::min(b, c), std::max(b, c)});
+      }
+    closed_edges.insert(incident_edges.begin(), incident_edges.end());
+    auto variance = [&](const std::set<std::pair<int32_t, int32_t>>& edges) {
+      double crease = 0;
+      for (const auto& [a, b] : edges) crease += on_crease(a) && on_crease(b);
+      const double p = crease / static_cast<double>(edges.size());
+      return p * (1 - p) * 4 * alpha * alpha;
+    };
+    // acos near 1 turns a rounding of n1.n2 into up to 2e-8 rad on a flat edge.
+    EXPECT_NEAR(inc[v], variance(incident_edges), 1e-7) << "x " << x << " y " << y;
+    EXPECT_NEAR(closed[v], variance(closed_edges), 1e-7) << "x " << x << " y " << y;
+    // The stars differ by construction where a crease edge is opposite v.
+    differ += !on_crease(v) && variance(closed_edges) > 0.01 && variance(incident_edges) == 0;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3 * (n - 3));
+  EXPECT_GE(differ, 4);
+  // M2's scales take effect too.
+  const TriMesh m = noisy_sphere(0.003);
   EstimatorOptions one_scale;
   one_scale.m2_scales = 1;
   EXPECT_FALSE(estimate_roughness(m, RoughnessMethod::M2) ==

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -23,7 +24,11 @@
 #include "asperity/experiments/watermark.h"
 #include "asperity/io/json.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/metrics/estimators.h"
+#include "asperity/roughness/roughness.h"
 #include "cli_runner.h"
+#include "flat_json.h"
+#include "plain_stats.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -34,108 +39,8 @@ using Result = test_support::CliResult;
 Result run(const std::string& args) {
   return test_support::run_cli(args);
 }
+using test_support::FlatJson;
 using test_support::slurp;
-
-// A strict little JSON reader that flattens a document into "a/b/c" -> scalar text (strings
-// unquoted, numbers as written). Throws on malformed input, so a parse is also a validity
-// check of what the experiments write.
-class FlatJson {
- public:
-  explicit FlatJson(const std::string& text) : s_(text) {
-    value("");
-    skip();
-    if (i_ != s_.size()) fail("trailing characters");
-  }
-  bool has(const std::string& key) const { return values_.count(key) > 0; }
-  double number(const std::string& key) const {
-    const auto it = values_.find(key);
-    if (it == values_.end()) throw std::runtime_error("missing key " + key);
-    return std::stod(it->second);
-  }
-  std::string text(const std::string& key) const {
-    const auto it = values_.find(key);
-    return it == values_.end() ? "" : it->second;
-  }
-
- private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error("JSON: " + what + " at " + std::to_string(i_));
-  }
-  void skip() {
-    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
-  }
-  char peek() {
-    skip();
-    if (i_ >= s_.size()) fail("unexpected end");
-    return s_[i_];
-  }
-  void expect(char c) {
-    if (peek() != c) fail(std::string("expected ") + c);
-    ++i_;
-  }
-  std::string string() {
-    expect('"');
-    std::string out;
-    while (i_ < s_.size() && s_[i_] != '"') {
-      if (s_[i_] == '\\') ++i_;
-      if (i_ < s_.size()) out += s_[i_++];
-    }
-    if (i_ >= s_.size()) fail("unterminated string");
-    ++i_;
-    return out;
-  }
-  void value(const std::string& path) {
-    const char c = peek();
-    if (c == '{') {
-      ++i_;
-      if (peek() == '}') return void(++i_);
-      for (;;) {
-        const std::string key = string();
-        expect(':');
-        value(path.empty() ? key : path + "/" + key);
-        if (peek() == ',') {
-          ++i_;
-          continue;
-        }
-        expect('}');
-        return;
-      }
-    }
-    if (c == '[') {
-      ++i_;
-      if (peek() == ']') return void(++i_);
-      for (int k = 0;; ++k) {
-        value(path + "/" + std::to_string(k));
-        if (peek() == ',') {
-          ++i_;
-          continue;
-        }
-        expect(']');
-        return;
-      }
-    }
-    if (c == '"') {
-      values_[path] = string();
-      return;
-    }
-    const size_t start = i_;
-    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) || s_[i_] == '-' ||
-                              s_[i_] == '+' || s_[i_] == '.'))
-      ++i_;
-    const std::string token = s_.substr(start, i_ - start);
-    if (token.empty()) fail("expected a value");
-    if (token != "null" && token != "true" && token != "false") {
-      size_t used = 0;
-      std::stod(token, &used);
-      if (used != token.size()) fail("bad number " + token);
-    }
-    values_[path] = token;
-  }
-
-  const std::string& s_;
-  size_t i_ = 0;
-  std::map<std::string, std::string> values_;
-};
 
 // A sphere of diameter 1 (L = 1) whose cap z > 0.1 carries bumps: the rough class of the
 // masking corpus is the cap, the smooth class the rest.
@@ -261,6 +166,9 @@ TEST_F(Experiment, SimplificationFollowsTheTargets) {
 }
 
 // Fig. 10: one PLY map per estimator, on the input's vertices, with the roughness property.
+// Each map holds the values of that estimator computed here in-process on the same file (to
+// float precision), and results.json summarises those values (min, p99, max, zero fraction
+// recomputed here from them, 9 significant digits).
 // The exact zeros on the smooth part need the paper's rule (rho >= h): this sphere's mean
 // edge h is about eps = 0.05 L, so the default rho = eps/2 = h/2 sees only the incident edges
 // and the triangulation leaves small non-zero R on the smooth part.
@@ -271,15 +179,31 @@ TEST_F(Experiment, EstimatorsWriteOneMapEach) {
   ASSERT_EQ(r.code, 0) << r.out;
   const FlatJson j(slurp(path("out/results.json")));
   EXPECT_EQ(j.text("experiment"), "estimators");
+  const TriMesh mesh = read_mesh(path("sphere.off"));
+  EstimatorOptions options;
+  options.lavoue2009.scale = 0.05;
+  options.lavoue2009.radius_rule = RoughnessRadiusRule::AtLeastMeanEdge;
   for (const char* method : {"lavoue2009", "gl", "m1", "m2", "curvature-variance", "fmpd"}) {
     const std::string ply = path("out/" + std::string(method) + ".ply");
     ASSERT_TRUE(fs::exists(ply)) << method;
-    EXPECT_EQ(read_mesh(ply).V.rows(), 1442) << method;
-    EXPECT_NE(slurp(ply).find("property float roughness"), std::string::npos) << method;
+    const MeshWithFields map = read_mesh_with_fields(ply);
+    EXPECT_EQ(map.mesh.V.rows(), 1442) << method;
     EXPECT_TRUE(fs::exists(path("out/" + std::string(method) + "_hist.svg"))) << method;
+    const Eigen::VectorXd want = estimate_roughness(mesh, parse_method(method), options);
+    const std::vector<double>& stored = test_support::field_values(map, "roughness");
+    ASSERT_EQ(static_cast<Eigen::Index>(stored.size()), want.size()) << method;
+    std::vector<double> values(want.data(), want.data() + want.size());
+    for (size_t v = 0; v < values.size(); ++v)
+      EXPECT_EQ(stored[v], static_cast<double>(static_cast<float>(values[v])))
+          << method << " vertex " << v;
     const std::string p = "estimators/" + std::string(method) + "/";
-    EXPECT_LE(j.number(p + "min"), j.number(p + "p99")) << method;
-    EXPECT_LE(j.number(p + "p99"), j.number(p + "max")) << method;
+    const double zeros = static_cast<double>(std::count(values.begin(), values.end(), 0.0));
+    for (const auto& [key, value] :
+         {std::pair{"min", *std::min_element(values.begin(), values.end())},
+          std::pair{"p99", test_support::plain_percentile(values, 99)},
+          std::pair{"max", *std::max_element(values.begin(), values.end())},
+          std::pair{"zero_fraction", zeros / static_cast<double>(values.size())}})
+      EXPECT_NEAR(j.number(p + key), value, 1e-8 * std::abs(value)) << method << " " << key;
   }
   // lavoue2009 is 0 on the smooth part of the sphere and positive on the bumps.
   EXPECT_GT(j.number("estimators/lavoue2009/zero_fraction"), 0.2);

@@ -63,13 +63,22 @@ const Roughness& exact_map() {
   return r;
 }
 
+// Default options run the exact path: on a mesh where the proxy does run (the sphere of
+// exact_map(), with min_reduction 1), the default map is the Exact map bit for bit and not
+// the proxy's.
 TEST(Proxy, ExactIsTheDefault) {
-  const RoughnessOptions o;
-  EXPECT_EQ(o.path, RoughnessPath::Exact);
-  const TriMesh m = shapes::geodesic_sphere(8, 0.5);
-  const Roughness r = compute_roughness(m, o);
+  RoughnessOptions o = proxy_options();
+  o.path = RoughnessOptions{}.path;
+  o.proxy = ProxyOptions{};
+  o.proxy.min_reduction = 1;  // would let the proxy run, were it the default
+  const Roughness r = compute_roughness(fine_noisy_sphere(), o);
   EXPECT_EQ(r.path, RoughnessPath::Exact);
   EXPECT_EQ(r.proxy_vertices, 0);
+  EXPECT_EQ(r.roughness, exact_map().roughness);
+  EXPECT_EQ(r.kav_smoothed, exact_map().kav_smoothed);
+  const Roughness proxy = compute_roughness(fine_noisy_sphere(), proxy_options());
+  ASSERT_EQ(proxy.path, RoughnessPath::Proxy);
+  EXPECT_NE(r.roughness, proxy.roughness);
   EXPECT_STREQ(roughness_path_name(r.path), "exact");
   EXPECT_STREQ(roughness_path_name(RoughnessPath::Proxy), "proxy");
 }
@@ -159,10 +168,17 @@ TEST(Proxy, RejectsBadOptions) {
   o = proxy_options();
   o.path = static_cast<RoughnessPath>(7);
   EXPECT_THROW(compute_roughness(m, o), InvalidInput);
-  // The proxy's options are not checked on the exact path (they are ignored there).
+  // The proxy's options are not checked on the exact path: they are ignored there, so the
+  // map is the one of valid proxy options, bit for bit.
   o = RoughnessOptions{};
+  o.scale = 0.1;
+  const Roughness valid = compute_roughness(m, o);
   o.proxy.edge = 0;
-  EXPECT_NO_THROW(compute_roughness(m, o));
+  o.proxy.min_reduction = -3;
+  const Roughness ignored = compute_roughness(m, o);
+  EXPECT_EQ(ignored.path, RoughnessPath::Exact);
+  EXPECT_EQ(ignored.roughness, valid.roughness);
+  EXPECT_EQ(ignored.kav_smoothed, valid.kav_smoothed);
 }
 
 }  // namespace

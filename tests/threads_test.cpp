@@ -17,7 +17,9 @@
 #include "asperity/roughness/roughness.h"
 #include "cli_runner.h"
 #include "core/parallel.h"
+#include "flat_json.h"
 #include "shapes.h"
+#include "threads_support.h"
 
 namespace asperity {
 namespace {
@@ -71,15 +73,26 @@ TEST_F(Threads, EncodeMeshThatThrowsKeepsTheProcessThreadCount) {
   EXPECT_EQ(thread_count(), kProcessThreads);
 }
 
+// The option is local (the process setting stays) and the map does not depend on it: one
+// thread, two, and the process setting of three give the same bits. On a machine that will
+// not give two threads the comparison would be of one thread with itself: skipped.
 TEST_F(Threads, RoughnessThreadsOptionIsHonouredAndLocal) {
+  const bool two = test_support::two_threads_available();
+  set_thread_count(kProcessThreads);  // two_threads_available() resets it
+  if (!two) GTEST_SKIP() << test_support::kNoTwoThreads;
   RoughnessOptions o;
   o.threads = 1;
   const Roughness one = compute_roughness(mesh_, o);
   EXPECT_EQ(thread_count(), kProcessThreads);
   o.threads = 2;
-  const Roughness two = compute_roughness(mesh_, o);
+  const Roughness pair = compute_roughness(mesh_, o);
   EXPECT_EQ(thread_count(), kProcessThreads);
-  EXPECT_EQ(one.roughness, two.roughness);
+  o.threads = 0;
+  const Roughness process = compute_roughness(mesh_, o);
+  EXPECT_EQ(one.roughness, pair.roughness);
+  EXPECT_EQ(one.kav_smoothed, pair.kav_smoothed);
+  EXPECT_EQ(one.roughness, process.roughness);
+  EXPECT_GT(one.roughness.maxCoeff(), 0.0);  // a map, not zeros
   o.threads = -1;
   EXPECT_THROW(compute_roughness(mesh_, o), InvalidInput);
 }
@@ -111,7 +124,7 @@ TEST_F(Threads, CompressReportsTheThreadsItWasGiven) {
                                        (dir / "out.asp").string() +
                                        " --mode two-level --threads 1 --json " + json);
   EXPECT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(test_support::slurp(json).find("\"threads\": 1"), std::string::npos)
+  EXPECT_EQ(test_support::FlatJson(test_support::slurp(json)).number("threads"), 1)
       << test_support::slurp(json);
   fs::remove_all(dir);
 }

@@ -90,6 +90,20 @@ def test_maps_equal_the_cli_byte_for_byte(dragon, tmp_path):
     # The PLY's float properties read back as the module's values rounded to float.
     _, _, stored = asperity.read_fields(str(out))
     assert np.array_equal(stored["roughness"], r.roughness.astype(np.float32).astype(np.float64))
+    # Beside parity, properties that do not come from either side: R is the asymmetric
+    # difference of the two window means (eqs. 6-7), exactly in the module and to float
+    # rounding in the CLI's file ...
+    assert np.array_equal(r.roughness, np.maximum(0.0, r.kav - r.kav_smoothed))
+    assert (r.kav < r.kav_smoothed).any() and (r.roughness > 0).any()
+    bound = 2.0**-23 * (np.abs(stored["kav"]) + np.abs(stored["kav_smoothed"])) * 2
+    assert np.all(np.abs(stored["roughness"] - np.maximum(0, stored["kav"] - stored["kav_smoothed"]))
+                  <= bound)
+    # ... and k_max of a sphere is 1/r: 2 in units of L = 2r (the ball, eps/2 = 0.06 L, spans
+    # four edge lengths; the tensor is within 5 % there, docs/algorithms.md).
+    Vs, Fs = icosphere(5)
+    L = (Vs.max(0) - Vs.min(0)).max()
+    k = asperity.roughness(Vs, Fs, scale=0.12).kmax
+    assert abs(k.mean() / L - 1) < 0.05 and abs(k / L - 1).max() < 0.075
 
 
 def test_compress_matches_the_cli_and_round_trips(dragon, tmp_path):
@@ -222,8 +236,11 @@ def test_errors_are_python_exceptions(tmp_path):
 
 def test_computation_releases_the_gil():
     V, F = icosphere(6)  # 41K vertices: a few tenths of a second
+    start = time.perf_counter()
+    asperity.roughness(V, F, scale=0.03, threads=1)
+    alone = time.perf_counter() - start
     done = threading.Event()
-    ticks = 0
+    stamps = []
 
     def work():
         asperity.roughness(V, F, scale=0.03, threads=1)
@@ -233,13 +250,61 @@ def test_computation_releases_the_gil():
     start = time.perf_counter()
     worker.start()
     while not done.is_set():
-        ticks += 1
+        stamps.append(time.perf_counter())
         time.sleep(0.001)
     worker.join()
-    elapsed = time.perf_counter() - start
-    # With the GIL held for the whole computation, this thread could not have run.
-    assert elapsed > 0.05
-    assert ticks > 10
+    # With the GIL held through the computation this loop could not run while it lasts: one
+    # gap between its ticks would be as long as the computation. Released, the ticks go on.
+    gaps = np.diff([start] + stamps)
+    assert alone > 0.1
+    assert len(stamps) > 10
+    assert gaps.max() < 0.5 * alone, (gaps.max(), alone)
+
+
+def png_pixels(path):
+    """Decodes an 8-bit RGB or RGBA PNG (the five row filters): (width, height, H x W x 3)."""
+    import struct
+    import zlib
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    at, idat, header = 8, b"", None
+    while at < len(data):
+        (length,) = struct.unpack(">I", data[at:at + 4])
+        kind, body = data[at + 4:at + 8], data[at + 8:at + 8 + length]
+        if kind == b"IHDR":
+            header = struct.unpack(">IIBBBBB", body)
+        elif kind == b"IDAT":
+            idat += body
+        at += 12 + length
+    width, height, depth, colour = header[:4]
+    assert depth == 8 and colour in (2, 6), header
+    bpp = 3 if colour == 2 else 4
+    raw = zlib.decompress(idat)
+    stride = width * bpp
+    rows, previous = [], np.zeros(stride, np.int64)
+    for y in range(height):
+        kind = raw[y * (stride + 1)]
+        line = np.frombuffer(raw, np.uint8, stride, y * (stride + 1) + 1).astype(np.int64)
+        if kind == 1:  # sub: a running sum along the row, per channel
+            line = np.cumsum(line.reshape(-1, bpp), axis=0).reshape(-1) & 255
+        elif kind == 2:  # up
+            line = (line + previous) & 255
+        elif kind in (3, 4):  # average, Paeth: sequential along the row
+            out, up = line.tolist(), previous.tolist()
+            for i in range(stride):
+                a = out[i - bpp] if i >= bpp else 0
+                b, c = up[i], up[i - bpp] if i >= bpp else 0
+                if kind == 3:
+                    out[i] = (out[i] + (a + b) // 2) & 255
+                else:
+                    p = a + b - c
+                    pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                    out[i] = (out[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+            line = np.array(out, np.int64)
+        rows.append(line.astype(np.uint8).tobytes())
+        previous = line
+    pixels = np.frombuffer(b"".join(rows), np.uint8).reshape(height, width, bpp)[:, :, :3]
+    return width, height, pixels
 
 
 def test_render_writes_a_png(tmp_path):
@@ -247,11 +312,29 @@ def test_render_writes_a_png(tmp_path):
     r = asperity.roughness(V, F, scale=0.03)
     path = tmp_path / "map.png"
     asperity.render(str(path), V, F, r.roughness, views=["front", "top"], width=320, height=200)
-    data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height, pixels = png_pixels(path)
+    assert (width, height) == (320, 200)
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50  # a picture, not a fill
     again = tmp_path / "again.png"
     asperity.render(str(again), V, F, r.roughness, views=["front", "top"], width=320, height=200)
-    assert again.read_bytes() == data
+    assert again.read_bytes() == path.read_bytes()
+    # The colours follow the values: the field y (up in the front view) in viridis, whose
+    # green share G / (R + G + B) grows from 0.01 (low) to 0.44 (high) and does not depend on
+    # the diffuse light; the field -y turns the picture upside down. The left half of the
+    # picture is in the view (the colour bar is on the right).
+    for sign in (1, -1):
+        path = tmp_path / f"y{sign}.png"
+        asperity.render(str(path), V, F, sign * V[:, 1], width=320, height=200)
+        _, _, p = png_pixels(path)
+        p = p[:, :160].astype(float)
+        # The coloured pixels: not the white background, not grey text or outlines.
+        surface = np.argwhere(p.max(axis=2) - p.min(axis=2) > 30)
+        top, bottom = surface[:, 0].min(), surface[:, 0].max()
+        share = p[:, :, 1] / np.maximum(p.sum(axis=2), 1)
+        upper = np.mean([share[y, x] for y, x in surface if y < top + (bottom - top) / 4])
+        lower = np.mean([share[y, x] for y, x in surface if y > bottom - (bottom - top) / 4])
+        # viridis over the top quarter of the values: shares 0.44 to 0.51; the bottom: 0.01-0.29
+        assert sign * (upper - lower) > 0.15, (sign, upper, lower)
 
 
 def test_scale_auto_is_the_clis(dragon, tmp_path):
