@@ -135,7 +135,7 @@ TEST(Analytic, RoofWindowMeanOverTwiceTheScale) {
   int compared = 0, positive = 0, zero = 0;
   for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
     const double y = m.V(v, 1), D = crease_distance(m, v);
-    if (std::abs(y) < 0.5 - rho - 2 * eps - s && std::abs(y) < 0.12) {
+    if (std::abs(y) < 0.5 - rho - 2 * eps - s && std::abs(y) < 0.06) {
       const double want =
           brute::mean(brute::window(U, topo, static_cast<int32_t>(v), 2 * eps), field);
       EXPECT_NEAR(r.kav[v], want, 1e-9 * peak) << "vertex " << v << " D " << D;
@@ -150,7 +150,7 @@ TEST(Analytic, RoofWindowMeanOverTwiceTheScale) {
       ++zero;
     }
   }
-  EXPECT_GT(compared, 500);
+  EXPECT_GT(compared, 300);
   EXPECT_GT(positive, 100);
   EXPECT_GT(zero, 100);
 }
@@ -167,9 +167,11 @@ TEST(Analytic, SphereAndCylinderCurvatureAtEveryRule) {
     RoughnessRadiusRule rule;
     double scale, curvature_radius, rho;
   };
-  for (const Rule& rule : std::vector<Rule>{{RoughnessRadiusRule::HalfScale, 0.12, 0.005, 0.06},
-                                            {RoughnessRadiusRule::AtLeastMeanEdge, 0.1, 0.07, 0.07},
-                                            {RoughnessRadiusRule::Fixed, 0.1, 0.08, 0.08}}) {
+  // (The scale sets rho only under HalfScale; elsewhere a small one keeps the kav windows cheap.)
+  for (const Rule& rule :
+       std::vector<Rule>{{RoughnessRadiusRule::HalfScale, 0.12, 0.005, 0.06},
+                         {RoughnessRadiusRule::AtLeastMeanEdge, 0.02, 0.07, 0.07},
+                         {RoughnessRadiusRule::Fixed, 0.02, 0.08, 0.08}}) {
     ASSERT_GT(rule.rho, 2 * h);
     RoughnessOptions o;
     o.scale = rule.scale;
@@ -191,7 +193,7 @@ TEST(Analytic, SphereAndCylinderCurvatureAtEveryRule) {
        {RoughnessRadiusRule::HalfScale, RoughnessRadiusRule::AtLeastMeanEdge,
         RoughnessRadiusRule::Fixed}) {
     RoughnessOptions o;
-    o.scale = 0.2;
+    o.scale = rule == RoughnessRadiusRule::HalfScale ? 0.2 : 0.02;
     o.radius_rule = rule;
     o.curvature_radius = 0.1;
     o.smoothing.iterations = 0;

@@ -66,6 +66,12 @@ const Roughness& exact_map() {
 // Default options run the exact path: on a mesh where the proxy does run (the sphere of
 // exact_map(), with min_reduction 1), the default map is the Exact map bit for bit and not
 // the proxy's.
+// The proxy map of fine_noisy_sphere(), computed once for the tests that need it.
+const Roughness& proxy_map() {
+  static const Roughness r = compute_roughness(fine_noisy_sphere(), proxy_options());
+  return r;
+}
+
 TEST(Proxy, ExactIsTheDefault) {
   RoughnessOptions o = proxy_options();
   o.path = RoughnessOptions{}.path;
@@ -76,7 +82,7 @@ TEST(Proxy, ExactIsTheDefault) {
   EXPECT_EQ(r.proxy_vertices, 0);
   EXPECT_EQ(r.roughness, exact_map().roughness);
   EXPECT_EQ(r.kav_smoothed, exact_map().kav_smoothed);
-  const Roughness proxy = compute_roughness(fine_noisy_sphere(), proxy_options());
+  const Roughness& proxy = proxy_map();
   ASSERT_EQ(proxy.path, RoughnessPath::Proxy);
   EXPECT_NE(r.roughness, proxy.roughness);
   EXPECT_STREQ(roughness_path_name(r.path), "exact");
@@ -101,7 +107,7 @@ TEST(Proxy, FallsBackToExactWhenTheMeshIsNotFineEnough) {
 TEST(Proxy, CloseToTheExactMap) {
   const TriMesh m = fine_noisy_sphere();
   const Roughness& e = exact_map();
-  const Roughness p = compute_roughness(m, proxy_options());
+  const Roughness& p = proxy_map();
   ASSERT_EQ(p.path, RoughnessPath::Proxy);
   EXPECT_GT(p.proxy_vertices, 0);
   EXPECT_LT(p.proxy_vertices, m.V.rows() / 2);
