@@ -5,6 +5,7 @@ include(GoogleTest)
 # Every test source, named (scripts/check-sources fails on one that is not).
 add_executable(
   asperity_tests
+  analytic_test.cpp
   batch_test.cpp
   cli_defaults_test.cpp
   cli_test.cpp
@@ -25,6 +26,7 @@ add_executable(
   metric_test.cpp
   msdm2_test.cpp
   proxy_test.cpp
+  reference_test.cpp
   render_test.cpp
   report_test.cpp
   reuse_test.cpp
