@@ -313,6 +313,41 @@ TEST(SharedWindow, SmoothingAroundAHighDegreeVertexEqualsTheOneCentrePath) {
   expect_same_smoothing(wavy_fan(40), {.scale = 0.2});
 }
 
+// A flat fan of n faces around vertex 0 (ring vertices on the unit circle). At a radius below
+// the spokes, the centre's window is the centre alone with all n spokes as crossings, and each
+// spoke's two faces ask for the crossing of the neighbouring spoke (a neighbour at a position
+// beyond the per-half-edge four bits, so it is looked up in the centre's row). The lookups must
+// cost about log(n) each, not n: by the count of compared row entries, 2n crossing lookups
+// stay below 2n * (log2(n) + 2); a scan of the row would compare 2n * n entries (issue 21: a
+// 40k-face fan took 5 s, 200k faces 90 s).
+TEST(SharedWindow, HighValenceCentreCostsItsWindowNotItsValenceSquared) {
+  for (const int n : {1024, 16384}) {
+    TriMesh m;
+    m.V.resize(n + 1, 3);
+    m.F.resize(n, 3);
+    m.V.row(0) << 0, 0, 0;
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * i / n;
+      m.V.row(1 + i) << std::cos(a), std::sin(a), 0;
+      m.F.row(i) << 0, 1 + i, 1 + (i + 1) % n;
+    }
+    const Adjacency adj = build_adjacency(m);
+    SharedWindowBuilder shared(adj);
+    const int32_t centre[] = {0};
+    shared.build(m.V, centre, 0.5);
+    ASSERT_EQ(shared.crossings().size(), static_cast<size_t>(n));
+    std::vector<double> w;
+    detail::shared_curve_weights(shared, m.V, m.F, adj, 0.5, w);
+    // Every edge point lies at 0.5 on its spoke; its two half segments reach the points on
+    // the neighbouring spokes, at chord 2 * 0.5 * sin(pi / n) each: weight 2 * 0.5 * chord.
+    ASSERT_EQ(w.size(), static_cast<size_t>(n));
+    const double chord = std::sin(M_PI / n);
+    for (const double x : w) EXPECT_NEAR(x, chord, 1e-12);
+    const double bound = 2.0 * n * (std::log2(n) + 2);
+    EXPECT_LE(static_cast<double>(shared.row_probes()), bound) << n << " faces";
+  }
+}
+
 // Tiny radius: every window is its centre alone, every edge leaving it an edge point.
 TEST(SharedWindow, RadiusBelowEveryEdge) {
   expect_same_windows_everywhere(shapes::geodesic_sphere(3, 1.0), {1e-6});

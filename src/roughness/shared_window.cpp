@@ -213,7 +213,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
   nslots_ = njoined_ = ncrossings_ = npoints_ = 0;
   for (auto& e : edges_) e.clear();
   counts_.fill(0);
-  expansions_ = scans_ = 0;
+  expansions_ = scans_ = row_probes_ = 0;
   lanes_ = static_cast<int>(std::min<size_t>(centres.size(), kMaxLanes));
   const int test_lanes = (lanes_ + 3) & ~3;
   const double r2 = r * r;

@@ -11,7 +11,9 @@
 // (the union's worklist order instead of each window's breadth-first order).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -66,6 +68,8 @@ struct SharedCrossing {
 class SharedWindowBuilder {
  public:
   static constexpr int kMaxLanes = 64;
+  /// Rows up to this length are scanned rather than bisected (crossing_index).
+  static constexpr int32_t kScanRow = 32;
 
   explicit SharedWindowBuilder(const Adjacency& adjacency);
 
@@ -106,8 +110,17 @@ class SharedWindowBuilder {
     if (base < 0) return -1;
     const int32_t* const nb = adjacency_.neighbors.data();
     const int32_t begin = adjacency_.offsets[inside], end = adjacency_.offsets[inside + 1];
-    int32_t j = 0;  // the position of `outside` among the (sorted) neighbours, without branches
-    for (int32_t k = begin; k < end; ++k) j += nb[k] < outside;
+    // The position of `outside` among the (sorted) neighbours: without branches in a short
+    // row, by bisection in a long one (a vertex of high valence is asked once per crossing
+    // of its window, so a scan would make it quadratic in the valence).
+    int32_t j = 0;
+    if (end - begin <= kScanRow) {
+      for (int32_t k = begin; k < end; ++k) j += nb[k] < outside;
+      row_probes_ += end - begin;
+    } else {
+      j = static_cast<int32_t>(std::lower_bound(nb + begin, nb + end, outside) - (nb + begin));
+      row_probes_ += std::bit_width(static_cast<uint32_t>(end - begin));
+    }
     return begin + j < end && nb[begin + j] == outside ? crossing_at_[base + j] : -1;
   }
 
@@ -139,6 +152,9 @@ class SharedWindowBuilder {
   /// for benchmarks.
   int64_t expansions() const { return expansions_; }
   int64_t scans() const { return scans_; }
+  /// Neighbour entries crossing_index() has compared since the last build (a bisection
+  /// counts its steps): the test that a vertex of high valence costs no more than its window.
+  int64_t row_probes() const { return row_probes_; }
 
  private:
   const Adjacency& adjacency_;
@@ -163,6 +179,7 @@ class SharedWindowBuilder {
   std::array<size_t, kMaxLanes> counts_{};
   std::array<std::vector<EdgePoint>, kMaxLanes> edges_;
   int64_t expansions_ = 0, scans_ = 0;
+  mutable int64_t row_probes_ = 0;  // crossing_index() is a query; the count is bookkeeping
 };
 
 /// weights[p] = 0.5 |y0 - x| + 0.5 |y1 - x| for each p in [0, n), with x = points[p],

@@ -1,0 +1,75 @@
+// One vertex of high valence (issue 21): compute_roughness on a flat fan of N faces around one
+// vertex and on N faces sharing one non-manifold edge, for N doubling from 10k, with the time
+// per face. Per-vertex work is bounded by the window, so at a fixed eps the time per face grows
+// only as the windows do: on the fan the ring vertices get denser with N, so at eps = 0.01 each
+// window holds about 0.003 N of them (time per face grows linearly, inherent); at eps = 1e-4 the
+// windows stay small and the time per face is flat. Before the fix, the centre's crossing
+// lookups scanned its whole row: N^2 at any eps.
+//
+//   asperity_bench_fan [MAX_FACES=200000] [SCALE=1e-4]
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+
+#include "asperity/core/mesh.h"
+#include "asperity/core/timing.h"
+#include "asperity/roughness/roughness.h"
+
+namespace {
+
+// Ring vertices on the unit circle around vertex 0, n faces closing the disc.
+asperity::TriMesh fan(int n) {
+  asperity::TriMesh m;
+  m.V.resize(n + 1, 3);
+  m.F.resize(n, 3);
+  m.V.row(0) << 0, 0, 0;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    m.V.row(1 + i) << std::cos(a), std::sin(a), 0;
+    m.F.row(i) << 0, 1 + i, 1 + (i + 1) % n;
+  }
+  return m;
+}
+
+// n faces on the edge (0, 1), their apexes on a circle around it.
+asperity::TriMesh book(int n) {
+  asperity::TriMesh m;
+  m.V.resize(n + 2, 3);
+  m.F.resize(n, 3);
+  m.V.row(0) << 0, 0, 0;
+  m.V.row(1) << 1, 0, 0;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    m.V.row(2 + i) << 0.5, std::cos(a), std::sin(a);
+    m.F.row(i) << 0, 1, 2 + i;
+  }
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const int max_faces = argc > 1 ? std::atoi(argv[1]) : 200000;
+    const double scale = argc > 2 ? std::atof(argv[2]) : 1e-4;
+    std::printf("| shape | faces | eps | seconds | microseconds/face |\n|---|---|---|---|---|\n");
+    for (const char* shape : {"fan", "non-manifold edge"}) {
+      for (int n = 10000; n <= max_faces; n *= 2) {
+        const asperity::TriMesh m = shape[0] == 'f' ? fan(n) : book(n);
+        const auto t0 = std::chrono::steady_clock::now();
+        const asperity::Roughness r = asperity::compute_roughness(m, {.scale = scale});
+        const double s = asperity::seconds_since(t0);
+        std::printf("| %s | %d | %g | %.3f | %.2f |\n", shape, n, scale, s, 1e6 * s / n);
+        if (r.roughness.size() != m.V.rows()) return 1;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asperity_bench_fan: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
