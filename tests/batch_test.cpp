@@ -118,6 +118,19 @@ TEST_F(Batch, WritesEveryOutputAndSummaries) {
         << e.path();
 }
 
+// summary.csv and summary.jsonl are one transaction (issue 21: on a full disk summary.csv
+// could be replaced while summary.jsonl failed): when summary.jsonl cannot be written (here a
+// non-empty folder stands in its place), the run fails and the old summary.csv is kept.
+TEST_F(Batch, SummariesAreReplacedTogetherOrNotAtAll) {
+  const ex::BatchOptions o = options("out");
+  fs::create_directories(fs::path(o.output_dir) / "summary.jsonl" / "x");
+  std::ofstream(fs::path(o.output_dir) / "summary.csv") << "old summary\n";
+  EXPECT_ANY_THROW(ex::run_batch({input("sphere.off")}, o));
+  EXPECT_EQ(slurp(fs::path(o.output_dir) / "summary.csv"), "old summary\n");
+  for (const auto& e : fs::directory_iterator(o.output_dir))
+    EXPECT_EQ(e.path().filename().string().find(".summary"), std::string::npos) << e.path();
+}
+
 TEST_F(Batch, FailingMeshIsRecordedAndTheOthersGoOn) {
   const std::vector<std::string> inputs = {input("broken.off"), input("sphere.off"),
                                            input("missing.off")};

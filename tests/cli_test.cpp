@@ -534,7 +534,7 @@ TEST_F(Cli, CommitFailureExitsTwoAndLeavesNothing) {
   ASSERT_GE(fd, 0) << "the command never opened its input: " << out;
   ASSERT_TRUE(WIFEXITED(status)) << out;
   EXPECT_EQ(WEXITSTATUS(status), 2) << out;
-  EXPECT_NE(out.find("cannot rename"), std::string::npos) << out;
+  EXPECT_NE(out.find("cannot replace '" + path("out.ply") + "'"), std::string::npos) << out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   EXPECT_FALSE(fs::exists(path("out.csv")));
   std::vector<std::string> names;
@@ -542,6 +542,41 @@ TEST_F(Cli, CommitFailureExitsTwoAndLeavesNothing) {
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"fifo.off", "out.ply", "sphere.off"}));
   EXPECT_EQ(std::distance(fs::directory_iterator(path("out.ply")), fs::directory_iterator{}), 1);
+}
+
+// SIGTERM while a command holds its outputs' temporaries (issue 21: they were left behind,
+// and no later run removed them). The outputs are registered, their temporaries created,
+// before the input is read; the input is a FIFO whose writer never sends, so the command is
+// surely in the middle of its run when the signal comes. It dies by the signal and leaves
+// only what was there.
+TEST_F(Cli, SigtermLeavesNoTemporaries) {
+  const std::string fifo = path("slow.off");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  fs::create_directory(path("sig"));
+  std::ofstream(path("sig/out.csv")) << "old\n";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::signal(SIGTERM, SIG_DFL);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execl(ASPERITY_CLI, "asperity", "roughness", fifo.c_str(), "-o", path("sig/out.ply").c_str(),
+            "--csv", path("sig/out.csv").c_str(), "--json", path("sig/out.json").c_str(), nullptr);
+    ::_exit(127);
+  }
+  auto count = [&] {
+    return std::distance(fs::directory_iterator(path("sig")), fs::directory_iterator{});
+  };
+  for (int i = 0; i < 6000 && count() < 4; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(count(), 4);  // out.csv and the three temporaries
+  ASSERT_EQ(::kill(child, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;
+  EXPECT_EQ(count(), 1);
+  EXPECT_EQ(slurp(path("sig/out.csv")), "old\n");
 }
 
 // The shared corpus of broken meshes: each gives exit code 2 with one line, or success with

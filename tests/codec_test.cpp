@@ -100,6 +100,26 @@ TEST(Codec, AdaptiveModesRoundTripAndShrink) {
   EXPECT_GT(two.max_error, st.max_error);
 }
 
+// The report's errors are fractions of L computed from per-axis differences in L, so a mesh
+// scaled by 1e+-100 or 1e+-300 reports its error at scale 1 (issue 21: at 1e300 the squares
+// overflowed and "max error inf L" was printed, null written to the JSON). At scale 1 each
+// coordinate is within half a step (L / 2^11) of the input: the error at most sqrt(3) / 2
+// steps.
+TEST(Codec, ErrorReportSameAtEveryScale) {
+  const TriMesh m = bumpy_sphere(20);
+  CodecReport one;
+  encode_mesh(m, {}, &one);
+  EXPECT_GT(one.max_error, 0);
+  EXPECT_LE(one.max_error, std::sqrt(3.0) / 2 / 2048 * (1 + 1e-9));
+  EXPECT_LE(one.rms_error, one.max_error);
+  for (const double k : {1e100, 1e-100, 1e300, 1e-300}) {
+    CodecReport rep;
+    encode_mesh(TriMesh{m.V * k, m.F}, {}, &rep);
+    EXPECT_NEAR(rep.max_error, one.max_error, 1e-6 * one.max_error) << k;
+    EXPECT_NEAR(rep.rms_error, one.rms_error, 1e-6 * one.rms_error) << k;
+  }
+}
+
 TEST(Codec, Deterministic) {
   const TriMesh m = bumpy_sphere(20);
   for (const auto mode :

@@ -49,11 +49,11 @@ TEST(Compare, EachMetricIsItsOwnFunction) {
     const Comparison c = compare_meshes(p.reference, p.test, o);
     const bool rms = m == MeshMetric::Rms;
     EXPECT_TRUE(c.is_distance());
-    EXPECT_EQ(c.value, (rms ? d.rms() : d.hausdorff()) / L);
-    EXPECT_EQ(c.reference_to_test, (rms ? d.rms_ab : d.hausdorff_ab) / L);
+    EXPECT_EQ(c.value, rms ? d.rms() : d.hausdorff());  // both fractions of L
+    EXPECT_EQ(c.reference_to_test, rms ? d.rms_ab : d.hausdorff_ab);
     EXPECT_EQ(c.samples_test, d.samples_b);
     ASSERT_EQ(c.local.size(), p.test.V.rows());
-    EXPECT_EQ(c.local.maxCoeff(), d.vertex_distance_b.maxCoeff() / L);
+    EXPECT_EQ(c.local.maxCoeff(), d.vertex_distance_b.maxCoeff());
   }
 }
 

@@ -36,10 +36,12 @@ TEST(SurfaceDistance, SecondMeshWithExtraUnreferencedVertices) {
   EXPECT_NEAR(d.vertex_distance_b.head(n).cwiseAbs().maxCoeff(), 0.0, 1e-12);
   // The map still reports their distance to the surface of a: 2 above a vertex of the
   // polyhedron, 2 to 2 + the chord error (below h^2 / 2) in a direction between vertices.
-  EXPECT_NEAR(d.vertex_distance_b[n + 1], 2.0, 1e-12);
+  // Values are fractions of L (here 2).
+  ASSERT_DOUBLE_EQ(d.L, 2.0);
+  EXPECT_NEAR(d.L * d.vertex_distance_b[n + 1], 2.0, 1e-12);
   const double h = shapes::mean_edge(a);
-  EXPECT_GE(d.vertex_distance_b[n], 2.0 - 1e-12);
-  EXPECT_LE(d.vertex_distance_b[n], 2.0 + 0.5 * h * h);
+  EXPECT_GE(d.L * d.vertex_distance_b[n], 2.0 - 1e-12);
+  EXPECT_LE(d.L * d.vertex_distance_b[n], 2.0 + 0.5 * h * h);
   // And the other way round (the first mesh has the extra rows).
   const SurfaceDistance back = surface_distance(b, a);
   EXPECT_NEAR(back.rms(), 0.0, 1e-12);
@@ -47,12 +49,13 @@ TEST(SurfaceDistance, SecondMeshWithExtraUnreferencedVertices) {
 }
 
 // Two parallel sheets at distance 0.01 (the second with another triangulation): every sample
-// is exactly 0.01 away, in both directions.
+// is exactly 0.01 away, in both directions (L = 1).
 TEST(SurfaceDistance, ParallelPlanes) {
   const TriMesh a = shapes::grid(20, 1.0);
   TriMesh b = shapes::grid(13, 1.0);
   b.V.col(2).array() += 0.01;
   const SurfaceDistance d = surface_distance(a, b);
+  EXPECT_DOUBLE_EQ(d.L, 1.0);
   EXPECT_NEAR(d.rms_ab, 0.01, 1e-12);
   EXPECT_NEAR(d.rms_ba, 0.01, 1e-12);
   EXPECT_NEAR(d.hausdorff(), 0.01, 1e-12);
@@ -66,9 +69,37 @@ TEST(SurfaceDistance, ConcentricSpheres) {
   const TriMesh a = shapes::geodesic_sphere(30, 1.0), b = shapes::geodesic_sphere(17, 1.02);
   const SurfaceDistance d = surface_distance(a, b);
   const double h = shapes::mean_edge(b);
-  EXPECT_NEAR(d.rms(), 0.02, 0.5 * h * h);
-  EXPECT_NEAR(d.hausdorff(), 0.02, 0.5 * h * h + 1e-3);
+  EXPECT_NEAR(d.L * d.rms(), 0.02, 0.5 * h * h);
+  EXPECT_NEAR(d.L * d.hausdorff(), 0.02, 0.5 * h * h + 1e-3);
   EXPECT_GE(d.hausdorff(), d.rms());
+}
+
+// The values are fractions of L, computed in the unit box: a pair of meshes scaled together
+// by 1e+-100, 1e-200 or 1e+-300 gives the values at scale 1 (issue 21: at 1e-90 Hausdorff was
+// 25x off, at 1e154 both were inf, and at 1e-200 the grid search ran for minutes). Checked on
+// the parallel sheets (0.01 exactly at scale 1, L = 1) and on a jittered sphere against its
+// value at scale 1.
+TEST(SurfaceDistance, SameAtEveryScaleOfTheInput) {
+  const TriMesh a = shapes::grid(20, 1.0);
+  TriMesh b = shapes::grid(13, 1.0);
+  b.V.col(2).array() += 0.01;
+  const TriMesh s = shapes::geodesic_sphere(12);
+  TriMesh noisy = s;
+  shapes::jitter(noisy, 0.01, 4);
+  const SurfaceDistance sphere1 = surface_distance(s, noisy);
+  ASSERT_GT(sphere1.rms(), 0);
+  for (const double k : {1e100, 1e-100, 1e-200, 1e300, 1e-300}) {
+    const TriMesh ka{a.V * k, a.F}, kb{b.V * k, b.F};
+    const SurfaceDistance d = surface_distance(ka, kb);
+    EXPECT_NEAR(d.rms(), 0.01, 1e-12) << k;
+    EXPECT_NEAR(d.hausdorff(), 0.01, 1e-12) << k;
+    EXPECT_NEAR(d.vertex_distance_b.maxCoeff(), 0.01, 1e-12) << k;
+    const SurfaceDistance ds =
+        surface_distance(TriMesh{s.V * k, s.F}, TriMesh{noisy.V * k, noisy.F});
+    EXPECT_NEAR(ds.rms(), sphere1.rms(), 1e-9 * sphere1.rms()) << k;
+    EXPECT_NEAR(ds.hausdorff(), sphere1.hausdorff(), 1e-9 * sphere1.hausdorff()) << k;
+    EXPECT_EQ(ds.samples_a, sphere1.samples_a) << k;
+  }
 }
 
 TEST(SurfaceDistance, GrowsWithNoise) {
@@ -79,7 +110,7 @@ TEST(SurfaceDistance, GrowsWithNoise) {
     shapes::jitter(noisy, a, 9);
     const SurfaceDistance d = surface_distance(m, noisy);
     EXPECT_GT(d.rms(), previous);
-    EXPECT_LE(d.hausdorff(), std::sqrt(3.0) * a + 1e-12);  // no point moved further
+    EXPECT_LE(d.L * d.hausdorff(), std::sqrt(3.0) * a + 1e-12);  // no point moved further
     previous = d.rms();
   }
 }

@@ -1,7 +1,13 @@
 // Tests of the mesh readers and writers (src/io/).
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
 
 #include <chrono>
 #include <cmath>
@@ -1031,6 +1037,219 @@ TEST(IoOutputFiles, CommitRenamesAllAndAbandonLeavesNothing) {
     write_text_file(out.add(dir.file("c.ply")), "C");
   }  // no commit: a failed run
   EXPECT_EQ(dir.entries(), (std::set<std::string>{"a.ply", "b.json", "in.off"}));
+}
+
+// Temporaries of the transaction (any name of asperity's own: ".NAME.asperity-PID...").
+std::set<std::string> temporaries(const TempDir& dir) {
+  std::set<std::string> out;
+  for (const std::string& name : dir.entries())
+    if (name.find(".asperity-") != std::string::npos) out.insert(name);
+  return out;
+}
+
+// Two phases (issue 19): a commit whose second target cannot be replaced (it turned into a
+// non-empty folder after add()) leaves both old files as they were, the folder untouched and
+// no temporary; the error names the user's path. Before, the first target had been replaced.
+TEST(IoOutputFiles, FailedSecondRenameRestoresTheFirstTarget) {
+  TempDir dir;
+  write_text_file(dir.file("out.ply"), "old map");
+  write_text_file(dir.file("out.csv"), "old csv");
+  {
+    OutputFiles out({});
+    const std::string a = out.add(dir.file("out.ply")), b = out.add(dir.file("out.csv"));
+    write_text_file(a, "new map");
+    write_text_file(b, "new csv");
+    fs::remove(dir.file("out.csv"));
+    fs::create_directory(dir.file("out.csv"));
+    write_text_file(dir.file("out.csv/keep"), "x");
+    try {
+      out.commit();
+      ADD_FAILURE() << "commit succeeded";
+    } catch (const IoError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("'" + dir.file("out.csv") + "'"), std::string::npos) << what;
+      EXPECT_EQ(what.find(".asperity-"), std::string::npos) << what;
+    }
+  }
+  EXPECT_EQ(read_file(dir.file("out.ply")), "old map");
+  EXPECT_EQ(read_file(dir.file("out.csv/keep")), "x");
+  EXPECT_EQ(dir.entries(), (std::set<std::string>{"out.csv", "out.ply"}));
+  // And where the first target did not exist, it is removed again.
+  fs::remove(dir.file("out.ply"));
+  fs::remove_all(dir.file("out.csv"));
+  {
+    OutputFiles out({});
+    write_text_file(out.add(dir.file("out.ply")), "new map");
+    write_text_file(out.add(dir.file("out.csv")), "new csv");
+    fs::create_directory(dir.file("out.csv"));
+    EXPECT_THROW(out.commit(), IoError);
+  }
+  EXPECT_EQ(dir.entries(), std::set<std::string>{"out.csv"});
+  EXPECT_TRUE(fs::is_directory(dir.file("out.csv")));
+}
+
+// Two transactions for the same target in one process (Python threads with the GIL released)
+// get distinct temporaries: both commit, the last one wins, nothing is left.
+TEST(IoOutputFiles, SameTargetTwiceInOneProcess) {
+  TempDir dir;
+  OutputFiles first({}), second({});
+  const std::string a = first.add(dir.file("x.json")), b = second.add(dir.file("x.json"));
+  EXPECT_NE(a, b);
+  EXPECT_EQ(fs::path(a).extension(), ".json");  // writers choose the format by it
+  write_text_file(a, "first");
+  write_text_file(b, "second");
+  first.commit();
+  EXPECT_EQ(read_file(dir.file("x.json")), "first");
+  second.commit();
+  EXPECT_EQ(read_file(dir.file("x.json")), "second");
+  EXPECT_EQ(dir.entries(), std::set<std::string>{"x.json"});
+}
+
+// A writer's error names the user's path, not the temporary (issue 21: "cannot write
+// 'ro/.x.ply.asperity-PID.ply'"); an output never written is an error, not an empty file.
+TEST(IoOutputFiles, MessagesNameTheUsersPath) {
+  TempDir dir;
+  OutputFiles out({});
+  const std::string tmp = out.add(dir.file("x.ply"));
+  fs::remove(tmp);  // the writer cannot open it now
+  try {
+    write_text_file(tmp, "data");
+    ADD_FAILURE() << "no error";
+  } catch (const IoError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'" + dir.file("x.ply") + "'"), std::string::npos) << what;
+    EXPECT_EQ(what.find(".asperity-"), std::string::npos) << what;
+  }
+  OutputFiles unwritten({});
+  unwritten.add(dir.file("y.ply"));
+  EXPECT_THROW(unwritten.commit(), IoError);
+  EXPECT_FALSE(fs::exists(dir.file("y.ply")));
+}
+
+// Temporaries that a killed run left behind (its PID gone) are removed by the next run into
+// that folder, in the current naming and in the earlier ones; those of a live process (here
+// PID 1 and this one) and the user's own hidden files stay.
+TEST(IoOutputFiles, NextRunRemovesStaleTemporariesOfDeadRuns) {
+  TempDir dir;
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // a PID that is gone
+  const std::string dead = std::to_string(child), self = std::to_string(::getpid());
+  const std::vector<std::string> stale = {
+      ".r.ply.asperity-" + dead + "-a1B2c3.ply",       // this version
+      ".r.ply.asperity-" + dead + "-a1B2c3.bak",       // a backup of a commit killed
+      ".r.ply.asperity-" + dead + ".ply",              // earlier OutputFiles
+      "..r.ply.asperity-" + dead + ".ply.tmp-Xy12Zw",  // earlier writer inside it
+      ".summary.csv.asperity-" + dead + "-QQQQQQ"};    // a writer's own
+  const std::vector<std::string> kept = {".r.ply.asperity-1-a1B2c3.ply",
+                                         ".r.ply.asperity-" + self + "-a1B2c3.ply", ".notes",
+                                         ".asperity-batch", "r.ply.asperity-" + dead + ".ply"};
+  // Made without the library's writers: its first temporary in a folder is what scans it.
+  for (const auto& n : stale) std::ofstream(dir.file(n)) << "left over";
+  for (const auto& n : kept) std::ofstream(dir.file(n)) << "keep";
+  OutputFiles out({});
+  write_text_file(out.add(dir.file("r.ply")), "map");
+  out.commit();
+  std::set<std::string> expected(kept.begin(), kept.end());
+  expected.insert("r.ply");
+  EXPECT_EQ(dir.entries(), expected);
+}
+
+// SIGTERM / SIGINT while outputs are being written removes the temporaries (signal-safe
+// handler, then the default action). The child is this test binary, run with only the
+// helper test below: it registers two outputs, writes one partially through a writer's own
+// temporary, says so on stdout, and waits to be killed.
+TEST(IoOutputFiles, HelperHoldsTemporariesUntilKilled) {
+  const char* where = std::getenv("ASPERITY_TEST_HOLD_DIR");
+  if (!where) GTEST_SKIP() << "run by SignalRemovesTemporaries only";
+  OutputFiles out({});
+  const std::string a = out.add(std::string(where) + "/a.ply");
+  out.add(std::string(where) + "/b.csv");
+  detail::AtomicFile partial(std::string(where) + "/c.txt");
+  partial.write(std::string(1 << 20, 'x'));
+  detail::AtomicFile into(a);
+  into.write(std::string(1 << 21, 'y'));
+  std::printf("ready\n");
+  std::fflush(stdout);
+  for (;;) ::pause();
+}
+
+TEST(IoOutputFiles, SignalRemovesTemporaries) {
+  for (const int sig : {SIGTERM, SIGINT}) {
+    TempDir dir;
+    write_text_file(dir.file("b.csv"), "old");
+    int pipefd[2];
+    ASSERT_EQ(::pipe(pipefd), 0);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      ::dup2(pipefd[1], 1);
+      ::close(pipefd[0]);
+      ::setenv("ASPERITY_TEST_HOLD_DIR", dir.path().c_str(), 1);
+      // An ignored signal stays ignored across exec (a background shell ignores SIGINT).
+      ::signal(SIGINT, SIG_DFL);
+      ::signal(SIGTERM, SIG_DFL);
+      ::execl("/proc/self/exe", "asperity_tests",
+              "--gtest_filter=IoOutputFiles.HelperHoldsTemporariesUntilKilled", nullptr);
+      ::_exit(127);
+    }
+    ::close(pipefd[1]);
+    std::string said;
+    char c;
+    while (said.find("ready\n") == std::string::npos && ::read(pipefd[0], &c, 1) == 1) said += c;
+    ::close(pipefd[0]);
+    ASSERT_NE(said.find("ready"), std::string::npos) << said;
+    EXPECT_EQ(temporaries(dir).size(), 3u);  // a.ply, b.csv (empty) and c.txt's
+    ASSERT_EQ(::kill(child, sig), 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << status;
+    EXPECT_EQ(dir.entries(), std::set<std::string>{"b.csv"}) << sig;
+    EXPECT_EQ(read_file(dir.file("b.csv")), "old");
+  }
+}
+
+// Inputs that are not regular files (issue 21): a symlink to /dev/zero was read until out of
+// memory, a FIFO without a writer blocked forever; a folder. Each is refused with one line
+// naming the user's path; a FIFO whose writer sends the mesh is read.
+TEST(IoInput, NonRegularInputsAreRefusedNotReadForever) {
+  TempDir dir;
+  fs::create_symlink("/dev/zero", dir.file("zero.off"));
+  fs::create_directory(dir.file("folder.off"));
+  ASSERT_EQ(::mkfifo(dir.file("fifo.off").c_str(), 0600), 0);
+  for (const char* name : {"zero.off", "folder.off", "fifo.off"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      read_mesh(dir.file(name));
+      ADD_FAILURE() << name << " was read";
+    } catch (const IoError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("'" + dir.file(name) + "'"), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(s, detail::FileData::kFifoWaitSeconds + 20.0) << name;
+  }
+  // A FIFO with a writer: the writer opens it once the reader has it open, then sends.
+  const std::string mesh = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int fd = -1;
+    for (int i = 0; i < 2000 && fd < 0; ++i) {
+      fd = ::open(dir.file("fifo.off").c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd < 0) ::usleep(5000);
+    }
+    if (fd < 0) ::_exit(1);
+    ::fcntl(fd, F_SETFL, 0);
+    const bool ok = ::write(fd, mesh.data(), mesh.size()) == static_cast<ssize_t>(mesh.size());
+    ::_exit(ok ? 0 : 1);
+  }
+  const TriMesh m = read_mesh(dir.file("fifo.off"));
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  EXPECT_EQ(m.F.rows(), 1);
 }
 
 // An experiment's folder: created, removed again when the run fails and it is still empty,

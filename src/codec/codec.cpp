@@ -335,15 +335,17 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     const int32_t s = table[coded_level[static_cast<size_t>(i)]];
     rep.step[static_cast<size_t>(i)] = s * unit / grid.L;
     if (coded_level[static_cast<size_t>(i)] > 0) ++rep.coarse_vertices;
+    // Each difference divided by L before it is squared: at 1e+-300 input units the squares
+    // would overflow (inf) or underflow; in L they are the same at any scale.
     double d2 = 0;
     for (int k = 0; k < 3; ++k) {
-      const double x = grid.coordinate(k, Q(i, k), unit, centre);
-      d2 += (x - mesh.V(src, k)) * (x - mesh.V(src, k));
+      const double x = (grid.coordinate(k, Q(i, k), unit, centre) - mesh.V(src, k)) / grid.L;
+      d2 += x * x;
     }
     sum_sq += d2;
-    rep.max_error = std::max(rep.max_error, std::sqrt(d2) / grid.L);
+    rep.max_error = std::max(rep.max_error, std::sqrt(d2));
   }
-  if (nv > 0) rep.rms_error = std::sqrt(sum_sq / nv) / grid.L;
+  if (nv > 0) rep.rms_error = std::sqrt(sum_sq / nv);
   rep.seconds_encode = seconds_since(t0);
   return std::move(w.out);
 }

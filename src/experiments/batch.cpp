@@ -338,8 +338,14 @@ BatchResult run_batch(const std::vector<std::string>& inputs, const BatchOptions
     result.meshes.push_back(std::move(job.mesh));
   }
   result.summary_csv = dir + "/summary.csv";
-  write_text_file(result.summary_csv, csv);
-  write_text_file(dir + "/summary.jsonl", jsonl);
+  // One transaction: the two summaries are replaced together or not at all (a full disk
+  // must not leave a new summary.csv beside the old summary.jsonl).
+  OutputFiles summaries({});
+  const std::string tmp_csv = summaries.add(result.summary_csv);
+  const std::string tmp_jsonl = summaries.add(dir + "/summary.jsonl");
+  write_text_file(tmp_csv, csv);
+  write_text_file(tmp_jsonl, jsonl);
+  summaries.commit();
   return result;
 }
 

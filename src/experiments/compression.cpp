@@ -165,12 +165,11 @@ class ScratchDir {
 
 struct Evaluator {
   const TriMesh& reference;
-  double L;
   double samples;
   void operator()(const TriMesh& decoded, CompressionVariant& v) const {
     const SurfaceDistance d = surface_distance(reference, decoded, {.samples_per_vertex = samples});
-    v.hausdorff = d.hausdorff() / L;
-    v.rms = d.rms() / L;
+    v.hausdorff = d.hausdorff();  // fractions of L
+    v.rms = d.rms();
     try {
       v.msdm2 = compute_msdm2(reference, decoded).value;
     } catch (const InvalidInput& e) {
@@ -452,7 +451,7 @@ CompressionResult run_compression_experiment(const std::vector<ExperimentInput>&
     const int64_t referenced = mesh.V.rows();
     const BoundingBox box = bounding_box(mesh);
     const double L = box.max_side();
-    const Evaluator eval{mesh, L, options.samples_per_vertex};
+    const Evaluator eval{mesh, options.samples_per_vertex};
     std::string in_ply;
     if (draco.available()) {
       in_ply = scratch.file(in.name + ".ply");

@@ -53,7 +53,6 @@ MaskingResult run_masking_experiment(const std::vector<ExperimentInput>& inputs,
   for (const ExperimentInput& in : inputs) {
     require_manifold(in.report, in.path, "the masking metrics need a manifold surface");
     MaskingMesh out = describe<MaskingMesh>(in);
-    const double L = out.bbox_side;
     progress(hooks, "masking: roughness of " + in.name, step++ / n_steps);
     const Roughness r = compute_roughness(in.mesh, ro);
     if (hooks.roughness) hooks.roughness(in.path, r);
@@ -83,10 +82,9 @@ MaskingResult run_masking_experiment(const std::vector<ExperimentInput>& inputs,
         const TriMesh noised{noise.V, in.mesh.F};
         v.msdm = compute_msdm(in.mesh, noised).value;
         v.msdm2 = compute_msdm2(in.mesh, noised).value;
-        v.rms_surface =
+        v.rms_surface =  // a fraction of L
             surface_distance(in.mesh, noised, {.samples_per_vertex = options.samples_per_vertex})
-                .rms() /
-            L;
+                .rms();
       }
       out.levels.push_back(lv);
     }

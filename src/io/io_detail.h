@@ -4,6 +4,7 @@
 /// number parsing, growable mesh arrays and AtomicFile (write to a temporary, rename into place).
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -26,6 +27,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/io/mesh_io.h"
+#include "io/temporaries.h"
 
 namespace asperity::detail {
 
@@ -77,18 +79,46 @@ class FileData {
   size_t size() const { return size_; }
   std::string_view view() const { return {buf_.get(), size_}; }
 
-  /// Reads all of `path`, or only its first `max_bytes` bytes. \throws IoError.
+  /// Longest input read from a pipe or FIFO (a regular file's size is known up front).
+  static constexpr size_t kPipeLimit = size_t{1} << 30;
+  /// How long a FIFO may wait for its writer's first bytes.
+  static constexpr int kFifoWaitSeconds = 10;
+
+  /// Reads all of `path`, or only its first `max_bytes` bytes. Regular files, pipes and FIFOs
+  /// only: a device (a symlink to /dev/zero would never end), a folder or a socket is refused
+  /// before it is opened; a pipe or FIFO is read up to kPipeLimit bytes, and a FIFO whose
+  /// writer sends nothing within kFifoWaitSeconds is refused instead of blocking forever.
+  /// \throws IoError naming `path`.
   static FileData read(const std::string& path,
                        size_t max_bytes = std::numeric_limits<size_t>::max()) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0)
+      throw IoError("cannot open '" + path + "': " + errno_message(errno));
+    refuse_unreadable(path, st);
+    const bool pipe = S_ISFIFO(st.st_mode);
+    // A FIFO's open() would block until a writer comes: open it without waiting, and wait
+    // below for its first bytes with a time limit.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (pipe ? O_NONBLOCK : 0));
     if (fd < 0) throw IoError("cannot open '" + path + "': " + errno_message(errno));
     struct FdCloser {
       int fd;
       ~FdCloser() { ::close(fd); }
     } closer{fd};
-    struct stat st {};
     if (::fstat(fd, &st) != 0) throw IoError("cannot open '" + path + "': " + errno_message(errno));
-    if (S_ISDIR(st.st_mode)) throw IoError("cannot open '" + path + "': " + errno_message(EISDIR));
+    refuse_unreadable(path, st);  // the path may have changed since stat()
+    const bool limited = !S_ISREG(st.st_mode) && max_bytes > kPipeLimit;
+    if (limited) max_bytes = kPipeLimit + 1;  // one byte more tells "too long" from "just fits"
+    if (pipe) {
+      pollfd p{fd, POLLIN, 0};
+      int ready;
+      while ((ready = ::poll(&p, 1, kFifoWaitSeconds * 1000)) < 0 && errno == EINTR) {
+      }
+      if (ready < 0) throw IoError("cannot read '" + path + "': " + errno_message(errno));
+      if (ready == 0)
+        throw IoError("cannot read '" + path + "': a FIFO with no data from a writer within " +
+                      std::to_string(kFifoWaitSeconds) + " s");
+      ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);  // the writer is there now
+    }
 
     FileData out;
     // A regular file's size is known, so one allocation and (normally) one read() suffice;
@@ -125,12 +155,23 @@ class FileData {
       if (got == 0) break;
       used += got;
     }
+    if (limited && used > kPipeLimit)
+      throw IoError("cannot read '" + path + "': more than " + std::to_string(kPipeLimit >> 20) +
+                    " MiB from a pipe (save it to a file)");
     out.buf_[used] = '\0';
     out.size_ = used;
     return out;
   }
 
  private:
+  static void refuse_unreadable(const std::string& path, const struct stat& st) {
+    if (S_ISREG(st.st_mode) || S_ISFIFO(st.st_mode)) return;
+    if (S_ISDIR(st.st_mode)) throw IoError("cannot open '" + path + "': " + errno_message(EISDIR));
+    throw IoError("cannot read '" + path +
+                  "': " + (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device" : "a socket") +
+                  ", not a regular file");
+  }
+
   std::unique_ptr<char[]> buf_ = std::make_unique<char[]>(1);
   size_t size_ = 0;
 };
@@ -407,36 +448,47 @@ class CornerMerger {
 /// Writes to a temporary file beside `path` (same directory, hence same file system, so the
 /// final rename is atomic) and renames it over `path` in commit(). Until then an existing file
 /// at `path` is untouched; if commit() is never reached (exception, early return) the
-/// destructor deletes the temporary, so a failed write leaves nothing behind.
+/// destructor deletes the temporary, so a failed write leaves nothing behind. When `path` is
+/// itself a temporary of an output transaction (OutputFiles::add), it is written directly and
+/// synced, and the transaction renames it; errors name the transaction's target, the user's
+/// path, never a temporary.
 class AtomicFile {
  public:
   /// \throws IoError when `path` is a directory or the temporary cannot be created (missing
   /// directory, no permission).
   explicit AtomicFile(std::string path) : path_(std::move(path)) {
     if (path_.empty()) throw IoError("cannot write '': empty path");
+    shown_ = output_target(path_);
+    direct_ = !shown_.empty();
+    if (!direct_) shown_ = path_;
+    // The mode comes from the file the output replaces.
     struct stat st {};
-    const bool exists = ::stat(path_.c_str(), &st) == 0;
-    if (exists && S_ISDIR(st.st_mode)) fail(EISDIR);
-
-    const std::filesystem::path target(path_);
-    const std::filesystem::path parent = target.parent_path();
-    // Keep the name well under NAME_MAX whatever the target's name length.
-    std::string name = ".";
-    name += target.filename().string().substr(0, 160);
-    name += ".tmp-XXXXXX";
-    std::string templ = ((parent.empty() ? std::filesystem::path(".") : parent) / name).string();
+    bool exists = ::stat(shown_.c_str(), &st) == 0;
+    if (exists && S_ISDIR(st.st_mode)) {
+      if (!direct_) fail(EISDIR);
+      exists = false;  // the transaction's commit will refuse to replace it
+    }
     // Allocated before the temporary exists: a constructor that throws runs no destructor.
     buffer_ = std::make_unique_for_overwrite<char[]>(capacity_);
-    fd_ = ::mkostemp(templ.data(), O_CLOEXEC);
-    if (fd_ < 0) fail(errno);
-    temp_path_ = std::move(templ);
+    if (direct_) {
+      fd_ = ::open(path_.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+      if (fd_ < 0) fail(errno);
+    } else {
+      Temporary t = create_temporary(path_);
+      fd_ = t.fd;
+      temp_path_ = std::move(t.path);
+    }
     // mkstemp creates mode 0600; a replaced file keeps its mode, a new one gets what
     // open(O_CREAT, 0666) would have given.
     const mode_t mode = exists ? (st.st_mode & 07777) : (0666 & ~current_umask());
     if (::fchmod(fd_, mode) != 0) {
       const int err = errno;
       ::close(fd_);
-      ::unlink(temp_path_.c_str());
+      fd_ = -1;
+      if (!direct_) {
+        ::unlink(temp_path_.c_str());
+        forget_temporary(temp_path_);
+      }
       fail(err);
     }
   }
@@ -446,7 +498,10 @@ class AtomicFile {
 
   ~AtomicFile() {
     if (fd_ >= 0) ::close(fd_);
-    if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
+    if (!committed_ && !temp_path_.empty()) {
+      ::unlink(temp_path_.c_str());
+      forget_temporary(temp_path_);
+    }
   }
 
   const std::string& path() const { return path_; }
@@ -481,21 +536,28 @@ class AtomicFile {
 
   /// Flushes, optionally fsyncs (for data that must survive a power cut, at the cost of a
   /// disk round trip), closes and renames into place. \throws IoError.
+  /// A transaction's temporary is always synced, and left for the transaction to rename.
   void commit(bool sync = false) {
     flush();
-    if (sync && ::fsync(fd_) != 0) fail(errno);
+    if ((sync || direct_) && ::fsync(fd_) != 0) fail(errno);
     const int fd = fd_;
     fd_ = -1;
     // close() is where NFS and quota errors may surface.
     if (::close(fd) != 0) fail(errno);
+    if (direct_) {
+      mark_output_written(path_);
+      committed_ = true;
+      return;
+    }
     if (::rename(temp_path_.c_str(), path_.c_str()) != 0) fail(errno);
+    forget_temporary(temp_path_);
     committed_ = true;
     if (sync) sync_directory();
   }
 
  private:
   [[noreturn]] void fail(int err) const {
-    throw IoError("cannot write '" + path_ + "': " + errno_message(err));
+    throw IoError("cannot write '" + shown_ + "': " + errno_message(err));
   }
 
   void flush() {
@@ -543,7 +605,9 @@ class AtomicFile {
   }
 
   std::string path_;
-  std::string temp_path_;
+  std::string temp_path_;  // empty when writing a transaction's temporary directly
+  std::string shown_;      // the path errors name
+  bool direct_ = false;
   int fd_ = -1;
   bool committed_ = false;
   std::unique_ptr<char[]> buffer_;

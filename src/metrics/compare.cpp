@@ -60,12 +60,11 @@ Comparison compare_meshes(const TriMesh& reference, const TriMesh& test,
     case MeshMetric::Rms:
     case MeshMetric::Hausdorff: {
       const SurfaceDistance d = surface_distance(reference, test, options.distance);
-      const double L = c.bbox_side;
       const bool rms = options.metric == MeshMetric::Rms;
-      c.value = (rms ? d.rms() : d.hausdorff()) / L;
-      c.local = d.vertex_distance_b / L;
-      c.reference_to_test = (rms ? d.rms_ab : d.hausdorff_ab) / L;
-      c.test_to_reference = (rms ? d.rms_ba : d.hausdorff_ba) / L;
+      c.value = rms ? d.rms() : d.hausdorff();  // already fractions of L
+      c.local = d.vertex_distance_b;
+      c.reference_to_test = rms ? d.rms_ab : d.hausdorff_ab;
+      c.test_to_reference = rms ? d.rms_ba : d.hausdorff_ba;
       c.samples_reference = d.samples_a;
       c.samples_test = d.samples_b;
       break;

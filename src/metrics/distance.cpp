@@ -78,15 +78,20 @@ SurfaceDistance surface_distance(const TriMesh& a, const TriMesh& b,
   if (!(o.samples_per_vertex >= 0 && o.samples_per_vertex <= 1000))
     throw InvalidInput("surface_distance: samples_per_vertex must be in [0, 1000]");
   SurfaceDistance r;
-  r.L = bounding_box(a).max_side();
+  const BoundingBox box = bounding_box(a);
+  r.L = box.max_side();
   r.vertex_distance_b = Eigen::VectorXd::Zero(b.V.rows());
   // The same surface: every distance is exactly 0. Eigen's == requires equal sizes.
   if (a.V.rows() == b.V.rows() && a.F.rows() == b.F.rows() && a.V == b.V && a.F == b.F) return r;
 
-  const detail::ClosestFaceGrid grid_a(a, 2 * mean_face_side_length(a)),
-      grid_b(b, 2 * mean_face_side_length(b));
-  const std::vector<Vec> sa = surface_samples(a, o.samples_per_vertex, o.seed);
-  const std::vector<Vec> sb = surface_samples(b, o.samples_per_vertex, o.seed + 1);
+  // Both meshes in a's unit box (centred, divided by L), as every other metric works: areas
+  // and squared distances of a mesh scaled by 1e+-300 would overflow or underflow (inf, or a
+  // grid search that never stops), and the values are fractions of L anyway.
+  const TriMesh ua{unit_box_positions(a.V, box), a.F}, ub{unit_box_positions(b.V, box), b.F};
+  const detail::ClosestFaceGrid grid_a(ua, 2 * mean_face_side_length(ua)),
+      grid_b(ub, 2 * mean_face_side_length(ub));
+  const std::vector<Vec> sa = surface_samples(ua, o.samples_per_vertex, o.seed);
+  const std::vector<Vec> sb = surface_samples(ub, o.samples_per_vertex, o.seed + 1);
   const OneSided ab = one_sided(sa, grid_b), ba = one_sided(sb, grid_a);
   r.rms_ab = ab.rms;
   r.hausdorff_ab = ab.max;
@@ -95,7 +100,7 @@ SurfaceDistance surface_distance(const TriMesh& a, const TriMesh& b,
   r.samples_a = static_cast<int64_t>(sa.size());
   r.samples_b = static_cast<int64_t>(sb.size());
   detail::parallel_for(b.V.rows(), [&](int64_t v) {
-    r.vertex_distance_b[v] = grid_a.distance(position(b.V, static_cast<int32_t>(v)));
+    r.vertex_distance_b[v] = grid_a.distance(position(ub.V, static_cast<int32_t>(v)));
   });
   return r;
 }

@@ -18,13 +18,14 @@ struct SurfaceDistanceOptions {
 };
 
 struct SurfaceDistance {
-  /// One-sided distances from the samples of `a` to the surface of `b` and back, in the
-  /// input's units. Symmetric values are the larger of the two directions (Metro).
+  /// One-sided distances from the samples of `a` to the surface of `b` and back, as
+  /// fractions of L (computed in a's unit box, so the same at any scale of the input).
+  /// Symmetric values are the larger of the two directions (Metro).
   double rms_ab = 0, rms_ba = 0, hausdorff_ab = 0, hausdorff_ba = 0;
   double rms() const { return std::max(rms_ab, rms_ba); }
   double hausdorff() const { return std::max(hausdorff_ab, hausdorff_ba); }
-  double L = 1;  ///< largest bounding-box side of `a`, to express the values relative to it
-  /// Distance of every vertex of `b` to the surface of `a` (the per-vertex map).
+  double L = 1;  ///< largest bounding-box side of `a`: times a value gives input units
+  /// Distance of every vertex of `b` to the surface of `a` (the per-vertex map), in L.
   Eigen::VectorXd vertex_distance_b;
   int64_t samples_a = 0, samples_b = 0;
 };
