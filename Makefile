@@ -78,29 +78,22 @@ demo: deps
 bench: build
 	bench/run_benchmarks.sh
 
-# libFuzzer (clang, ASan + UBSan) for FUZZ_SECONDS each on the mesh decoder, seeded with
-# streams of every mode, and on the mesh readers, seeded with the test files (first byte:
-# the format); a crash or sanitizer finding fails the target and leaves the input in
-# build-fuzz/. The corpora grow across runs in build-fuzz/corpus and build-fuzz/corpus-read.
+# libFuzzer (clang, ASan + UBSan) for FUZZ_SECONDS each on the mesh decoder and on the mesh
+# readers, seeded with the checked-in corpus fuzz/corpus/ (fuzz/corpus/README.md: the test
+# files, streams of every mode and the minimised input of each finding); a crash or sanitizer
+# finding fails the target and leaves the input in build-fuzz/. The corpora grow across runs
+# in build-fuzz/corpus and build-fuzz/corpus-read (the seeds stay read-only).
 FUZZ_SECONDS ?= 60
 fuzz: deps
 	CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DASPERITY_FUZZ=ON \
 	  -DASPERITY_SANITIZE=ON -DASPERITY_WITH_OPENMP=OFF -DASPERITY_BUILD_TESTS=OFF \
 	  -DASPERITY_BUILD_BENCHMARKS=OFF >/dev/null
-	cmake --build build-fuzz -j $(JOBS) --target asperity_decode_fuzzer asperity_read_fuzzer \
-	  asperity_cli
-	@mkdir -p build-fuzz/seeds build-fuzz/corpus build-fuzz/seeds-read build-fuzz/corpus-read
-	@for f in tests/data/*.off tests/data/*.ply tests/data/*.obj tests/data/*.stl; do \
-	  case $$f in *.off) b='\000';; *.ply) b='\001';; *.obj) b='\002';; *) b='\003';; esac; \
-	  { printf "$$b"; cat $$f; } > build-fuzz/seeds-read/$$(basename $$f); done
-	build-fuzz/bin/asperity compress tests/data/tetra_ascii.stl -o build-fuzz/seeds/tetra.asp --quiet
-	build-fuzz/bin/asperity compress tests/data/obj_forms.obj -o build-fuzz/seeds/obj_forms.asp --bits 8 --quiet
-	build-fuzz/bin/asperity compress tests/data/int_coords.ply -o build-fuzz/seeds/two_level.asp --mode two-level --quiet
-	build-fuzz/bin/asperity compress tests/data/normals.off -o build-fuzz/seeds/continuous.asp --mode continuous --predictor previous --quiet
+	cmake --build build-fuzz -j $(JOBS) --target asperity_decode_fuzzer asperity_read_fuzzer
+	@mkdir -p build-fuzz/corpus build-fuzz/corpus-read
 	cd build-fuzz && bin/asperity_decode_fuzzer -max_total_time=$(FUZZ_SECONDS) -max_len=4096 \
-	  -print_final_stats=1 corpus seeds
+	  -print_final_stats=1 corpus $(CURDIR)/fuzz/corpus/decode
 	cd build-fuzz && bin/asperity_read_fuzzer -max_total_time=$(FUZZ_SECONDS) -max_len=4096 \
-	  -print_final_stats=1 corpus-read seeds-read
+	  -print_final_stats=1 corpus-read $(CURDIR)/fuzz/corpus/read
 
 format:
 	clang-format -i $(SOURCES)

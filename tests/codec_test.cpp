@@ -8,6 +8,9 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -118,6 +121,30 @@ TEST(Codec, ErrorReportSameAtEveryScale) {
     EXPECT_NEAR(rep.max_error, one.max_error, 1e-6 * one.max_error) << k;
     EXPECT_NEAR(rep.rms_error, one.rms_error, 1e-6 * one.rms_error) << k;
   }
+}
+
+// The checked-in seeds of the decoder fuzzer (fuzz/corpus/decode), checksum off as the
+// fuzzer runs: a mesh whose indices are in range, or a FormatError.
+TEST(CorpusReplay, DecoderSeeds) {
+  namespace fs = std::filesystem;
+  const fs::path corpus = fs::path(ASPERITY_TEST_DATA) / ".." / ".." / "fuzz" / "corpus" / "decode";
+  ASSERT_TRUE(fs::is_directory(corpus)) << corpus;
+  int seeds = 0, decoded = 0;
+  for (const auto& e : fs::directory_iterator(corpus)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    ++seeds;
+    try {
+      const TriMesh m = decode_mesh(bytes, {.verify_checksum = false});
+      EXPECT_TRUE(m.F.size() == 0 || (m.F.minCoeff() >= 0 && m.F.maxCoeff() < m.V.rows()))
+          << e.path();
+      ++decoded;
+    } catch (const FormatError&) {
+    }
+  }
+  EXPECT_GE(seeds, 10);
+  EXPECT_GE(decoded, 8);  // the streams of every mode decode
 }
 
 TEST(Codec, Deterministic) {

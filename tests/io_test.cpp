@@ -1252,6 +1252,30 @@ TEST(IoInput, NonRegularInputsAreRefusedNotReadForever) {
   EXPECT_EQ(m.F.rows(), 1);
 }
 
+// The checked-in seeds of the reader fuzzer (fuzz/corpus/read: first byte the format), among
+// them the minimised input of every finding: each gives a mesh or a FormatError /
+// InvalidInput, never a crash, in the ordinary suite too.
+TEST(CorpusReplay, ReaderSeeds) {
+  const fs::path corpus = fs::path(ASPERITY_TEST_DATA) / ".." / ".." / "fuzz" / "corpus" / "read";
+  ASSERT_TRUE(fs::is_directory(corpus)) << corpus;
+  TempDir dir;
+  static const char* const ext[] = {".off", ".ply", ".obj", ".stl"};
+  int seeds = 0;
+  for (const auto& e : fs::directory_iterator(corpus)) {
+    const std::string bytes = read_file(e.path().string());
+    ASSERT_FALSE(bytes.empty()) << e.path();
+    const std::string path = dir.file(std::string("seed") + ext[bytes[0] % 4]);
+    write_text_file(path, bytes.substr(1));
+    try {
+      read_mesh(path);
+    } catch (const FormatError&) {
+    } catch (const InvalidInput&) {
+    }
+    ++seeds;
+  }
+  EXPECT_GE(seeds, 20);
+}
+
 // An experiment's folder: created, removed again when the run fails and it is still empty,
 // kept once the run succeeded; a file in its place is refused.
 TEST(IoOutputDir, CreatedRemovedOnFailureKeptOnSuccess) {
