@@ -100,9 +100,11 @@ std::string csv_quoted(const std::string& name) {
 
 void write_mesh(const std::string& path, const TriMesh& mesh, bool ascii_ply) {
   const auto format = detail::format_from_extension(path);
-  if (!format)
-    throw InvalidInput("write_mesh: unknown extension of '" + path +
+  if (!format) {
+    const std::string target = detail::output_target(path);  // the user's name, if a temporary
+    throw InvalidInput("write_mesh: unknown extension of '" + (target.empty() ? path : target) +
                        "' (expected .off, .ply, .obj or .stl)");
+  }
   detail::check_faces_for_writing(mesh, "write_mesh");
   detail::check_finite_for_writing(mesh, "write_mesh");
   if (*format == MeshFormat::Stl &&
