@@ -54,6 +54,7 @@ asperity_add_layer(
     obj.cpp
     off.cpp
     output_files.cpp
+    temporaries.cpp
     ply.cpp
     read_mesh.cpp
     stl.cpp

@@ -8,6 +8,9 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -98,6 +101,50 @@ TEST(Codec, AdaptiveModesRoundTripAndShrink) {
   EXPECT_LT(two.coarse_vertices, two.vertices / 2);  // only the bumpy cap is coarse
   EXPECT_LT(two.bytes_geometry, st.bytes_geometry);
   EXPECT_GT(two.max_error, st.max_error);
+}
+
+// The report's errors are fractions of L computed from per-axis differences in L, so a mesh
+// scaled by 1e+-100 or 1e+-300 reports its error at scale 1 (issue 21: at 1e300 the squares
+// overflowed and "max error inf L" was printed, null written to the JSON). At scale 1 each
+// coordinate is within half a step (L / 2^11) of the input: the error at most sqrt(3) / 2
+// steps.
+TEST(Codec, ErrorReportSameAtEveryScale) {
+  const TriMesh m = bumpy_sphere(20);
+  CodecReport one;
+  encode_mesh(m, {}, &one);
+  EXPECT_GT(one.max_error, 0);
+  EXPECT_LE(one.max_error, std::sqrt(3.0) / 2 / 2048 * (1 + 1e-9));
+  EXPECT_LE(one.rms_error, one.max_error);
+  for (const double k : {1e100, 1e-100, 1e300, 1e-300}) {
+    CodecReport rep;
+    encode_mesh(TriMesh{m.V * k, m.F}, {}, &rep);
+    EXPECT_NEAR(rep.max_error, one.max_error, 1e-6 * one.max_error) << k;
+    EXPECT_NEAR(rep.rms_error, one.rms_error, 1e-6 * one.rms_error) << k;
+  }
+}
+
+// The checked-in seeds of the decoder fuzzer (fuzz/corpus/decode), checksum off as the
+// fuzzer runs: a mesh whose indices are in range, or a FormatError.
+TEST(CorpusReplay, DecoderSeeds) {
+  namespace fs = std::filesystem;
+  const fs::path corpus = fs::path(ASPERITY_TEST_DATA) / ".." / ".." / "fuzz" / "corpus" / "decode";
+  ASSERT_TRUE(fs::is_directory(corpus)) << corpus;
+  int seeds = 0, decoded = 0;
+  for (const auto& e : fs::directory_iterator(corpus)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+    ++seeds;
+    try {
+      const TriMesh m = decode_mesh(bytes, {.verify_checksum = false});
+      EXPECT_TRUE(m.F.size() == 0 || (m.F.minCoeff() >= 0 && m.F.maxCoeff() < m.V.rows()))
+          << e.path();
+      ++decoded;
+    } catch (const FormatError&) {
+    }
+  }
+  EXPECT_GE(seeds, 10);
+  EXPECT_GE(decoded, 8);  // the streams of every mode decode
 }
 
 TEST(Codec, Deterministic) {

@@ -338,8 +338,14 @@ class Batch {
   std::string summary_csv(const std::vector<BatchMesh>& meshes) const {
     std::string csv = csv_header() + "\n", jsonl;
     for (const BatchMesh& m : meshes) summarise(m, csv, jsonl);
-    write_text_file(dir_ + "/summary.csv", csv);
-    write_text_file(dir_ + "/summary.jsonl", jsonl);
+    // One transaction: the two summaries are replaced together or not at all (a full disk
+    // must not leave a new summary.csv beside the old summary.jsonl).
+    OutputFiles summaries({});
+    const std::string tmp_csv = summaries.add(dir_ + "/summary.csv");
+    const std::string tmp_jsonl = summaries.add(dir_ + "/summary.jsonl");
+    write_text_file(tmp_csv, csv);
+    write_text_file(tmp_jsonl, jsonl);
+    summaries.commit();
     return dir_ + "/summary.csv";
   }
 
