@@ -272,7 +272,8 @@ TEST_F(IoRoundTrip, WritePlyFieldsAndColours) {
   const std::string expected_header =
       "ply\nformat binary_little_endian 1.0\ncomment written by asperity\nelement vertex 18\n"
       "property double x\nproperty double y\nproperty double z\nproperty float scalar_roughness\n"
-      "property float scalar_curvature\nproperty uint8 red\nproperty uint8 green\nproperty uint8 blue\n"
+      "property float scalar_curvature\nproperty uint8 red\nproperty uint8 green\nproperty uint8 "
+      "blue\n"
       "element face 32\nproperty list uchar int vertex_indices\nend_header\n";
   ASSERT_EQ(bytes.substr(0, expected_header.size()), expected_header);
   // Record of vertex 5: 3 doubles, 2 floats, then 3 bytes.
