@@ -1,6 +1,6 @@
 # Benchmarks: never run by ctest. `make bench` runs bench/run_benchmarks.sh, which times
 # roughness on the real meshes of ../shared/data/meshes (when present) and the decoder.
-foreach(tool subdivide roughness render proxy fan)
+foreach(tool subdivide roughness render proxy)
   add_executable(asperity_bench_${tool} ${tool}.cpp)
   target_link_libraries(asperity_bench_${tool} PRIVATE asperity)
   asperity_set_warnings(asperity_bench_${tool})
@@ -11,6 +11,11 @@ add_executable(asperity_bench_windows windows.cpp)
 target_include_directories(asperity_bench_windows PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(asperity_bench_windows PRIVATE asperity)
 asperity_set_warnings(asperity_bench_windows)
+# One vertex of high valence (issue 21): the tests' fan.
+add_executable(asperity_bench_fan fan.cpp ${PROJECT_SOURCE_DIR}/tests/shapes.cpp)
+target_include_directories(asperity_bench_fan PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(asperity_bench_fan PRIVATE asperity)
+asperity_set_warnings(asperity_bench_fan)
 # Decoder speed (was a test that asserted nothing); default input: a procedural sphere from
 # the tests' shapes.
 add_executable(asperity_bench_decode decode.cpp ${PROJECT_SOURCE_DIR}/tests/shapes.cpp)

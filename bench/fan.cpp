@@ -23,22 +23,9 @@
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/roughness.h"
 #include "asperity/roughness/window.h"
+#include "shapes.h"
 
 namespace {
-
-// Ring vertices on the unit circle around vertex 0, n faces closing the disc.
-asperity::TriMesh fan(int n) {
-  asperity::TriMesh m;
-  m.V.resize(n + 1, 3);
-  m.F.resize(n, 3);
-  m.V.row(0) << 0, 0, 0;
-  for (int i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * i / n;
-    m.V.row(1 + i) << std::cos(a), std::sin(a), 0;
-    m.F.row(i) << 0, 1 + i, 1 + (i + 1) % n;
-  }
-  return m;
-}
 
 // n faces on the edge (0, 1), their apexes on a circle around it.
 asperity::TriMesh book(int n) {
@@ -81,7 +68,7 @@ int main(int argc, char** argv) {
         "points) |\n|---|---|---|---|---|---|\n");
     for (const char* shape : {"fan", "non-manifold edge"}) {
       for (int n = 10000; n <= max_faces; n *= 2) {
-        const asperity::TriMesh m = shape[0] == 'f' ? fan(n) : book(n);
+        const asperity::TriMesh m = shape[0] == 'f' ? asperity::shapes::fan(n) : book(n);
         const auto t0 = std::chrono::steady_clock::now();
         const asperity::Roughness r = asperity::compute_roughness(m, {.scale = scale});
         const double s = asperity::seconds_since(t0);

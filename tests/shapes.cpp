@@ -105,6 +105,19 @@ TriMesh cylinder(double r, double height, int around, int rings) {
   return b.mesh();
 }
 
+TriMesh fan(int n) {
+  TriMesh m;
+  m.V.resize(n + 1, 3);
+  m.F.resize(n, 3);
+  m.V.row(0) << 0, 0, 0;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    m.V.row(1 + i) << std::cos(a), std::sin(a), 0;
+    m.F.row(i) << 0, 1 + i, 1 + (i + 1) % n;
+  }
+  return m;
+}
+
 TriMesh grid(int n, double size) {
   Builder<std::pair<int, int>> b;
   for (int i = 0; i <= n; ++i)

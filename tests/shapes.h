@@ -18,6 +18,10 @@ TriMesh geodesic_sphere(int n, double r = 1.0);
 /// `rings` rings, with alternating diagonals (a regular, non-symmetric triangulation).
 TriMesh cylinder(double r, double height, int around, int rings);
 
+/// A flat fan: vertex 0 at the origin, n ring vertices on the unit circle, n faces closing
+/// the disc (vertex 0 has valence n: the high-valence case of issue 21).
+TriMesh fan(int n);
+
 /// Flat grid on [0, size]^2 in the plane z = 0 with (n+1)^2 vertices; diagonals alternate.
 TriMesh grid(int n, double size = 1.0);
 

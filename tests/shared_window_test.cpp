@@ -322,15 +322,7 @@ TEST(SharedWindow, SmoothingAroundAHighDegreeVertexEqualsTheOneCentrePath) {
 // 40k-face fan took 5 s, 200k faces 90 s).
 TEST(SharedWindow, HighValenceCentreCostsItsWindowNotItsValenceSquared) {
   for (const int n : {1024, 16384}) {
-    TriMesh m;
-    m.V.resize(n + 1, 3);
-    m.F.resize(n, 3);
-    m.V.row(0) << 0, 0, 0;
-    for (int i = 0; i < n; ++i) {
-      const double a = 2 * M_PI * i / n;
-      m.V.row(1 + i) << std::cos(a), std::sin(a), 0;
-      m.F.row(i) << 0, 1 + i, 1 + (i + 1) % n;
-    }
+    const TriMesh m = shapes::fan(n);
     const Adjacency adj = build_adjacency(m);
     SharedWindowBuilder shared(adj);
     const int32_t centre[] = {0};
