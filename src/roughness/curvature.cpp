@@ -17,13 +17,43 @@
 namespace asperity {
 namespace {
 
-// Unit normal of face f (zero where it is undefined).
-Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F, int32_t f) {
-  const Eigen::Vector3d a = position(P, F(f, 0)), b = position(P, F(f, 1)),
-                        c = position(P, F(f, 2));
+// Below this shape quality q = |n| / l^2 (twice the area over the longest side squared; 0.87
+// for an equilateral face) a face's normal is blended towards the normal of its vertices.
+// The normal of a face of quality q turns by about d / (q l) when its corners move by d, so
+// the normal of a sliver or a needle is set by rounding noise, and the signed dihedral angles
+// of its edges, each in (-pi, pi], then wrap around at random (docs/algorithms.md §2,
+// "Slivers").
+constexpr double kSliverQuality = 1e-2;
+
+Eigen::Vector3d vertex_normal(const Positions& P, const Triangles& F, const Adjacency& adj,
+                              int32_t v, std::vector<int32_t>& scratch);
+
+// The unit normal of face f used for the dihedral angles (zero where it is undefined). A face
+// of quality q >= kSliverQuality keeps its own normal n / |n|, bit for bit. Below, the normal
+// is n / (kSliverQuality l^2) + (1 - q / kSliverQuality) m, normalised, with m the unit sum
+// of its three vertex normals: continuous in the positions (it is n / |n| at the threshold
+// and m at q = 0), and set by the well-shaped faces around a sliver rather than by the
+// sliver's rounding noise. A face that repeats an index has no normal, as before.
+Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F, const Adjacency& adj,
+                                 int32_t f, std::vector<int32_t>& scratch) {
+  const int32_t i = F(f, 0), j = F(f, 1), k = F(f, 2);
+  if (i == j || j == k || k == i) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d a = position(P, i), b = position(P, j), c = position(P, k);
   const Eigen::Vector3d n = (b - a).cross(c - b);
   const double len = n.norm();
-  return len > 0 && std::isfinite(len) ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+  if (!std::isfinite(len)) return Eigen::Vector3d::Zero();
+  const double l2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+  if (!(l2 > 0)) return Eigen::Vector3d::Zero();  // three coincident corners: no normal at all
+  if (len >= kSliverQuality * l2 && len > 0) return n / len;
+  Eigen::Vector3d m = vertex_normal(P, F, adj, i, scratch) + vertex_normal(P, F, adj, j, scratch) +
+                      vertex_normal(P, F, adj, k, scratch);
+  const double mlen = m.norm();
+  if (!(mlen > 0) || !std::isfinite(mlen))
+    return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d blend =
+      n / (kSliverQuality * l2) + (1 - len / (kSliverQuality * l2)) * (m / mlen);
+  const double blen = blend.norm();
+  return blen > 0 ? Eigen::Vector3d(blend / blen) : Eigen::Vector3d::Zero();
 }
 
 // beta(e) / |e| for every edge, so that an edge contributes coef * frac * d dᵀ where d is the
@@ -33,24 +63,27 @@ Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F, int32_t
 std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F,
                                           const Adjacency& adj, detail::Threads threads) {
   std::vector<double> coef(adj.num_edges(), 0.0);
-  detail::parallel_for(threads, adj.num_edges(), [&](int64_t e) {
-    if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
-    const auto [a, b] = adj.edge_vertices[e];
-    const auto [f1, f2] = adj.edge_faces[e];
-    const Eigen::Vector3d n1 = unit_face_normal(P, F, f1);
-    const Eigen::Vector3d n2 = unit_face_normal(P, F, f2);
-    if (n1.isZero() || n2.isZero()) return;
-    Eigen::Vector3d d = position(P, b) - position(P, a);
-    const double len = d.norm();
-    if (!(len > 0)) return;
-    // Orient ê along the edge as it runs in f1's counter-clockwise order, so the sign of
-    // beta is the same for every convex edge whichever face is listed first.
-    const bool forward = (F(f1, 0) == a && F(f1, 1) == b) || (F(f1, 1) == a && F(f1, 2) == b) ||
-                         (F(f1, 2) == a && F(f1, 0) == b);
-    if (!forward) d = -d;
-    const double beta = std::atan2(n1.cross(n2).dot(d / len), n1.dot(n2));
-    coef[e] = beta / len;
-  });
+  detail::parallel_for(
+      threads, adj.num_edges(), [] { return std::vector<int32_t>(); },
+      [&](int64_t e, std::vector<int32_t>& scratch) {
+        if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
+        const auto [a, b] = adj.edge_vertices[e];
+        const auto [f1, f2] = adj.edge_faces[e];
+        const Eigen::Vector3d n1 = unit_face_normal(P, F, adj, f1, scratch);
+        const Eigen::Vector3d n2 = unit_face_normal(P, F, adj, f2, scratch);
+        if (n1.isZero() || n2.isZero()) return;
+        Eigen::Vector3d d = position(P, b) - position(P, a);
+        const double len = d.norm();
+        if (!(len > 0)) return;
+        // Orient ê along the edge as it runs in f1's counter-clockwise order, so the sign of
+        // beta is the same for every convex edge whichever face is listed first.
+        const bool forward = (F(f1, 0) == a && F(f1, 1) == b) || (F(f1, 1) == a && F(f1, 2) == b) ||
+                             (F(f1, 2) == a && F(f1, 0) == b);
+        if (!forward) d = -d;
+        const double beta = std::atan2(n1.cross(n2).dot(d / len), n1.dot(n2));
+        coef[e] = beta / len;
+      },
+      1024);
   return coef;
 }
 
