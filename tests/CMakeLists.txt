@@ -34,6 +34,7 @@ add_executable(
   shapes.cpp
   shared_window_test.cpp
   smoothing_test.cpp
+  stability_test.cpp
   threads_test.cpp
   toolkit_test.cpp
   watermark_test.cpp
