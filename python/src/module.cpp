@@ -389,6 +389,8 @@ PYBIND11_MODULE(_asperity, m) {
   defaults["smoothing"] = "robust";
   defaults["iterations"] = rd.smoothing.iterations;
   defaults["fix_boundary"] = rd.smoothing.fix_boundary;
+  defaults["path"] = std::string(roughness_path_name(rd.path));
+  defaults["threads"] = 0;  // all cores (the process setting)
   m.attr("roughness_defaults") = defaults;
 
   py::class_<PyRoughness>(m, "Roughness", "Per-vertex fields of a roughness map (1/L).")
@@ -407,12 +409,23 @@ PYBIND11_MODULE(_asperity, m) {
       .def_readonly("max_displacement", &PyRoughness::max_displacement, "fraction of L")
       .def_readonly("stats", &PyRoughness::stats, "min, max, mean, median, p90, p99, zero_fraction")
       .def_readonly("timings", &PyRoughness::timings, "seconds per stage")
-      .def_readonly("path", &PyRoughness::path, "'exact' or 'proxy': the path that ran");
+      .def_readonly("path", &PyRoughness::path, "'exact' or 'proxy': the path that ran")
+      .def("__repr__", [](const PyRoughness& r) {
+        const auto max = r.stats.contains("max") ? py::str(r.stats["max"]) : py::str("-");
+        return "<asperity.Roughness " + std::to_string(r.roughness.size()) + " vertices, eps " +
+               detail::format_number(r.scale) + " L, rho " +
+               detail::format_number(r.curvature_radius) + " L, max " + max.cast<std::string>() +
+               " 1/L, " + r.path + ">";
+      });
 
   py::class_<PyCurvature>(m, "Curvature", "Principal curvatures, inverse input units.")
       .def_readonly("kmin", &PyCurvature::kmin)
       .def_readonly("kmax", &PyCurvature::kmax)
-      .def_readonly("radius", &PyCurvature::radius, "ball radius used, input units");
+      .def_readonly("radius", &PyCurvature::radius, "ball radius used, input units")
+      .def("__repr__", [](const PyCurvature& c) {
+        return "<asperity.Curvature " + std::to_string(c.kmax.size()) + " vertices, radius " +
+               detail::format_number(c.radius) + " (input units)>";
+      });
 
   py::class_<PyComparison>(m, "Comparison", "A distance between two meshes.")
       .def_readonly("metric", &PyComparison::metric)

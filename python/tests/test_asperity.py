@@ -405,3 +405,26 @@ def test_compare_refuses_a_non_manifold_mesh_as_the_cli(tmp_path, metric):
     run = subprocess.run([CLI, "compare", str(path), str(path), "--metric", metric],
                          capture_output=True, text=True)
     assert run.returncode == 2 and "non-manifold" in run.stderr, run.stderr
+
+
+def test_results_describe_themselves_and_defaults_list_every_keyword():
+    V, F = icosphere(2)
+    r = asperity.roughness(V, F, scale=0.05)
+    text = repr(r)
+    assert text.startswith("<asperity.Roughness %d vertices, eps 0.05 L" % len(V)), text
+    assert "exact" in text and len(text) < 200
+    c = asperity.curvature(V, F)
+    assert repr(c).startswith("<asperity.Curvature %d vertices" % len(V))
+    # Every keyword of roughness() (pybind11 puts the signature on the docstring's first line).
+    doc = asperity.roughness.__doc__.splitlines()[0]
+    keywords = [k.split(":")[0].strip() for k in doc[doc.index("(") + 1:doc.index(")")].split(",")]
+    d = asperity.roughness_defaults
+    for k in keywords:
+        if k in ("V", "F"):
+            continue
+        assert k in d, (k, sorted(d))
+    # curvature_radius applies to the rules 'fixed' and 'auto' only (the library refuses it
+    # beside 'scale'): the default map is the one of every other default given explicitly.
+    explicit = asperity.roughness(
+        V, F, **{k: d[k] for k in keywords if k not in ("V", "F", "curvature_radius")})
+    assert np.array_equal(explicit.roughness, asperity.roughness(V, F).roughness)
