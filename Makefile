@@ -73,7 +73,7 @@ demo: deps
 	@echo "Picture: out/chinese_dragon_roughness.png (the map, front and iso views, colour bar)."
 	@echo "Report:  out/chinese_dragon_report.html (open it in a browser: 3-D view, histogram, statistics)."
 	@echo "Mesh:    meshlab out/chinese_dragon_roughness.ply (vertex colours; Render > Color > Per Vertex),"
-	@echo "         CloudCompare or ParaView (colour by the 'roughness' scalar field)."
+	@echo "         CloudCompare (scalar field 'roughness') or ParaView (point data 'scalar_roughness')."
 
 bench: build
 	bench/run_benchmarks.sh
