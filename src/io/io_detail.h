@@ -647,12 +647,12 @@ void write_ply_ascii(AtomicFile& out, const TriMesh& mesh);
 void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const ScalarField> fields,
                       std::span<const Rgb> colors);
 
-/// The PLY property that holds field `name`, and back. CloudCompare loads a vertex property
-/// as a scalar field without asking only when its name starts with "scalar_" (it shows the
-/// rest), on its command line (-SILENT) and in its GUI; so every field is written with that
-/// prefix. "quality" is the exception: MeshLab reads its per-vertex scalar from a property of
-/// exactly that name. The reader strips the prefix, so a field keeps its name through a round
-/// trip and files written before the prefix read the same.
+/// The PLY property that holds field `name`, and back. CloudCompare's command line (-SILENT)
+/// loads a vertex property as a scalar field only when its name starts with "scalar_" (it
+/// shows the rest) and drops the others; so every field is written with that prefix.
+/// "quality" is the exception: MeshLab reads its per-vertex scalar from a property of exactly
+/// that name. The reader strips the prefix, so a field keeps its name through a round trip and
+/// files written before the prefix read the same.
 inline constexpr std::string_view kPlyFieldPrefix = "scalar_";
 inline std::string ply_property_of_field(const std::string& name) {
   return name == "quality" ? name : std::string(kPlyFieldPrefix) + name;
