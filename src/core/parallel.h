@@ -80,7 +80,7 @@ void parallel_for(Threads threads, int64_t n, MakeState&& make_state, Body&& bod
     return;
   }
 #else
-  (void)threads;
+  (void)threads, (void)chunk;
 #endif
   auto state = make_state();
   for (int64_t i = 0; i < n; ++i) body(i, state);
