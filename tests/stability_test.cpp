@@ -69,6 +69,18 @@ double max_abs_difference(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
   return (x - y).cwiseAbs().maxCoeff();
 }
 
+// The first face whose centroid lies within h of the patch's axis (x = y = 0), or -1.
+int32_t central_face(const TriMesh& patch, double h) {
+  for (Eigen::Index f = 0; f < patch.F.rows(); ++f) {
+    const Eigen::Vector3d centroid =
+        (patch.V.row(patch.F(f, 0)) + patch.V.row(patch.F(f, 1)) + patch.V.row(patch.F(f, 2)))
+            .transpose() /
+        3;
+    if (centroid.head<2>().norm() < h) return static_cast<int32_t>(f);
+  }
+  return -1;
+}
+
 // Slivers, needles and folded slivers in a smooth patch, moved by Gaussian noise of 1e-7 L
 // (L = 1 here). Bound: with every normal well conditioned, a move d turns a face normal by
 // about d / (q h) (q the face's shape quality, about 0.4 for the grid's right triangles, h the
@@ -85,14 +97,7 @@ TEST(Stability, SliversAndNeedlesKeepTheCurvatureContinuous) {
   const double h = 1.0 / n, sigma = 1e-7;
   const TriMesh patch = paraboloid(n, 0.5);
   // A face near the centre: (a, b, c) with a, b about the middle of the patch.
-  int32_t face = -1;
-  for (Eigen::Index f = 0; f < patch.F.rows() && face < 0; ++f) {
-    const Eigen::Vector3d centroid =
-        (patch.V.row(patch.F(f, 0)) + patch.V.row(patch.F(f, 1)) + patch.V.row(patch.F(f, 2)))
-            .transpose() /
-        3;
-    if (centroid.head<2>().norm() < h) face = static_cast<int32_t>(f);
-  }
+  const int32_t face = central_face(patch, h);
   ASSERT_GE(face, 0);
   const Eigen::Vector3d a = patch.V.row(patch.F(face, 0)).transpose();
   const Eigen::Vector3d b = patch.V.row(patch.F(face, 1)).transpose();
@@ -161,14 +166,7 @@ TEST(Stability, SliverBlendIsContinuousAtTheThreshold) {
   const int n = 16;
   const double h = 1.0 / n;
   const TriMesh patch = paraboloid(n, 0.5);
-  int32_t face = -1;
-  for (Eigen::Index f = 0; f < patch.F.rows() && face < 0; ++f) {
-    const Eigen::Vector3d centroid =
-        (patch.V.row(patch.F(f, 0)) + patch.V.row(patch.F(f, 1)) + patch.V.row(patch.F(f, 2)))
-            .transpose() /
-        3;
-    if (centroid.head<2>().norm() < h) face = static_cast<int32_t>(f);
-  }
+  const int32_t face = central_face(patch, h);
   ASSERT_GE(face, 0);
   const Eigen::Vector3d a = patch.V.row(patch.F(face, 0)).transpose();
   const Eigen::Vector3d b = patch.V.row(patch.F(face, 1)).transpose();
