@@ -29,14 +29,51 @@ constexpr double kSliverQuality = 1e-2;
 Eigen::Vector3d vertex_normal(const Positions& P, const Triangles& F, const Adjacency& adj,
                               int32_t v, std::vector<int32_t>& scratch);
 
+// The quality test of unit_face_normal: whether face f (three distinct, finite corners) is
+// below kSliverQuality, so that its normal reads the normals of its vertices.
+bool is_sliver(const Positions& P, const Triangles& F, int32_t f) {
+  const int32_t i = F(f, 0), j = F(f, 1), k = F(f, 2);
+  if (i == j || j == k || k == i) return false;
+  const Eigen::Vector3d a = position(P, i), b = position(P, j), c = position(P, k);
+  const double len = (b - a).cross(c - b).norm();
+  if (!std::isfinite(len)) return false;
+  const double l2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+  return l2 > 0 && !(len >= kSliverQuality * l2 && len > 0);
+}
+
+// The vertex normals that sliver faces read, each computed once: vertex_normal costs the
+// vertex's valence, and the faces around a vertex of high valence are often all slivers (a
+// fan of n faces would cost n^2 if each face summed its centre's n faces again).
+struct SliverVertexNormals {
+  std::vector<int32_t> vertices;         // sorted
+  std::vector<Eigen::Vector3d> normals;  // parallel to vertices
+  SliverVertexNormals(const Positions& P, const Triangles& F, const Adjacency& adj,
+                      detail::Threads threads) {
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      if (is_sliver(P, F, static_cast<int32_t>(f)))
+        for (int c = 0; c < 3; ++c) vertices.push_back(F(f, c));
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    normals.resize(vertices.size());
+    detail::parallel_for(
+        threads, static_cast<int64_t>(vertices.size()), [] { return std::vector<int32_t>(); },
+        [&](int64_t k, std::vector<int32_t>& scratch) {
+          normals[k] = vertex_normal(P, F, adj, vertices[k], scratch);
+        });
+  }
+  const Eigen::Vector3d& of(int32_t v) const {
+    return normals[std::lower_bound(vertices.begin(), vertices.end(), v) - vertices.begin()];
+  }
+};
+
 // The unit normal of face f used for the dihedral angles (zero where it is undefined). A face
 // of quality q >= kSliverQuality keeps its own normal n / |n|, bit for bit. Below, the normal
 // is n / (kSliverQuality l^2) + (1 - q / kSliverQuality) m, normalised, with m the unit sum
 // of its three vertex normals: continuous in the positions (it is n / |n| at the threshold
 // and m at q = 0), and set by the well-shaped faces around a sliver rather than by the
 // sliver's rounding noise. A face that repeats an index has no normal, as before.
-Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F, const Adjacency& adj,
-                                 int32_t f, std::vector<int32_t>& scratch) {
+Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F,
+                                 const SliverVertexNormals& vertex_normals, int32_t f) {
   const int32_t i = F(f, 0), j = F(f, 1), k = F(f, 2);
   if (i == j || j == k || k == i) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d a = position(P, i), b = position(P, j), c = position(P, k);
@@ -46,8 +83,7 @@ Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F, const A
   const double l2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
   if (!(l2 > 0)) return Eigen::Vector3d::Zero();  // three coincident corners: no normal at all
   if (len >= kSliverQuality * l2 && len > 0) return n / len;
-  Eigen::Vector3d m = vertex_normal(P, F, adj, i, scratch) + vertex_normal(P, F, adj, j, scratch) +
-                      vertex_normal(P, F, adj, k, scratch);
+  Eigen::Vector3d m = vertex_normals.of(i) + vertex_normals.of(j) + vertex_normals.of(k);
   const double mlen = m.norm();
   if (!(mlen > 0) || !std::isfinite(mlen))
     return len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
@@ -64,27 +100,25 @@ Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F, const A
 std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F,
                                           const Adjacency& adj, detail::Threads threads) {
   std::vector<double> coef(adj.num_edges(), 0.0);
-  detail::parallel_for(
-      threads, adj.num_edges(), [] { return std::vector<int32_t>(); },
-      [&](int64_t e, std::vector<int32_t>& scratch) {
-        if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
-        const auto [a, b] = adj.edge_vertices[e];
-        const auto [f1, f2] = adj.edge_faces[e];
-        const Eigen::Vector3d n1 = unit_face_normal(P, F, adj, f1, scratch);
-        const Eigen::Vector3d n2 = unit_face_normal(P, F, adj, f2, scratch);
-        if (n1.isZero() || n2.isZero()) return;
-        Eigen::Vector3d d = position(P, b) - position(P, a);
-        const double len = d.norm();
-        if (!(len > 0)) return;
-        // Orient ê along the edge as it runs in f1's counter-clockwise order, so the sign of
-        // beta is the same for every convex edge whichever face is listed first.
-        const bool forward = (F(f1, 0) == a && F(f1, 1) == b) || (F(f1, 1) == a && F(f1, 2) == b) ||
-                             (F(f1, 2) == a && F(f1, 0) == b);
-        if (!forward) d = -d;
-        const double beta = std::atan2(n1.cross(n2).dot(d / len), n1.dot(n2));
-        coef[e] = beta / len;
-      },
-      1024);
+  const SliverVertexNormals vertex_normals(P, F, adj, threads);
+  detail::parallel_for(threads, adj.num_edges(), [&](int64_t e) {
+    if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
+    const auto [a, b] = adj.edge_vertices[e];
+    const auto [f1, f2] = adj.edge_faces[e];
+    const Eigen::Vector3d n1 = unit_face_normal(P, F, vertex_normals, f1);
+    const Eigen::Vector3d n2 = unit_face_normal(P, F, vertex_normals, f2);
+    if (n1.isZero() || n2.isZero()) return;
+    Eigen::Vector3d d = position(P, b) - position(P, a);
+    const double len = d.norm();
+    if (!(len > 0)) return;
+    // Orient ê along the edge as it runs in f1's counter-clockwise order, so the sign of
+    // beta is the same for every convex edge whichever face is listed first.
+    const bool forward = (F(f1, 0) == a && F(f1, 1) == b) || (F(f1, 1) == a && F(f1, 2) == b) ||
+                         (F(f1, 2) == a && F(f1, 0) == b);
+    if (!forward) d = -d;
+    const double beta = std::atan2(n1.cross(n2).dot(d / len), n1.dot(n2));
+    coef[e] = beta / len;
+  });
   return coef;
 }
 
