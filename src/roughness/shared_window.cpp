@@ -173,6 +173,80 @@ __attribute__((target("avx2"))) void half_segment_sums_avx2(const double* pts,
                                pts + 3 * static_cast<size_t>(others[2 * p + 1]));
 }
 
+// Where SharedWindowBuilder::build lists the edge points of its crossings.
+struct ListedPoints {
+  SharedCrossing* crossings;
+  uint8_t* lane;
+  int32_t* crossing;
+};
+
+// The crossing index of a crossing's `total` points, from position npoints: 16 are written
+// whatever the count, more only when needed.
+inline void list_crossing(int32_t* crossing, size_t npoints, size_t index, size_t total) {
+  const __m128i u = _mm_set1_epi32(static_cast<int32_t>(index));
+  for (size_t q = 0; q < 16; q += 4)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(crossing + npoints + q), u);
+  for (size_t q = 16; q < total; ++q)  // rarely needed
+    crossing[npoints + q] = static_cast<int32_t>(index);
+}
+
+// The edge points of crossings [first, last): each crossing's `first`, and the lane and the
+// crossing index of each point from position npoints on; returns the new count. Writes up to
+// 64 lane bytes and 16 crossing indices beyond a crossing's last point. The lanes of a mask
+// are listed a byte at a time from a table (list_points_compress: by one AVX-512 VBMI2 byte
+// compression, the same bytes).
+size_t list_points(const ListedPoints& out, size_t first, size_t last, size_t npoints) {
+  for (size_t index = first; index < last; ++index) {
+    SharedCrossing& cr = out.crossings[index];
+    const uint64_t lanes = cr.lanes;
+    cr.first = static_cast<int32_t>(npoints);
+    // Where the lanes of each byte go: the bit counts of the bytes (the first steps of
+    // bit_count) and their prefix sums by one multiplication, so that the only chain from
+    // one crossing to the next is npoints.
+    uint64_t counts = lanes - ((lanes >> 1) & 0x5555555555555555u);
+    counts = (counts & 0x3333333333333333u) + ((counts >> 2) & 0x3333333333333333u);
+    counts = (counts + (counts >> 4)) & 0x0F0F0F0F0F0F0F0Fu;
+    const uint64_t before = counts * 0x0101010101010100u;  // byte j: the counts below it
+    for (uint32_t byte = 0; byte < 8; ++byte) {
+      const uint64_t listed =
+          kByteLanes[(lanes >> (8 * byte)) & 0xFFu] + 0x0808080808080808u * byte;
+      std::memcpy(out.lane + npoints + ((before >> (8 * byte)) & 0xFFu), &listed, sizeof listed);
+    }
+    const size_t total = (counts * 0x0101010101010101u) >> 56;
+    list_crossing(out.crossing, npoints, index, total);
+    npoints += total;
+  }
+  return npoints;
+}
+
+__attribute__((target("avx512f,avx512bw,avx512vbmi2,popcnt"))) size_t list_points_compress(
+    const ListedPoints& out, size_t first, size_t last, size_t npoints) {
+  const __m512i iota = _mm512_set_epi8(
+      63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
+      40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
+      17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  for (size_t index = first; index < last; ++index) {
+    SharedCrossing& cr = out.crossings[index];
+    const uint64_t lanes = cr.lanes;
+    cr.first = static_cast<int32_t>(npoints);
+    _mm512_storeu_si512(out.lane + npoints, _mm512_maskz_compress_epi8(lanes, iota));
+    const auto total = static_cast<size_t>(__builtin_popcountll(lanes));
+    list_crossing(out.crossing, npoints, index, total);
+    npoints += total;
+  }
+  return npoints;
+}
+
+// Whether the CPU has the byte compression of list_points.
+bool compress_isa() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+           __builtin_cpu_supports("avx512vbmi2");
+  }();
+  return has;
+}
+
 WindowIsa detect_isa() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") ? WindowIsa::Avx2 : WindowIsa::Sse2;
@@ -350,42 +424,26 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
   ncrossings_ = ncrossings;
 
   // The edge points of the crossings (lane and crossing of each), without branches either
-  // (how many windows cross an edge is unpredictable): the lanes are listed a byte of the
-  // mask at a time from a table, and more bytes and crossing indices are written than used.
-  uint8_t* lane_out = point_lane_.data();
-  int32_t* crossing_out = point_crossing_.data();
+  // (how many windows cross an edge is unpredictable).
   size_t npoints = 0;
-  for (size_t index = 0; index < ncrossings; ++index) {
-    // Room for this crossing's points (at most 64) and for what is written ahead: 8 lane bytes
-    // beyond the last byte of the mask, 16 crossing indices.
-    if (point_lane_.size() < npoints + 72) {
-      point_lane_.resize(2 * (npoints + 72));
+  ListedPoints out{crossings_.data(), point_lane_.data(), point_crossing_.data()};
+  // Room for a crossing's points (at most 64) and for what is written ahead: 64 lane bytes,
+  // 16 crossing indices.
+  constexpr size_t kAhead = 80;
+  for (size_t first = 0; first < ncrossings;) {
+    // The crossings whose points surely fit (at most 64 each) in the room there is.
+    if (point_lane_.size() < npoints + kAhead + 64) {
+      point_lane_.resize(2 * (npoints + kAhead + 64));
       point_crossing_.resize(point_lane_.size());
-      lane_out = point_lane_.data();
-      crossing_out = point_crossing_.data();
+      out.lane = point_lane_.data();
+      out.crossing = point_crossing_.data();
     }
-    SharedCrossing& cr = crossings_[index];
-    const uint64_t lanes = cr.lanes;
-    cr.first = static_cast<int32_t>(npoints);
-    // Where the lanes of each byte go: the bit counts of the bytes (the first steps of
-    // bit_count) and their prefix sums by one multiplication, so that the only chain from
-    // one crossing to the next is npoints.
-    uint64_t counts = lanes - ((lanes >> 1) & 0x5555555555555555u);
-    counts = (counts & 0x3333333333333333u) + ((counts >> 2) & 0x3333333333333333u);
-    counts = (counts + (counts >> 4)) & 0x0F0F0F0F0F0F0F0Fu;
-    const uint64_t before = counts * 0x0101010101010100u;  // byte j: the counts below it
-    for (uint32_t byte = 0; byte < 8; ++byte) {
-      const uint64_t listed =
-          kByteLanes[(lanes >> (8 * byte)) & 0xFFu] + 0x0808080808080808u * byte;
-      std::memcpy(lane_out + npoints + ((before >> (8 * byte)) & 0xFFu), &listed, sizeof listed);
-    }
-    const size_t total = (counts * 0x0101010101010101u) >> 56;
-    const __m128i u = _mm_set1_epi32(static_cast<int32_t>(index));
-    for (size_t q = 0; q < 16; q += 4)
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(crossing_out + npoints + q), u);
-    for (size_t q = 16; q < total; ++q)  // rarely needed
-      crossing_out[npoints + q] = static_cast<int32_t>(index);
-    npoints += total;
+    const size_t room = (point_lane_.size() - npoints - kAhead) / 64;
+    const size_t last = std::min(ncrossings, first + std::max<size_t>(room, 1));
+    npoints = isa == WindowIsa::Avx2 && compress_isa()
+                  ? list_points_compress(out, first, last, npoints)
+                  : list_points(out, first, last, npoints);
+    first = last;
   }
   npoints_ = npoints;
 

@@ -230,24 +230,16 @@ class GroupSteps {
     // iterations are short and independent, so that the square roots overlap.
     others_.resize(2 * n);
     lost_.resize(n);
-    size_t nlost = 0;
-    for (size_t p = 0; p < n; ++p) {
-      const int l = lane_of[p];
-      const auto u = static_cast<size_t>(crossing_of[p]);
-      bool lost = false;
-      for (size_t k = 0; k < 2; ++k) {
-        const int32_t other = exit_crossing(links_[2 * u + k], l);
-        // No segment: the point itself, a length 0 that adds nothing to the weight. Not
-        // found (never: a neighbour of a member inside a ball is a member of its window):
-        // the point too, and the point listed for a recomputation.
-        others_[2 * p + k] = other >= 0
-                                 ? detail::SharedWindowBuilder::point_index(crossings[other], l)
-                                 : static_cast<int32_t>(p);
-        lost |= other == -1;
-      }
-      lost_[nlost] = static_cast<int32_t>(p);
-      nlost += lost;
-    }
+    const SegmentEnds ends{crossings.data(),
+                           lane_of.data(),
+                           crossing_of.data(),
+                           links_.data(),
+                           others_.data(),
+                           lost_.data(),
+                           n};
+    const size_t nlost = detail::window_isa() == detail::WindowIsa::Avx2
+                             ? segment_ends_popcnt(ends)
+                             : segment_ends<false>(ends);
     weights_.resize(n);
     detail::half_segment_sums(points_.data(), others_.data(), n, weights_.data());
     // The segments whose other end was not found, recomputed as OneCentreWindow does.
@@ -304,8 +296,10 @@ class GroupSteps {
     for (size_t p = 0; p < n; ++p) {
       const int l = lane_of[p];
       const Eigen::Vector3d& x = points_[p];
-      mean[l] += x;
-      if (!curve) continue;
+      if (!curve) {
+        mean[l] += x;
+        continue;
+      }
       const double weight = weights_[p];
       weighted[l] += weight * x;
       total[l] += weight;
@@ -316,6 +310,17 @@ class GroupSteps {
       const double w_e = weight * std::exp(-d * d * inv_2s2);
       predicted[l] += w_e * d * normal.unit;
       influence_total[l] += w_e;
+    }
+
+    // The curve-weighted steps need the plain mean only in a window whose weights are all 0
+    // (never seen on a real mesh): it is summed for those lanes alone, in the same order.
+    if (curve && !feature) {
+      uint64_t plain = 0;
+      for (int l = 0; l < lanes; ++l)
+        plain |= static_cast<uint64_t>(builder.edge_point_count(l) != 0 && !(total[l] > 0)) << l;
+      if (plain != 0)
+        for (size_t p = 0; p < n; ++p)
+          if ((plain >> lane_of[p]) & 1u) mean[lane_of[p]] += points_[p];
     }
 
     // window_step's conclusion, lane by lane.
@@ -346,9 +351,59 @@ class GroupSteps {
     double length;
   };
   // The crossing the curve of lane l leaves the face of `link` by, selected without a branch.
-  static int32_t exit_crossing(const FaceLink& link, int l) {
+  [[gnu::always_inline]] static int32_t exit_crossing(const FaceLink& link, int l) {
     const int32_t via_c = -static_cast<int32_t>((link.with_c >> l) & 1u);
     return (link.via_c & via_c) | (link.via_a & ~via_c);
+  }
+  // What the loop over the edge points that finds the other ends of their segments reads and
+  // writes.
+  struct SegmentEnds {
+    const detail::SharedCrossing* crossings;
+    const uint8_t* lane_of;
+    const int32_t* crossing_of;
+    const FaceLink* links;
+    int32_t* others;
+    int32_t* lost;
+    size_t n;
+  };
+  // others[2 p + k] = the index of the edge point the segment of point p in face k ends at,
+  // and the list of the points with an end not found; returns their number. The index is
+  // point_index, whose bit count is most of this loop's instructions in software (the
+  // baseline x86-64 has no POPCNT): `hardware` counts with the instruction, in the copy
+  // compiled for it; the same integers either way.
+  template <bool hardware>
+  [[gnu::always_inline]] static size_t segment_ends(const SegmentEnds& s) {
+    size_t nlost = 0;
+    for (size_t p = 0; p < s.n; ++p) {
+      const int l = s.lane_of[p];
+      const auto u = static_cast<size_t>(s.crossing_of[p]);
+      const uint64_t below = (uint64_t{1} << l) - 1u;
+      bool lost = false;
+      for (size_t k = 0; k < 2; ++k) {
+        const int32_t other = exit_crossing(s.links[2 * u + k], l);
+        // No segment: the point itself, a length 0 that adds nothing to the weight. Not
+        // found (never: a neighbour of a member inside a ball is a member of its window):
+        // the point too, and the point listed for a recomputation.
+        int32_t index = static_cast<int32_t>(p);
+        if (other >= 0) {
+          const detail::SharedCrossing& cr = s.crossings[other];
+          const uint64_t lanes = cr.lanes & below;
+          if constexpr (hardware)
+            index = cr.first + __builtin_popcountll(lanes);
+          else
+            index = cr.first + detail::bit_count(lanes);
+        }
+        s.others[2 * p + k] = index;
+        lost |= other == -1;
+      }
+      s.lost[nlost] = static_cast<int32_t>(p);
+      nlost += lost;
+    }
+    return nlost;
+  }
+  // Every CPU with AVX2 has POPCNT, so the AVX2 setting (window_isa) selects this copy.
+  [[gnu::target("popcnt")]] static size_t segment_ends_popcnt(const SegmentEnds& s) {
+    return segment_ends<true>(s);
   }
   // The other end of the segment of edge point p in face k, recomputed.
   Eigen::Vector3d other_end(const Positions& P, const detail::SharedWindowBuilder& builder,
