@@ -329,7 +329,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     c.x[l] = pos[3 * v];
     c.y[l] = pos[3 * v + 1];
     c.z[l] = pos[3 * v + 2];
-    slots_[nslots] = {0, 0, 0, v, 0, -1};
+    slots_[nslots] = {0, 0, 0, v, -1, -1};
     slot_of_[v] = static_cast<int32_t>(++nslots);
   }
   nslots_ = nslots;
@@ -346,7 +346,11 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
 
   // Breadth-first over the union, without data-dependent branches (whether a neighbour joins
   // some window is unpredictable): every neighbour is written to the queue and to the join
-  // list, and the write positions advance by the outcome.
+  // list, and the write positions advance by the outcome. A slot is expanded once per wave
+  // of windows it joins, and the crossings below scan the neighbours of every member once
+  // more, so the slots of a vertex's neighbours are listed at its first expansion and read
+  // from there (one load instead of the neighbour and then its slot).
+  size_t nlisted = 0;
   for (size_t head = 0; head < tail; ++head) {
     const int32_t s = queue_[head];
     const uint64_t gained = slots_[s].pending;
@@ -356,27 +360,40 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     const auto degree = static_cast<size_t>(end - begin);
     ++expansions;
     scans += end - begin;
-    if (!slots_[s].ready) {  // first expansion: every neighbour gets a slot and a ball mask
+    if (slots_[s].neighbours < 0) {  // first expansion: every neighbour gets a slot and a ball mask
       reserve(degree);
+      if (neighbour_slots_.size() < nlisted + degree)
+        neighbour_slots_.resize(2 * (nlisted + degree));
       const size_t first = nslots;
       Slot* const slots = slots_.data();
+      int32_t* const listed = neighbour_slots_.data() + nlisted;
+      // Only the vertex of every candidate slot is written; the fresh ones are cleared below.
       for (int32_t k = begin; k < end; ++k) {
         const int32_t b = neighbors[k];
-        const bool fresh = slot_of[b] == 0;
-        slots[nslots] = {0, 0, 0, b, 0, -1};
-        slot_of[b] = fresh ? static_cast<int32_t>(nslots + 1) : slot_of[b];
+        const int32_t known = slot_of[b];
+        const bool fresh = known == 0;
+        slots[nslots].vertex = b;
+        const int32_t sb = fresh ? static_cast<int32_t>(nslots) : known - 1;
+        slot_of[b] = sb + 1;
+        listed[k - begin] = sb;
         nslots += fresh;
+      }
+      for (size_t i = first; i < nslots; ++i) {
+        slots[i].member = slots[i].pending = 0;
+        slots[i].neighbours = slots[i].crossings = -1;
       }
       nslots_ = nslots;
       test_from(first);
-      slots[s].ready = 1;
+      slots[s].neighbours = static_cast<int32_t>(nlisted);
+      nlisted += degree;
     }
     if (queue_.size() < tail + degree + 1) queue_.resize(2 * (tail + degree + 1));
     Slot* const slots = slots_.data();
     int32_t* const queue = queue_.data();
     int32_t* const joined = joined_.data();
-    for (int32_t k = begin; k < end; ++k) {
-      const int32_t sb = slot_of[neighbors[k]] - 1;
+    const int32_t* const listed = neighbour_slots_.data() + slots[s].neighbours;
+    for (size_t j = 0; j < degree; ++j) {
+      const int32_t sb = listed[j];
       Slot& nb = slots[sb];
       const uint64_t joins = gained & nb.inside & ~nb.member;
       const bool any = joins != 0;
@@ -411,9 +428,10 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     sa.crossings = row;
     SharedCrossing* const out = crossings_.data();
     int32_t* const at = crossing_at_.data();
+    const int32_t* const listed = neighbour_slots_.data() + sa.neighbours;
     for (int32_t k = begin; k < end; ++k) {
       const int32_t b = neighbors[k];
-      const uint64_t lanes = member & ~slots[slot_of[b] - 1].inside;
+      const uint64_t lanes = member & ~slots[listed[k - begin]].inside;
       const auto index = static_cast<int32_t>(ncrossings);
       const int32_t crossed = -static_cast<int32_t>(lanes != 0);  // all ones or 0
       out[ncrossings] = {lanes, a, b, edges[k], 0, k, row};

@@ -45,12 +45,13 @@ constexpr int bit_count(uint64_t x) {
 }
 
 /// A vertex touched by a SharedWindowBuilder build: the balls it lies in, the windows it
-/// belongs to, the windows it joined since its last expansion (non-zero: it is queued),
-/// whether its neighbours have slots (and ball masks) yet, and for a member of some window
-/// where the crossing indices of its neighbours start (SharedWindowBuilder::crossing_index).
+/// belongs to, the windows it joined since its last expansion (non-zero: it is queued), once
+/// its neighbours have slots (and ball masks) where the slots of its neighbours are listed
+/// (-1 before), and for a member of some window where the crossing indices of its
+/// neighbours start (SharedWindowBuilder::crossing_index).
 struct SharedWindowSlot {
   uint64_t inside, member, pending;
-  int32_t vertex, ready, crossings;
+  int32_t vertex, neighbours, crossings;
 };
 
 /// An edge of the union that some windows of the group cross: `inside` belongs to each of
@@ -174,8 +175,9 @@ class SharedWindowBuilder {
   std::vector<int32_t> slot_of_;  // #V: 1 + the slot of a vertex touched by this build, or 0
   std::vector<Slot> slots_;       // the first nslots_ are in use
   size_t nslots_ = 0;
-  std::vector<int32_t> queue_;   // slots, first in first out
-  std::vector<int32_t> joined_;  // slots in the order they joined their first window
+  std::vector<int32_t> neighbour_slots_;  // the slots of the neighbours of expanded slots
+  std::vector<int32_t> queue_;            // slots, first in first out
+  std::vector<int32_t> joined_;           // slots in the order they joined their first window
   size_t njoined_ = 0;
   std::vector<SharedCrossing> crossings_;  // the first ncrossings_ are in use
   size_t ncrossings_ = 0;
