@@ -28,9 +28,9 @@ constexpr std::array<uint64_t, 256> kByteLanes = [] {
 // The centres of a group, one lane each, as separate coordinate arrays; unused lanes are NaN,
 // so that every comparison with them is false.
 struct CentreLanes {
-  alignas(32) double x[SharedWindowBuilder::kMaxLanes];
-  alignas(32) double y[SharedWindowBuilder::kMaxLanes];
-  alignas(32) double z[SharedWindowBuilder::kMaxLanes];
+  alignas(64) double x[SharedWindowBuilder::kMaxLanes];
+  alignas(64) double y[SharedWindowBuilder::kMaxLanes];
+  alignas(64) double z[SharedWindowBuilder::kMaxLanes];
 };
 
 // Bit l of out[i]: |p(verts[i]) - centre l|^2 < r2, computed as WindowBuilder does:
@@ -73,6 +73,28 @@ __attribute__((target("avx2"))) void inside_masks_avx2(const CentreLanes& c, int
       const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                        _mm256_mul_pd(dz, dz));
       m |= static_cast<uint64_t>(_mm256_movemask_pd(_mm256_cmp_pd(d2, rr, _CMP_LT_OQ))) << k;
+    }
+    slots[i].inside = m;
+  }
+}
+
+// The same eight lanes at a time, where the CPU has AVX-512 (the mask comes out of the
+// comparison itself).
+__attribute__((target("avx512f"))) void inside_masks_avx512(const CentreLanes& c, int lanes,
+                                                            double r2, const double* pos,
+                                                            SharedWindowSlot* slots, size_t n) {
+  const __m512d rr = _mm512_set1_pd(r2);
+  for (size_t i = 0; i < n; ++i) {
+    const double* p = pos + 3 * static_cast<size_t>(slots[i].vertex);
+    const __m512d px = _mm512_set1_pd(p[0]), py = _mm512_set1_pd(p[1]), pz = _mm512_set1_pd(p[2]);
+    uint64_t m = 0;
+    for (int k = 0; k < lanes; k += 8) {
+      const __m512d dx = _mm512_sub_pd(px, _mm512_load_pd(c.x + k));
+      const __m512d dy = _mm512_sub_pd(py, _mm512_load_pd(c.y + k));
+      const __m512d dz = _mm512_sub_pd(pz, _mm512_load_pd(c.z + k));
+      const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                       _mm512_mul_pd(dz, dz));
+      m |= static_cast<uint64_t>(_mm512_cmp_pd_mask(d2, rr, _CMP_LT_OQ)) << k;
     }
     slots[i].inside = m;
   }
@@ -247,6 +269,15 @@ bool compress_isa() {
   return has;
 }
 
+// Whether the CPU has AVX-512 (the eight-lane ball test).
+bool avx512_isa() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f");
+  }();
+  return has;
+}
+
 WindowIsa detect_isa() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") ? WindowIsa::Avx2 : WindowIsa::Sse2;
@@ -311,8 +342,12 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     }
   };
   // Ball masks of the slots from `first` on.
+  const bool wide_test = isa == WindowIsa::Avx2 && avx512_isa();
+  const int test_lanes8 = (lanes_ + 7) & ~7;
   auto test_from = [&](size_t first) {
-    if (isa == WindowIsa::Avx2)
+    if (wide_test)
+      inside_masks_avx512(c, test_lanes8, r2, pos, slots_.data() + first, nslots_ - first);
+    else if (isa == WindowIsa::Avx2)
       inside_masks_avx2(c, test_lanes, r2, pos, slots_.data() + first, nslots_ - first);
     else
       inside_masks_sse2(c, test_lanes, r2, pos, slots_.data() + first, nslots_ - first);
