@@ -137,6 +137,43 @@ __attribute__((target("avx2"))) void sphere_exits_avx2(const double* fx, const d
   }
 }
 
+// The same eight at a time, where the CPU has AVX-512 (F and DQ): the same operations, with
+// mask blends for the selections. n is padded to a multiple of 8 by the caller.
+__attribute__((target("avx512f,avx512dq"))) void sphere_exits_avx512(
+    const double* fx, const double* fy, const double* fz, const double* dx, const double* dy,
+    const double* dz, size_t n, double r2, double* t) {
+  const __m512d rr = _mm512_set1_pd(r2), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d lo = _mm512_set1_pd(std::numeric_limits<double>::min());
+  const __m512d sign = _mm512_set1_pd(-0.0);
+  for (size_t i = 0; i < n; i += 8) {
+    const __m512d px = _mm512_loadu_pd(fx + i), py = _mm512_loadu_pd(fy + i),
+                  pz = _mm512_loadu_pd(fz + i);
+    const __m512d qx = _mm512_loadu_pd(dx + i), qy = _mm512_loadu_pd(dy + i),
+                  qz = _mm512_loadu_pd(dz + i);
+    const __m512d dd = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(qx, qx), _mm512_mul_pd(qy, qy)),
+                                     _mm512_mul_pd(qz, qz));
+    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(px, qx), _mm512_mul_pd(py, qy)),
+                                    _mm512_mul_pd(pz, qz));
+    const __m512d c =
+        _mm512_sub_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(px, px), _mm512_mul_pd(py, py)),
+                                    _mm512_mul_pd(pz, pz)),
+                      rr);
+    // MAXPD(v, 0) returns 0 for NaN too, as std::max(0.0, v) does. The zero-masked forms
+    // with every lane set are the plain ones (GCC 12's plain ones read an undefined register,
+    // which -Wmaybe-uninitialized reports).
+    const __m512d s = _mm512_maskz_sqrt_pd(
+        0xFF,
+        _mm512_maskz_max_pd(0xFF, _mm512_sub_pd(_mm512_mul_pd(q, q), _mm512_mul_pd(dd, c)), zero));
+    const __m512d t_pos = _mm512_div_pd(_mm512_xor_pd(c, sign), _mm512_add_pd(q, s));
+    const __m512d t_neg = _mm512_div_pd(_mm512_sub_pd(s, q), dd);
+    __m512d r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(q, zero, _CMP_GE_OQ), t_neg, t_pos);
+    r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(one, r, _CMP_LT_OQ), r, one);    // hi < t
+    r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(r, lo, _CMP_LT_OQ), r, lo);      // t < lo
+    r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(dd, zero, _CMP_GT_OQ), one, r);  // !(dd > 0): 1
+    _mm512_storeu_pd(t + i, r);
+  }
+}
+
 // half_segment_sums, one point: the operations of Eigen's 0.5 * (y - x).norm() summed over
 // the two segments (0 + h0 + h1 is h0 + h1: the halves are not negative).
 double half_segments(const double* x, const double* y0, const double* y1) {
@@ -269,11 +306,11 @@ bool compress_isa() {
   return has;
 }
 
-// Whether the CPU has AVX-512 (the eight-lane ball test).
+// Whether the CPU has AVX-512 F and DQ (the eight-lane ball test and sphere exits).
 bool avx512_isa() {
   static const bool has = [] {
     __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f");
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
   }();
   return has;
 }
@@ -530,11 +567,12 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
       st[5 * kStage + i] = dz;
     }
     if (!wide) continue;
-    const size_t padded = (n + 3) & ~size_t{3};
+    const size_t padded = wide_test ? (n + 7) & ~size_t{7} : (n + 3) & ~size_t{3};
     for (size_t i = n; i < padded; ++i)  // the padding repeats the last point
       for (size_t k = 0; k < 6; ++k) st[k * kStage + i] = st[k * kStage + n - 1];
-    sphere_exits_avx2(st, st + kStage, st + 2 * kStage, st + 3 * kStage, st + 4 * kStage,
-                      st + 5 * kStage, padded, r2, t + first);
+    (wide_test ? sphere_exits_avx512 : sphere_exits_avx2)(st, st + kStage, st + 2 * kStage,
+                                                          st + 3 * kStage, st + 4 * kStage,
+                                                          st + 5 * kStage, padded, r2, t + first);
   }
 
   if (!lane_lists) return;
