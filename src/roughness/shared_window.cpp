@@ -445,7 +445,10 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
         const int32_t known = slot_of[b];
         const bool fresh = known == 0;
         slots[nslots].vertex = b;
-        const int32_t sb = fresh ? static_cast<int32_t>(nslots) : known - 1;
+        // Selected by a mask: GCC 12 makes a conditional jump of the plain selection.
+        const int32_t fresh_mask = -static_cast<int32_t>(fresh);
+        const int32_t sb =
+            (static_cast<int32_t>(nslots) & fresh_mask) | ((known - 1) & ~fresh_mask);
         slot_of[b] = sb + 1;
         listed[k - begin] = sb;
         nslots += fresh;
