@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
     const WindowIsa isa = asperity::detail::window_isa();
     std::printf("mesh %s: %lld vertices, eps %g, %d threads, ball test %s, %d repetitions\n",
                 argv[1], static_cast<long long>(mesh.V.rows()), scale, asperity::thread_count(),
-                isa == WindowIsa::Avx2 ? "AVX2" : "SSE2", repeat);
+                asperity::detail::window_isa_name(isa), repeat);
     if (repeat == 0) {
       traversal_stats(mesh, scale);
       traversal_stats(mesh, 2 * scale);
@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
     o.threads = 1;
     const asperity::Roughness one_thread = asperity::compute_roughness(mesh, o);
     std::printf("shared path: SSE2 forced == %s: %s; 1 thread == %d threads: %s\n",
-                isa == WindowIsa::Avx2 ? "AVX2" : "SSE2",
+                asperity::detail::window_isa_name(isa),
                 same_bits(sse2, new_r) ? "bit-identical" : "DIFFERENT", asperity::thread_count(),
                 same_bits(one_thread, new_r) ? "bit-identical" : "DIFFERENT");
   } catch (const std::exception& e) {

@@ -421,28 +421,42 @@ TEST(SharedWindow, BitIdenticalAcrossThreadCounts) {
 TEST(SharedWindow, BitIdenticalAcrossInstructionSets) {
   const TriMesh mesh = bumpy_sphere(8);
   const WindowIsa best = detail::window_isa();
-  if (best != WindowIsa::Avx2) GTEST_SKIP() << "the CPU has no AVX2: only the SSE2 path runs";
-  const Roughness avx2 = roughness_with(mesh, true);
-  const WindowIsa before = detail::force_window_isa(WindowIsa::Sse2);
-  ASSERT_EQ(detail::window_isa(), WindowIsa::Sse2);
-  const Roughness sse2 = roughness_with(mesh, true);
+  if (best == WindowIsa::Sse2) GTEST_SKIP() << "the CPU has no AVX2: only the SSE2 path runs";
   const Adjacency adj = build_adjacency(mesh);
   SharedWindowBuilder shared(adj);
   std::vector<int32_t> c(SharedWindowBuilder::kMaxLanes);
   for (int32_t l = 0; l < SharedWindowBuilder::kMaxLanes; ++l) c[l] = 9 * l;
-  shared.build(mesh.V, c, 0.1);
-  std::vector<std::vector<PointKey>> sse2_points;
-  for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
-    sse2_points.push_back(keys(shared.edge_points(l)));
+  // The fields and one group's edge points (lanes, members, exit parameters) with every
+  // instruction set the CPU has, against those of the best.
+  auto points = [&] {
+    shared.build(mesh.V, c, 0.1);
+    std::vector<std::vector<PointKey>> out;
+    for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
+      out.push_back(keys(shared.edge_points(l)));
+    return out;
+  };
+  const Roughness fast = roughness_with(mesh, true);
+  const std::vector<std::vector<PointKey>> fast_points = points();
+  for (const WindowIsa isa : {WindowIsa::Sse2, WindowIsa::Avx2}) {
+    if (isa >= best) continue;
+    SCOPED_TRACE(detail::window_isa_name(isa));
+    const WindowIsa before = detail::force_window_isa(isa);
+    ASSERT_EQ(detail::window_isa(), isa);
+    const Roughness slow = roughness_with(mesh, true);
+    const std::vector<std::vector<PointKey>> slow_points = points();
+    detail::force_window_isa(before);
+    EXPECT_EQ(detail::window_isa(), best);
+    for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
+      EXPECT_EQ(slow_points[l], fast_points[l]);
+    EXPECT_TRUE(same_bits(fast.roughness, slow.roughness));
+    EXPECT_TRUE(same_bits(fast.kav, slow.kav));
+    EXPECT_TRUE(same_bits(fast.kav_smoothed, slow.kav_smoothed));
+    EXPECT_TRUE(same_bits(fast.k_max_smoothed, slow.k_max_smoothed));
+  }
+  // Forcing more than the CPU has gives the best it has.
+  const WindowIsa before = detail::force_window_isa(WindowIsa::Avx512);
+  EXPECT_EQ(detail::window_isa(), best);
   detail::force_window_isa(before);
-  EXPECT_EQ(detail::window_isa(), WindowIsa::Avx2);
-  shared.build(mesh.V, c, 0.1);
-  for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
-    EXPECT_EQ(keys(shared.edge_points(l)), sse2_points[l]);
-  EXPECT_TRUE(same_bits(avx2.roughness, sse2.roughness));
-  EXPECT_TRUE(same_bits(avx2.kav, sse2.kav));
-  EXPECT_TRUE(same_bits(avx2.kav_smoothed, sse2.kav_smoothed));
-  EXPECT_TRUE(same_bits(avx2.k_max_smoothed, sse2.k_max_smoothed));
 }
 
 }  // namespace

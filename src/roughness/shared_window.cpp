@@ -296,28 +296,14 @@ __attribute__((target("avx512f,avx512bw,avx512vbmi2,popcnt"))) size_t list_point
   return npoints;
 }
 
-// Whether the CPU has the byte compression of list_points.
-bool compress_isa() {
-  static const bool has = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-           __builtin_cpu_supports("avx512vbmi2");
-  }();
-  return has;
-}
-
-// Whether the CPU has AVX-512 F and DQ (the eight-lane ball test and sphere exits).
-bool avx512_isa() {
-  static const bool has = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  }();
-  return has;
-}
-
 WindowIsa detect_isa() {
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") ? WindowIsa::Avx2 : WindowIsa::Sse2;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi2") &&
+      __builtin_cpu_supports("popcnt"))
+    return WindowIsa::Avx512;
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") ? WindowIsa::Avx2
+                                                                            : WindowIsa::Sse2;
 }
 
 std::atomic<int>& isa_setting() {
@@ -332,15 +318,19 @@ WindowIsa window_isa() {
 }
 
 WindowIsa force_window_isa(WindowIsa isa) {
-  if (isa == WindowIsa::Avx2 && detect_isa() != WindowIsa::Avx2) isa = WindowIsa::Sse2;
+  isa = std::min(isa, detect_isa());
   return static_cast<WindowIsa>(isa_setting().exchange(static_cast<int>(isa)));
+}
+
+const char* window_isa_name(WindowIsa isa) {
+  return isa == WindowIsa::Avx512 ? "AVX-512" : isa == WindowIsa::Avx2 ? "AVX2" : "SSE2";
 }
 
 void half_segment_sums(const Eigen::Vector3d* points, const int32_t* others, size_t n,
                        double* weights) {
   if (n == 0) return;
   const double* const pts = points->data();
-  if (window_isa() == WindowIsa::Avx2) return half_segment_sums_avx2(pts, others, n, weights);
+  if (window_isa() >= WindowIsa::Avx2) return half_segment_sums_avx2(pts, others, n, weights);
   for (size_t p = 0; p < n; ++p)
     weights[p] = half_segments(pts + 3 * p, pts + 3 * static_cast<size_t>(others[2 * p]),
                                pts + 3 * static_cast<size_t>(others[2 * p + 1]));
@@ -379,7 +369,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     }
   };
   // Ball masks of the slots from `first` on.
-  const bool wide_test = isa == WindowIsa::Avx2 && avx512_isa();
+  const bool wide_test = isa == WindowIsa::Avx512;
   const int test_lanes8 = (lanes_ + 7) & ~7;
   auto test_from = [&](size_t first) {
     if (wide_test)
@@ -533,9 +523,8 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     }
     const size_t room = (point_lane_.size() - npoints - kAhead) / 64;
     const size_t last = std::min(ncrossings, first + std::max<size_t>(room, 1));
-    npoints = isa == WindowIsa::Avx2 && compress_isa()
-                  ? list_points_compress(out, first, last, npoints)
-                  : list_points(out, first, last, npoints);
+    npoints = isa == WindowIsa::Avx512 ? list_points_compress(out, first, last, npoints)
+                                       : list_points(out, first, last, npoints);
     first = last;
   }
   npoints_ = npoints;
@@ -545,7 +534,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
   // The AVX2 path stages the operands a chunk at a time, so that they stay in the L1 cache.
   if (exits_.size() < npoints_ + kStage) exits_.resize(2 * npoints_ + kStage);
   double* const t = exits_.data();
-  const bool wide = isa == WindowIsa::Avx2;
+  const bool wide = isa >= WindowIsa::Avx2;
   double* const st = stage_.data();
   for (size_t first = 0; first < npoints_; first += kStage) {
     const size_t n = std::min(kStage, npoints_ - first);

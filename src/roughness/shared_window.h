@@ -25,15 +25,20 @@
 
 namespace asperity::detail {
 
-/// The instruction set of the 64-lane ball test. Results do not depend on it (IEEE double
-/// subtractions, products, sums and comparisons in the same order in every lane, no FMA).
-enum class WindowIsa { Sse2, Avx2 };
+/// The instruction set of the 64-lane ball test, the sphere exits, the segment lengths and
+/// the bit counts. Results do not depend on it (IEEE double subtractions, products, sums,
+/// quotients, square roots and comparisons in the same order in every lane, no FMA; integer
+/// bit counts and lane lists). Avx2 includes POPCNT; Avx512 is AVX-512 F, DQ, BW and VBMI2
+/// (eight lanes at a time, byte compression for the lanes of a crossing).
+enum class WindowIsa { Sse2, Avx2, Avx512 };
 
-/// The instruction set in use: AVX2 when the CPU has it, unless forced.
+/// The instruction set in use: the best the CPU has, unless forced.
 WindowIsa window_isa();
-/// Forces the instruction set for the whole process (tests compare the two bit for bit);
-/// AVX2 on a CPU without it falls back to SSE2. Returns the one in use before.
+/// Forces the instruction set for the whole process (tests compare them bit for bit); one
+/// the CPU lacks falls back to the best below it. Returns the one in use before.
 WindowIsa force_window_isa(WindowIsa isa);
+/// The name of an instruction set, for benchmarks ("SSE2", "AVX2", "AVX-512").
+const char* window_isa_name(WindowIsa isa);
 
 /// The number of set bits of x. std::popcount is a library call on the baseline x86-64
 /// (no POPCNT instruction), too slow for the per-edge-point lookups.

@@ -237,7 +237,7 @@ class GroupSteps {
                            others_.data(),
                            lost_.data(),
                            n};
-    const size_t nlost = detail::window_isa() == detail::WindowIsa::Avx2
+    const size_t nlost = detail::window_isa() >= detail::WindowIsa::Avx2
                              ? segment_ends_popcnt(ends)
                              : segment_ends<false>(ends);
     weights_.resize(n);
@@ -401,7 +401,7 @@ class GroupSteps {
     }
     return nlost;
   }
-  // Every CPU with AVX2 has POPCNT, so the AVX2 setting (window_isa) selects this copy.
+  // Selected by the AVX2 and AVX-512 settings of window_isa, which include POPCNT.
   [[gnu::target("popcnt")]] static size_t segment_ends_popcnt(const SegmentEnds& s) {
     return segment_ends<true>(s);
   }
