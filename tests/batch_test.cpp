@@ -12,7 +12,6 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "asperity/core/errors.h"
@@ -257,33 +256,37 @@ TEST_F(Batch, RefusesInvalidOptions) {
 }
 
 // Every option that can change a map, each changed to another valid value found from the
-// visitor itself (no list typed here, so a new option is tested without a line of this
-// file): a bool flipped, an int or an enum one up (or down), a double times 0.8 (or 1.25),
-// whichever validate() accepts. auto_scale is left out: run_batch refuses it (tested above).
+// field table itself (no list typed here, so a new option is tested without a line of this
+// file): a flag flipped, an integer one up (or down), a real times 0.8 (or 1.25), a choice the
+// next name (or the previous), whichever validate() accepts. auto_scale is left out:
+// run_batch refuses it (tested above).
 std::vector<std::pair<std::string, RoughnessOptions>> changed_options(
     const RoughnessOptions& base) {
-  std::vector<std::string> names;
-  for_each_roughness_option(base,
-                            [&](std::string_view name, const auto&) { names.emplace_back(name); });
   std::vector<std::pair<std::string, RoughnessOptions>> out;
-  for (const std::string& target : names) {
+  for (const Field<RoughnessOptions>& f : fields_of<RoughnessOptions>()) {
+    const std::string target(f.json_key());
     if (target == "auto_scale") continue;
     bool found = false;
     for (int attempt = 0; attempt < 2 && !found; ++attempt) {
       RoughnessOptions o = base;
-      for_each_roughness_option(o, [&](std::string_view name, auto& v) {
-        using T = std::decay_t<decltype(v)>;
-        if (name != target) return;
-        if constexpr (std::is_same_v<T, bool>)
-          v = !v;
-        else if constexpr (std::is_same_v<T, int>)
-          v += attempt == 0 ? 1 : -1;
-        else if constexpr (std::is_same_v<T, double>)
-          v *= attempt == 0 ? 0.8 : 1.25;
-        else
-          v = static_cast<T>(static_cast<int>(v) + (attempt == 0 ? 1 : -1));
-      });
+      const double x = f.number(o);
+      std::string text;
+      if (f.type == FieldType::Flag) {
+        text = x != 0 ? "false" : "true";
+      } else if (f.type == FieldType::Integer) {
+        text = std::to_string(static_cast<long long>(x) + (attempt == 0 ? 1 : -1));
+      } else if (f.type == FieldType::Real) {
+        text = detail::exact_number(x * (attempt == 0 ? 0.8 : 1.25));
+      } else {
+        const std::vector<std::string> names = split_list(f.choices(), ',');
+        const std::string now = f.show(o);
+        size_t k = 0;
+        while (k < names.size() && names[k] != now && names[k] != " " + now) ++k;
+        std::string next = names[(k + (attempt == 0 ? 1 : names.size() - 1)) % names.size()];
+        text = next.substr(next.find_first_not_of(' '));
+      }
       try {
+        f.set(o, text, target);
         validate(o);
         out.emplace_back(target, o);
         found = true;
@@ -295,18 +298,17 @@ std::vector<std::pair<std::string, RoughnessOptions>> changed_options(
   return out;
 }
 
-// The options as text, from the visited members themselves (so that a setter of the table
-// that changes nothing is caught).
+// The options as text, from the members themselves (written here, not from the table, so
+// that a field whose setter changes nothing, or the wrong member, is caught).
 std::string describe(const RoughnessOptions& o) {
   std::ostringstream s;
   s.precision(17);
-  for_each_roughness_option(o, [&](std::string_view name, const auto& v) {
-    using T = std::decay_t<decltype(v)>;
-    if constexpr (std::is_enum_v<T>)
-      s << name << '=' << static_cast<int>(v) << ';';
-    else
-      s << name << '=' << v << ';';
-  });
+  const SmoothingOptions& m = o.smoothing;
+  s << o.scale << ';' << o.auto_scale << ';' << static_cast<int>(o.radius_rule) << ';'
+    << o.curvature_radius << ';' << static_cast<int>(m.variant) << ';' << m.iterations << ';'
+    << m.lambda << ';' << m.mu << ';' << m.influence << ';' << m.fix_boundary << ';'
+    << o.shared_windows << ';' << static_cast<int>(o.path) << ';' << o.proxy.edge << ';'
+    << o.proxy.min_reduction << ';' << o.proxy.detail << ';' << o.proxy.centroids;
   return s.str();
 }
 
@@ -314,9 +316,7 @@ TEST_F(Batch, ResumeRecomputesWhenAnyOptionChanges) {
   const std::vector<std::string> inputs = {input("cube.obj")};
   const ex::BatchOptions base = options("out");
   const auto changes = changed_options(base.roughness);
-  size_t visited = 0;
-  for_each_roughness_option(base.roughness, [&](std::string_view, const auto&) { ++visited; });
-  ASSERT_EQ(changes.size() + 1, visited);  // all but auto_scale
+  ASSERT_EQ(changes.size() + 1, fields_of<RoughnessOptions>().size());  // all but auto_scale
   ASSERT_EQ(ex::run_batch(inputs, base).meshes[0].status, ex::BatchStatus::Ok);
   ASSERT_EQ(ex::run_batch(inputs, base).meshes[0].status, ex::BatchStatus::Skipped);
   for (const auto& [name, changed] : changes) {

@@ -63,13 +63,19 @@ def parse_args(argv):
                    help="seconds to wait for the scheduler and for a first worker [60]")
     p.add_argument("--scale", default=None,
                    help=f"eps, or several separated by commas [{d['scale']:g}]")
-    # The options of `asperity batch`, checked by the library (one rule for every door).
-    p.add_argument("--radius-rule", default=None, help="scale, auto or fixed")
-    p.add_argument("--curvature-radius", type=float, default=None,
-                   help="R for auto and fixed; alone it means --radius-rule fixed")
-    p.add_argument("--smoothing", default=d["smoothing"], help="robust, literal or feature")
-    p.add_argument("--iterations", type=int, default=d["iterations"])
-    p.add_argument("--fix-boundary", action="store_true")
+    # The roughness options of `asperity batch`, from the library's field table (spelling,
+    # help, default, range), checked by the library (one rule for every door); one not given
+    # stays None and is not passed on.
+    for f in asperity.roughness_fields:
+        if not f["option"] or f["name"] == "scale":
+            continue
+        if f["type"] == "flag":
+            p.add_argument(f["option"], dest=f["name"], action="store_const", const=True,
+                           default=None, help=f["help"])
+        else:
+            p.add_argument(f["option"], dest=f["name"], default=None, metavar=f["option"][2:].upper(),
+                           type={"real": float, "integer": int}.get(f["type"], str),
+                           help=f["help"].replace("%", "%%"))
     p.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
                    help="any option of asperity.roughness_option_fields(), e.g. smoothing.lambda=0.5")
     p.add_argument("--threads", type=int, default=1,
@@ -131,9 +137,9 @@ def main(argv=None, task=process):
                   else [asperity.roughness_defaults["scale"]])
     except ValueError:
         return fail(f"--scale must be numbers separated by commas, got '{args.scale}'")
-    options = {"radius_rule": args.radius_rule, "curvature_radius": args.curvature_radius,
-               "smoothing": args.smoothing, "iterations": args.iterations,
-               "fix_boundary": args.fix_boundary}
+    options = {f["name"]: getattr(args, f["name"]) for f in asperity.roughness_fields
+               if f["option"] and f["name"] != "scale"
+               and getattr(args, f["name"]) is not None}
     fields = {f["name"]: f for f in asperity.roughness_option_fields()}
     try:
         named = dict(parse_option(text, fields) for text in args.option)

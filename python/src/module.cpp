@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <optional>
 #include <span>
@@ -36,6 +37,7 @@
 #include "asperity/metrics/msdm.h"
 #include "asperity/metrics/msdm2.h"
 #include "asperity/render/render.h"
+#include "asperity/render/report.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/option_fields.h"
 #include "asperity/roughness/roughness.h"
@@ -271,77 +273,148 @@ std::optional<std::string> field_text(const Field<O>& f, const py::handle& v) {
   return detail::exact_number(as_double(v, name));
 }
 
-// The roughness options of the keywords `given` (name -> value; None or absent: not given),
-// read by the library's one reader (read_roughness_options: the field table's ranges, and
-// resolve_radius_rule: a radius alone means 'fixed'). The scale is set by the caller.
-RoughnessOptions roughness_options(const py::dict& given) {
+// A field's value in `o` as Python has it: a name, True/False, an int or a float.
+template <class O>
+py::object field_value(const Field<O>& f, const O& o) {
+  switch (f.type) {
+    case FieldType::Choice:
+      return py::str(f.show(o));
+    case FieldType::Flag:
+      return py::bool_(f.number(o) != 0);
+    case FieldType::Integer:
+      return py::int_(static_cast<long long>(f.number(o)));
+    case FieldType::Real:
+      break;
+  }
+  return py::float_(f.number(o));
+}
+// The default of a field: its value in a value-initialised O (no default is typed here).
+template <class O>
+py::object field_default(const Field<O>& f) {
+  return field_value(f, O{});
+}
+
+using Names = std::initializer_list<std::string_view>;
+template <class O>
+bool keyword_of(const Field<O>& f, Names except) {
+  return std::find(except.begin(), except.end(), f.name) == except.end();
+}
+
+// The keywords that a function takes from O's field table (every field but `except`), read by
+// the table as the CLI reads its options (range, names; field_text for the Python types):
+// each one found in `left` is set on `o` and removed from `left`.
+template <class O>
+void take_keywords(py::dict& left, O& o, Names except = {}) {
+  for (const Field<O>& f : fields_of<O>()) {
+    const py::str key(std::string(f.name));
+    if (!keyword_of(f, except) || !left.contains(key)) continue;
+    const std::optional<std::string> text = field_text(f, left[key]);
+    if (!text) throw py::type_error(std::string(f.name) + " must not be None");
+    f.set(o, *text, f.name);
+    PyDict_DelItem(left.ptr(), key.ptr());
+  }
+}
+// A copy of a call's keywords, which take_keywords empties (py::dict(kwargs) would be the
+// same dict, not a copy).
+py::dict copy_of(const py::kwargs& kwargs) {
+  PyObject* copy = PyDict_Copy(kwargs.ptr());
+  if (!copy) throw py::error_already_set();
+  return py::reinterpret_steal<py::dict>(copy);
+}
+// A keyword that no table took: Python's own TypeError.
+void no_keywords_left(const py::dict& left, const char* function) {
+  for (const auto& [key, value] : left)
+    throw py::type_error(std::string(function) + "() got an unexpected keyword argument '" +
+                         std::string(py::str(key)) + "'");
+}
+
+// The docstring lines of O's keywords: "name: help [default X, range R] (unit)", one per
+// field, from the table (what --help prints for the CLI's spelling; a flag's default too).
+template <class O>
+std::string keyword_doc(Names except = {}) {
+  std::string out;
+  for (const Field<O>& f : fields_of<O>())
+    if (keyword_of(f, except))
+      out += std::string(f.name) + ": " + describe(f) +
+             (f.type == FieldType::Flag
+                  ? " [default " + std::string(f.number(O{}) != 0 ? "True" : "False") + "]"
+                  : "") +
+             (f.unit.empty() ? "" : " (" + std::string(f.unit) + ")") + "\n";
+  return out;
+}
+
+// The roughness keywords (every field of the table but scale, which takes a list or 'auto',
+// and auto_scale, which scale='auto' sets) found in `left`, removed from it, read by the
+// library's one reader (read_roughness_options: the field table's ranges, and
+// resolve_radius_rule: a radius alone means 'fixed'; None for radius_rule or curvature_radius
+// is "not given"). The scale is set by the caller.
+inline const Names kNotRoughnessKeywords = {"scale", "auto_scale"};
+RoughnessOptions take_roughness_keywords(py::dict& left) {
+  py::dict given;
+  for (const Field<RoughnessOptions>& f : fields_of<RoughnessOptions>()) {
+    const py::str key(std::string(f.name));
+    if (!keyword_of(f, kNotRoughnessKeywords) || !left.contains(key)) continue;
+    given[key] = left[key];
+    PyDict_DelItem(left.ptr(), key.ptr());
+  }
   return read_roughness_options(
       [&](const Field<RoughnessOptions>& f) -> std::optional<std::string> {
         const py::str key(std::string(f.name));
-        if (f.name == "scale" || !given.contains(key)) return std::nullopt;
+        if (!given.contains(key)) return std::nullopt;
         return field_text(f, given[key]);
       },
       [](const Field<RoughnessOptions>& f) { return std::string(f.name); });
 }
-RoughnessOptions roughness_options(const py::handle& radius_rule,
-                                   const py::handle& curvature_radius, const py::handle& smoothing,
-                                   const py::handle& iterations, const py::handle& fix_boundary,
-                                   const py::dict& more = {}) {
-  py::dict given(more);
-  given["radius_rule"] = radius_rule, given["curvature_radius"] = curvature_radius;
-  given["smoothing"] = smoothing, given["iterations"] = iterations;
-  given["fix_boundary"] = fix_boundary;
-  return roughness_options(given);
+
+// A docstring built at import (keyword_doc), kept for the life of the module.
+const char* keep(std::string doc) {
+  static std::deque<std::string> docs;
+  return docs.emplace_back(std::move(doc)).c_str();
 }
 
-// The keywords of roughness() beyond its named ones: the other fields of the table.
-py::dict extra_roughness_keywords(const py::kwargs& kwargs) {
-  for (const auto& [key, value] : kwargs) {
-    const std::string k = py::str(key);
-    const auto* f = find_field<RoughnessOptions>(k);
-    if (!f || f->name != k || k == "scale")
-      throw py::type_error("roughness() got an unexpected keyword argument '" + k + "'");
+// O's field table as Python sees it: dicts of name, option (the CLI's spelling, '' when the
+// library's only), type, unit, lo, hi, open_lo, open_hi, default, choices and help.
+template <class O>
+py::list table_of(Names except = {}) {
+  const char* kTypes[] = {"real", "integer", "flag", "choice"};
+  py::list table;
+  for (const Field<O>& f : fields_of<O>()) {
+    if (!keyword_of(f, except)) continue;
+    py::dict d;
+    d["name"] = std::string(f.name), d["option"] = std::string(f.option);
+    d["type"] = kTypes[static_cast<int>(f.type)];
+    d["unit"] = std::string(f.unit), d["lo"] = f.lo, d["hi"] = f.hi;
+    d["open_lo"] = f.open_lo, d["open_hi"] = f.open_hi, d["default"] = field_default(f);
+    d["choices"] = f.type == FieldType::Choice ? f.choices() : std::string();
+    d["help"] = describe(f);
+    table.append(d);
   }
-  return py::dict(kwargs);
+  return table;
 }
 
-// Sets the options named in `named` ({"smoothing.lambda": 0.5, "path": "proxy", ...}, the
-// names of for_each_roughness_option, roughness_option_fields()) on `o`: every option that
-// can change a map reaches batch and Dask without a keyword of its own. ValueError for an
-// unknown name; the values are checked by the library with the others.
+std::string strip(std::string text) {
+  while (!text.empty() && text.front() == ' ') text.erase(text.begin());
+  return text;
+}
+
+// Sets the options named in `named` ({"smoothing.lambda": 0.5, "path": "proxy", ...}, the JSON
+// keys of the field table, roughness_option_fields()) on `o`: every option that can change a
+// map reaches batch and Dask without a keyword of its own. ValueError for an unknown name or a
+// value out of the table's range.
 void set_named_options(RoughnessOptions& o, const py::dict& named) {
   for (const auto& [key, value] : named) {
     const std::string k = as_str(key, "options key");
-    bool found = false;
-    for_each_roughness_option(o, [&](std::string_view name, auto& member) {
-      using T = std::decay_t<decltype(member)>;
-      if (name != k) return;
-      found = true;
-      if constexpr (std::is_same_v<T, bool>)
-        member = as_bool(value, k);
-      else if constexpr (std::is_same_v<T, int>)
-        member = as_int(value, k);
-      else if constexpr (std::is_same_v<T, double>)
-        member = as_double(value, k);
-      else  // an enum: its one name table (core/fields.h)
-        member = parse<T>(as_str(value, k), k);
-    });
-    if (!found) {
+    const Field<RoughnessOptions>* f = find_keyed<RoughnessOptions>(k);
+    if (!f) {
       std::string all;
-      for_each_roughness_option(o, [&](std::string_view name, const auto&) {
-        all += (all.empty() ? "" : ", ") + std::string(name);
-      });
+      for (const Field<RoughnessOptions>& g : fields_of<RoughnessOptions>())
+        all += (all.empty() ? "" : ", ") + std::string(g.json_key());
       throw py::value_error("options: no option '" + k + "' (the options are " + all + ")");
     }
+    const std::optional<std::string> text = field_text(*f, value);
+    if (!text) throw py::type_error(k + " must not be None");
+    f->set(o, *text, k);
   }
-}
-
-// The choices of an enum option, by name.
-template <class E>
-py::list choice_names(std::span<const std::pair<std::string_view, E>> names) {
-  py::list out;
-  for (const auto& [n, e] : names) out.append(std::string(n));
-  return out;
 }
 
 // The process thread setting for one call (restored on return, also on error). The count is
@@ -444,36 +517,29 @@ PYBIND11_MODULE(_asperity, m) {
   });
 
   const RoughnessOptions rd;
-  const CurvatureOptions cd;
-  const CodecOptions kd;
-  const Msdm2Options md;
-  const SurfaceDistanceOptions sd;
   const RenderOptions gd;
 
   // Every field of RoughnessOptions' table with its default (a value-initialised struct), and
-  // the table itself (name, CLI option, type, unit, range, help) for tests and tools.
+  // the tables themselves (name, CLI option, type, unit, range, help) for tests and tools.
   py::dict defaults;
-  py::list table;
-  const char* kTypes[] = {"real", "integer", "flag", "choice"};
-  for (const Field<RoughnessOptions>& f : fields_of<RoughnessOptions>()) {
-    const std::string name(f.name), text = f.default_text();
-    py::object value = f.type == FieldType::Choice ? py::object(py::str(text))
-                       : f.type == FieldType::Flag ? py::object(py::bool_(f.number(rd) != 0))
-                       : f.type == FieldType::Integer
-                           ? py::object(py::int_(static_cast<long long>(f.number(rd))))
-                           : py::object(py::float_(f.number(rd)));
-    defaults[py::str(name)] = value;
-    py::dict d;
-    d["name"] = name, d["option"] = std::string(f.option), d["type"] = kTypes[int(f.type)];
-    d["unit"] = std::string(f.unit), d["lo"] = f.lo, d["hi"] = f.hi;
-    d["open_lo"] = f.open_lo, d["open_hi"] = f.open_hi, d["default"] = value;
-    d["choices"] = f.type == FieldType::Choice ? f.choices() : std::string();
-    d["help"] = describe(f);
-    table.append(d);
-  }
+  for (const Field<RoughnessOptions>& f : fields_of<RoughnessOptions>())
+    defaults[py::str(std::string(f.name))] = field_default(f);
   defaults["threads"] = 0;  // all cores (the process setting)
   m.attr("roughness_defaults") = defaults;
-  m.attr("roughness_fields") = table;
+  m.attr("roughness_fields") = table_of<RoughnessOptions>();
+  // The keywords of each function that takes its options from a table, by function.
+  py::dict tables;
+  tables["roughness"] = table_of<RoughnessOptions>(kNotRoughnessKeywords);
+  tables["curvature"] = table_of<CurvatureOptions>();
+  tables["compare"] = table_of<CompareOptions>();
+  tables["compress"] = table_of<CodecOptions>();
+  tables["render"] = table_of<RenderOptions>();
+  py::list batch_table = table_of<runs::BatchOptions>();
+  for (const py::handle f : table_of<RoughnessOptions>(kNotRoughnessKeywords))
+    batch_table.append(f);
+  tables["batch"] = batch_table;
+  tables["batch_mesh"] = table_of<RoughnessOptions>(kNotRoughnessKeywords);
+  m.attr("option_fields") = tables;
 
   py::class_<PyRoughness>(m, "Roughness", "Per-vertex fields of a roughness map (1/L).")
       .def_readonly("roughness", &PyRoughness::roughness, "R(v) >= 0, 1/L")
@@ -718,9 +784,7 @@ PYBIND11_MODULE(_asperity, m) {
   m.def(
       "roughness",
       [](const py::object& V, const py::object& F, const py::object& scale,
-         const py::object& radius_rule, const py::object& curvature_radius,
-         const py::object& smoothing, const py::object& iterations, const py::object& fix_boundary,
-         const py::object& path, const py::object& threads_arg, const py::kwargs& kwargs) {
+         const py::object& threads_arg, const py::kwargs& kwargs) {
         const TriMesh mesh = to_mesh(V, F);
         // scale: a number, "auto" (suggest_scale: the finest eps whose windows hold the
         // 1-ring of 95 % of the vertices), or a list of numbers (one map each, sharing the
@@ -745,10 +809,9 @@ PYBIND11_MODULE(_asperity, m) {
           }
         };
         if (several) scales = as_list<double>(scale, "scale", number);
-        py::dict more = extra_roughness_keywords(kwargs);
-        more["path"] = path;
-        RoughnessOptions o = roughness_options(radius_rule, curvature_radius, smoothing, iterations,
-                                               fix_boundary, more);
+        py::dict left = copy_of(kwargs);
+        RoughnessOptions o = take_roughness_keywords(left);
+        no_keywords_left(left, "roughness");
         if (!automatic && !several) o.scale = number(scale, "scale");
         o.auto_scale = automatic;
         const int threads = as_int(threads_arg, "threads");
@@ -776,27 +839,19 @@ PYBIND11_MODULE(_asperity, m) {
         }
         return several ? py::object(results) : results[0];
       },
-      py::arg("V"), py::arg("F"), py::arg("scale") = rd.scale, py::arg("radius_rule") = py::none(),
-      py::arg("curvature_radius") = py::none(),
-      py::arg("smoothing") = std::string(name_of(rd.smoothing.variant)),
-      py::arg("iterations") = rd.smoothing.iterations,
-      py::arg("fix_boundary") = rd.smoothing.fix_boundary,
-      py::arg("path") = std::string(name_of(rd.path)), py::arg("threads") = 0,
-      R"(Lavoue 2009 local roughness R(v) = max(0, kav(v) - kav(v_s)), in 1/L.
+      py::arg("V"), py::arg("F"), py::arg("scale") = rd.scale, py::arg("threads") = 0,
+      keep(R"(Lavoue 2009 local roughness R(v) = max(0, kav(v) - kav(v_s)), in 1/L.
 
 scale: eps, fraction of L, in [1e-6, 0.25]: smoothing window eps, kav window 2 eps; or 'auto':
   the finest eps whose windows hold the 1-ring of 95 % of the vertices (.scale tells it); or a
   list of eps: a list of results, each equal to its own call, computed together (one spatial
   order and adjacency; one curvature of the original where rho repeats).
-radius_rule: 'scale' (rho = eps/2), 'auto' (the paper's max(curvature_radius, mean edge)),
-  'fixed' (rho = curvature_radius); None: 'scale', or 'fixed' when curvature_radius is given
-  (as the CLI). curvature_radius: fraction of L, in [1e-6, 1]; None: roughness_defaults['curvature_radius'].
-smoothing: 'robust', 'literal' or 'feature' (docs/algorithms.md); iterations: Taubin iterations, 0-1000.
-path: 'exact' (the definition at every vertex) or 'proxy' (for meshes much finer than eps:
-  kav and the smoothing on a simplified proxy, interpolated; approximate, docs/algorithms.md
-  §8; runs exact when the mesh is not fine enough, .path tells which ran).
 threads: 0 = all cores, at most 1024; the result does not depend on it.
-Numbers may be Python or numpy scalars; a value out of range raises ValueError.)");
+The other keywords are the options of the field table (roughness_fields, the CLI's options);
+radius_rule and curvature_radius may be None (not given): a curvature_radius alone means
+radius_rule 'fixed', as on the command line:
+)" + keyword_doc<RoughnessOptions>(kNotRoughnessKeywords) +
+           R"(Numbers may be Python or numpy scalars; a value out of range raises ValueError.)"));
 
   m.def(
       "estimate",
@@ -820,13 +875,13 @@ Numbers may be Python or numpy scalars; a value out of range raises ValueError.)
 
   m.def(
       "curvature",
-      [](const py::object& V, const py::object& F, const py::object& radius,
-         const py::object& radius_absolute, const py::object& rule, const py::object& threads_arg) {
+      [](const py::object& V, const py::object& F, const py::object& threads_arg,
+         const py::kwargs& kwargs) {
         const TriMesh mesh = to_mesh(V, F);
         CurvatureOptions o;
-        o.radius = as_double(radius, "radius");
-        o.radius_absolute = as_double(radius_absolute, "radius_absolute");
-        o.rule = parse<RadiusRule>(as_str(rule, "rule"), "rule");
+        py::dict left = copy_of(kwargs);
+        take_keywords(left, o);
+        no_keywords_left(left, "curvature");
         o.directions = false;
         const int threads = as_int(threads_arg, "threads");
         validate_threads(threads, "curvature");
@@ -843,30 +898,22 @@ Numbers may be Python or numpy scalars; a value out of range raises ValueError.)
         out.kmax = to_numpy(std::move(c.k_max));
         return out;
       },
-      py::arg("V"), py::arg("F"), py::arg("radius") = cd.radius,
-      py::arg("radius_absolute") = cd.radius_absolute,
-      py::arg("rule") = std::string(name_of(cd.rule)), py::arg("threads") = 0,
-      "Normal-cycle principal curvatures over a ball (inverse input units). radius: fraction "
-      "of L, [1e-6, 1]; radius_absolute > 0 overrides it in input units; rule: 'auto' (at "
-      "least the mean edge length) or 'fixed'.");
+      py::arg("V"), py::arg("F"), py::arg("threads") = 0,
+      keep("Normal-cycle principal curvatures over a ball (inverse input units), as `asperity "
+           "curvature`. threads: 0 = all cores, at most 1024. The keywords (the field table of "
+           "the CLI's options):\n" +
+           keyword_doc<CurvatureOptions>()));
 
   m.def(
       "compare",
       [](const py::object& V, const py::object& F, const py::object& V2, const py::object& F2,
-         const py::object& metric_arg, const py::object& scales, const py::object& direction,
-         const py::object& samples, const py::object& threads_arg) {
+         const py::object& threads_arg, const py::kwargs& kwargs) {
         const TriMesh ref = to_mesh(V, F), test = to_mesh(V2, F2, "V2", "F2");
-        const std::string metric = as_str(metric_arg, "metric");
         CompareOptions o;
-        bool known = false;
-        for (const auto& [name, value] : mesh_metric_names())
-          if (name == metric) o.metric = value, known = true;
-        if (!known)
-          throw py::value_error("metric must be msdm, msdm2, rms or hausdorff, got '" + metric +
-                                "'");
-        o.msdm2.scales = as_int(scales, "scales");
-        o.msdm2.direction = parse<Msdm2Direction>(as_str(direction, "direction"), "direction");
-        o.distance.samples_per_vertex = as_double(samples, "samples");
+        py::dict left = copy_of(kwargs);
+        take_keywords(left, o);
+        no_keywords_left(left, "compare");
+        const std::string metric(name_of(o.metric));
         validate(o);
         const int threads = as_int(threads_arg, "threads");
         validate_threads(threads, "compare");
@@ -889,26 +936,26 @@ Numbers may be Python or numpy scalars; a value out of range raises ValueError.)
         out.local = to_numpy(std::move(c.local));
         return out;
       },
-      py::arg("V"), py::arg("F"), py::arg("V2"), py::arg("F2"),
-      py::arg("metric") = mesh_metric_name(CompareOptions{}.metric), py::arg("scales") = md.scales,
-      py::arg("direction") = std::string(name_of(md.direction)),
-      py::arg("samples") = sd.samples_per_vertex, py::arg("threads") = 0,
-      "Distance from the reference (V, F) to the test (V2, F2): msdm (same connectivity) and "
-      "msdm2 in [0, 1); rms and hausdorff surface distances in units of L. 0 for identical "
-      "meshes. float(result) is the value; result.local is per vertex of the test mesh.");
+      py::arg("V"), py::arg("F"), py::arg("V2"), py::arg("F2"), py::arg("threads") = 0,
+      keep("Distance from the reference (V, F) to the test (V2, F2), as `asperity compare`: "
+           "msdm (same connectivity) and msdm2 in [0, 1); rms and hausdorff surface distances in "
+           "units of L. 0 for identical meshes. float(result) is the value; result.local is per "
+           "vertex of the test mesh. threads: 0 = all cores, at most 1024. The keywords (the "
+           "field table of the CLI's options):\n" +
+           keyword_doc<CompareOptions>()));
 
   const runs::BatchOptions bd;
   // The options of batch and batch_mesh, as `asperity batch` takes them, checked by the
   // library (runs::validate) with the CLI's ranges.
   auto batch_options = [](const py::object& output_dir, const py::object& scales_arg,
-                          const py::object& radius_rule, const py::object& curvature_radius,
-                          const py::object& smoothing, const py::object& iterations,
-                          const py::object& fix_boundary, int jobs, const py::object& threads,
-                          const py::object& named) {
+                          const py::object& threads, const py::object& named,
+                          const py::kwargs& kwargs, bool jobs) {
     runs::BatchOptions o;
     o.output_dir = as_path(output_dir, "output_dir");
-    o.roughness =
-        roughness_options(radius_rule, curvature_radius, smoothing, iterations, fix_boundary);
+    py::dict left = copy_of(kwargs);
+    if (jobs) take_keywords(left, o);
+    o.roughness = take_roughness_keywords(left);
+    no_keywords_left(left, jobs ? "batch" : "batch_mesh");
     if (!named.is_none()) {
       if (!py::isinstance<py::dict>(named))
         throw py::type_error("options must be a dict of option names to values, got " +
@@ -923,7 +970,6 @@ Numbers may be Python or numpy scalars; a value out of range raises ValueError.)
     // an empty list is a mistake, not a request for 0.01.
     if (o.scales.empty()) throw py::value_error("batch: scales must hold at least one scale");
     o.roughness.scale = o.scales[0];  // as `asperity batch`
-    o.jobs = jobs;
     o.threads = as_int(threads, "threads");
     runs::validate(o);
     return o;
@@ -955,14 +1001,11 @@ Numbers may be Python or numpy scalars; a value out of range raises ValueError.)
   m.def(
       "batch",
       [=](const py::object& inputs_arg, const py::object& output_dir, const py::object& scales,
-          const py::object& radius_rule, const py::object& curvature_radius,
-          const py::object& smoothing, const py::object& iterations, const py::object& fix_boundary,
-          const py::object& jobs, const py::object& threads, const py::object& named) {
+          const py::object& threads, const py::object& named, const py::kwargs& kwargs) {
         const std::vector<std::string> inputs = as_list<std::string>(inputs_arg, "inputs", as_path);
         if (inputs.empty()) throw py::value_error("batch: no input mesh");
         const runs::BatchOptions o =
-            batch_options(output_dir, scales, radius_rule, curvature_radius, smoothing, iterations,
-                          fix_boundary, as_int(jobs, "jobs"), threads, named);
+            batch_options(output_dir, scales, threads, named, kwargs, true);
         runs::BatchResult r;
         {
           py::gil_scoped_release release;
@@ -973,36 +1016,32 @@ Numbers may be Python or numpy scalars; a value out of range raises ValueError.)
         return out;
       },
       py::arg("inputs"), py::arg("output_dir"), py::arg("scales") = std::vector<double>{rd.scale},
-      py::arg("radius_rule") = py::none(), py::arg("curvature_radius") = py::none(),
-      py::arg("smoothing") = std::string(name_of(rd.smoothing.variant)),
-      py::arg("iterations") = rd.smoothing.iterations,
-      py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("jobs") = bd.jobs,
       py::arg("threads") = bd.threads, py::arg("options") = py::none(),
-      R"(The roughness maps of many mesh files into output_dir, as `asperity batch`: NAME.ply and
+      keep(
+          R"(The roughness maps of many mesh files into output_dir, as `asperity batch`: NAME.ply and
 NAME.json per mesh, summary.csv and summary.jsonl; a mesh that fails is reported and the
 others go on; meshes done by an earlier run with the same options and input are skipped.
 
 Returns one dict per input, in order: input, name, status ('ok', 'skipped' or 'failed'),
 error, seconds, vertices, faces, scales (a list of {scale, max, mean, p99}), summary_row and
 summary_line (what write_batch_summaries writes).
-scales: a non-empty list of distinct eps in [1e-6, 0.25]; jobs: meshes computed at once,
-1-256 (the threads are shared between them); threads: 0 = all cores, at most 1024.
-radius_rule, curvature_radius: as roughness(). options: any other option that can change a
-map, {name: value} with the names of roughness_option_fields() ("smoothing.lambda",
-"proxy.edge", ...; not scale or auto_scale, which scales= gives), applied after the keywords.)");
+scales: a non-empty list of distinct eps in [1e-6, 0.25]; threads: 0 = all cores, at most
+1024. options: {name: value} with the names of roughness_option_fields() ("smoothing.lambda",
+"proxy.edge", ...; not scale or auto_scale, which scales= gives), applied after the keywords.
+The other keywords are the field tables' (`asperity batch`'s options), the roughness ones as
+in roughness():
+)" + keyword_doc<runs::BatchOptions>() +
+          keyword_doc<RoughnessOptions>(kNotRoughnessKeywords)));
 
   m.def(
       "batch_mesh",
       [=](const py::object& input_arg, const py::object& name_arg, const py::object& output_dir,
-          const py::object& scales, const py::object& radius_rule,
-          const py::object& curvature_radius, const py::object& smoothing,
-          const py::object& iterations, const py::object& fix_boundary, const py::object& threads,
-          const py::object& named) {
+          const py::object& scales, const py::object& threads, const py::object& named,
+          const py::kwargs& kwargs) {
         const std::string input = as_path(input_arg, "input");
         const std::string name = as_str(name_arg, "name");
         const runs::BatchOptions o =
-            batch_options(output_dir, scales, radius_rule, curvature_radius, smoothing, iterations,
-                          fix_boundary, 1, threads, named);
+            batch_options(output_dir, scales, threads, named, kwargs, false);
         runs::BatchMesh r;
         {
           py::gil_scoped_release release;
@@ -1011,17 +1050,13 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
         return mesh_dict(r);
       },
       py::arg("input"), py::arg("name"), py::arg("output_dir"),
-      py::arg("scales") = std::vector<double>{rd.scale}, py::arg("radius_rule") = py::none(),
-      py::arg("curvature_radius") = py::none(),
-      py::arg("smoothing") = std::string(name_of(rd.smoothing.variant)),
-      py::arg("iterations") = rd.smoothing.iterations,
-      py::arg("fix_boundary") = rd.smoothing.fix_boundary, py::arg("threads") = bd.threads,
+      py::arg("scales") = std::vector<double>{rd.scale}, py::arg("threads") = bd.threads,
       py::arg("options") = py::none(),
       "One mesh of batch(), the library's own step (asperity.dask_batch runs it on its "
       "workers): skipped when its record matches, otherwise computed with `threads` threads "
       "(0 = all cores) and written to output_dir/NAME.ply, NAME.json and its record. name: "
       "its NAME among all the inputs (batch_names). Returns the dict of one mesh of batch(); "
-      "a failure is status 'failed', not an exception.");
+      "a failure is status 'failed', not an exception. The keywords are batch()'s but jobs.");
 
   m.def(
       "write_batch_summaries",
@@ -1059,39 +1094,24 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
       [] {
         py::list out;
         const RoughnessOptions fresh;
-        for_each_roughness_option(fresh, [&](std::string_view name, const auto& value) {
-          using T = std::decay_t<decltype(value)>;
-          py::dict f;
-          f["name"] = std::string(name);
-          if constexpr (std::is_same_v<T, bool>) {
-            f["type"] = "bool";
-            f["default"] = value;
-          } else if constexpr (std::is_same_v<T, int>) {
-            f["type"] = "int";
-            f["default"] = value;
-          } else if constexpr (std::is_same_v<T, double>) {
-            f["type"] = "float";
-            f["default"] = value;
-          } else {
-            f["type"] = "choice";
-            if constexpr (std::is_same_v<T, RoughnessRadiusRule>) {
-              f["default"] = std::string(roughness_radius_rule_name(value));
-              f["choices"] = choice_names(roughness_radius_rule_names());
-            } else if constexpr (std::is_same_v<T, SmoothingVariant>) {
-              f["default"] =
-                  std::string(smoothing_variant_names()[static_cast<size_t>(value)].first);
-              f["choices"] = choice_names(smoothing_variant_names());
-            } else {
-              f["default"] = std::string(roughness_path_name(value));
-              f["choices"] = choice_names(roughness_path_names());
-            }
+        const char* kTypes[] = {"float", "int", "bool", "choice"};
+        for (const Field<RoughnessOptions>& f : fields_of<RoughnessOptions>()) {
+          py::dict d;
+          d["name"] = std::string(f.json_key());
+          d["type"] = kTypes[static_cast<int>(f.type)];
+          d["default"] = field_default(f);
+          if (f.type == FieldType::Choice) {
+            py::list choices;
+            for (const std::string& c : split_list(f.choices(), ',')) choices.append(strip(c));
+            d["choices"] = choices;
           }
-          out.append(f);
-        });
+          out.append(d);
+        }
         return out;
       },
-      "Every option that can change a map (roughness/option_fields.h, the JSON 'parameters' and "
-      "the batch fingerprint), in order: dicts of name ('smoothing.lambda', ...), type ('float', "
+      "Every option that can change a map (the field table, roughness/option_fields.h: the JSON "
+      "'parameters' and the batch fingerprint), in order: dicts of name ('smoothing.lambda', ...), "
+      "type ('float', "
       "'int', 'bool' or 'choice'), default and, for a choice, choices. The names are those of "
       "batch(options=...) and batch_mesh(options=...).");
 
@@ -1101,19 +1121,16 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
 
   m.def(
       "compress",
-      [](const py::object& V, const py::object& F, const py::object& mode, const py::object& bits,
-         const py::object& rough_bits, const py::object& scale, const py::object& predictor,
-         const py::object& beta, const py::object& masking_exponent, const py::object& threads,
-         const py::object& target) {
+      [](const py::object& V, const py::object& F, const py::object& threads,
+         const py::object& target, const py::kwargs& kwargs) {
         const TriMesh mesh = to_mesh(V, F);
         CodecOptions o;
-        o.mode = parse<QuantizationMode>(as_str(mode, "mode"), "mode");
-        o.bits = as_int(bits, "bits");
-        o.rough_bits = as_int(rough_bits, "rough_bits");
-        o.scale = as_double(scale, "scale");
-        o.predictor = parse<Predictor>(as_str(predictor, "predictor"), "predictor");
-        o.mrf_beta = as_double(beta, "beta");
-        o.masking_exponent = as_double(masking_exponent, "masking_exponent");
+        py::dict left = copy_of(kwargs);
+        take_keywords(left, o);
+        no_keywords_left(left, "compress");
+        // The table's rule for rough_bits, as the CLI applies it: its default is lowered to
+        // bits when only bits is given.
+        if (!kwargs.contains("rough_bits")) o.rough_bits = std::min(o.rough_bits, o.bits);
         o.threads = as_int(threads, "threads");
         validate(o);
         std::optional<experiments::CompressionTarget> goal;
@@ -1133,19 +1150,14 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
         }
         return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
       },
-      py::arg("V"), py::arg("F"), py::arg("mode") = mode_name(kd.mode), py::arg("bits") = kd.bits,
-      py::arg("rough_bits") = kd.rough_bits, py::arg("scale") = kd.scale,
-      py::arg("predictor") = predictor_name(kd.predictor), py::arg("beta") = kd.mrf_beta,
-      py::arg("masking_exponent") = kd.masking_exponent, py::arg("threads") = 0,
-      py::arg("target") = py::none(),
-      "Encodes a mesh as an .asp stream (bytes), as `asperity compress`. mode: static, "
-      "two-level or continuous; bits: smooth precision L / 2^bits, 4-20; rough_bits: the "
-      "coarsest precision of the adaptive modes, 2-bits; scale in [1e-6, 0.25]; beta in "
-      "[0, 100]; masking_exponent in [1e-6, 4]; threads: 0 = all cores, at most 1024. "
-      "target: {\"msdm2\": E}, {\"max-error\": E} or {\"rms\": E} (errors in units of L), as "
-      "`compress --target`: the smallest stream whose decoded mesh meets it (mode, bits and "
-      "rough_bits are then chosen, not taken); ValueError naming the best reached when "
-      "unreachable.");
+      py::arg("V"), py::arg("F"), py::arg("threads") = 0, py::arg("target") = py::none(),
+      keep("Encodes a mesh as an .asp stream (bytes), as `asperity compress`. threads: 0 = all "
+           "cores, at most 1024. target: {\"msdm2\": E}, {\"max-error\": E} or {\"rms\": E} "
+           "(errors in units of L), as `compress --target`: the smallest stream whose decoded "
+           "mesh meets it (mode, bits and rough_bits are then chosen, not taken); ValueError "
+           "naming the best reached when unreachable. The keywords (the field table of the "
+           "CLI's options):\n" +
+           keyword_doc<CodecOptions>()));
 
   m.def(
       "decompress",
@@ -1170,8 +1182,7 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
       "render",
       [](const py::object& path_arg, const py::object& V, const py::object& F,
          const py::object& values, const py::object& field, const py::object& views,
-         const py::object& width, const py::object& height, const py::object& colormap,
-         const py::object& range, const py::object& title) {
+         const py::object& range, const py::object& title, const py::kwargs& kwargs) {
         const std::string path = as_path(path_arg, "path");
         // The picture is a PNG whatever the name says: a name that says otherwise is refused,
         // as the CLI refuses it.
@@ -1181,7 +1192,9 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
         const std::vector<double> v = to_values(values, mesh.V.rows(), "values");
         RenderOptions o;
         o.field = as_str(field, "field");
-        o.unit = "";
+        // The colour bar's unit by the field's name, as `asperity render` labels a map whose
+        // file names none (field_unit: 1/L for roughness, kav, ...; none for other names).
+        o.unit = field_unit(o.field);
         // A str is one view or the CLI's comma list; a list holds names.
         std::vector<std::string> names;
         if (py::isinstance<py::str>(views)) {
@@ -1195,9 +1208,9 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
           names = as_list<std::string>(views, "views", as_str);
         }
         o.views = parse_views(names);
-        o.width = as_int(width, "width");
-        o.height = as_int(height, "height");
-        o.colormap = parse_colormap(as_str(colormap, "colormap"));
+        py::dict left = copy_of(kwargs);
+        take_keywords(left, o);
+        no_keywords_left(left, "render");
         if (!range.is_none()) {
           if (!(py::isinstance<py::list>(range) || py::isinstance<py::tuple>(range)) ||
               py::len(range) != 2)
@@ -1218,11 +1231,12 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
         write_png(path, render_field(mesh, v, o));
       },
       py::arg("path"), py::arg("V"), py::arg("F"), py::arg("values"), py::arg("field") = gd.field,
-      py::arg("views") = std::vector<std::string>{"front"}, py::arg("width") = gd.width,
-      py::arg("height") = gd.height, py::arg("colormap") = "viridis", py::arg("range") = py::none(),
+      py::arg("views") = std::vector<std::string>{"front"}, py::arg("range") = py::none(),
       py::arg("title") = "",
-      "Writes a PNG picture (path must end in .png) of per-vertex `values` (as `asperity "
-      "render`): views from front, back, left, right, top, bottom, iso, or 'all' alone; width "
-      "and height 128-8192; range (low, high) with low < high, or None for the 1st-99th "
-      "percentiles of the finite values (NaN and inf are drawn magenta).");
+      keep("Writes a PNG picture (path must end in .png) of per-vertex `values` (as `asperity "
+           "render`): views from front, back, left, right, top, bottom, iso, or 'all' alone; "
+           "range (low, high) with low < high, or None for the 1st-99th percentiles of the "
+           "finite values (NaN and inf are drawn magenta). The keywords (the field table of the "
+           "CLI's options; --size WxH there):\n" +
+           keyword_doc<RenderOptions>()));
 }

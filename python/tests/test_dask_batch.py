@@ -128,7 +128,7 @@ def test_dask_batch_equals_cli_batch_byte_for_byte(tmp_path, options):
 
 def changed_options(valid):
     """{name: another value} for every option of asperity.roughness_option_fields() (the
-    visitor of the library, not a list typed here) but scale and auto_scale, which a batch
+    field table of the library, not a list typed here) but scale and auto_scale, which a batch
     takes as its scales: a bool flipped, an int one up, a float times 0.8 (or 1.25), a choice
     the next one; `valid(name, value)` says whether the library takes it."""
     out = {}

@@ -15,8 +15,7 @@ MaskNoiseResult mask_noise(const TriMesh& mesh, std::span<const double> roughnes
   if (static_cast<Eigen::Index>(roughness.size()) != nv)
     throw InvalidInput("mask_noise: need one roughness value per vertex (" + std::to_string(nv) +
                        "), got " + std::to_string(roughness.size()));
-  if (!(o.rms > 0 && o.rms <= 0.1))
-    throw InvalidInput("mask_noise: rms must be in (0, 0.1] (a fraction of L)");
+  check_fields(o, "mask_noise");  // the ranges and names of the field table
   MaskNoiseResult r;
   r.classes = two_means(roughness);
   const uint8_t wanted = o.target == NoiseClass::Rough ? 1 : 0;

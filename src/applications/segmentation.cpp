@@ -108,13 +108,12 @@ Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> r
   if (static_cast<Eigen::Index>(roughness.size()) != nv)
     throw InvalidInput("segment_by_roughness: need one roughness value per vertex (" +
                        std::to_string(nv) + "), got " + std::to_string(roughness.size()));
-  if (o.regions < 1 || o.regions > nf)
+  // The ranges of the field table (application_fields.cpp, what --help prints); then the
+  // bound that depends on the mesh.
+  check_fields(o, "segment_by_roughness");
+  if (o.regions > nf)
     throw InvalidInput("segment_by_roughness: regions must be in [1, #F = " + std::to_string(nf) +
                        "], got " + std::to_string(o.regions));
-  if (o.iterations < 0 || o.iterations > 1000)
-    throw InvalidInput("segment_by_roughness: iterations must be in [0, 1000]");
-  if (o.max_region_vertices < 100 || o.max_region_vertices > 100000)
-    throw InvalidInput("segment_by_roughness: max_region_vertices must be in [100, 100000]");
 
   const Adjacency adj = build_adjacency(mesh);
   const auto nb = face_neighbours(mesh, adj);

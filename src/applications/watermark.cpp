@@ -110,8 +110,7 @@ void SpectralBasis::require_same_connectivity(const TriMesh& mesh) const {
 
 Eigen::VectorXd region_strengths(const Segmentation& seg, const Eigen::VectorXd& roughness,
                                  const WatermarkOptions& o) {
-  if (!(o.strength >= 0 && o.strength <= 1))
-    throw InvalidInput("region_strengths: strength must be in [0, 1]");
+  check_fields(o, "region_strengths");  // the range of the field table
   if (static_cast<size_t>(roughness.size()) != seg.vertex_region.size())
     throw InvalidInput("region_strengths: need one roughness value per vertex");
   Eigen::VectorXd a = Eigen::VectorXd::Constant(seg.regions(), o.strength);

@@ -341,20 +341,10 @@ std::vector<View> parse_views(std::span<const std::string> names) {
 }
 
 void validate(const RenderOptions& o) {
-  if (o.width < kMinPicture || o.width > kMaxPicture || o.height < kMinPicture ||
-      o.height > kMaxPicture)
-    throw InvalidInput("render: width and height must be in [" + std::to_string(kMinPicture) +
-                       ", " + std::to_string(kMaxPicture) + "], got " + std::to_string(o.width) +
-                       "x" + std::to_string(o.height));
-  if (o.supersample < 1 || o.supersample > 4)
-    throw InvalidInput("render: supersample must be in [1, 4], got " +
-                       std::to_string(o.supersample));
+  check_fields(o, "render");  // width, height, supersample, colormap: the field table's
   if (o.views.empty() || o.views.size() > 16) throw InvalidInput("render: need 1 to 16 views");
   for (const View v : o.views)
     if (static_cast<size_t>(v) >= kViews.size()) throw InvalidInput("render: unknown view");
-  bool known = false;
-  for (const auto& [name, map] : colormap_names()) known |= map == o.colormap;
-  if (!known) throw InvalidInput("render: unknown colour map");
   // NaN means "the percentile"; anything else must be a finite end, low below high.
   for (const double end : {o.range_low, o.range_high})
     if (std::isinf(end)) throw InvalidInput("render: the colour range must be finite");

@@ -13,6 +13,11 @@ namespace asperity {
 std::span<const Field<RenderOptions>> option_fields(std::type_identity<RenderOptions>) {
   using O = RenderOptions;
   static const Field<O> table[] = {
+      // The CLI gives both as --size WxH (parse_picture_size).
+      field<O, &O::width>({"width", "", "", "px", kMinPicture, kMaxPicture,
+                           "width of the whole picture (views, colour bar, captions)"}),
+      field<O, &O::height>(
+          {"height", "", "", "px", kMinPicture, kMaxPicture, "height of the whole picture"}),
       field<O, &O::colormap>({"colormap", "--colormap", "M", "", 0, 0, "colour map"}),
       field<O, &O::supersample>({"supersample", "--supersample", "S", "", 1, 4,
                                  "samples per pixel and axis (antialiasing)"}),

@@ -13,6 +13,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/threads.h"
 #include "asperity/core/toolkit.h"
+#include "asperity/roughness/option_fields.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
 #include "core/spatial_order.h"
@@ -178,17 +179,10 @@ inline void add_edge_tensor(const double* a, const double* b, double w, double* 
 }  // namespace
 
 void validate(const CurvatureOptions& options) {
-  if (options.radius_absolute != 0) {
-    if (!(options.radius_absolute > 0) || !std::isfinite(options.radius_absolute))
-      throw InvalidInput("curvature: radius_absolute must be a positive finite length, got " +
-                         detail::format_number(options.radius_absolute));
-  } else if (!(options.radius >= kMinCurvatureRadius && options.radius <= 1)) {
-    throw InvalidInput("curvature: radius must be in [" +
-                       detail::format_number(kMinCurvatureRadius) + ", 1] (a fraction of L), got " +
-                       detail::format_number(options.radius));
-  }
-  if (options.rule != RadiusRule::AtLeastMeanEdge && options.rule != RadiusRule::Fixed)
-    throw InvalidInput("curvature: rule must be AtLeastMeanEdge or Fixed");
+  // The ranges and names of the field table (roughness/option_fields.cpp, what --help
+  // prints); the radius only when no absolute radius overrides it.
+  for (const Field<CurvatureOptions>& f : fields_of<CurvatureOptions>())
+    if (f.name != "radius" || options.radius_absolute == 0) f.check(options, "curvature");
   validate_threads(options.threads, "curvature");
 }
 

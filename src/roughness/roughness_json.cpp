@@ -2,49 +2,39 @@
 
 #include <string>
 #include <string_view>
-#include <type_traits>
 
 #include "asperity/core/stats.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/option_fields.h"
 
 namespace asperity {
-namespace {
-
-// The name of a variant; an invalid value must not read past the table.
-std::string variant_name(SmoothingVariant v) {
-  for (const auto& [name, value] : smoothing_variant_names())
-    if (value == v) return std::string(name);
-  return "invalid";
-}
-
-}  // namespace
-
 Json roughness_parameters(const RoughnessOptions& o) {
+  // Every field of the table (roughness/option_fields.h) under its JSON key; "smoothing.x"
+  // and "proxy.x" nested in their objects.
   Json top, smoothing, proxy;
   top.add("method", std::string("lavoue2009"));
-  for_each_roughness_option(o, [&](std::string_view full, const auto& value) {
-    using T = std::decay_t<decltype(value)>;
+  for (const Field<RoughnessOptions>& f : fields_of<RoughnessOptions>()) {
+    const std::string_view full = f.json_key();
     const size_t dot = full.find('.');
     Json& into = dot == std::string_view::npos    ? top
                  : full.substr(0, dot) == "proxy" ? proxy
                                                   : smoothing;
     const std::string key(dot == std::string_view::npos ? full : full.substr(dot + 1));
-    if constexpr (std::is_same_v<T, bool>)
-      into.add_bool(key, value);
-    else if constexpr (std::is_same_v<T, int>)
-      into.add(key, static_cast<int64_t>(value));
-    else if constexpr (std::is_same_v<T, double>)
-      into.add(key, value);
-    else if constexpr (std::is_same_v<T, RoughnessRadiusRule>)
-      into.add(key, std::string(roughness_radius_rule_name(value)));
-    else if constexpr (std::is_same_v<T, SmoothingVariant>)
-      into.add(key, variant_name(value));
-    else if constexpr (std::is_same_v<T, RoughnessPath>)
-      into.add(key, std::string(roughness_path_name(value)));
-    else
-      static_assert(!sizeof(T), "an option type without a JSON form");
-  });
+    switch (f.type) {
+      case FieldType::Flag:
+        into.add_bool(key, f.number(o) != 0);
+        break;
+      case FieldType::Integer:
+        into.add(key, static_cast<int64_t>(f.number(o)));
+        break;
+      case FieldType::Real:
+        into.add(key, f.number(o));
+        break;
+      // An invalid value must not read past the name table.
+      case FieldType::Choice:
+        into.add(key, f.named(o) ? f.show(o) : std::string("invalid"));
+    }
+  }
   return top.add("smoothing", smoothing).add("proxy", proxy);
 }
 

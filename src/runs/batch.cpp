@@ -15,7 +15,6 @@
 #include <string_view>
 #include <system_error>
 #include <thread>
-#include <type_traits>
 #include <vector>
 
 #include "asperity/core/errors.h"
@@ -59,20 +58,17 @@ std::string g17(double x) {
   return buf;
 }
 
-// Everything of the options that changes the outputs, one "name=value" line per option of
-// for_each_roughness_option() (the same description as the JSON "parameters" block), then the
-// scales and the version: a new option changes it without being named here.
+// Everything of the options that changes the outputs, one "key=value" line per field of the
+// table (roughness/option_fields.h: the same description as the JSON "parameters" block; an
+// enum by its value), then the scales and the version: a new option changes it without being
+// named here.
 std::string options_fingerprint(const RoughnessOptions& r, const std::vector<double>& scales) {
   std::string s = "asperity " ASPERITY_VERSION "\n";
-  for_each_roughness_option(r, [&](std::string_view name, const auto& value) {
-    using T = std::decay_t<decltype(value)>;
-    s += std::string(name) + "=";
-    if constexpr (std::is_same_v<T, double>)
-      s += g17(value);
-    else
-      s += std::to_string(static_cast<int64_t>(value));  // bool, int, an enum's value
-    s += "\n";
-  });
+  for (const Field<RoughnessOptions>& f : fields_of<RoughnessOptions>()) {
+    const double x = f.number(r);
+    s += std::string(f.json_key()) + "=" +
+         (f.type == FieldType::Real ? g17(x) : std::to_string(static_cast<int64_t>(x))) + "\n";
+  }
   s += "scales=";
   for (const double e : scales) s += g17(e) + ",";
   return s + "\n";

@@ -11,9 +11,7 @@ namespace asperity::runs {
 
 void validate(const BatchOptions& o) {
   if (o.output_dir.empty()) throw InvalidInput("batch: no output folder");
-  if (o.jobs < 1 || o.jobs > kMaxBatchJobs)
-    throw InvalidInput("batch: jobs must be in [1, " + std::to_string(kMaxBatchJobs) + "], got " +
-                       std::to_string(o.jobs));
+  check_fields(o, "batch");  // the ranges of the field table below
   validate_threads(o.threads, "batch");
   if (o.roughness.auto_scale)
     throw InvalidInput("batch: auto_scale is not supported (give the scales)");

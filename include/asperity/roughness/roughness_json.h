@@ -9,9 +9,10 @@
 
 namespace asperity {
 
-/// The "parameters" block: "method": "lavoue2009" and every option of
-/// for_each_roughness_option() (roughness/option_fields.h) under its name, nested ones as
-/// "smoothing": {...} and "proxy": {...}; enums by their names, booleans as true/false.
+/// The "parameters" block: "method": "lavoue2009" and every field of the table of
+/// RoughnessOptions (roughness/option_fields.h) under its JSON key, "smoothing.x" and
+/// "proxy.x" as "smoothing": {...} and "proxy": {...}; enums by their names, booleans as
+/// true/false.
 Json roughness_parameters(const RoughnessOptions& options);
 
 /// One map: scale (eps used, fraction of L), scale_absolute (eps L), scale_auto, path (the

@@ -12,7 +12,7 @@
 /// (OutputFiles); then its record DIR/.asperity-batch/NAME (the fingerprint of everything
 /// that changes the outputs, its summary row and line) is written, so a later run with the
 /// same options and input skips it, and a kill before the record makes the next run redo it.
-/// The fingerprint hashes every option of for_each_roughness_option() (the JSON's
+/// The fingerprint hashes every field of the table of RoughnessOptions (the JSON's
 /// "parameters", roughness/option_fields.h), the scales, the asperity version, and the input:
 /// its path, size and the FNV-1a hash of its bytes (a changed or replaced file is redone). Last,
 /// DIR/summary.csv and DIR/summary.jsonl list every mesh in input order; a line of
