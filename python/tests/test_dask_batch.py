@@ -94,6 +94,9 @@ def dask_batch(*args, timeout=300):
     [],
     ["--smoothing", "feature", "--iterations", "3", "--fix-boundary", "--curvature-radius",
      "0.03", "--threads", "2"],
+    # Options that dask_batch has from the field table only (no line of its own).
+    ["--lambda", "0.5", "--mu", "-0.55", "--radius-rule", "auto", "--path", "proxy",
+     "--proxy-edge", "0.5", "--proxy-min-reduction", "1"],
 ])
 def test_dask_batch_equals_cli_batch_byte_for_byte(tmp_path, options):
     if not os.path.exists(CLI):
@@ -114,7 +117,7 @@ def test_dask_batch_equals_cli_batch_byte_for_byte(tmp_path, options):
         assert comparable(dask_dir / name) == comparable(cli_dir / name), name
     record = json.loads((cli_dir / "mesh2_float.json").read_text())
     assert record["parameters"]["smoothing"]["variant"] == (
-        "feature" if options else "robust")
+        "feature" if "--smoothing" in options else "robust")
     # A second run finds every finished mesh and skips it; a changed input is computed again.
     V, F = icosphere(2)
     asperity.write_mesh(meshes[0], V, F)
