@@ -196,7 +196,9 @@ asperity_add_layer(
 asperity_add_layer(
   tiles
   SOURCES
+    tile_fields.cpp
     tile_files.cpp
+    tile_split.cpp
     tiles.cpp
   LINKS asperity_io asperity_roughness)
 

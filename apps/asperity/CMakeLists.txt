@@ -6,6 +6,7 @@ add_executable(
   experiments.cpp
   main.cpp
   render_command.cpp
+  tile_command.cpp
   watermark_commands.cpp)
 set_target_properties(asperity_cli PROPERTIES OUTPUT_NAME asperity)
 target_link_libraries(asperity_cli PRIVATE asperity)

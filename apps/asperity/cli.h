@@ -186,6 +186,7 @@ extern const Command kExperiment, kMasking, kSimplification, kEstimators, kWater
 extern const Command kSegment, kWatermark, kEmbed, kExtract, kAttack;  // watermark_commands.cpp
 extern const Command kCompress, kDecompress;                           // codec_commands.cpp
 extern const Command kRender, kReport, kBatch;                         // render_command.cpp
+extern const Command kTile, kTileSplit, kTileRun, kTileStitch;         // tile_command.cpp
 
 /// A number as --help prints it ("%g"); a usage error unless `path` ends in `extension`.
 std::string num(double x);

@@ -6,7 +6,6 @@
 #include <utility>
 
 #include "asperity/core/errors.h"
-#include "asperity/tiles/tiles.h"
 #include "cli.h"
 
 namespace {
@@ -16,10 +15,11 @@ const std::string kUsage = std::string(asperity::experiments::command_descriptio
 // The commands; a name of two words is a subcommand of a group (its help names them).
 using namespace asperity::cli;  // NOLINT: the table below names every command
 const Command* const kCommands[] = {
-    &kRoughness, &kCurvature,      &kInfo,       &kCompare,       &kMaskNoise,   &kExperiment,
-    &kMasking,   &kSimplification, &kEstimators, &kWatermarkExp,  &kCompression, &kSegment,
-    &kWatermark, &kEmbed,          &kExtract,    &kAttack,        &kCompress,    &kDecompress,
-    &kRender,    &kReport,         &kBatch,      &kWatermarkBench};
+    &kRoughness, &kCurvature,      &kInfo,       &kCompare,        &kMaskNoise,   &kExperiment,
+    &kMasking,   &kSimplification, &kEstimators, &kWatermarkExp,   &kCompression, &kSegment,
+    &kWatermark, &kEmbed,          &kExtract,    &kAttack,         &kCompress,    &kDecompress,
+    &kRender,    &kReport,         &kBatch,      &kWatermarkBench, &kTile,        &kTileSplit,
+    &kTileRun,   &kTileStitch};
 
 // The command of argv (the longest name that matches), and where its arguments start.
 std::pair<const Command*, int> find_command(int argc, char** argv) {
@@ -40,7 +40,6 @@ int main(int argc, char** argv) {
     if (command == "--help" || command == "-h" || command == "help")
       return std::fputs(kUsage.c_str(), stdout), 0;
     if (command == "--version") return std::puts("asperity " ASPERITY_VERSION), 0;
-    if (command == "tile") return tiles::tile_command(argc, argv);  // its own verbs and help
     const auto [c, first] = find_command(argc, argv);
     if (!c) throw cli::UsageError("unknown command '" + command + "' (see asperity --help)");
     const cli::Help help = c->help();

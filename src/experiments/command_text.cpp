@@ -115,6 +115,25 @@ max, mean and p99 of each scale. A mesh that fails is reported and the others go
 exit status is 2 when any failed. Re-running the same command skips the meshes whose
 outputs are complete for the same options (resumable after a kill).
 )"},
+      {"tile",
+       R"(One mesh too big for one process, in exact tiles: splits INPUT into DIR (unless DIR holds a
+manifest), runs every tile without a result (--jobs processes at a time), then writes the map
+in input order. The cores are bit-identical to one `asperity roughness` run (docs/algorithms.md,
+"Tiles"); a killed run resumes from the tiles done. The steps: tile split, tile run, tile stitch.
+)"},
+      {"tile split",
+       R"(Writes the exact tiles of INPUT and a manifest into DIR. A binary PLY is streamed (any other
+format is read whole once); the splitter's memory is bounded by the tile size, not the mesh.
+)"},
+      {"tile run",
+       R"(Computes one tile of DIR (--tile K), or every tile without a result; a tile whose result
+exists is not computed again.
+)"},
+      {"tile stitch",
+       R"(Writes the map of DIR's tiles in input order without holding the mesh: OUT.csv (the bytes
+of `roughness --csv`) or OUT.ply (binary: positions, faces, roughness, kmax, kav,
+kmax_smoothed, kav_smoothed).
+)"},
       {"compress",
        R"(Encodes a triangle mesh with asperity's codec (docs/compression.md, byte layout in
 docs/bitstream.md): single-rate connectivity coding, prediction on one global integer grid

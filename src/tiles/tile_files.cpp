@@ -1,8 +1,6 @@
-// Tiles on disk: the splitter writes each tile and a manifest, a tile process reads one tile
-// and writes its cores' fields, the stitcher merges those in input order. Raw little-endian
-// records: the files are the program's own, read back by the same build.
+// Tiles on disk: a tile process reads one tile (tile_split.cpp writes them) and writes its
+// cores' fields, the stitcher merges those in input order; `run_tiles` runs the tiles not done.
 
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,46 +18,13 @@
 #include "asperity/core/errors.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/tiles/tiles.h"
+#include "tiles/tile_io.h"
 
 namespace asperity::tiles {
 namespace {
 
-std::string tile_path(const std::string& dir, int k) {
-  return dir + "/tile_" + std::to_string(k) + ".bin";
-}
-std::string result_path(const std::string& dir, int k) {
-  return dir + "/result_" + std::to_string(k) + ".bin";
-}
-
-template <class T>
-void put(std::ostream& out, const T* data, size_t n) {
-  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(sizeof(T) * n));
-}
-template <class T>
-void get(std::istream& in, T* data, size_t n, const std::string& path) {
-  in.read(reinterpret_cast<char*>(data), static_cast<std::streamsize>(sizeof(T) * n));
-  if (!in) throw IoError("tiles: " + path + " is truncated");
-}
-
-std::ifstream open_in(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("tiles: cannot read " + path);
-  return in;
-}
-
-// Writes through a temporary renamed at the end: a killed writer leaves no partial file.
-template <class Write>
-void write_atomically(const std::string& path, Write write) {
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError("tiles: cannot write " + tmp);
-    write(out);
-    out.flush();
-    if (!out) throw IoError("tiles: cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw IoError("tiles: cannot rename " + tmp);
-}
+using detail::exists, detail::get, detail::open_in, detail::put, detail::result_path,
+    detail::tile_path, detail::write_atomically;
 
 // The manifest: "key value" lines (also read by python/asperity/tiles.py).
 std::map<std::string, std::string> read_manifest(const std::string& dir) {
@@ -91,11 +56,6 @@ TilePlan plan_of_manifest(const std::map<std::string, std::string>& m) {
   return plan;
 }
 
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
-
 // One core vertex of a result file.
 struct Record {
   int64_t id;
@@ -104,62 +64,6 @@ struct Record {
 };
 
 }  // namespace
-
-int split_to_directory(const std::string& input, const std::string& dir,
-                       const RoughnessOptions& options, const TileOptions& tile_options) {
-  if (options.smoothing.iterations != SmoothingOptions{}.iterations ||
-      options.smoothing.variant != SmoothingOptions{}.variant ||
-      options.smoothing.lambda != SmoothingOptions{}.lambda ||
-      options.smoothing.mu != SmoothingOptions{}.mu || !options.shared_windows)
-    throw InvalidInput("tiles: the files keep the default smoothing passes only");
-  const TriMesh mesh = read_mesh(input);
-  require_valid(mesh);
-  const TilePlan plan = plan_tiles(mesh, options, tile_options);
-  ::mkdir(dir.c_str(), 0777);
-  int64_t held = 0, largest = 0;
-  for (int k = 0; k < plan.tiles(); ++k) {
-    const Tile t = extract_tile(mesh, plan, k);
-    held += t.mesh.V.rows();
-    largest = std::max<int64_t>(largest, t.mesh.V.rows());
-    write_atomically(tile_path(dir, k), [&](std::ofstream& out) {
-      const int64_t head[2] = {t.mesh.V.rows(), t.mesh.F.rows()};
-      put(out, head, 2);
-      put(out, t.mesh.V.data(), static_cast<size_t>(t.mesh.V.size()));
-      put(out, t.mesh.F.data(), static_cast<size_t>(t.mesh.F.size()));
-      put(out, t.global_id.data(), t.global_id.size());
-      put(out, t.core.data(), t.core.size());
-    });
-  }
-  write_atomically(dir + "/faces.bin", [&](std::ofstream& out) {
-    put(out, mesh.F.data(), static_cast<size_t>(mesh.F.size()));
-  });
-  // Written last: a manifest means every tile file is there.
-  write_atomically(dir + "/manifest.txt", [&](std::ofstream& out) {
-    const Halo& h = plan.halo;
-    char buf[64];
-    auto line = [&](const char* key, double v) {
-      std::snprintf(buf, sizeof buf, "%.17g", v);
-      out << key << ' ' << buf << '\n';
-    };
-    out << "input " << input << '\n';
-    line("vertices", static_cast<double>(plan.vertices));
-    line("faces", static_cast<double>(plan.faces));
-    line("tiles", plan.tiles());
-    line("scale", plan.options.scale);
-    line("radius_fixed", options.radius_rule == RoughnessRadiusRule::Fixed ? 1 : 0);
-    line("curvature_radius", options.curvature_radius);
-    line("iterations", options.smoothing.iterations);
-    line("fix_boundary", options.smoothing.fix_boundary ? 1 : 0);
-    line("rho", h.rho);
-    line("longest_edge", h.longest_edge);
-    line("group_extent", h.group_extent);
-    line("displacement", h.displacement);
-    line("halo", h.width);
-    line("tile_vertices_total", static_cast<double>(held));
-    line("tile_vertices_largest", static_cast<double>(largest));
-  });
-  return plan.tiles();
-}
 
 int tile_count(const std::string& dir) {
   return static_cast<int>(number(read_manifest(dir), "tiles"));
@@ -290,102 +194,7 @@ void stitch_directory(const std::string& dir, const std::string& output) {
   });
 }
 
-namespace {
-
-const char* kTileUsage =
-    R"(usage:
-  asperity tile INPUT -o OUT.csv|OUT.ply --dir DIR [split options] [--jobs J]
-      split (unless DIR holds a manifest), run the tiles not done yet, stitch
-  asperity tile split INPUT --dir DIR [--scale E] [--tile-vertices N | --tiles K]
-      [--displacement D] [--width H] [--radius-rule scale|fixed] [--curvature-radius R]
-      [--fix-boundary]
-  asperity tile run DIR [--tile K] [--jobs J]   one tile, or every tile without a result
-  asperity tile stitch DIR -o OUT.csv|OUT.ply    the map in input order
-The cores are bit-identical to one `asperity roughness` run (docs/algorithms.md, "Tiles").
---tile-vertices: core vertices per tile (default 1000000); a tile process holds its core and
-its halo (about 295 B/vertex). --displacement: the smoothing move the halo allows for,
-fraction of L (default eps/4); a tile whose smoothing moves farther fails and says so.
---width: the halo width H itself (fraction of L) instead of the derived bound, which the
-group term makes very wide on scanned meshes; a narrower halo is only as exact as measured.
-)";
-
-struct TileArgs {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> values;
-  bool fix_boundary = false;
-};
-
-TileArgs parse(int argc, char** argv) {
-  TileArgs a;
-  for (int i = 2; i < argc; ++i) {
-    const std::string s = argv[i];
-    if (s == "--fix-boundary") {
-      a.fix_boundary = true;
-    } else if (s.rfind("-", 0) == 0 && s.size() > 1) {
-      if (i + 1 >= argc) throw InvalidInput("tile: " + s + " needs a value");
-      a.values[s] = argv[++i];
-    } else {
-      a.positional.push_back(s);
-    }
-  }
-  for (const auto& [k, v] : a.values)
-    if (k != "-o" && k != "--dir" && k != "--scale" && k != "--tile-vertices" && k != "--tiles" &&
-        k != "--displacement" && k != "--radius-rule" && k != "--curvature-radius" &&
-        k != "--tile" && k != "--jobs" && k != "--width")
-      throw InvalidInput("tile: unknown option " + k);
-  return a;
-}
-
-double parsed(const TileArgs& a, const std::string& key, double fallback, double lo, double hi) {
-  const auto it = a.values.find(key);
-  if (it == a.values.end()) return fallback;
-  double v = 0;
-  const char* end = it->second.data() + it->second.size();
-  const auto [p, ec] = std::from_chars(it->second.data(), end, v);
-  if (ec != std::errc() || p != end || !(v >= lo && v <= hi))
-    throw InvalidInput("tile: " + key + " must be a number in [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "], got '" + it->second + "'");
-  return v;
-}
-
-std::string required(const TileArgs& a, const std::string& key) {
-  const auto it = a.values.find(key);
-  if (it == a.values.end()) throw InvalidInput("tile: " + key + " is required");
-  return it->second;
-}
-
-void split(const TileArgs& a, const std::string& input) {
-  RoughnessOptions o;
-  o.scale = parsed(a, "--scale", o.scale, kMinScale, kMaxScale);
-  const auto rule = a.values.find("--radius-rule");
-  if (rule != a.values.end() && rule->second != "scale" && rule->second != "fixed")
-    throw InvalidInput("tile: --radius-rule must be scale or fixed (auto follows the whole mesh)");
-  if (rule != a.values.end() && rule->second == "fixed") o.radius_rule = RoughnessRadiusRule::Fixed;
-  o.curvature_radius = parsed(a, "--curvature-radius", o.curvature_radius, kMinCurvatureRadius, 1);
-  o.smoothing.fix_boundary = a.fix_boundary;
-  TileOptions to;
-  to.core_vertices = static_cast<int64_t>(
-      parsed(a, "--tile-vertices", static_cast<double>(to.core_vertices), 64, 2e9));
-  to.tiles = static_cast<int>(parsed(a, "--tiles", 0, 0, 1e6));
-  to.displacement = parsed(a, "--displacement", -1, 0, 1);
-  if (a.values.count("--displacement") == 0) to.displacement = -1;
-  to.width = parsed(a, "--width", 0, 0, 10);
-  const std::string dir = required(a, "--dir");
-  const int n = split_to_directory(input, dir, o, to);
-  // The halo decides the memory of a tile process: say it, since the derived bound can be
-  // wider than the mesh (docs/algorithms.md section 10, the group term).
-  const auto m = read_manifest(dir);
-  std::fprintf(stderr,
-               "asperity: %s: %d tiles in %s, halo %.3g L (%.1f eps), largest tile %.0f "
-               "vertices, tiles hold %.2fx the mesh\n",
-               input.c_str(), n, dir.c_str(), number(m, "halo"), number(m, "halo") / o.scale,
-               number(m, "tile_vertices_largest"),
-               number(m, "tile_vertices_total") / number(m, "vertices"));
-}
-
-// Every tile without a result, `jobs` local processes at a time (this program, `tile run
-// DIR --tile K`), or in this process when jobs is 1.
-void run_all(const std::string& dir, int jobs) {
+void run_tiles(const std::string& dir, int jobs, const std::string& program) {
   const int n = tile_count(dir);
   if (jobs <= 1) {
     for (int k = 0; k < n; ++k) run_tile_file(dir, k);
@@ -405,7 +214,7 @@ void run_all(const std::string& dir, int jobs) {
     const std::string index = std::to_string(k);
     const pid_t pid = ::fork();
     if (pid == 0) {
-      ::execl("/proc/self/exe", "asperity", "tile", "run", dir.c_str(), "--tile", index.c_str(),
+      ::execl(program.c_str(), "asperity", "tile", "run", dir.c_str(), "--tile", index.c_str(),
               static_cast<char*>(nullptr));
       ::_exit(127);
     }
@@ -416,37 +225,16 @@ void run_all(const std::string& dir, int jobs) {
   if (failed) throw InvalidInput("tile: " + std::to_string(failed) + " tile processes failed");
 }
 
-}  // namespace
-
-int tile_command(int argc, char** argv) {
-  if (argc < 3 || std::string(argv[2]) == "--help") {
-    std::fputs(kTileUsage, argc < 3 ? stderr : stdout);
-    return argc < 3 ? 2 : 0;
-  }
-  const std::string verb = argv[2];
-  const TileArgs a = parse(argc, argv);
-  const int jobs = static_cast<int>(parsed(a, "--jobs", 1, 1, 256));
-  if (verb == "split" || verb == "run" || verb == "stitch") {
-    if (a.positional.size() != 2) throw InvalidInput("tile " + verb + ": one input expected");
-    const std::string& what = a.positional[1];
-    if (verb == "split") {
-      split(a, what);
-    } else if (verb == "run") {
-      if (a.values.count("--tile"))
-        run_tile_file(what, static_cast<int>(parsed(a, "--tile", 0, 0, 1e9)));
-      else
-        run_all(what, jobs);
-    } else {
-      stitch_directory(what, required(a, "-o"));
-    }
-    return 0;
-  }
-  if (a.positional.size() != 1) throw InvalidInput("tile: one input mesh expected");
-  const std::string dir = required(a, "--dir");
-  if (!exists(dir + "/manifest.txt")) split(a, a.positional[0]);
-  run_all(dir, jobs);
-  stitch_directory(dir, required(a, "-o"));
-  return 0;
+std::string split_summary(const std::string& dir) {
+  const auto m = read_manifest(dir);
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%.0f tiles in %s, halo %.3g L (%.1f eps), largest tile %.0f vertices, tiles hold "
+                "%.2fx the mesh",
+                number(m, "tiles"), dir.c_str(), number(m, "halo"),
+                number(m, "halo") / number(m, "scale"), number(m, "tile_vertices_largest"),
+                number(m, "tile_vertices_total") / number(m, "vertices"));
+  return line;
 }
 
 }  // namespace asperity::tiles

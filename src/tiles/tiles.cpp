@@ -11,41 +11,86 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/toolkit.h"
 #include "core/spatial_order.h"
+#include "tiles/tiles_detail.h"
 
 namespace asperity::tiles {
-namespace {
+namespace detail {
 
-constexpr int64_t kGroup = 64;  // the lanes of the shared window traversal (shared_window.h)
+double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  const double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+  return std::sqrt(x * x + y * y + z * z);
+}
 
 // The widest cluster of a traversal group: members linked when closer than `link` (two
 // windows that far apart can share a vertex), the largest distance within one cluster. The
 // order in which a lane sums its window follows every lane its window touches.
-double group_extent(const TriMesh& mesh, const std::vector<int32_t>& order, double L, double link) {
-  const auto n = static_cast<int64_t>(order.size());
+double cluster_extent(const std::array<double, 3>* p, int m, double L, double link) {
   double widest = 0;
   std::array<int, kGroup> parent{};
-  for (int64_t begin = 0; begin < n; begin += kGroup) {
-    const int m = static_cast<int>(std::min(kGroup, n - begin));
-    auto p = [&](int i) { return mesh.V.row(order[static_cast<size_t>(begin + i)]); };
-    std::iota(parent.begin(), parent.begin() + m, 0);
-    auto find = [&](int i) {
-      while (parent[i] != i) i = parent[i] = parent[parent[i]];
-      return i;
-    };
-    for (int i = 0; i < m; ++i)
-      for (int j = i + 1; j < m; ++j)
-        if ((p(i) - p(j)).norm() / L <= link) parent[find(i)] = find(j);
-    for (int i = 0; i < m; ++i)
-      for (int j = i + 1; j < m; ++j)
-        if (find(i) == find(j)) widest = std::max(widest, (p(i) - p(j)).norm() / L);
-  }
+  std::iota(parent.begin(), parent.begin() + m, 0);
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (int i = 0; i < m; ++i)
+    for (int j = i + 1; j < m; ++j)
+      if (distance(p[i], p[j]) / L <= link) parent[find(i)] = find(j);
+  for (int i = 0; i < m; ++i)
+    for (int j = i + 1; j < m; ++j)
+      if (find(i) == find(j)) widest = std::max(widest, distance(p[i], p[j]) / L);
   return widest;
 }
 
-uint64_t cell_key(int64_t x, int64_t y, int64_t z) {
-  constexpr int64_t kBias = 1 << 20;
-  return static_cast<uint64_t>(x + kBias) << 42 | static_cast<uint64_t>(y + kBias) << 21 |
-         static_cast<uint64_t>(z + kBias);
+void check_tileable(const RoughnessOptions& options, const TileOptions& to) {
+  validate(options);
+  if (options.path != RoughnessPath::Exact)
+    throw InvalidInput(
+        "tiles: only the exact path can be tiled (the proxy is built on the whole mesh)");
+  if (options.radius_rule == RoughnessRadiusRule::AtLeastMeanEdge)
+    throw InvalidInput(
+        "tiles: the radius rule 'auto' follows the whole mesh's mean edge; use 'scale' or 'fixed'");
+  if (to.tiles < 0 || (to.tiles == 0 && to.core_vertices < 1))
+    throw InvalidInput("tiles: the tile count or the core size must be positive");
+}
+
+Halo halo_terms(const RoughnessOptions& resolved, const TileOptions& to) {
+  Halo h;
+  h.eps = resolved.scale;
+  h.rho = resolved.radius_rule == RoughnessRadiusRule::HalfScale ? h.eps / 2
+                                                                 : resolved.curvature_radius;
+  h.passes = 2 * resolved.smoothing.iterations;
+  h.displacement = to.displacement >= 0 ? to.displacement : 0.25 * h.eps;
+  return h;
+}
+
+std::vector<int64_t> core_begins(int64_t n, const TileOptions& to) {
+  int64_t core = to.tiles > 0 ? (n + to.tiles - 1) / to.tiles : to.core_vertices;
+  core = std::max<int64_t>(kGroup, (core + kGroup - 1) / kGroup * kGroup);
+  std::vector<int64_t> begin;
+  for (int64_t b = 0; b < n; b += core) begin.push_back(b);
+  begin.push_back(n);
+  return begin;
+}
+
+}  // namespace detail
+namespace {
+
+using detail::kGroup;
+
+std::array<double, 3> at(const TriMesh& mesh, int32_t v) {
+  return {mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2)};
+}
+
+double group_extent(const TriMesh& mesh, const std::vector<int32_t>& order, double L, double link) {
+  const auto n = static_cast<int64_t>(order.size());
+  double widest = 0;
+  std::array<std::array<double, 3>, kGroup> p{};
+  for (int64_t begin = 0; begin < n; begin += kGroup) {
+    const int m = static_cast<int>(std::min(kGroup, n - begin));
+    for (int i = 0; i < m; ++i) p[i] = at(mesh, order[static_cast<size_t>(begin + i)]);
+    widest = std::max(widest, detail::cluster_extent(p.data(), m, L, link));
+  }
+  return widest;
 }
 
 }  // namespace
@@ -57,15 +102,7 @@ double halo_width(const Halo& h) {
 }
 
 TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const TileOptions& to) {
-  validate(options);
-  if (options.path != RoughnessPath::Exact)
-    throw InvalidInput(
-        "tiles: only the exact path can be tiled (the proxy is built on the whole mesh)");
-  if (options.radius_rule == RoughnessRadiusRule::AtLeastMeanEdge)
-    throw InvalidInput(
-        "tiles: the radius rule 'auto' follows the whole mesh's mean edge; use 'scale' or 'fixed'");
-  if (to.tiles < 0 || (to.tiles == 0 && to.core_vertices < 1))
-    throw InvalidInput("tiles: the tile count or the core size must be positive");
+  detail::check_tileable(options, to);
   TilePlan plan;
   plan.options = options;
   if (options.auto_scale) {
@@ -75,30 +112,20 @@ TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const 
   plan.vertices = mesh.V.rows();
   plan.faces = mesh.F.rows();
   plan.box = bounding_box(mesh);
-  plan.order = detail::spatial_order(mesh.V, plan.box);
+  plan.order = asperity::detail::spatial_order(mesh.V, plan.box);
   const double L = plan.box.max_side();
   if (!(L > 0)) throw InvalidInput("tiles: the mesh has a zero bounding box");
 
   Halo& h = plan.halo;
-  h.eps = plan.options.scale;
-  h.rho =
-      options.radius_rule == RoughnessRadiusRule::HalfScale ? h.eps / 2 : options.curvature_radius;
-  h.passes = 2 * options.smoothing.iterations;
+  h = detail::halo_terms(plan.options, to);
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int k = 0; k < 3; ++k)
       h.longest_edge =
           std::max(h.longest_edge,
-                   (mesh.V.row(mesh.F(f, k)) - mesh.V.row(mesh.F(f, (k + 1) % 3))).norm() / L);
-  h.displacement = to.displacement >= 0 ? to.displacement : 0.25 * h.eps;
-  const double reach = 2 * h.eps + h.longest_edge + 2 * h.displacement;
-  h.group_extent = group_extent(mesh, plan.order, L, 2 * reach);
+                   detail::distance(at(mesh, mesh.F(f, k)), at(mesh, mesh.F(f, (k + 1) % 3))) / L);
+  h.group_extent = group_extent(mesh, plan.order, L, detail::group_link(h));
   h.width = to.width > 0 ? to.width : halo_width(h);
-
-  const int64_t n = plan.vertices;
-  int64_t core = to.tiles > 0 ? (n + to.tiles - 1) / to.tiles : to.core_vertices;
-  core = std::max<int64_t>(kGroup, (core + kGroup - 1) / kGroup * kGroup);
-  for (int64_t b = 0; b < n; b += core) plan.core_begin.push_back(b);
-  plan.core_begin.push_back(n);
+  plan.core_begin = detail::core_begins(plan.vertices, to);
   return plan;
 }
 
@@ -106,16 +133,9 @@ Tile extract_tile(const TriMesh& mesh, const TilePlan& plan, int k) {
   if (k < 0 || k >= plan.tiles()) throw InvalidInput("tiles: no tile " + std::to_string(k));
   const double L = plan.box.max_side();
   const double H = plan.halo.width * L;
-  // Cells of side H/4: a vertex within H of a core vertex lies in a cell at most 5 cells
-  // away from the core vertex's cell along each axis.
   const double side = H / 4;
-  constexpr int kReach = 5;
-  auto cell = [&](int32_t v) {
-    const Eigen::RowVector3d q = (mesh.V.row(v) - plan.box.min.transpose()) / side;
-    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(q[0])),
-                                  static_cast<int64_t>(std::floor(q[1])),
-                                  static_cast<int64_t>(std::floor(q[2]))};
-  };
+  using detail::cell_key, detail::kReach;
+  auto cell = [&](int32_t v) { return detail::cell_of(mesh.V.row(v).data(), plan.box, side); };
   const int64_t begin = plan.core_begin[static_cast<size_t>(k)];
   const int64_t end = plan.core_begin[static_cast<size_t>(k) + 1];
   std::unordered_set<uint64_t> core_cells, near;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "asperity/core/fields.h"
 #include "asperity/core/mesh.h"
 #include "asperity/roughness/roughness.h"
 
@@ -36,6 +37,9 @@ struct TileOptions {
   /// derived one gives cores that may differ from one run.
   double width = 0;
 };
+
+/// The field table of TileOptions (tile_fields.cpp): the options of `asperity tile split`.
+std::span<const Field<TileOptions>> option_fields(std::type_identity<TileOptions>);
 
 /// The halo width H and what it derives from (lengths: fractions of L). docs/algorithms.md.
 struct Halo {
@@ -108,9 +112,12 @@ Roughness compute_roughness_tiled(const TriMesh& mesh, const RoughnessOptions& o
 // ---- Streaming: tiles on disk (tile_files.cpp) ----
 
 /// Writes the tiles of `input` and a manifest into `directory` (created): manifest.txt,
-/// tile_K.bin, faces.bin (the faces in input order, for the stitched PLY). Returns the plan's
-/// tile count. The splitter holds the positions and faces (about 60 B/vertex); each tile
-/// process holds only its tile.
+/// tile_K.bin, faces.bin (the faces in input order, for the stitched PLY); the tiles are those
+/// of plan_tiles() and extract_tile(), byte for byte. Returns the plan's tile count. Streams:
+/// a binary little-endian PLY is never held whole (any other file is read whole once, then
+/// released); the splitter's memory is bounded by the tile size, the grid cells of side H/4
+/// the mesh occupies and a fixed 6 MB cache, not by the vertex count (docs/algorithms.md,
+/// section 10). \throws InvalidInput for `scale` auto (it needs the whole mesh).
 int split_to_directory(const std::string& input, const std::string& directory,
                        const RoughnessOptions& options, const TileOptions& tile_options);
 
@@ -128,7 +135,11 @@ int tiles_done(const std::string& directory);
 /// the positions, the faces and the fields roughness, kmax, kav, kmax_smoothed, kav_smoothed).
 void stitch_directory(const std::string& directory, const std::string& output);
 
-/// `asperity tile ...` (the CLI's subcommand; argv[0] is "tile"). Returns the exit code.
-int tile_command(int argc, char** argv);
+/// Every tile of `directory` without a result: in this process when `jobs` is 1, else `jobs`
+/// processes at a time of `program` (the asperity executable: `tile run DIR --tile K`).
+void run_tiles(const std::string& directory, int jobs, const std::string& program);
+
+/// One line on the split in `directory`: tiles, halo, the largest tile, the tiles' total.
+std::string split_summary(const std::string& directory);
 
 }  // namespace asperity::tiles

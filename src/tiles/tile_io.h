@@ -1,0 +1,57 @@
+#pragma once
+// The tiles' files (tile_files.cpp, tile_split.cpp): raw little-endian records, the program's
+// own, read back by the same build; every file written under another name and renamed.
+
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "asperity/core/errors.h"
+
+namespace asperity::tiles::detail {
+
+inline std::string tile_path(const std::string& dir, int k) {
+  return dir + "/tile_" + std::to_string(k) + ".bin";
+}
+inline std::string result_path(const std::string& dir, int k) {
+  return dir + "/result_" + std::to_string(k) + ".bin";
+}
+
+template <class T>
+void put(std::ostream& out, const T* data, size_t n) {
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(sizeof(T) * n));
+}
+template <class T>
+void get(std::istream& in, T* data, size_t n, const std::string& path) {
+  in.read(reinterpret_cast<char*>(data), static_cast<std::streamsize>(sizeof(T) * n));
+  if (!in) throw IoError("tiles: " + path + " is truncated");
+}
+
+inline std::ifstream open_in(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("tiles: cannot read " + path);
+  return in;
+}
+
+// Writes through a temporary renamed at the end: a killed writer leaves no partial file.
+template <class Write>
+void write_atomically(const std::string& path, Write write) {
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("tiles: cannot write " + tmp);
+    write(out);
+    out.flush();
+    if (!out) throw IoError("tiles: cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw IoError("tiles: cannot rename " + tmp);
+}
+
+inline bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+}  // namespace asperity::tiles::detail

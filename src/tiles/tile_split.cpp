@@ -1,0 +1,727 @@
+// The streaming splitter (docs/algorithms.md section 10, "Streaming"): a mesh file cut into
+// the tiles of plan_tiles()/extract_tile(), byte for byte, with memory bounded by the tile
+// size instead of the mesh. Every pass reads or writes files in the tile directory:
+//   1. the input to positions (input order) and faces.bin (binary little-endian PLY streamed;
+//      any other file read whole, then released: the documented fallback);
+//   2. the faces, with their corners' positions through a fixed-size block cache: the box of
+//      the referenced vertices and the longest edge;
+//   3. the Morton codes, bucketed by their high bits (a fixed histogram) into files of at most
+//      about a tile's vertices, each sorted in memory: the global spatial order;
+//   4. the sorted positions: the group extent g, hence the halo H; the grid cells of side
+//      H/4 with the tiles whose cores they hold, and for every occupied cell the tiles within
+//      5 cells (what a cell costs is geometric: it does not grow with the vertex count);
+//   5. the sorted positions again, a traversal group at a time: each group's 64 records
+//      appended to the vertex file of every tile it touches;
+//   6. the faces, again through the cache: each face appended to the face file of every tile
+//      that holds its three corners;
+//   7. per tile: its vertex and face files into tile_K.bin, the layout of extract_tile().
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "asperity/core/errors.h"
+#include "asperity/io/mesh_io.h"
+#include "asperity/tiles/tiles.h"
+#include "core/spatial_order.h"
+#include "tiles/tile_io.h"
+#include "tiles/tiles_detail.h"
+
+namespace asperity::tiles {
+namespace {
+
+using Point = std::array<double, 3>;
+
+// A FILE* that closes itself; write errors are reported when it is closed on purpose.
+class File {
+ public:
+  File(const std::string& path, const char* mode)
+      : path_(path), f_(std::fopen(path.c_str(), mode)) {
+    if (!f_) throw IoError("tiles: cannot open " + path);
+  }
+  File(File&& o) noexcept : path_(std::move(o.path_)), f_(std::exchange(o.f_, nullptr)) {}
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+  ~File() {
+    if (f_) std::fclose(f_);
+  }
+  template <class T>
+  void write(const T* p, size_t n) {
+    if (n && std::fwrite(p, sizeof(T), n, f_) != n) throw IoError("tiles: cannot write " + path_);
+  }
+  template <class T>
+  size_t read(T* p, size_t n) {
+    return std::fread(p, sizeof(T), n, f_);
+  }
+  void close() {
+    if (std::fclose(std::exchange(f_, nullptr)) != 0) throw IoError("tiles: cannot write " + path_);
+  }
+  std::FILE* get() const { return f_; }
+
+ private:
+  std::string path_;
+  std::FILE* f_;
+};
+
+// Every record of a file of T, in chunks of 64K.
+template <class T, class Fn>
+void for_each_record(const std::string& path, Fn fn) {
+  File in(path, "rb");
+  std::vector<T> chunk(65536);
+  int64_t i = 0;
+  for (size_t got; (got = in.read(chunk.data(), chunk.size())) > 0;)
+    for (size_t j = 0; j < got; ++j) fn(i++, chunk[j]);
+}
+
+template <class T>
+std::vector<T> read_all(const std::string& path) {
+  std::vector<T> out;
+  for_each_record<T>(path, [&](int64_t, const T& r) { out.push_back(r); });
+  return out;
+}
+
+// Input positions by vertex, from the file of n x 3 doubles, through kSlots cached blocks of
+// kBlock vertices (6 MB): faces mostly name nearby vertices; any order works, only slower.
+class PositionCache {
+ public:
+  static constexpr int64_t kBlock = 1024, kSlots = 256;
+  PositionCache(const std::string& path, int64_t n)
+      : n_(n), fd_(::open(path.c_str(), O_RDONLY)), path_(path) {
+    if (fd_ < 0) throw IoError("tiles: cannot read " + path);
+    slot_of_.assign(static_cast<size_t>((n + kBlock - 1) / kBlock), -1);
+    block_of_.assign(kSlots, -1);
+    data_.resize(static_cast<size_t>(kSlots * kBlock * 3));
+  }
+  PositionCache(const PositionCache&) = delete;
+  PositionCache& operator=(const PositionCache&) = delete;
+  ~PositionCache() { ::close(fd_); }
+  Point operator()(int64_t v) {
+    const int64_t b = v / kBlock;
+    int32_t s = slot_of_[static_cast<size_t>(b)];
+    if (s < 0) {
+      s = static_cast<int32_t>(hand_);
+      hand_ = (hand_ + 1) % kSlots;
+      if (block_of_[static_cast<size_t>(s)] >= 0)
+        slot_of_[static_cast<size_t>(block_of_[static_cast<size_t>(s)])] = -1;
+      block_of_[static_cast<size_t>(s)] = b;
+      slot_of_[static_cast<size_t>(b)] = s;
+      const int64_t count = std::min(kBlock, n_ - b * kBlock);
+      char* to = reinterpret_cast<char*>(&data_[static_cast<size_t>(s * kBlock * 3)]);
+      size_t left = static_cast<size_t>(count) * sizeof(Point);
+      auto at = static_cast<off_t>(b * kBlock * static_cast<int64_t>(sizeof(Point)));
+      while (left > 0) {
+        const ssize_t r = ::pread(fd_, to, left, at);
+        if (r <= 0 && errno != EINTR) throw IoError("tiles: cannot read " + path_);
+        if (r <= 0) continue;
+        to += r, at += r, left -= static_cast<size_t>(r);
+      }
+    }
+    const double* p = &data_[static_cast<size_t>((s * kBlock + v - b * kBlock) * 3)];
+    return {p[0], p[1], p[2]};
+  }
+
+ private:
+  int64_t n_;
+  int fd_;
+  std::string path_;
+  int64_t hand_ = 0;
+  std::vector<int32_t> slot_of_;  // per block of the file (4 bytes per 1024 vertices)
+  std::vector<int64_t> block_of_;
+  std::vector<double> data_;
+};
+
+// ------------------------------------------------------------------ pass 1: the input
+
+enum class Ty { I8, U8, I16, U16, I32, U32, F32, F64 };
+
+std::optional<Ty> type_named(std::string_view s) {
+  static const std::pair<std::string_view, Ty> names[] = {
+      {"char", Ty::I8},   {"int8", Ty::I8},     {"uchar", Ty::U8},   {"uint8", Ty::U8},
+      {"short", Ty::I16}, {"int16", Ty::I16},   {"ushort", Ty::U16}, {"uint16", Ty::U16},
+      {"int", Ty::I32},   {"int32", Ty::I32},   {"uint", Ty::U32},   {"uint32", Ty::U32},
+      {"float", Ty::F32}, {"float32", Ty::F32}, {"double", Ty::F64}, {"float64", Ty::F64}};
+  for (const auto& [name, t] : names)
+    if (name == s) return t;
+  return std::nullopt;
+}
+
+size_t size_of(Ty t) {
+  constexpr size_t sizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+  return sizes[static_cast<int>(t)];
+}
+
+template <class T>
+T load(const char* p) {
+  T x;
+  std::memcpy(&x, p, sizeof x);
+  return x;
+}
+
+// The value as read_mesh's PLY parser converts it (a plain cast of the stored type).
+double as_double(const char* p, Ty t) {
+  switch (t) {
+    case Ty::I8:
+      return load<int8_t>(p);
+    case Ty::U8:
+      return load<uint8_t>(p);
+    case Ty::I16:
+      return load<int16_t>(p);
+    case Ty::U16:
+      return load<uint16_t>(p);
+    case Ty::I32:
+      return load<int32_t>(p);
+    case Ty::U32:
+      return load<uint32_t>(p);
+    case Ty::F32:
+      return load<float>(p);
+    case Ty::F64:
+      return load<double>(p);
+  }
+  return 0;
+}
+bool is_int(Ty t) {
+  return t != Ty::F32 && t != Ty::F64;
+}
+int64_t as_int(const char* p, Ty t) {
+  switch (t) {
+    case Ty::I8:
+      return load<int8_t>(p);
+    case Ty::U8:
+      return load<uint8_t>(p);
+    case Ty::I16:
+      return load<int16_t>(p);
+    case Ty::U16:
+      return load<uint16_t>(p);
+    case Ty::I32:
+      return load<int32_t>(p);
+    default:
+      return load<uint32_t>(p);
+  }
+}
+
+struct Prop {
+  std::string name;
+  Ty type = Ty::F32;
+  bool list = false;
+  Ty count = Ty::U8;
+};
+struct Elem {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<Prop> props;
+};
+
+// Buffered reading of a file from its start.
+class Input {
+ public:
+  explicit Input(const std::string& path) : file_(path, "rb"), buf_(1 << 20) {}
+  // n bytes, or nullptr at the end of the file.
+  const char* take(size_t n) {
+    if (len_ - at_ < n) {
+      std::memmove(buf_.data(), buf_.data() + at_, len_ - at_);
+      len_ -= at_, at_ = 0;
+      if (n > buf_.size()) buf_.resize(n);
+      for (size_t r; len_ < n && (r = file_.read(buf_.data() + len_, buf_.size() - len_)) > 0;)
+        len_ += r;
+      if (len_ < n) return nullptr;
+    }
+    const char* p = buf_.data() + at_;
+    at_ += n;
+    return p;
+  }
+  bool line(std::string& out) {
+    out.clear();
+    for (const char* c; (c = take(1)) != nullptr && *c != '\n';) {
+      out += *c;
+      if (out.size() > 4096) return false;
+    }
+    if (!out.empty() && out.back() == '\r') out.pop_back();
+    return true;
+  }
+
+ private:
+  File file_;
+  std::vector<char> buf_;
+  size_t at_ = 0, len_ = 0;
+};
+
+std::vector<std::string> words_of(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  return w;
+}
+
+// The header of a binary little-endian PLY that this reader streams (one vertex element with
+// scalar x, y, z; one face element with an integer vertex_indices list; other elements without
+// lists); nullopt for anything else, which read_mesh() then reads (and reports) as usual.
+std::optional<std::vector<Elem>> streamable_header(Input& in) {
+  std::string line;
+  if (std::endian::native != std::endian::little || !in.line(line) ||
+      words_of(line) != std::vector<std::string>{"ply"})
+    return std::nullopt;
+  std::vector<Elem> elems;
+  bool format = false;
+  while (true) {
+    if (!in.line(line)) return std::nullopt;
+    const auto w = words_of(line);
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "end_header" && w.size() == 1) break;
+    if (w[0] == "format" && w.size() == 3 && w[1] == "binary_little_endian" &&
+        (w[2] == "1.0" || w[2] == "1")) {
+      format = true;
+    } else if (w[0] == "element" && w.size() == 3) {
+      Elem e;
+      e.name = w[1];
+      const auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
+      if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size()) return std::nullopt;
+      elems.push_back(std::move(e));
+    } else if (w[0] == "property" && !elems.empty() && (w.size() == 3 || w.size() == 5)) {
+      Prop p;
+      const auto t = type_named(w.size() == 3 ? w[1] : w[3]);
+      const auto c = w.size() == 5 ? type_named(w[2]) : std::optional<Ty>(Ty::U8);
+      if (!t || !c || (w.size() == 5 && (w[1] != "list" || !is_int(*c)))) return std::nullopt;
+      p.name = w.back(), p.type = *t, p.list = w.size() == 5, p.count = *c;
+      for (const Prop& q : elems.back().props)
+        if (q.name == p.name) return std::nullopt;
+      elems.back().props.push_back(p);
+    } else {
+      return std::nullopt;
+    }
+  }
+  int vertex = 0, face = 0;
+  for (const Elem& e : elems) {
+    vertex += e.name == "vertex", face += e.name == "face";
+    for (const Prop& p : e.props)
+      if (p.list && e.name != "face") return std::nullopt;
+    if (e.name == "vertex") {
+      if (e.count > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) return std::nullopt;
+      for (const char* axis : {"x", "y", "z"})
+        if (std::none_of(e.props.begin(), e.props.end(),
+                         [&](const Prop& p) { return p.name == axis; }))
+          return std::nullopt;
+    }
+    if (e.name == "face" && std::none_of(e.props.begin(), e.props.end(), [](const Prop& p) {
+          return p.list && is_int(p.type) &&
+                 (p.name == "vertex_indices" || p.name == "vertex_index");
+        }))
+      return std::nullopt;
+  }
+  if (!format || vertex != 1 || face > 1) return std::nullopt;
+  return elems;
+}
+
+[[noreturn]] void truncated(const std::string& path, const Elem& e, uint64_t got) {
+  const std::string what = e.name == "vertex" ? "vertices"
+                           : e.name == "face" ? "faces"
+                                              : "'" + e.name + "' elements";
+  throw FormatError(path + ": truncated (expected " + std::to_string(e.count) + " " + what +
+                    ", got " + std::to_string(got) + ")");
+}
+
+void check_finite(const Point& p, int64_t v) {
+  if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) return;
+  std::ostringstream msg;  // the words of require_valid()
+  msg << "non-finite coordinate at vertex " << v << " (" << p[0] << ' ' << p[1] << ' ' << p[2]
+      << ')';
+  throw InvalidInput(msg.str());
+}
+
+// Pass 1: positions (n x 3 doubles) and faces.bin (triangles, int32); returns {n, faces}.
+std::pair<int64_t, int64_t> read_input(const std::string& input, const std::string& positions,
+                                       const std::string& faces_path) {
+  File pos(positions, "wb"), faces(faces_path, "wb");
+  int64_t n = 0, nf = 0;
+  Input in(input);
+  const auto elems = streamable_header(in);
+  if (!elems) {
+    // Text formats and unusual PLYs: read whole (the mesh is released before the next pass).
+    const TriMesh m = read_mesh(input);
+    require_valid(m);
+    pos.write(m.V.data(), static_cast<size_t>(m.V.size()));
+    faces.write(m.F.data(), static_cast<size_t>(m.F.size()));
+    n = m.V.rows(), nf = m.F.rows();
+  } else {
+    uint64_t vertices = 0;
+    for (const Elem& e : *elems)
+      if (e.name == "vertex") vertices = e.count;
+    std::vector<int64_t> polygon;
+    for (const Elem& e : *elems) {
+      for (uint64_t i = 0; i < e.count; ++i) {
+        Point p{};
+        for (const Prop& q : e.props) {
+          if (!q.list) {
+            const char* b = in.take(size_of(q.type));
+            if (!b) truncated(input, e, i);
+            for (int k = 0; k < 3; ++k)
+              if (e.name == "vertex" && q.name == std::string_view("xyz" + k, 1))
+                p[k] = as_double(b, q.type);
+            continue;
+          }
+          const char* c = in.take(size_of(q.count));
+          if (!c) truncated(input, e, i);
+          const int64_t count = as_int(c, q.count);
+          const bool indices = q.name == "vertex_indices" || q.name == "vertex_index";
+          if (count < 0)
+            throw FormatError(input + ": face " + std::to_string(i) + ": negative list size");
+          if (indices && count < 3)
+            throw FormatError(input + ": face " + std::to_string(i) + " has " +
+                              std::to_string(count) + " vertices (at least 3 needed)");
+          const char* items = in.take(static_cast<size_t>(count) * size_of(q.type));
+          if (!items) truncated(input, e, i);
+          if (!indices) continue;
+          polygon.clear();
+          for (int64_t k = 0; k < count; ++k) {
+            const int64_t v = as_int(items + k * static_cast<int64_t>(size_of(q.type)), q.type);
+            if (v < 0 || static_cast<uint64_t>(v) >= vertices)
+              throw FormatError(input + ": face " + std::to_string(i) + ": vertex index " +
+                                std::to_string(v) + " out of range (" + std::to_string(vertices) +
+                                " vertices)");
+            polygon.push_back(v);
+          }
+          for (size_t k = 2; k < polygon.size(); ++k) {  // a fan, as read_mesh()
+            const int32_t tri[3] = {static_cast<int32_t>(polygon[0]),
+                                    static_cast<int32_t>(polygon[k - 1]),
+                                    static_cast<int32_t>(polygon[k])};
+            faces.write(tri, 3);
+            ++nf;
+          }
+        }
+        if (e.name == "vertex") {
+          check_finite(p, n++);
+          pos.write(p.data(), 3);
+        }
+      }
+    }
+    if (nf == 0) throw InvalidInput("empty mesh: no faces");
+  }
+  pos.close();
+  faces.close();
+  return {n, nf};
+}
+
+// ------------------------------------------------------------------ the passes
+
+struct SortRecord {
+  uint64_t code;
+  int64_t id;
+  Point p;
+};
+struct Ranked {  // a vertex in the global order
+  Point p;
+  int64_t id;
+};
+struct TileVertex {  // a record of a tile's vertex file
+  Point p;
+  int64_t id;    // -1: padding of a group, outside the tile
+  int64_t core;  // 1: in the tile's core
+};
+using Tri = std::array<int32_t, 3>;
+
+// Pass 3: the positions in the global spatial order (detail::spatial_order's codes and ties),
+// sorted a bucket of at most about `budget` vertices at a time.
+void sort_spatially(const std::string& positions, const std::string& sorted, const std::string& dir,
+                    const BoundingBox& box, int64_t n, int64_t budget) {
+  const double L = box.max_side();
+  const double scale = L > 0 ? 2097151.0 / L : 0.0;
+  auto code = [&](const Point& p) {
+    uint64_t c = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double q = std::clamp((p[k] - box.min[k]) * scale, 0.0, 2097151.0);
+      c |= asperity::detail::spread_bits_3(static_cast<uint64_t>(q)) << k;
+    }
+    return c;
+  };
+  constexpr int kShift = 45;  // 18 high bits of the 63: a histogram of 2 MB
+  std::vector<int64_t> histogram(size_t{1} << 18, 0);
+  for_each_record<Point>(positions,
+                         [&](int64_t, const Point& p) { ++histogram[code(p) >> kShift]; });
+  budget = std::max(budget, n / 256 + 1);  // at most about 256 bucket files open
+  std::vector<int32_t> bucket_of(histogram.size());
+  int32_t buckets = 0;
+  for (int64_t b = 0, held = 0; b < static_cast<int64_t>(histogram.size()); ++b) {
+    if (held > 0 && held + histogram[static_cast<size_t>(b)] > budget) ++buckets, held = 0;
+    held += histogram[static_cast<size_t>(b)];
+    bucket_of[static_cast<size_t>(b)] = buckets;
+  }
+  ++buckets;
+  histogram = {};
+  auto bucket_path = [&](int b) { return dir + "/split_bucket_" + std::to_string(b) + ".tmp"; };
+  {
+    std::vector<File> out;
+    for (int b = 0; b < buckets; ++b) out.emplace_back(bucket_path(b), "wb");
+    for_each_record<Point>(positions, [&](int64_t v, const Point& p) {
+      const SortRecord r{code(p), v, p};
+      out[static_cast<size_t>(bucket_of[r.code >> kShift])].write(&r, 1);
+    });
+    for (File& f : out) f.close();
+  }
+  File out(sorted, "wb");
+  for (int b = 0; b < buckets; ++b) {
+    std::vector<SortRecord> rs = read_all<SortRecord>(bucket_path(b));
+    std::remove(bucket_path(b).c_str());
+    std::sort(rs.begin(), rs.end(), [](const SortRecord& x, const SortRecord& y) {
+      return x.code != y.code ? x.code < y.code : x.id < y.id;
+    });
+    for (const SortRecord& r : rs) {
+      const Ranked k{r.p, r.id};
+      out.write(&k, 1);
+    }
+  }
+  out.close();
+}
+
+// Each traversal group (64 consecutive ranks) of the sorted file.
+template <class Fn>
+void for_each_group(const std::string& sorted, Fn fn) {
+  std::vector<Ranked> group;
+  int64_t first = 0;
+  for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
+    if (group.empty()) first = r;
+    group.push_back(k);
+    if (static_cast<int64_t>(group.size()) == detail::kGroup) fn(first, group), group.clear();
+  });
+  if (!group.empty()) fn(first, group);
+}
+
+}  // namespace
+
+int split_to_directory(const std::string& input, const std::string& dir,
+                       const RoughnessOptions& options, const TileOptions& to) {
+  if (options.smoothing.iterations != SmoothingOptions{}.iterations ||
+      options.smoothing.variant != SmoothingOptions{}.variant ||
+      options.smoothing.lambda != SmoothingOptions{}.lambda ||
+      options.smoothing.mu != SmoothingOptions{}.mu || !options.shared_windows)
+    throw InvalidInput("tiles: the files keep the default smoothing passes only");
+  detail::check_tileable(options, to);
+  if (options.auto_scale)
+    throw InvalidInput(
+        "tiles: --scale auto needs the whole mesh; give the scale (asperity info prints it)");
+  ::mkdir(dir.c_str(), 0777);
+  const std::string positions = dir + "/split_positions.tmp", sorted = dir + "/split_sorted.tmp";
+  const auto [n, nf] = read_input(input, positions, dir + "/faces.bin");
+
+  // Pass 2: the box of the referenced vertices and the longest edge.
+  BoundingBox box;
+  box.min.setConstant(std::numeric_limits<double>::infinity());
+  box.max.setConstant(-std::numeric_limits<double>::infinity());
+  double longest = 0;
+  {
+    PositionCache position(positions, n);
+    for_each_record<Tri>(dir + "/faces.bin", [&](int64_t, const Tri& f) {
+      const Point c[3] = {position(f[0]), position(f[1]), position(f[2])};
+      for (int k = 0; k < 3; ++k) {
+        box.min = box.min.cwiseMin(Eigen::Vector3d(c[k][0], c[k][1], c[k][2]));
+        box.max = box.max.cwiseMax(Eigen::Vector3d(c[k][0], c[k][1], c[k][2]));
+        // l / L is monotone in l: the largest l over L is the largest of the l / L.
+        longest = std::max(longest, detail::distance(c[k], c[(k + 1) % 3]));
+      }
+    });
+  }
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(box.max[k] - box.min[k]))
+      throw InvalidInput(std::string("coordinates out of range: the bounding box side along ") +
+                         "xyz"[k] + " exceeds the double range");
+  const double L = box.max_side();
+  if (!(L > 0)) throw InvalidInput("degenerate mesh: all referenced vertices coincide (L = 0)");
+  if (L < std::numeric_limits<double>::min())
+    throw InvalidInput("mesh too small: L is below the smallest normal double");
+
+  TilePlan plan;  // no order: it stays on disk
+  plan.options = options;
+  plan.vertices = n, plan.faces = nf, plan.box = box;
+  plan.core_begin = detail::core_begins(n, to);
+  Halo& h = plan.halo;
+  h = detail::halo_terms(options, to);
+  h.longest_edge = longest / L;
+  const int tiles = plan.tiles();
+  sort_spatially(positions, sorted, dir, box, n, plan.core_begin[1]);
+
+  // Pass 4: g and H; the cells and the tiles near each.
+  for_each_group(sorted, [&](int64_t, const std::vector<Ranked>& g) {
+    std::array<Point, detail::kGroup> p{};
+    for (size_t i = 0; i < g.size(); ++i) p[i] = g[i].p;
+    h.group_extent = std::max(
+        h.group_extent,
+        detail::cluster_extent(p.data(), static_cast<int>(g.size()), L, detail::group_link(h)));
+  });
+  h.width = to.width > 0 ? to.width : halo_width(h);
+  const double side = h.width * L / 4;
+  struct Cell {
+    std::array<int64_t, 3> c;
+    std::vector<int32_t> core, near;  // the tiles with core vertices in it, the tiles near it
+  };
+  std::unordered_map<uint64_t, Cell> cells;
+  auto cell_at = [&](const Point& p) -> Cell& {
+    const auto c = detail::cell_of(p.data(), box, side);
+    Cell& cell = cells[detail::cell_key(c[0], c[1], c[2])];
+    cell.c = c;
+    return cell;
+  };
+  {
+    int32_t tile = 0;
+    for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
+      while (r >= plan.core_begin[static_cast<size_t>(tile) + 1]) ++tile;
+      Cell& cell = cell_at(k.p);
+      if (cell.core.empty() || cell.core.back() != tile) cell.core.push_back(tile);
+    });
+  }
+  for (auto& [key, cell] : cells) {
+    if (cell.core.empty()) continue;
+    for (int64_t dx = -detail::kReach; dx <= detail::kReach; ++dx)
+      for (int64_t dy = -detail::kReach; dy <= detail::kReach; ++dy)
+        for (int64_t dz = -detail::kReach; dz <= detail::kReach; ++dz) {
+          const auto it =
+              cells.find(detail::cell_key(cell.c[0] + dx, cell.c[1] + dy, cell.c[2] + dz));
+          if (it != cells.end())
+            it->second.near.insert(it->second.near.end(), cell.core.begin(), cell.core.end());
+        }
+  }
+  for (auto& [key, cell] : cells) {
+    std::sort(cell.near.begin(), cell.near.end());
+    cell.near.erase(std::unique(cell.near.begin(), cell.near.end()), cell.near.end());
+    cell.core = {};
+  }
+  auto vertex_path = [&](int k) { return dir + "/split_vertices_" + std::to_string(k) + ".tmp"; };
+  auto face_path = [&](int k) { return dir + "/split_faces_" + std::to_string(k) + ".tmp"; };
+
+  // Pass 5: every group whole into each tile it touches.
+  {
+    std::vector<File> out;
+    for (int k = 0; k < tiles; ++k) out.emplace_back(vertex_path(k), "wb");
+    std::vector<const std::vector<int32_t>*> near;
+    std::vector<int32_t> touched;
+    for_each_group(sorted, [&](int64_t first, const std::vector<Ranked>& g) {
+      near.clear(), touched.clear();
+      for (const Ranked& k : g) {
+        near.push_back(&cell_at(k.p).near);
+        touched.insert(touched.end(), near.back()->begin(), near.back()->end());
+      }
+      std::sort(touched.begin(), touched.end());
+      touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+      for (const int32_t t : touched)
+        for (size_t i = 0; i < g.size(); ++i) {
+          const int64_t r = first + static_cast<int64_t>(i);
+          const bool in = std::binary_search(near[i]->begin(), near[i]->end(), t);
+          const bool core = r >= plan.core_begin[static_cast<size_t>(t)] &&
+                            r < plan.core_begin[static_cast<size_t>(t) + 1];
+          const TileVertex tv{g[i].p, in ? g[i].id : -1, core ? 1 : 0};
+          out[static_cast<size_t>(t)].write(&tv, 1);
+        }
+    });
+    for (File& f : out) f.close();
+  }
+  std::remove(sorted.c_str());
+
+  // Pass 6: each face into the tiles that hold its three corners.
+  {
+    std::vector<File> out;
+    for (int k = 0; k < tiles; ++k) out.emplace_back(face_path(k), "wb");
+    PositionCache position(positions, n);
+    std::vector<int32_t> both, all;
+    for_each_record<Tri>(dir + "/faces.bin", [&](int64_t, const Tri& f) {
+      const std::vector<int32_t>& a = cell_at(position(f[0])).near;
+      const std::vector<int32_t>& b = cell_at(position(f[1])).near;
+      const std::vector<int32_t>& c = cell_at(position(f[2])).near;
+      both.clear(), all.clear();
+      std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(both));
+      std::set_intersection(both.begin(), both.end(), c.begin(), c.end(), std::back_inserter(all));
+      for (const int32_t t : all) out[static_cast<size_t>(t)].write(&f, 1);
+    });
+    for (File& f : out) f.close();
+  }
+  std::remove(positions.c_str());
+  cells = {};
+
+  // Pass 7: the tile files, in the layout of extract_tile().
+  int64_t held = 0, largest = 0;
+  for (int k = 0; k < tiles; ++k) {
+    const std::vector<TileVertex> vs = read_all<TileVertex>(vertex_path(k));
+    const std::vector<Tri> fs = read_all<Tri>(face_path(k));
+    std::remove(vertex_path(k).c_str());
+    std::remove(face_path(k).c_str());
+    const int64_t rows = detail::kGroup + static_cast<int64_t>(vs.size()) + 1;
+    std::vector<std::pair<int64_t, int32_t>> local;  // (input vertex, tile vertex)
+    for (size_t i = 0; i < vs.size(); ++i)
+      if (vs[i].id >= 0)
+        local.emplace_back(vs[i].id,
+                           static_cast<int32_t>(detail::kGroup + static_cast<int64_t>(i)));
+    std::sort(local.begin(), local.end());
+    auto local_of = [&](int32_t v) {
+      return std::lower_bound(local.begin(), local.end(), std::pair<int64_t, int32_t>(v, -1))
+          ->second;
+    };
+    held += rows;
+    largest = std::max(largest, rows);
+    detail::write_atomically(detail::tile_path(dir, k), [&](std::ofstream& out) {
+      const int64_t head[2] = {rows, static_cast<int64_t>(fs.size()) + 1};
+      detail::put(out, head, 2);
+      for (int64_t i = 0; i < detail::kGroup; ++i) {
+        Point p{box.min[0], box.min[1], box.min[2]};
+        if (i == 1) p[0] += 1e-9 * L;
+        detail::put(out, p.data(), 3);
+      }
+      for (const TileVertex& v : vs) detail::put(out, v.p.data(), 3);
+      detail::put(out, box.max.data(), 3);
+      for (const Tri& f : fs) {
+        const int32_t tri[3] = {local_of(f[0]), local_of(f[1]), local_of(f[2])};
+        detail::put(out, tri, 3);
+      }
+      const int32_t thin[3] = {0, 1, static_cast<int32_t>(rows - 1)};
+      detail::put(out, thin, 3);
+      const std::vector<int64_t> pad(detail::kGroup, -1);
+      detail::put(out, pad.data(), pad.size());
+      for (const TileVertex& v : vs) detail::put(out, &v.id, 1);
+      detail::put(out, pad.data(), 1);
+      const std::vector<uint8_t> no(detail::kGroup, 0);
+      detail::put(out, no.data(), no.size());
+      for (const TileVertex& v : vs) {
+        const auto c = static_cast<uint8_t>(v.core);
+        detail::put(out, &c, 1);
+      }
+      detail::put(out, no.data(), 1);
+    });
+  }
+  // Written last: a manifest means every tile file is there.
+  detail::write_atomically(dir + "/manifest.txt", [&](std::ofstream& out) {
+    char buf[64];
+    auto line = [&](const char* key, double v) {
+      std::snprintf(buf, sizeof buf, "%.17g", v);
+      out << key << ' ' << buf << '\n';
+    };
+    out << "input " << input << '\n';
+    line("vertices", static_cast<double>(n));
+    line("faces", static_cast<double>(nf));
+    line("tiles", tiles);
+    line("scale", options.scale);
+    line("radius_fixed", options.radius_rule == RoughnessRadiusRule::Fixed ? 1 : 0);
+    line("curvature_radius", options.curvature_radius);
+    line("iterations", options.smoothing.iterations);
+    line("fix_boundary", options.smoothing.fix_boundary ? 1 : 0);
+    line("rho", h.rho);
+    line("longest_edge", h.longest_edge);
+    line("group_extent", h.group_extent);
+    line("displacement", h.displacement);
+    line("halo", h.width);
+    line("tile_vertices_total", static_cast<double>(held));
+    line("tile_vertices_largest", static_cast<double>(largest));
+  });
+  return tiles;
+}
+
+}  // namespace asperity::tiles
