@@ -177,6 +177,7 @@ asperity_add_layer(
   experiments
   SOURCES
     charts.cpp
+    command_line.cpp
     command_text.cpp
     compress_target.cpp
     compression.cpp

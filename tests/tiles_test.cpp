@@ -2,11 +2,21 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/io/mesh_io.h"
 #include "shapes.h"
 
 namespace asperity::tiles {
@@ -119,6 +129,221 @@ TEST(Tiles, ASmoothingMoveBeyondTheHaloIsReported) {
   to.displacement = 1e-12;
   EXPECT_THROW(compute_roughness_tiled(m, options(), to), InvalidInput);
 }
+
+// The bytes extract_tile()'s tile would have on disk, written here plainly: the file layout
+// of the tiles (head, positions, faces, global ids, core flags).
+std::string tile_bytes(const Tile& t) {
+  std::string out;
+  auto put = [&](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
+  const int64_t head[2] = {t.mesh.V.rows(), t.mesh.F.rows()};
+  put(head, sizeof head);
+  put(t.mesh.V.data(), sizeof(double) * static_cast<size_t>(t.mesh.V.size()));
+  put(t.mesh.F.data(), sizeof(int32_t) * static_cast<size_t>(t.mesh.F.size()));
+  put(t.global_id.data(), sizeof(int64_t) * t.global_id.size());
+  put(t.core.data(), t.core.size());
+  return out;
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+namespace fs = std::filesystem;
+
+// The streaming splitter writes the tiles that the in-memory planner cuts, byte for byte,
+// from a binary PLY (streamed) and from an OFF (read whole), leaving no temporary behind.
+TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
+  const fs::path dir = fs::temp_directory_path() / "asperity_tile_split";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* name : {"strip.ply", "strip.off"}) {
+    const std::string path = (dir / name).string();
+    write_mesh(path, strip());
+    const TriMesh m = read_mesh(path);  // the positions as the file holds them
+    for (const int count : {2, 3, 7}) {
+      TileOptions to;
+      to.tiles = count;
+      to.displacement = kMove;
+      const std::string d = (dir / ("d" + std::to_string(count))).string();
+      fs::remove_all(d);
+      ASSERT_EQ(split_to_directory(path, d, options(), to), count);
+      const TilePlan plan = plan_tiles(m, options(), to);
+      for (int k = 0; k < count; ++k)
+        EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") ==
+                    tile_bytes(extract_tile(m, plan, k)))
+            << name << ", " << count << " tiles, tile " << k;
+      EXPECT_EQ(file_bytes(d + "/faces.bin"),
+                std::string(reinterpret_cast<const char*>(m.F.data()),
+                            sizeof(int32_t) * static_cast<size_t>(m.F.size())));
+      for (const auto& e : fs::directory_iterator(d))
+        EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// A PLY the streaming reader must read as read_mesh() does: float positions with an extra
+// property, a vertex element after the faces, quads (fanned), an extra face property.
+TEST(TileFiles, AnUnusualBinaryPlyIsStreamedAsReadMeshReadsIt) {
+  const fs::path dir = fs::temp_directory_path() / "asperity_tile_ply";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const TriMesh s = strip();
+  constexpr int nx = 700, ny = 21;
+  std::ofstream out(dir / "quads.ply", std::ios::binary);
+  out << "ply\nformat binary_little_endian 1.0\ncomment quads\nelement face " << (nx - 1) * (ny - 1)
+      << "\nproperty uchar flags\nproperty list uchar uint vertex_indices\nelement vertex "
+      << nx * ny << "\nproperty float x\nproperty float y\nproperty float z\n"
+      << "property uchar red\nend_header\n";
+  for (int i = 0; i + 1 < nx; ++i)
+    for (int j = 0; j + 1 < ny; ++j) {
+      const uint8_t head[2] = {7, 4};
+      const uint32_t q[4] = {
+          static_cast<uint32_t>(i * ny + j), static_cast<uint32_t>((i + 1) * ny + j),
+          static_cast<uint32_t>((i + 1) * ny + j + 1), static_cast<uint32_t>(i * ny + j + 1)};
+      out.write(reinterpret_cast<const char*>(head), 2);
+      out.write(reinterpret_cast<const char*>(q), sizeof q);
+    }
+  for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
+    const float p[3] = {static_cast<float>(s.V(v, 0)), static_cast<float>(s.V(v, 1)),
+                        static_cast<float>(s.V(v, 2))};
+    out.write(reinterpret_cast<const char*>(p), sizeof p);
+    out.put('\x10');
+  }
+  out.close();
+  const std::string path = (dir / "quads.ply").string();
+  const TriMesh m = read_mesh(path);
+  ASSERT_EQ(m.F.rows(), 2 * (nx - 1) * (ny - 1));
+  TileOptions to;
+  to.tiles = 3;
+  to.displacement = kMove;
+  ASSERT_EQ(split_to_directory(path, (dir / "d").string(), options(), to), 3);
+  const TilePlan plan = plan_tiles(m, options(), to);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_TRUE(file_bytes((dir / "d" / ("tile_" + std::to_string(k) + ".bin")).string()) ==
+                tile_bytes(extract_tile(m, plan, k)))
+        << "tile " << k;
+  // Truncated: a one-line error, as read_mesh gives, not a crash or a short mesh.
+  fs::resize_file(dir / "quads.ply", fs::file_size(dir / "quads.ply") - 100);
+  EXPECT_THROW(split_to_directory(path, (dir / "e").string(), options(), to), FormatError);
+  fs::remove_all(dir);
+}
+
+#ifdef ASPERITY_CLI
+// Peak memory of a child `asperity ARGS` (ru_maxrss, bytes; it counts the memory of this
+// process at the fork too, the same for every call).
+int64_t peak_rss_of(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv{const_cast<char*>(ASPERITY_CLI)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(ASPERITY_CLI, argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  ::wait4(pid, &status, 0, &usage);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << args[0] << " " << args[1];
+  return static_cast<int64_t>(usage.ru_maxrss) * 1024;
+}
+
+// A flat grid strip of nx x 40 unit squares with a little relief.
+TriMesh grid(int nx) {
+  constexpr int ny = 40;
+  TriMesh m;
+  m.V.resize(nx * ny, 3);
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) m.V.row(i * ny + j) << i, j, 0.1 * std::sin(0.3 * i + 0.2 * j);
+  m.F.resize(2 * (nx - 1) * (ny - 1), 3);
+  int f = 0;
+  for (int i = 0; i + 1 < nx; ++i)
+    for (int j = 0; j + 1 < ny; ++j) {
+      const int a = i * ny + j, b = a + ny;
+      m.F.row(f++) << a, b, b + 1;
+      m.F.row(f++) << a, b + 1, a + 1;
+    }
+  return m;
+}
+
+// For a fixed tile size (cores of 16384 vertices, a halo of 20 grid steps), the peak memory of
+// the splitter and of the stitcher does not grow with the mesh: 4x the vertices (720K more)
+// add less than 16 MB, where reading the mesh whole (`asperity info`) adds more than 40 MB
+// (about 60 B per vertex).
+TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
+  const fs::path dir = fs::temp_directory_path() / "asperity_tile_memory";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  int64_t split[2], stitch[2], whole[2];
+  int64_t vertices[2];
+  for (const int size : {0, 1}) {
+    const int nx = size == 0 ? 6000 : 24000;
+    const std::string mesh = (dir / "grid.ply").string(), d = (dir / "d").string();
+    fs::remove_all(d);
+    vertices[size] = static_cast<int64_t>(nx) * 40;
+    // Written by a child: a child inherits the peak memory of the process it is forked from,
+    // so this one never holds the mesh.
+    if (const pid_t pid = ::fork(); pid == 0) {
+      write_mesh(mesh, grid(nx));
+      ::_exit(0);
+    } else {
+      ::waitpid(pid, nullptr, 0);
+    }
+    whole[size] = peak_rss_of({"info", mesh});
+    const double L = nx - 1;
+    split[size] =
+        peak_rss_of({"tile", "split", mesh, "--dir", d, "--tile-vertices", "16384", "--scale",
+                     std::to_string(2 / L), "--width", std::to_string(20 / L), "--quiet"});
+    // Results written here (fields made of the vertex id), one per tile, each tile taking
+    // every n-th vertex: the stitcher merges any partition of the vertices.
+    const int n = tile_count(d);
+    for (int k = 0; k < n; ++k) {
+      std::ofstream r(d + "/result_" + std::to_string(k) + ".bin", std::ios::binary);
+      const int64_t count = (vertices[size] - k + n - 1) / n;
+      const double moved = 0;
+      r.write(reinterpret_cast<const char*>(&count), 8);
+      r.write(reinterpret_cast<const char*>(&moved), 8);
+      for (int64_t v = k; v < vertices[size]; v += n) {
+        double rec[9] = {0, 0, 0, 0, 0.5 * static_cast<double>(v), 1, 2, 3, 0.25};
+        std::memcpy(rec, &v, 8);
+        r.write(reinterpret_cast<const char*>(rec), sizeof rec);
+      }
+    }
+    stitch[size] = peak_rss_of({"tile", "stitch", d, "-o", (dir / "map.csv").string()});
+    // The stitched CSV is in input order, vertex v holding the fields made of v.
+    std::ifstream csv(dir / "map.csv");
+    std::string line;
+    std::getline(csv, line);
+    int64_t rows = 0;
+    bool ordered = true;
+    while (std::getline(csv, line)) {
+      char want[64];
+      std::snprintf(want, sizeof want, "%lld,%.9g,1,2,0.25", static_cast<long long>(rows),
+                    0.5 * static_cast<double>(rows));
+      ordered &= line == want;
+      ++rows;
+    }
+    EXPECT_TRUE(ordered);
+    EXPECT_EQ(rows, vertices[size]);
+  }
+  constexpr int64_t MB = 1 << 20;
+  EXPECT_GT(whole[1] - whole[0], 40 * MB) << "the whole-mesh reference";
+  EXPECT_LT(split[1] - split[0], 16 * MB) << split[0] / MB << " MB, " << split[1] / MB << " MB";
+  EXPECT_LT(stitch[1] - stitch[0], 16 * MB) << stitch[0] / MB << " MB, " << stitch[1] / MB;
+  std::printf(
+      "peak RSS (MB) at %lld / %lld vertices: split %lld / %lld, stitch %lld / %lld, "
+      "info %lld / %lld\n",
+      static_cast<long long>(vertices[0]), static_cast<long long>(vertices[1]),
+      static_cast<long long>(split[0] / MB), static_cast<long long>(split[1] / MB),
+      static_cast<long long>(stitch[0] / MB), static_cast<long long>(stitch[1] / MB),
+      static_cast<long long>(whole[0] / MB), static_cast<long long>(whole[1] / MB));
+  fs::remove_all(dir);
+}
+#endif
 
 }  // namespace
 }  // namespace asperity::tiles

@@ -18,26 +18,13 @@
 #include "asperity/core/json.h"
 #include "asperity/core/mesh.h"
 #include "asperity/core/timing.h"
+#include "asperity/experiments/command_line.h"
 #include "asperity/experiments/command_text.h"
 #include "asperity/io/output_files.h"
 #include "asperity/roughness/option_fields.h"
 
 namespace asperity::cli {
 
-/// Bad usage: "asperity: error: ...", exit code 2 (main.cpp), as for bad input.
-struct UsageError : InvalidInput {
-  using InvalidInput::InvalidInput;
-};
-
-/// One option as --help lists it; a flag has no metavar. "-o, --output" accepts both.
-struct Option {
-  std::string name, metavar, help;
-};
-using Options = std::vector<Option>;
-inline Options operator+(Options a, const Options& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
 using Names = std::initializer_list<std::string_view>;
 
 /// The options of O's field table that have a CLI spelling (only `names`, when given), each
@@ -77,30 +64,6 @@ struct Help {
   std::vector<std::pair<std::string, Options>> sections;
   std::string str() const;
   Options all() const;
-};
-
-class Args {
- public:
-  /// Accepts exactly `accepted` (a flag takes no value; every other option one value).
-  Args(int argc, char** argv, int first, const Options& accepted);
-  const std::vector<std::string>& positional() const { return positional_; }
-  bool flag(const std::string& name) const { return flags_.count(name) > 0; }
-  bool given(const std::string& name) const { return flag(name) || values_.count(name) > 0; }
-  std::optional<std::string> value(const std::string& name) const;
-  /// Options that no table describes: absent -> fallback; else a number (a comma list) in
-  /// [lo, hi]. input(): the one positional INPUT.
-  double number(const std::string& name, double fallback, double lo, double hi) const;
-  int integer(const std::string& name, int fallback, int lo, int hi) const;
-  std::vector<double> numbers(const std::string& name, std::vector<double> fallback, double lo,
-                              double hi) const;
-  std::string input() const;
-  /// -o / --output FILE, which must end in `extension` when it is given.
-  std::string output(const std::string& what = "OUT", const std::string& extension = "") const;
-
- private:
-  std::vector<std::string> positional_;
-  std::map<std::string, std::string> values_;
-  std::map<std::string, bool> flags_;
 };
 
 template <class O>
@@ -187,10 +150,5 @@ extern const Command kSegment, kWatermark, kEmbed, kExtract, kAttack;  // waterm
 extern const Command kCompress, kDecompress;                           // codec_commands.cpp
 extern const Command kRender, kReport, kBatch;                         // render_command.cpp
 extern const Command kTile, kTileSplit, kTileRun, kTileStitch;         // tile_command.cpp
-
-/// A number as --help prints it ("%g"); a usage error unless `path` ends in `extension`.
-std::string num(double x);
-void require_extension(const std::string& what, const std::string& path,
-                       const std::string& extension);
 
 }  // namespace asperity::cli

@@ -588,13 +588,16 @@ int split_to_directory(const std::string& input, const std::string& dir,
         for (int64_t dz = -detail::kReach; dz <= detail::kReach; ++dz) {
           const auto it =
               cells.find(detail::cell_key(cell.c[0] + dx, cell.c[1] + dy, cell.c[2] + dz));
-          if (it != cells.end())
-            it->second.near.insert(it->second.near.end(), cell.core.begin(), cell.core.end());
+          if (it == cells.end()) continue;
+          // Kept free of repeats as it grows: a cell hears from up to 11^3 core cells.
+          std::vector<int32_t>& near = it->second.near;
+          for (const int32_t t : cell.core)
+            if (std::find(near.begin(), near.end(), t) == near.end()) near.push_back(t);
         }
   }
   for (auto& [key, cell] : cells) {
     std::sort(cell.near.begin(), cell.near.end());
-    cell.near.erase(std::unique(cell.near.begin(), cell.near.end()), cell.near.end());
+    cell.near.shrink_to_fit();
     cell.core = {};
   }
   auto vertex_path = [&](int k) { return dir + "/split_vertices_" + std::to_string(k) + ".tmp"; };
