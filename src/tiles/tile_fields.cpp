@@ -10,7 +10,7 @@ std::span<const Field<TileOptions>> option_fields(std::type_identity<TileOptions
       field<O, &O::core_vertices>(
           {"tile_vertices", "--tile-vertices", "N", "vertices", 64, 2e9,
            "core vertices per tile, rounded up to a multiple of 64; a tile process holds its core "
-           "and its halo (about 295 B/vertex), the splitter about 75 B per vertex of the largest "
+           "and its halo (about 295 B/vertex), the splitter about 100 B per vertex of the largest "
            "tile"}),
       field<O, &O::tiles>({"tiles", "--tiles", "K", "", 0, 1e6,
                            "the number of tiles instead (0: --tile-vertices)"}),

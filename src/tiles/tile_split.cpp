@@ -382,6 +382,10 @@ std::pair<int64_t, int64_t> read_input(const std::string& input, const std::stri
           if (indices && count < 3)
             throw FormatError(input + ": face " + std::to_string(i) + " has " +
                               std::to_string(count) + " vertices (at least 3 needed)");
+          // A corrupt count must not become a huge buffer: lists here are polygons.
+          if (count > (1 << 24))
+            throw FormatError(input + ": " + e.name + " " + std::to_string(i) + ": a list of " +
+                              std::to_string(count) + " items");
           const char* items = in.take(static_cast<size_t>(count) * size_of(q.type));
           if (!items) truncated(input, e, i);
           if (!indices) continue;
