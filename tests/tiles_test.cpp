@@ -226,6 +226,32 @@ TEST(TileFiles, AnUnusualBinaryPlyIsStreamedAsReadMeshReadsIt) {
     EXPECT_TRUE(file_bytes((dir / "d" / ("tile_" + std::to_string(k) + ".bin")).string()) ==
                 tile_bytes(extract_tile(m, plan, k)))
         << "tile " << k;
+  // A face naming a vertex that is not there: the error read_mesh gives.
+  {
+    std::ofstream bad(dir / "bad.ply", std::ios::binary);
+    bad << "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
+           "property double y\nproperty double z\nelement face 1\n"
+           "property list uchar int vertex_indices\nend_header\n";
+    const double p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    bad.write(reinterpret_cast<const char*>(p), sizeof p);
+    const int32_t f[3] = {0, 1, 3};
+    bad.put(3);
+    bad.write(reinterpret_cast<const char*>(f), sizeof f);
+  }
+  const std::string bad = (dir / "bad.ply").string();
+  std::string streamed, whole;
+  try {
+    split_to_directory(bad, (dir / "b").string(), options(), to);
+  } catch (const FormatError& e) {
+    streamed = e.what();
+  }
+  try {
+    read_mesh(bad);
+  } catch (const FormatError& e) {
+    whole = e.what();
+  }
+  EXPECT_FALSE(whole.empty());
+  EXPECT_EQ(streamed, whole);
   // Truncated: a one-line error, as read_mesh gives, not a crash or a short mesh.
   fs::resize_file(dir / "quads.ply", fs::file_size(dir / "quads.ply") - 100);
   EXPECT_THROW(split_to_directory(path, (dir / "e").string(), options(), to), FormatError);

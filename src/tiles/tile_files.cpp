@@ -11,12 +11,10 @@
 #include <fstream>
 #include <map>
 #include <queue>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "asperity/core/errors.h"
-#include "asperity/io/mesh_io.h"
 #include "asperity/tiles/tiles.h"
 #include "tiles/tile_io.h"
 
