@@ -177,6 +177,7 @@ asperity_add_layer(
   experiments
   SOURCES
     charts.cpp
+    command_line.cpp
     command_text.cpp
     compress_target.cpp
     compression.cpp
@@ -196,7 +197,9 @@ asperity_add_layer(
 asperity_add_layer(
   tiles
   SOURCES
+    tile_fields.cpp
     tile_files.cpp
+    tile_split.cpp
     tiles.cpp
   LINKS asperity_io asperity_roughness)
 
