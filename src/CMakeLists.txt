@@ -35,6 +35,7 @@ asperity_add_layer(
     adjacency.cpp
     json.cpp
     mesh.cpp
+    prepared_mesh.cpp
     stats.cpp
     threads.cpp
     timing.cpp

@@ -27,6 +27,7 @@ add_executable(
   metric_test.cpp
   msdm2_test.cpp
   option_fields_test.cpp
+  prepared_mesh_test.cpp
   proxy_test.cpp
   reference_test.cpp
   render_test.cpp

@@ -158,13 +158,8 @@ void Context::progress(const char* stage, double fraction) const {
   std::fprintf(stderr, "asperity: [%3.0f%%] %s\n", 100 * fraction, stage);
 }
 
-MeshContext Context::load(const std::string& path) const {
-  MeshContext in{path, {}, {}, 0};
-  const auto t0 = std::chrono::steady_clock::now();
-  in.mesh = read_mesh(path);
-  in.read_seconds = seconds_since(t0);
-  require_valid(in.mesh);
-  in.report = analyze(in.mesh);
+PreparedMesh Context::load(const std::string& path) const {
+  PreparedMesh in = read_prepared_mesh(path);
   warn(path, in.report);
   return in;
 }

@@ -17,6 +17,7 @@
 #include "asperity/core/fields.h"
 #include "asperity/core/json.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/core/timing.h"
 #include "asperity/experiments/command_text.h"
 #include "asperity/io/output_files.h"
@@ -126,15 +127,6 @@ RoughnessOptions roughness(const Args& args, Names names = {}, bool scale_list =
 /// --scale E[,E...]: distinct scales in [kMinScale, kMaxScale]; {fallback} when absent.
 std::vector<double> scales(const Args& args, double fallback);
 
-/// A read, checked mesh: its report (analyze(), once) and read time.
-struct MeshContext {
-  std::string path;
-  TriMesh mesh;
-  MeshReport report;
-  double read_seconds = 0;
-  double L() const { return report.bbox.max_side(); }
-};
-
 /// One run of a command: arguments, output transaction (OutputFiles), progress, JSON envelope.
 class Context {
  public:
@@ -152,8 +144,8 @@ class Context {
   std::optional<std::string> optional(const std::string& name) {
     return outputs_->add(args.value(name));
   }
-  /// Reads and checks a mesh, warning about what is unusual (warn(); unless quiet).
-  MeshContext load(const std::string& path) const;
+  /// Reads and prepares a mesh (read_prepared_mesh), warning about what is unusual (warn()).
+  PreparedMesh load(const std::string& path) const;
   void warn(const std::string& path, const MeshReport& report) const;
   void warn_below_ring(const std::string& path, const Roughness& r) const;
   /// Writes `j` plus the envelope (threads, peak memory when asked, version) to `tmp`.

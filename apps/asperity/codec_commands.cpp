@@ -51,7 +51,7 @@ int run_compress(Context& c) {
   c.inputs({input});
   const std::string tmp_out = c.output(out);
   const auto tmp_json = c.optional("--json");
-  const MeshContext in = c.load(input);
+  const PreparedMesh in = c.load(input);
   CodecReport rep;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<uint8_t> bytes;
@@ -62,7 +62,7 @@ int run_compress(Context& c) {
     search = experiments::compress_to_target(in.mesh, experiments::parse_target(*target), opt);
     bytes = std::move(search->stream), rep = std::move(search->report), opt = search->options;
   } else {
-    bytes = encode_mesh(in.mesh, opt, &rep);
+    bytes = encode_mesh(in, opt, &rep);
   }
   const double t_encode = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();

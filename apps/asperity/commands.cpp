@@ -72,15 +72,14 @@ int run_roughness(Context& c) {
   const std::string out = c.args.output("OUT.ply", ".ply"), tmp_ply = c.output(out);
   const auto tmp_csv = c.optional("--csv"), tmp_json = c.optional("--json");
   opt.progress = [&](const char* stage, double f) { c.progress(stage, f); };
-  const MeshContext in = c.load(input);
+  const PreparedMesh in = c.load(input);
   runs::RunRecord rec;  // the run record (runs/run_record.h), as batch, Dask and Python print it
   std::vector<Roughness> maps;
   Eigen::VectorXd rival;
   std::vector<ScalarField> fields, columns;
   char summary[96];
   if (lavoue) {
-    maps = several ? compute_roughness(in.mesh, opt, list)
-                   : std::vector{compute_roughness(in.mesh, opt)};
+    maps = several ? compute_roughness(in, opt, list) : std::vector{compute_roughness(in, opt)};
     for (const Roughness& r : maps) c.warn_below_ring(input, r);
     fields = runs::roughness_fields(maps, c.args.flag("--all-fields"));
     columns = runs::roughness_columns(maps);
@@ -133,7 +132,7 @@ int run_curvature(Context& c) {
   c.inputs({input});
   const std::string out = c.args.output("OUT.ply", ".ply"), tmp_ply = c.output(out);
   const auto tmp_csv = c.optional("--csv");
-  const MeshContext in = c.load(input);
+  const PreparedMesh in = c.load(input);
   const Curvature k = compute_curvature(in.mesh, build_adjacency(in.mesh), opt);
   const char* unit = "1/input unit";  // a sphere of radius r: 1/r
   const std::vector<ScalarField> fields = {{"kmin", span_of(k.k_min), unit},
@@ -193,7 +192,7 @@ int run_compare(Context& c) {
   const auto map = c.args.value("--map");
   if (map) require_extension("--map", *map, ".ply");
   const auto tmp_json = c.optional("--json"), tmp_map = c.optional("--map");
-  const MeshContext ref = c.load(ref_path), test = c.load(test_path);
+  const PreparedMesh ref = c.load(ref_path), test = c.load(test_path);
   const auto t0 = std::chrono::steady_clock::now();
   const Comparison r = compare_meshes(ref.mesh, test.mesh, o, &ref.report, &test.report);
   const double t_metric = seconds_since(t0);
@@ -234,8 +233,8 @@ int run_mask_noise(Context& c) {
   c.inputs({input});
   const std::string tmp_out = c.output(out);
   const auto tmp_json = c.optional("--json");
-  const MeshContext in = c.load(input);
-  const Roughness r = compute_roughness(in.mesh, ro);
+  const PreparedMesh in = c.load(input);
+  const Roughness r = compute_roughness(in, ro);
   c.warn_below_ring(input, r);
   const MaskNoiseResult noised = mask_noise(in.mesh, span_of(r.roughness), mo);
   write_mesh(tmp_out, TriMesh{noised.V, in.mesh.F});

@@ -102,7 +102,7 @@ class Run {
     std::vector<ex::ExperimentInput> out;
     const std::vector<std::string> names = ex::mesh_names(inputs());
     for (size_t k = 0; k < names.size(); ++k) {
-      MeshContext in = c_.load(inputs()[k]);
+      PreparedMesh in = c_.load(inputs()[k]);
       out.push_back({inputs()[k], names[k], std::move(in.mesh), in.report});
     }
     return out;

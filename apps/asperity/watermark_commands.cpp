@@ -40,8 +40,8 @@ int run_segment(Context& c) {
   c.threads();
   c.inputs({input});
   const std::string tmp = c.output(out);
-  const MeshContext in = c.load(input);
-  const Roughness r = compute_roughness(in.mesh, ro);
+  const PreparedMesh in = c.load(input);
+  const Roughness r = compute_roughness(in, ro);
   c.warn_below_ring(input, r);
   const Segmentation s = segment_by_roughness(in.mesh, span_of(r.roughness), so);
   const std::vector<double> region(s.vertex_region.begin(), s.vertex_region.end());
@@ -99,7 +99,7 @@ std::optional<Mark> bits_of(const Args& args) {
 
 // The roughness, segmentation and spectral basis of the original (what embed and extract
 // share), with the warning of a roughness map whose windows are below one ring.
-WatermarkAnalysis analyse(const Context& c, const MeshContext& in) {
+WatermarkAnalysis analyse(const Context& c, const PreparedMesh& in) {
   const RoughnessOptions ro = roughness(c.args, kRadius);
   WatermarkAnalysis a =
       analyse_for_watermark(in.mesh, ro, read_fields<SegmentationOptions>(c.args), &in.report);
@@ -116,7 +116,7 @@ int run_embed(Context& c) {
   c.inputs({input});
   const std::string tmp_out = c.output(out);
   const auto tmp_json = c.optional("--json");
-  const MeshContext in = c.load(input);
+  const PreparedMesh in = c.load(input);
   const experiments::EmbedRun run =
       experiments::embed_mark(in.mesh, in.report, roughness(c.args, kRadius),
                               read_fields<SegmentationOptions>(c.args), wo, bits);
@@ -145,7 +145,7 @@ int run_extract(Context& c) {
   c.threads();
   c.inputs({original, suspect_path});
   const auto tmp_json = c.optional("--json");
-  const MeshContext in = c.load(original);
+  const PreparedMesh in = c.load(original);
   TriMesh suspect = c.load(suspect_path).mesh;
   if (suspect.V.rows() != in.mesh.V.rows() || suspect.F != in.mesh.F)
     throw InvalidInput(suspect_path + ": connectivity differs from " + original +

@@ -124,14 +124,16 @@ std::vector<int32_t> step_table(const CodecOptions& o, int* unit_bits) {
 }
 
 // Per-vertex level (index into the step table) of a mode.
-std::vector<uint8_t> levels_for(const TriMesh& mesh, std::span<const double> roughness,
-                                const CodecOptions& o, size_t level_count) {
+std::vector<uint8_t> levels_for(const TriMesh& mesh, const PreparedMesh* prepared,
+                                std::span<const double> roughness, const CodecOptions& o,
+                                size_t level_count) {
   const auto n = static_cast<size_t>(mesh.V.rows());
   std::vector<uint8_t> level(n, 0);
   if (level_count == 1) return level;
   if (roughness.size() != n) throw InvalidInput("codec: roughness must have one value per vertex");
   if (o.mode == QuantizationMode::TwoLevel) {
-    const TwoClasses c = mrf_two_classes(mesh, roughness, {.beta = o.mrf_beta});
+    const TwoClasses c = prepared ? mrf_two_classes(*prepared, roughness, {.beta = o.mrf_beta})
+                                  : mrf_two_classes(mesh, roughness, {.beta = o.mrf_beta});
     for (size_t v = 0; v < n; ++v) level[v] = c.rough[v];
     return level;
   }
@@ -208,12 +210,16 @@ std::string setting_label(const CodecOptions& o) {
   return s;
 }
 
-std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options,
-                                 CodecReport* report) {
+namespace {
+
+// encode_mesh, with the box and the roughness's adjacency of `prepared` when it is given
+// (then prepared->mesh is `mesh`, already checked).
+std::vector<uint8_t> encode(const TriMesh& mesh, const PreparedMesh* prepared,
+                            const CodecOptions& options, CodecReport* report) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   validate(options);
-  if (mesh.F.rows() > 0) require_valid(mesh);
+  if (!prepared && mesh.F.rows() > 0) require_valid(mesh);
   CodecReport local;
   CodecReport& rep = report ? *report : local;
   rep = CodecReport{};
@@ -232,8 +238,8 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     RoughnessOptions ro;
     ro.scale = options.scale;
     ro.threads = options.threads;  // the loops take it; the process setting is not touched
-    const Roughness r = compute_roughness(mesh, ro);
-    level = levels_for(mesh, span_of(r.roughness), options, table.size());
+    const Roughness r = prepared ? compute_roughness(*prepared, ro) : compute_roughness(mesh, ro);
+    level = levels_for(mesh, prepared, span_of(r.roughness), options, table.size());
     rep.seconds_roughness = seconds_since(tr);
   }
 
@@ -245,7 +251,7 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
   Grid grid;
   grid.unit_bits = unit_bits;
   if (nv > 0) {
-    const BoundingBox box = bounding_box(mesh);
+    const BoundingBox box = prepared ? prepared->report.bbox : bounding_box(mesh);
     grid.origin = box.min;
     grid.L = box.max_side();
   }
@@ -333,6 +339,18 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
   if (nv > 0) rep.rms_error = std::sqrt(sum_sq / nv);
   rep.seconds_encode = seconds_since(t0);
   return std::move(w.out);
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options,
+                                 CodecReport* report) {
+  return encode(mesh, nullptr, options, report);
+}
+
+std::vector<uint8_t> encode_mesh(const PreparedMesh& mesh, const CodecOptions& options,
+                                 CodecReport* report) {
+  return encode(mesh.mesh, &mesh, options, report);
 }
 
 TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options) {

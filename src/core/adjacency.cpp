@@ -1,6 +1,7 @@
 #include "asperity/core/adjacency.h"
 
 #include "asperity/core/errors.h"
+#include "asperity/core/prepared_mesh.h"
 
 #include <algorithm>
 #include <climits>
@@ -36,6 +37,7 @@ void require_adjacency_fits(int64_t vertices, int64_t faces) {
 }
 
 Adjacency build_adjacency(const TriMesh& mesh) {
+  detail::count_adjacency();
   require_adjacency_fits(mesh.V.rows(), mesh.F.rows());
   const int32_t nv = static_cast<int32_t>(mesh.V.rows());
   const int32_t nf = static_cast<int32_t>(mesh.F.rows());

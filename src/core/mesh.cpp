@@ -11,12 +11,14 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/core/toolkit.h"
 #include "core/union_find.h"
 
 namespace asperity {
 
 BoundingBox bounding_box(const TriMesh& mesh) {
+  detail::count_bounding_box();
   BoundingBox box;
   const auto nv = mesh.V.rows();
   if (nv == 0) return box;
@@ -32,7 +34,7 @@ BoundingBox bounding_box(const TriMesh& mesh) {
   return box;
 }
 
-void require_valid(const TriMesh& mesh) {
+BoundingBox require_valid(const TriMesh& mesh) {
   const auto nv = mesh.V.rows();
   if (mesh.F.rows() == 0) throw InvalidInput("empty mesh: no faces");
   for (Eigen::Index v = 0; v < nv; ++v)
@@ -77,6 +79,7 @@ void require_valid(const TriMesh& mesh) {
         << " is below the smallest normal double (2.2e-308), lengths relative to it are lost";
     throw InvalidInput(msg.str());
   }
+  return box;
 }
 
 void require_manifold(const MeshReport& r, const std::string& what, const std::string& why) {
@@ -86,12 +89,17 @@ void require_manifold(const MeshReport& r, const std::string& what, const std::s
 }
 
 MeshReport analyze(const TriMesh& mesh) {
+  return analyze(mesh, bounding_box(mesh), build_adjacency(mesh), {});
+}
+
+MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency& adj,
+                   std::span<const int32_t> rank) {
   MeshReport r;
   const auto nv = static_cast<int32_t>(mesh.V.rows());
   const auto nf = static_cast<int32_t>(mesh.F.rows());
   r.vertices = nv;
   r.faces = nf;
-  r.bbox = bounding_box(mesh);
+  r.bbox = box;
   const double L = r.bbox.max_side();
 
   const std::vector<uint8_t> used = referenced_mask(mesh);
@@ -133,7 +141,8 @@ MeshReport analyze(const TriMesh& mesh) {
     for (int32_t f = 1; f < nf; ++f) r.duplicate_faces += sorted[f] == sorted[f - 1];
   }
 
-  const Adjacency adj = build_adjacency(mesh);
+  // From here on the counts read `adj`, whose vertex numbering may be another (`rank`):
+  // each count is the same under any renumbering.
   r.edges = adj.num_edges();
   detail::UnionFind boundary_sets(nv);
   std::vector<char> on_boundary(nv, 0);
@@ -172,7 +181,7 @@ MeshReport analyze(const TriMesh& mesh) {
       for (int32_t i = 0; i < count; ++i) {
         const int32_t f = faces[static_cast<size_t>(i)];
         for (int k = 0; k < 3; ++k) {
-          const int32_t w = mesh.F(f, k);
+          const int32_t w = rank.empty() ? mesh.F(f, k) : rank[mesh.F(f, k)];
           if (w != v) spokes.push_back({w, i});
         }
       }

@@ -122,14 +122,8 @@ int lowest_rough_bits(QuantizationMode mode, int bits) {
 
 }  // namespace
 
-std::span<const std::pair<std::string_view, TargetMetric>> target_metric_names() {
+std::span<const std::pair<std::string_view, TargetMetric>> enum_names(TargetMetric) {
   return kTargetMetrics;
-}
-
-std::string target_metric_name(TargetMetric metric) {
-  for (const auto& [name, m] : kTargetMetrics)
-    if (m == metric) return std::string(name);
-  return "?";
 }
 
 CompressionTarget parse_target(std::string_view text) {
@@ -143,7 +137,7 @@ CompressionTarget parse_target(std::string_view text) {
   for (const auto& [n, m] : kTargetMetrics)
     if (name == n) out.metric = m, known = true;
   if (!known)
-    throw InvalidInput("target metric '" + name + "' is not one of msdm2, max-error, rms");
+    throw InvalidInput("target metric '" + name + "' is not one of " + enum_list<TargetMetric>());
   char* end = nullptr;
   out.value = std::strtod(value.c_str(), &end);
   if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(out.value))
@@ -175,7 +169,7 @@ std::vector<double> parse_msdm2_targets(std::string_view text) {
 }
 
 std::string target_text(const CompressionTarget& target) {
-  return target_metric_name(target.metric) + "=" + short_number(target.value);
+  return std::string(name_of(target.metric)) + "=" + short_number(target.value);
 }
 
 std::string TargetSearch::summary() const {
@@ -189,8 +183,8 @@ std::string TargetSearch::unreachable_message() const {
   std::string s = "target " + target_text(target) + " is unreachable";
   if (best < 0) return s;
   const TargetCandidate& b = candidates[static_cast<size_t>(best)];
-  s += ": the best reached is " + target_metric_name(target.metric) + "=" + short_number(b.metric) +
-       " (" + b.label + ", " + std::to_string(b.bytes) + " bytes)";
+  s += ": the best reached is " + std::string(name_of(target.metric)) + "=" +
+       short_number(b.metric) + " (" + b.label + ", " + std::to_string(b.bytes) + " bytes)";
   return s;
 }
 
@@ -288,7 +282,7 @@ Json to_json(const TargetSearch& search) {
     return j;
   };
   Json j;
-  j.add("metric", target_metric_name(search.target.metric))
+  j.add("metric", std::string(name_of(search.target.metric)))
       .add("value", search.target.value)
       .add_bool("reached", search.reached());
   if (search.reached())

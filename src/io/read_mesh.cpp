@@ -1,6 +1,9 @@
 // Format detection and the read_mesh dispatch.
+#include <chrono>
 #include <string>
+#include <utility>
 
+#include "asperity/core/timing.h"
 #include "asperity/io/mesh_io.h"
 #include "io/io_detail.h"
 
@@ -83,6 +86,16 @@ TriMesh read_mesh(const std::string& path) {
       return detail::parse_stl(data.view(), path);
   }
   throw FormatError(path + kUnknownFormat);
+}
+
+PreparedMesh read_prepared_mesh(const std::string& path) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TriMesh mesh = read_mesh(path);
+  const double read_seconds = seconds_since(t0);
+  PreparedMesh p = prepare_mesh(std::move(mesh));
+  p.path = path;
+  p.read_seconds = read_seconds;
+  return p;
 }
 
 std::string read_file(const std::string& path) {

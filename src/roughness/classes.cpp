@@ -37,8 +37,13 @@ TwoClasses two_means(std::span<const double> values) {
   return c;
 }
 
-TwoClasses mrf_two_classes(const TriMesh& mesh, std::span<const double> values,
-                           const MrfOptions& options) {
+namespace {
+
+// The sweeps over `adj`, whose vertex i is input vertex order[i] (an empty order: the input
+// numbering). Only the number of rough neighbours of each vertex enters, an integer, so any
+// numbering of the adjacency gives the same labels.
+TwoClasses mrf_sweeps(const TriMesh& mesh, const Adjacency* given, std::span<const int32_t> order,
+                      std::span<const double> values, const MrfOptions& options) {
   const auto n = static_cast<int32_t>(mesh.V.rows());
   if (static_cast<int64_t>(values.size()) != n)
     throw InvalidInput("mrf_two_classes: values must have one entry per vertex");
@@ -53,7 +58,14 @@ TwoClasses mrf_two_classes(const TriMesh& mesh, std::span<const double> values,
   const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
   const double floor_sigma = std::max(1e-6 * (*hi - *lo), 1e-300);
   if (*hi == *lo) return c;
-  const Adjacency adj = build_adjacency(mesh);
+  Adjacency own;
+  if (!given) own = build_adjacency(mesh);
+  const Adjacency& adj = given ? *given : own;
+  std::vector<int32_t> rank;  // input vertex -> its index in `adj`
+  if (!order.empty()) {
+    rank.resize(order.size());
+    for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
+  }
 
   double mu[2], sigma[2];
   auto estimate = [&] {
@@ -84,8 +96,9 @@ TwoClasses mrf_two_classes(const TriMesh& mesh, std::span<const double> values,
     for (int32_t v = 0; v < n; ++v) {
       const double y = values[static_cast<size_t>(v)];
       int rough_neighbours = 0;
-      const auto nb = adj.neighbors_of(v);
-      for (const int32_t w : nb) rough_neighbours += c.rough[static_cast<size_t>(w)];
+      const auto nb = adj.neighbors_of(rank.empty() ? v : rank[static_cast<size_t>(v)]);
+      for (const int32_t w : nb)
+        rough_neighbours += c.rough[static_cast<size_t>(rank.empty() ? w : order[w])];
       const int smooth_neighbours = static_cast<int>(nb.size()) - rough_neighbours;
       double energy[2];
       for (int k = 0; k < 2; ++k) {
@@ -114,6 +127,18 @@ TwoClasses mrf_two_classes(const TriMesh& mesh, std::span<const double> values,
   c.rough_centre = mu[1];
   c.rough_count = std::count(c.rough.begin(), c.rough.end(), uint8_t{1});
   return c;
+}
+
+}  // namespace
+
+TwoClasses mrf_two_classes(const TriMesh& mesh, std::span<const double> values,
+                           const MrfOptions& options) {
+  return mrf_sweeps(mesh, nullptr, {}, values, options);
+}
+
+TwoClasses mrf_two_classes(const PreparedMesh& mesh, std::span<const double> values,
+                           const MrfOptions& options) {
+  return mrf_sweeps(mesh.mesh, &mesh.adjacency, mesh.order, values, options);
 }
 
 }  // namespace asperity

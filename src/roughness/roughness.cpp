@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/core/threads.h"
 #include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
@@ -121,35 +122,46 @@ ScaleSuggestion suggest_scale(const TriMesh& mesh) {
 namespace {
 
 // What every scale of a mesh shares: the mesh scaled to L = 1 (centred) with its vertices in
-// spatial order for cache-friendly windows, its adjacency, the scale suggestion, and the
-// k_max fields of the original mesh computed so far (one per curvature radius rho).
+// spatial order for cache-friendly windows, its adjacency (a PreparedMesh's, or built here
+// for a plain mesh), the scale suggestion, and the k_max fields of the original mesh computed
+// so far (one per curvature radius rho).
 struct Prepared {
-  std::vector<int32_t> order;  // order[i] = the input vertex at position i
+  std::vector<int32_t> own_order;  // a plain mesh's order and adjacency (else the caller's)
+  Adjacency own_adjacency;
+  std::span<const int32_t> order;  // order[i] = the input vertex at position i
+  const Adjacency* adjacency = nullptr;
   TriMesh unit;
-  Adjacency adjacency;
   ScaleSuggestion suggestion;
   double bbox_side = 0;                                   // L of the input, its units
+  std::optional<double> unit_side;                        // L of `unit` (HalfScale's rho)
   std::vector<std::pair<double, Eigen::VectorXd>> k_max;  // (rho, k_max), in spatial order
 };
 
-Prepared prepare(const TriMesh& mesh) {
-  Prepared p;
-  const BoundingBox box = bounding_box(mesh);
+void prepare_common(Prepared& p, const TriMesh& mesh, const BoundingBox& box) {
   p.bbox_side = box.max_side();
-  p.order = detail::spatial_order(mesh.V, box);
-  std::vector<int32_t> rank(p.order.size());
-  for (size_t i = 0; i < p.order.size(); ++i) rank[p.order[i]] = static_cast<int32_t>(i);
-  p.unit.V = unit_box_positions(mesh.V, box, p.order);
-  p.unit.F.resize(mesh.F.rows(), 3);
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) p.unit.F(f, k) = rank[mesh.F(f, k)];
-  std::vector<int32_t>().swap(rank);  // memory: nothing below needs it
-  p.adjacency = build_adjacency(p.unit);
+  p.unit = detail::unit_mesh_in_order(mesh, box, p.order);
+}
+
+// The spatial order and adjacency derived here, from a plain mesh, as prepare_mesh() derives
+// them (the same bits).
+void prepare(Prepared& p, const TriMesh& mesh) {
+  const BoundingBox box = bounding_box(mesh);
+  p.own_order = detail::spatial_order(mesh.V, box);
+  p.order = p.own_order;
+  p.adjacency = &p.own_adjacency;
+  prepare_common(p, mesh, box);
+  p.own_adjacency = build_adjacency(p.unit);
   // The curvature's vertex normals can come from the edges' faces instead, with the same bits
   // unless an edge has more than two faces: 28 bytes per vertex less at the memory peak.
-  if (!p.adjacency.has_non_manifold_edges()) p.adjacency.drop_vertex_faces();
-  p.suggestion = suggest_scale(p.unit.V, p.adjacency);
-  return p;
+  if (!p.own_adjacency.has_non_manifold_edges()) p.own_adjacency.drop_vertex_faces();
+  p.suggestion = suggest_scale(p.unit.V, p.own_adjacency);
+}
+
+void prepare(Prepared& p, const PreparedMesh& mesh) {
+  p.order = mesh.order;
+  p.adjacency = &mesh.adjacency;
+  prepare_common(p, mesh.mesh, mesh.report.bbox);
+  p.suggestion = suggest_scale(p.unit.V, mesh.adjacency);
 }
 
 // The map at one eps. `last`: no other scale follows, so the unsmoothed positions may be
@@ -163,7 +175,7 @@ Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool 
     if (o.progress) o.progress(stage, f);
   };
   TriMesh& unit = p.unit;
-  const Adjacency& adjacency = p.adjacency;
+  const Adjacency& adjacency = *p.adjacency;
 
   Roughness r;
   r.mean_edge = p.suggestion.mean_edge;
@@ -182,7 +194,8 @@ Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool 
     case RoughnessRadiusRule::HalfScale:  // rho tied to eps (docs/experiments.md §2)
       // Given in the unit mesh's units (the product curvature_radius() forms for a Fixed
       // fraction, so the same bits): eps / 2 may be below kMinCurvatureRadius.
-      copt.radius_absolute = eps / 2 * bounding_box(unit).max_side();
+      if (!p.unit_side) p.unit_side = bounding_box(unit).max_side();  // once for every scale
+      copt.radius_absolute = eps / 2 * *p.unit_side;
       copt.rule = RadiusRule::Fixed;
       r.windows_below_ring = r.mean_edge > 2 * eps;
       break;
@@ -286,28 +299,30 @@ void validate(const RoughnessOptions& o) {
   validate_threads(o.threads, "roughness");
 }
 
-Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
-  return compute_roughness_with_displacement(mesh, o, nullptr);
-}
+namespace {
 
-Roughness compute_roughness_with_displacement(const TriMesh& mesh, const RoughnessOptions& o,
-                                              std::vector<double>* displacement) {
+template <class Mesh>
+Roughness one_scale(const Mesh& mesh, const RoughnessOptions& o,
+                    std::vector<double>* displacement) {
   validate(o);
   const auto t_start = Clock::now();
-  Prepared p = prepare(mesh);
+  Prepared p;
+  prepare(p, mesh);
   Roughness r = roughness_at(p, o.auto_scale ? p.suggestion.scale : o.scale, o, true, displacement);
   r.timings.total = seconds_since(t_start);
   return r;
 }
 
-std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& o,
-                                         std::span<const double> scales) {
+template <class Mesh>
+std::vector<Roughness> several_scales(const Mesh& mesh, const RoughnessOptions& o,
+                                      std::span<const double> scales) {
   if (o.auto_scale) throw InvalidInput("roughness: auto_scale with a list of scales");
   if (scales.empty()) throw InvalidInput("roughness: no scale");
   for (const double e : scales) validate_scale(e);
   validate(o);
   auto t0 = Clock::now();
-  Prepared p = prepare(mesh);
+  Prepared p;
+  prepare(p, mesh);
   std::vector<Roughness> maps;
   for (size_t k = 0; k < scales.size(); ++k) {
     maps.push_back(roughness_at(p, scales[k], o, k + 1 == scales.size()));
@@ -316,6 +331,31 @@ std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOpt
     t0 = Clock::now();
   }
   return maps;
+}
+
+}  // namespace
+
+Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& o) {
+  return one_scale(mesh, o, nullptr);
+}
+
+Roughness compute_roughness(const PreparedMesh& mesh, const RoughnessOptions& o) {
+  return one_scale(mesh, o, nullptr);
+}
+
+Roughness compute_roughness_with_displacement(const TriMesh& mesh, const RoughnessOptions& o,
+                                              std::vector<double>* displacement) {
+  return one_scale(mesh, o, displacement);
+}
+
+std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& o,
+                                         std::span<const double> scales) {
+  return several_scales(mesh, o, scales);
+}
+
+std::vector<Roughness> compute_roughness(const PreparedMesh& mesh, const RoughnessOptions& o,
+                                         std::span<const double> scales) {
+  return several_scales(mesh, o, scales);
 }
 
 }  // namespace asperity

@@ -235,15 +235,17 @@ class Batch {
     const std::string tmp_ply = outputs.add(path(job, ".ply"));
     const std::string tmp_json = outputs.add(path(job, ".json"));
     const auto t_read = std::chrono::steady_clock::now();
-    const TriMesh mesh = read_mesh(m.input);
+    TriMesh read = read_mesh(m.input);
     const double read_seconds = seconds_since(t_read);
     // The fingerprint of what was read (resume() made it unless the file was unreadable then).
     if (!job.file) job.file = describe_input(m.input);
     if (job.fingerprint.empty())
       job.fingerprint = fingerprint(options_fingerprint_, input_fingerprint(*job.file));
-    require_valid(mesh);
-    const MeshReport report = analyze(mesh);
-    const std::vector<Roughness> maps = compute_roughness(mesh, rough_, scales_);
+    // Checked, analysed, box and adjacency derived once, for the report and every scale.
+    const PreparedMesh prepared = prepare_mesh(std::move(read));
+    const TriMesh& mesh = prepared.mesh;
+    const MeshReport& report = prepared.report;
+    const std::vector<Roughness> maps = compute_roughness(prepared, rough_, scales_);
     // Fields: as `asperity roughness` for one scale; one roughness_EPS per scale otherwise.
     write_ply(tmp_ply, mesh, roughness_fields(maps, false), colorize(span_of(maps[0].roughness)));
 

@@ -25,9 +25,8 @@ InputMaps read_maps(const std::string& path, const RoughnessOptions& options,
                     const std::string& wanted) {
   MeshWithFields in = read_mesh_with_fields(path);
   InputMaps out;
-  require_valid(in.mesh);
-  out.report = analyze(in.mesh);
-  out.mesh = std::move(in.mesh);
+  static_cast<PreparedMesh&>(out) = prepare_mesh(std::move(in.mesh));
+  out.path = path;
   out.fields = std::move(in.fields);
   if (wanted.empty()) return out;
   for (VertexField& f : out.fields)
@@ -40,7 +39,7 @@ InputMaps read_maps(const std::string& path, const RoughnessOptions& options,
         path + ": no vertex property '" + wanted + "'" +
         (have.empty() ? std::string(" (the file has none)") : " (it has: " + have + ")"));
   }
-  out.computed.push_back(compute_roughness(out.mesh, options));
+  out.computed.push_back(compute_roughness(out, options));
   out.fields.clear();
   for (const ScalarField& f : roughness_fields(out.computed, true))
     if (f.name == wanted)
@@ -51,7 +50,7 @@ InputMaps read_maps(const std::string& path, const RoughnessOptions& options,
 
 void compute_maps(InputMaps& in, const RoughnessOptions& options,
                   const std::vector<double>& scales) {
-  in.computed = compute_roughness(in.mesh, options, scales);
+  in.computed = compute_roughness(in, options, scales);
   in.fields.clear();
   for (const ScalarField& f : roughness_fields(in.computed, in.computed.size() == 1))
     if (f.name != "quality")

@@ -14,6 +14,7 @@
 
 #include "asperity/core/fields.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 
 namespace asperity {
 
@@ -116,6 +117,10 @@ void validate(const CodecOptions& options);
 /// `report`). The output does not depend on the thread count.
 /// \pre require_valid(mesh). \throws InvalidInput for invalid options.
 std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options = {},
+                                 CodecReport* report = nullptr);
+/// The same stream from a mesh prepared once (prepare_mesh(): checked, its box and the
+/// roughness's adjacency derived).
+std::vector<uint8_t> encode_mesh(const PreparedMesh& mesh, const CodecOptions& options = {},
                                  CodecReport* report = nullptr);
 
 struct DecodeOptions {

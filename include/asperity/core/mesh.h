@@ -49,8 +49,9 @@ BoundingBox bounding_box(const TriMesh& mesh);
 /// every coordinate finite, a bounding box of non-zero size whose sides are finite (a box
 /// from -1e308 to 1e308 overflows: the message names the two vertices) and at least
 /// DBL_MIN (smaller boxes cannot be normalised to L = 1 without losing precision).
+/// Returns the bounding box it checked (bounding_box(mesh)).
 /// \throws InvalidInput naming the first offending element.
-void require_valid(const TriMesh& mesh);
+BoundingBox require_valid(const TriMesh& mesh);
 
 /// What a mesh holds and what is unusual about it (`asperity info`). None of these
 /// conditions is an error: each has a defined result, see docs/algorithms.md.

@@ -49,9 +49,9 @@ enum class TargetMetric : uint8_t {
   Rms,       ///< RMS per-vertex Euclidean error, units of L (CodecReport::rms_error)
 };
 
-/// "msdm2", "max-error", "rms": the names of --target METRIC=VALUE and of the reports.
-std::span<const std::pair<std::string_view, TargetMetric>> target_metric_names();
-std::string target_metric_name(TargetMetric metric);
+/// "msdm2", "max-error", "rms": the names of --target METRIC=VALUE and of the reports, for
+/// core/fields.h's name_of / parse.
+std::span<const std::pair<std::string_view, TargetMetric>> enum_names(TargetMetric);
 
 /// The decoded mesh must have `metric` <= `value`.
 struct CompressionTarget {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 
 namespace asperity {
 
@@ -36,6 +37,11 @@ MeshFormat detect_format(const std::string& path);
 /// \throws IoError (cannot open/read), FormatError (malformed or truncated, out-of-range
 ///         index; the message names the path and, for text formats, the line).
 TriMesh read_mesh(const std::string& path);
+
+/// read_mesh() then prepare_mesh() (checked, analysed, box and adjacency derived once), with
+/// `path` and `read_seconds` (the read alone) filled in: what a command loads.
+/// \throws as read_mesh() and prepare_mesh().
+PreparedMesh read_prepared_mesh(const std::string& path);
 
 /// A named per-vertex value read from a file (one value per vertex).
 struct VertexField {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 
 namespace asperity {
 
@@ -40,6 +41,9 @@ struct MrfOptions {
 /// \pre require_valid(mesh). \throws InvalidInput if values has not #V entries or options are
 /// out of range.
 TwoClasses mrf_two_classes(const TriMesh& mesh, std::span<const double> values,
+                           const MrfOptions& options = {});
+/// The same labels from a mesh prepared once (its adjacency, not another).
+TwoClasses mrf_two_classes(const PreparedMesh& mesh, std::span<const double> values,
                            const MrfOptions& options = {});
 
 }  // namespace asperity

@@ -20,6 +20,7 @@
 #include "asperity/core/adjacency.h"
 #include "asperity/core/fields.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/smoothing.h"
 
@@ -212,6 +213,9 @@ void validate(const RoughnessOptions& options);
 /// so that windows stay in cache; every output is in the input's vertex order.
 /// \pre require_valid(mesh). \throws InvalidInput for invalid options.
 Roughness compute_roughness(const TriMesh& mesh, const RoughnessOptions& options = {});
+/// The same map from a mesh prepared once (prepare_mesh()): its box, spatial order and
+/// adjacency are used, not derived again. Bit-identical to the TriMesh overload.
+Roughness compute_roughness(const PreparedMesh& mesh, const RoughnessOptions& options = {});
 
 /// compute_roughness() that also gives the smoothing move |p_s - p| of every vertex (fraction
 /// of L, input order) in `*displacement` when it is not null (the exact path; the tiles check
@@ -228,6 +232,9 @@ Roughness compute_roughness_with_displacement(const TriMesh& mesh, const Roughne
 /// \pre require_valid(mesh). \throws InvalidInput for an empty list, a scale out of range,
 /// `auto_scale` or other invalid options.
 std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& options,
+                                         std::span<const double> scales);
+/// The same maps from a mesh prepared once (prepare_mesh()).
+std::vector<Roughness> compute_roughness(const PreparedMesh& mesh, const RoughnessOptions& options,
                                          std::span<const double> scales);
 
 }  // namespace asperity

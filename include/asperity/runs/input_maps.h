@@ -7,20 +7,20 @@
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/roughness/roughness.h"
 
 namespace asperity::runs {
 
-struct InputMaps {
-  TriMesh mesh;
-  MeshReport report;                ///< analyze(mesh), once
+/// The mesh prepared once (mesh, report, box, adjacency: prepare_mesh) and its maps.
+struct InputMaps : PreparedMesh {
   std::vector<VertexField> fields;  ///< the file's vertex properties, or the computed maps
   /// The maps computed (one per scale); empty when the fields were read.
   std::vector<Roughness> computed;
 };
 
-/// Reads `path` (read_mesh_with_fields, require_valid, analyze); its vertex properties are
+/// Reads `path` (read_mesh_with_fields, prepare_mesh); its vertex properties are
 /// `fields`. With `wanted` (render) that the file lacks: when it is one of
 /// roughness_field_names(), the maps computed at options.scale, `fields` holding that one
 /// (with its unit and Roughness::scale); otherwise \throws InvalidInput naming the
