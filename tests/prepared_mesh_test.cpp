@@ -14,6 +14,7 @@
 
 #include "asperity/codec/codec.h"
 #include "asperity/core/toolkit.h"
+#include "asperity/experiments/compression.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/roughness/classes.h"
 #include "asperity/roughness/roughness.h"
@@ -147,6 +148,13 @@ TEST(PreparedMesh, EncodeIsByteIdenticalToThePlainMesh) {
     o.mode = mode;
     EXPECT_EQ(encode_mesh(p, o), encode_mesh(m, o)) << name_of(mode);
   }
+  // The target search encodes many settings: the same choice and stream.
+  const experiments::CompressionTarget target{experiments::TargetMetric::Rms, 2e-4};
+  const experiments::TargetSearch a = experiments::compress_to_target(p, target),
+                                  b = experiments::compress_to_target(m, target);
+  EXPECT_EQ(a.chosen, b.chosen);
+  EXPECT_EQ(a.candidates.size(), b.candidates.size());
+  EXPECT_EQ(a.stream, b.stream);
 }
 
 TEST(PreparedMesh, ClassesAreTheSameLabels) {

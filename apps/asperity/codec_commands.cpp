@@ -59,7 +59,7 @@ int run_compress(Context& c) {
   if (const auto target = c.args.value("--target")) {
     if (c.args.given("--bits") || c.args.given("--mode") || c.args.given("--rough-bits"))
       throw UsageError("--target chooses --bits, --mode and --rough-bits; give none of them");
-    search = experiments::compress_to_target(in.mesh, experiments::parse_target(*target), opt);
+    search = experiments::compress_to_target(in, experiments::parse_target(*target), opt);
     bytes = std::move(search->stream), rep = std::move(search->report), opt = search->options;
   } else {
     bytes = encode_mesh(in, opt, &rep);

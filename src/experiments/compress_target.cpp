@@ -39,9 +39,9 @@ std::string short_number(double v) {
 // may carry evaluations of earlier searches on the same mesh).
 class Searcher {
  public:
-  Searcher(const TriMesh& mesh, const CompressionTarget& target, const CodecOptions& base,
-           TargetCache& cache, TargetSearch& out)
-      : mesh_(mesh), target_(target), base_(base), cache_(cache), out_(out) {}
+  Searcher(const TriMesh& mesh, const PreparedMesh* prepared, const CompressionTarget& target,
+           const CodecOptions& base, TargetCache& cache, TargetSearch& out)
+      : mesh_(mesh), prepared_(prepared), target_(target), base_(base), cache_(cache), out_(out) {}
 
   // Encodes the setting and, when its stream is smaller than the best one meeting the
   // target so far, decodes and measures it. True when it meets the target.
@@ -81,7 +81,7 @@ class Searcher {
     o.bits = c.bits;
     o.rough_bits = c.rough_bits;
     TargetCache::Entry e;
-    e.stream = encode_mesh(mesh_, o, &e.report);
+    e.stream = prepared_ ? encode_mesh(*prepared_, o, &e.report) : encode_mesh(mesh_, o, &e.report);
     return cache_.entries.emplace(c.label, std::move(e)).first->second;
   }
 
@@ -108,6 +108,7 @@ class Searcher {
   }
 
   const TriMesh& mesh_;
+  const PreparedMesh* prepared_;  // when given (its mesh is mesh_): its box and adjacency
   const CompressionTarget& target_;
   const CodecOptions& base_;
   TargetCache& cache_;
@@ -212,8 +213,10 @@ int smallest_passing(int lo, int hi, int first, const std::function<bool(int)>& 
   return ok;
 }
 
-TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
-                           const CodecOptions& base, TargetCache* cache) {
+namespace {
+
+TargetSearch search(const TriMesh& mesh, const PreparedMesh* prepared,
+                    const CompressionTarget& target, const CodecOptions& base, TargetCache* cache) {
   validate(base);
   if (!(target.value > 0) || !std::isfinite(target.value))
     throw InvalidInput("target " + target_text(target) + " must be positive");
@@ -221,7 +224,7 @@ TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
   TargetCache local;
   TargetSearch out;
   out.target = target;
-  Searcher s(mesh, target, base, cache ? *cache : local, out);
+  Searcher s(mesh, prepared, target, base, cache ? *cache : local, out);
 
   const int bits = smallest_passing(kMinBits, kMaxBits, kFirstBits, [&](int b) {
     return s.evaluate(QuantizationMode::Static, b, b);
@@ -261,9 +264,23 @@ TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
   return out;
 }
 
+}  // namespace
+
+TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
+                           const CodecOptions& base, TargetCache* cache) {
+  return search(mesh, nullptr, target, base, cache);
+}
+
 TargetSearch compress_to_target(const TriMesh& mesh, const CompressionTarget& target,
                                 const CodecOptions& base) {
-  TargetSearch out = search_target(mesh, target, base);
+  TargetSearch out = search(mesh, nullptr, target, base, nullptr);
+  if (!out.reached()) throw InvalidInput(out.unreachable_message());
+  return out;
+}
+
+TargetSearch compress_to_target(const PreparedMesh& mesh, const CompressionTarget& target,
+                                const CodecOptions& base) {
+  TargetSearch out = search(mesh.mesh, &mesh, target, base, nullptr);
   if (!out.reached()) throw InvalidInput(out.unreachable_message());
   return out;
 }

@@ -126,6 +126,10 @@ TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
 /// search_target(), then \throws InvalidInput(unreachable_message()) when unreachable.
 TargetSearch compress_to_target(const TriMesh& mesh, const CompressionTarget& target,
                                 const CodecOptions& base = {});
+/// The same search from a mesh prepared once: every candidate's encoding reads its box and
+/// adjacency (encode_mesh(const PreparedMesh&)).
+TargetSearch compress_to_target(const PreparedMesh& mesh, const CompressionTarget& target,
+                                const CodecOptions& base = {});
 
 /// metric, value, reached, chosen {label, mode, bits, rough_bits, bytes, metric} (absent when
 /// unreachable), best (the lowest metric measured), evaluated and measured counts, and
