@@ -39,9 +39,9 @@ std::string short_number(double v) {
 // may carry evaluations of earlier searches on the same mesh).
 class Searcher {
  public:
-  Searcher(const TriMesh& mesh, const CompressionTarget& target, const CodecOptions& base,
-           TargetCache& cache, TargetSearch& out)
-      : mesh_(mesh), target_(target), base_(base), cache_(cache), out_(out) {}
+  Searcher(const TriMesh& mesh, const PreparedMesh* prepared, const CompressionTarget& target,
+           const CodecOptions& base, TargetCache& cache, TargetSearch& out)
+      : mesh_(mesh), prepared_(prepared), target_(target), base_(base), cache_(cache), out_(out) {}
 
   // Encodes the setting and, when its stream is smaller than the best one meeting the
   // target so far, decodes and measures it. True when it meets the target.
@@ -81,7 +81,7 @@ class Searcher {
     o.bits = c.bits;
     o.rough_bits = c.rough_bits;
     TargetCache::Entry e;
-    e.stream = encode_mesh(mesh_, o, &e.report);
+    e.stream = prepared_ ? encode_mesh(*prepared_, o, &e.report) : encode_mesh(mesh_, o, &e.report);
     return cache_.entries.emplace(c.label, std::move(e)).first->second;
   }
 
@@ -108,6 +108,7 @@ class Searcher {
   }
 
   const TriMesh& mesh_;
+  const PreparedMesh* prepared_;  // when given (its mesh is mesh_): its box and adjacency
   const CompressionTarget& target_;
   const CodecOptions& base_;
   TargetCache& cache_;
@@ -122,14 +123,8 @@ int lowest_rough_bits(QuantizationMode mode, int bits) {
 
 }  // namespace
 
-std::span<const std::pair<std::string_view, TargetMetric>> target_metric_names() {
+std::span<const std::pair<std::string_view, TargetMetric>> enum_names(TargetMetric) {
   return kTargetMetrics;
-}
-
-std::string target_metric_name(TargetMetric metric) {
-  for (const auto& [name, m] : kTargetMetrics)
-    if (m == metric) return std::string(name);
-  return "?";
 }
 
 CompressionTarget parse_target(std::string_view text) {
@@ -143,7 +138,7 @@ CompressionTarget parse_target(std::string_view text) {
   for (const auto& [n, m] : kTargetMetrics)
     if (name == n) out.metric = m, known = true;
   if (!known)
-    throw InvalidInput("target metric '" + name + "' is not one of msdm2, max-error, rms");
+    throw InvalidInput("target metric '" + name + "' is not one of " + enum_list<TargetMetric>());
   char* end = nullptr;
   out.value = std::strtod(value.c_str(), &end);
   if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(out.value))
@@ -175,7 +170,7 @@ std::vector<double> parse_msdm2_targets(std::string_view text) {
 }
 
 std::string target_text(const CompressionTarget& target) {
-  return target_metric_name(target.metric) + "=" + short_number(target.value);
+  return std::string(name_of(target.metric)) + "=" + short_number(target.value);
 }
 
 std::string TargetSearch::summary() const {
@@ -189,8 +184,8 @@ std::string TargetSearch::unreachable_message() const {
   std::string s = "target " + target_text(target) + " is unreachable";
   if (best < 0) return s;
   const TargetCandidate& b = candidates[static_cast<size_t>(best)];
-  s += ": the best reached is " + target_metric_name(target.metric) + "=" + short_number(b.metric) +
-       " (" + b.label + ", " + std::to_string(b.bytes) + " bytes)";
+  s += ": the best reached is " + std::string(name_of(target.metric)) + "=" +
+       short_number(b.metric) + " (" + b.label + ", " + std::to_string(b.bytes) + " bytes)";
   return s;
 }
 
@@ -218,8 +213,10 @@ int smallest_passing(int lo, int hi, int first, const std::function<bool(int)>& 
   return ok;
 }
 
-TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
-                           const CodecOptions& base, TargetCache* cache) {
+namespace {
+
+TargetSearch search(const TriMesh& mesh, const PreparedMesh* prepared,
+                    const CompressionTarget& target, const CodecOptions& base, TargetCache* cache) {
   validate(base);
   if (!(target.value > 0) || !std::isfinite(target.value))
     throw InvalidInput("target " + target_text(target) + " must be positive");
@@ -227,7 +224,7 @@ TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
   TargetCache local;
   TargetSearch out;
   out.target = target;
-  Searcher s(mesh, target, base, cache ? *cache : local, out);
+  Searcher s(mesh, prepared, target, base, cache ? *cache : local, out);
 
   const int bits = smallest_passing(kMinBits, kMaxBits, kFirstBits, [&](int b) {
     return s.evaluate(QuantizationMode::Static, b, b);
@@ -267,9 +264,23 @@ TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
   return out;
 }
 
+}  // namespace
+
+TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
+                           const CodecOptions& base, TargetCache* cache) {
+  return search(mesh, nullptr, target, base, cache);
+}
+
 TargetSearch compress_to_target(const TriMesh& mesh, const CompressionTarget& target,
                                 const CodecOptions& base) {
-  TargetSearch out = search_target(mesh, target, base);
+  TargetSearch out = search(mesh, nullptr, target, base, nullptr);
+  if (!out.reached()) throw InvalidInput(out.unreachable_message());
+  return out;
+}
+
+TargetSearch compress_to_target(const PreparedMesh& mesh, const CompressionTarget& target,
+                                const CodecOptions& base) {
+  TargetSearch out = search(mesh.mesh, &mesh, target, base, nullptr);
   if (!out.reached()) throw InvalidInput(out.unreachable_message());
   return out;
 }
@@ -288,7 +299,7 @@ Json to_json(const TargetSearch& search) {
     return j;
   };
   Json j;
-  j.add("metric", target_metric_name(search.target.metric))
+  j.add("metric", std::string(name_of(search.target.metric)))
       .add("value", search.target.value)
       .add_bool("reached", search.reached());
   if (search.reached())

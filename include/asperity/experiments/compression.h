@@ -49,9 +49,9 @@ enum class TargetMetric : uint8_t {
   Rms,       ///< RMS per-vertex Euclidean error, units of L (CodecReport::rms_error)
 };
 
-/// "msdm2", "max-error", "rms": the names of --target METRIC=VALUE and of the reports.
-std::span<const std::pair<std::string_view, TargetMetric>> target_metric_names();
-std::string target_metric_name(TargetMetric metric);
+/// "msdm2", "max-error", "rms": the names of --target METRIC=VALUE and of the reports, for
+/// core/fields.h's name_of / parse.
+std::span<const std::pair<std::string_view, TargetMetric>> enum_names(TargetMetric);
 
 /// The decoded mesh must have `metric` <= `value`.
 struct CompressionTarget {
@@ -125,6 +125,10 @@ TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
 
 /// search_target(), then \throws InvalidInput(unreachable_message()) when unreachable.
 TargetSearch compress_to_target(const TriMesh& mesh, const CompressionTarget& target,
+                                const CodecOptions& base = {});
+/// The same search from a mesh prepared once: every candidate's encoding reads its box and
+/// adjacency (encode_mesh(const PreparedMesh&)).
+TargetSearch compress_to_target(const PreparedMesh& mesh, const CompressionTarget& target,
                                 const CodecOptions& base = {});
 
 /// metric, value, reached, chosen {label, mode, bits, rough_bits, bytes, metric} (absent when
