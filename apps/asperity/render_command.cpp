@@ -78,9 +78,8 @@ int run_render(Context& c) {
                                        [&](const VertexField& v) { return v.name == ro.field; });
   ro.unit = f.unit.empty() ? field_unit(f.name) : f.unit;
   const double e = std::isfinite(f.scale) ? f.scale : field_scale(f.name);  // the map's own eps
-  ro.title =
-      c.args.value("--title").value_or(fs::path(input).filename().string() + ": " + ro.field +
-                                       (std::isfinite(e) ? ", \u03b5 = " + num(e) + " L" : ""));
+  ro.title = c.args.value("--title").value_or(
+      default_title(fs::path(input).filename().string(), ro.field, e));
   const Image image = render_field(in.mesh, f.values, ro);
   write_png(tmp, image);
   c.commit();

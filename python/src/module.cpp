@@ -36,6 +36,7 @@
 #include "asperity/metrics/msdm.h"
 #include "asperity/metrics/msdm2.h"
 #include "asperity/render/render.h"
+#include "asperity/render/report.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/option_fields.h"
 #include "asperity/roughness/roughness.h"
@@ -1171,17 +1172,33 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
       [](const py::object& path_arg, const py::object& V, const py::object& F,
          const py::object& values, const py::object& field, const py::object& views,
          const py::object& width, const py::object& height, const py::object& colormap,
-         const py::object& range, const py::object& title) {
+         const py::object& range, const py::object& title, const py::object& scale,
+         const py::object& unit, const py::object& name) {
         const std::string path = as_path(path_arg, "path");
         // The picture is a PNG whatever the name says: a name that says otherwise is refused,
         // as the CLI refuses it.
         if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
           throw py::value_error("render: output '" + path + "' must end in .png");
         const TriMesh mesh = to_mesh(V, F);
-        const std::vector<double> v = to_values(values, mesh.V.rows(), "values");
         RenderOptions o;
         o.field = as_str(field, "field");
-        o.unit = "";
+        // A Roughness result gives its field's values and its eps; all its fields are in 1/L.
+        // Otherwise the unit is the CLI's for the field's name, and the caption the CLI's.
+        py::object data = values;
+        double eps = scale.is_none() ? std::nan("") : as_double(scale, "scale");
+        o.unit = field_unit(o.field);
+        if (py::isinstance<PyRoughness>(values)) {
+          constexpr std::string_view kMaps[] = {"roughness", "kmax", "kav", "kmax_smoothed",
+                                                "kav_smoothed"};
+          if (std::find(std::begin(kMaps), std::end(kMaps), o.field) == std::end(kMaps))
+            throw py::value_error("render: a Roughness has no field '" + o.field +
+                                  "' (roughness, kmax, kav, kmax_smoothed, kav_smoothed)");
+          data = values.attr(o.field.c_str());
+          if (scale.is_none()) eps = values.cast<const PyRoughness&>().scale;
+          o.unit = "1/L";
+        }
+        if (!unit.is_none()) o.unit = as_str(unit, "unit");
+        const std::vector<double> v = to_values(data, mesh.V.rows(), "values");
         // A str is one view or the CLI's comma list; a list holds names.
         std::vector<std::string> names;
         if (py::isinstance<py::str>(views)) {
@@ -1212,7 +1229,8 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
           if (!std::isfinite(o.range_low) || !std::isfinite(o.range_high))
             throw py::value_error("range must be finite (low, high)");
         }
-        o.title = as_str(title, "title");
+        o.title = title.is_none() ? default_title(as_str(name, "name"), o.field, eps)
+                                  : as_str(title, "title");
         validate(o);
         py::gil_scoped_release release;
         write_png(path, render_field(mesh, v, o));
@@ -1220,9 +1238,14 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
       py::arg("path"), py::arg("V"), py::arg("F"), py::arg("values"), py::arg("field") = gd.field,
       py::arg("views") = std::vector<std::string>{"front"}, py::arg("width") = gd.width,
       py::arg("height") = gd.height, py::arg("colormap") = "viridis", py::arg("range") = py::none(),
-      py::arg("title") = "",
+      py::arg("title") = py::none(), py::arg("scale") = py::none(), py::arg("unit") = py::none(),
+      py::arg("name") = "",
       "Writes a PNG picture (path must end in .png) of per-vertex `values` (as `asperity "
       "render`): views from front, back, left, right, top, bottom, iso, or 'all' alone; width "
       "and height 128-8192; range (low, high) with low < high, or None for the 1st-99th "
-      "percentiles of the finite values (NaN and inf are drawn magenta).");
+      "percentiles of the finite values (NaN and inf are drawn magenta). values: an array, or "
+      "a Roughness result (its `field`, captioned with its eps). title None: the CLI's caption, "
+      "'NAME: FIELD, eps = E L' (name: the input's file name, left out when empty; scale: the "
+      "map's eps, left out when None). unit None: the CLI's (1/L for roughness, kav, quality "
+      "and every field of a Roughness).");
 }

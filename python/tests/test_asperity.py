@@ -361,6 +361,42 @@ def test_render_writes_a_png(tmp_path):
         assert sign * (upper - lower) > 0.15, (sign, upper, lower)
 
 
+def test_render_has_the_clis_caption_and_unit(tmp_path):
+    # `asperity render MESH` captions the picture "NAME: roughness, eps = E L" and labels the
+    # colour bar "roughness (1/L)"; Python's render of the same map must be the same picture.
+    V, F = bumpy_sphere(3)
+    mesh = tmp_path / "bumpy.off"
+    asperity.write_mesh(str(mesh), V, F)
+    V, F = asperity.read_mesh(str(mesh))
+    cli = tmp_path / "cli.png"
+    subprocess.run([CLI, "render", str(mesh), "-o", str(cli), "--scale", "0.03", "--size",
+                    "320x200", "--quiet"], check=True)
+    r = asperity.roughness(V, F, scale=0.03)
+    size = {"width": 320, "height": 200}
+    typed = tmp_path / "typed.png"  # the caption typed out: the unit is the default's
+    asperity.render(str(typed), V, F, r.roughness, title="bumpy.off: roughness, \u03b5 = 0.03 L",
+                    **size)
+    assert typed.read_bytes() == cli.read_bytes()
+    # The caption made from the map: its eps from the result (or scale=), its name from name=.
+    for values, extra in ((r, {}), (r.roughness, {"scale": 0.03})):
+        py = tmp_path / "py.png"
+        asperity.render(str(py), V, F, values, name="bumpy.off", **extra, **size)
+        assert py.read_bytes() == cli.read_bytes(), extra
+    # Without a name or eps the caption is the field alone, as the CLI's for a map without one.
+    bare, plain = tmp_path / "bare.png", tmp_path / "plain.png"
+    asperity.render(str(bare), V, F, r.roughness, **size)
+    asperity.render(str(plain), V, F, r.roughness, title="roughness", unit="1/L", **size)
+    assert bare.read_bytes() == plain.read_bytes()
+    # Another field of the result is drawn with its own values, in 1/L.
+    kmax, typed_kmax = tmp_path / "kmax.png", tmp_path / "typed_kmax.png"
+    asperity.render(str(kmax), V, F, r, field="kmax", **size)
+    asperity.render(str(typed_kmax), V, F, r.kmax, field="kmax", unit="1/L",
+                    title="kmax, \u03b5 = 0.03 L", **size)
+    assert kmax.read_bytes() == typed_kmax.read_bytes()
+    with pytest.raises(ValueError, match="field"):
+        asperity.render(str(kmax), V, F, r, field="nope", **size)
+
+
 def test_scale_auto_is_the_clis(dragon, tmp_path):
     out = tmp_path / "cli.json"
     cli("roughness", dragon, "-o", tmp_path / "cli.ply", "--csv", tmp_path / "cli.csv",

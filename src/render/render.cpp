@@ -474,4 +474,11 @@ Image render_field(const TriMesh& mesh, std::span<const double> values, const Re
   return image;
 }
 
+std::string default_title(std::string_view name, std::string_view field, double scale) {
+  std::string title =
+      name.empty() ? std::string(field) : std::string(name) + ": " + std::string(field);
+  if (std::isfinite(scale)) title += ", \u03b5 = " + detail::format_number(scale) + " L";
+  return title;
+}
+
 }  // namespace asperity

@@ -82,6 +82,11 @@ void validate(const RenderOptions& options);
 Image render_field(const TriMesh& mesh, std::span<const double> values,
                    const RenderOptions& options = {});
 
+/// The caption of a picture when none is given (`asperity render` without --title, Python's
+/// render without title): "NAME: FIELD, ε = E L", NAME the input's file name (left out
+/// with its colon when empty), the ε part only for a finite `scale`, the map's own eps.
+std::string default_title(std::string_view name, std::string_view field, double scale);
+
 /// The field table of RenderOptions (core/fields.h): the options that are one value
 /// (--size, --range, --view have their parsers below).
 std::span<const Field<RenderOptions>> option_fields(std::type_identity<RenderOptions>);
