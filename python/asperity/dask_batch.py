@@ -154,6 +154,9 @@ def main(argv=None, task=process):
                 return fail(f"cannot reach the scheduler at {args.scheduler} within "
                             f"{args.timeout:g} s ({type(e).__name__}); is dask-scheduler "
                             f"running there?")
+            except ValueError as e:  # Dask's parser: an unknown scheme, a port that is no number
+                return fail(f"--scheduler {args.scheduler} is not a scheduler address ({e}); "
+                            f"give one such as tcp://host:8786")
         else:
             cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None)

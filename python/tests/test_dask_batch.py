@@ -278,6 +278,15 @@ def test_an_unreachable_scheduler_is_one_line(tmp_path):
     assert "cannot reach the scheduler" in one_line_error(run)
 
 
+@pytest.mark.parametrize("address", ["foo://host:1", "tcp://127.0.0.1:port", "tcp://:::1"])
+def test_a_malformed_scheduler_address_is_one_line(tmp_path, address):
+    mesh = tmp_path / "m.off"
+    asperity.write_mesh(str(mesh), *icosphere(2))
+    run = dask_batch(mesh, "-o", tmp_path / "out", "--scheduler", address, "--timeout", "2")
+    line = one_line_error(run)
+    assert address in line and "scheduler" in line, line
+
+
 def test_no_worker_and_a_worker_without_asperity_are_one_line(tmp_path):
     mesh = tmp_path / "m.off"
     asperity.write_mesh(str(mesh), *icosphere(2))
