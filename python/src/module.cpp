@@ -534,7 +534,8 @@ PYBIND11_MODULE(_asperity, m) {
       .def_readonly("details", &PyComparison::details)
       .def("__float__", [](const PyComparison& c) { return c.value; })
       .def("__repr__", [](const PyComparison& c) {
-        return "<asperity.Comparison " + c.metric + " " + std::to_string(c.value) + ">";
+        // %g, not to_string's fixed 6 decimals: a distance of 1e-9 L would print as 0.000000.
+        return "<asperity.Comparison " + c.metric + " " + detail::format_number(c.value) + ">";
       });
 
   m.def(

@@ -473,6 +473,9 @@ def test_results_describe_themselves_and_defaults_list_every_keyword():
     assert "exact" in text and len(text) < 200
     c = asperity.curvature(V, F)
     assert repr(c).startswith("<asperity.Curvature %d vertices" % len(V))
+    # A distance of 1e-9 L is not "0.000000": the value in the repr keeps its digits.
+    d = asperity.compare(V, F, V * (1 + 2e-9), F, metric="hausdorff", samples=2)
+    assert d.value > 0 and float(repr(d).strip("<>").split()[2]) == pytest.approx(d.value, rel=1e-5), repr(d)
     # Every keyword of roughness() (pybind11 puts the signature on the docstring's first line).
     doc = asperity.roughness.__doc__.splitlines()[0]
     keywords = [k.split(":")[0].strip() for k in doc[doc.index("(") + 1:doc.index(")")].split(",")]
