@@ -74,6 +74,27 @@ TEST(Codec, StaticRoundTripOnShapes) {
   check_round_trip(geodesic_sphere(6), {.bits = 12, .predictor = Predictor::Previous});
 }
 
+// The encoder indexes the half-edges of the closed mesh with int32: holes are closed with
+// fans, one face per boundary half-edge, so F input faces give at most 4 F faces and 12 F
+// half-edges. 178,956,970 faces is the last count with 12 F <= 2^31 - 1; one more would wrap
+// (signed overflow). The decoder reads at most 2^28 faces and vertices, so a closed mesh
+// beyond that is refused too rather than written as a stream nothing can read. Arithmetic
+// only: no mesh is allocated.
+TEST(Codec, RefusesMeshesBeyondItsThirtyTwoBitIndices) {
+  EXPECT_EQ(12 * int64_t{178956970}, int64_t{2147483640});
+  EXPECT_GT(12 * int64_t{178956971}, int64_t{INT32_MAX});
+  EXPECT_NO_THROW(require_codec_fits(1000, 178956970));
+  EXPECT_THROW(require_codec_fits(1000, 178956971), InvalidInput);
+  EXPECT_NO_THROW(require_codec_fits(int64_t{1} << 28, 10));
+  EXPECT_THROW(require_codec_fits((int64_t{1} << 28) + 1, 10), InvalidInput);
+  try {
+    require_codec_fits(5, 200000000);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("200000000 faces"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Codec, EmptyAndSingleTriangle) {
   TriMesh empty;
   const TriMesh e = check_round_trip(empty, {});

@@ -208,6 +208,13 @@ std::string setting_label(const CodecOptions& o) {
   return s;
 }
 
+void require_codec_fits(int64_t vertices, int64_t faces) {
+  if (vertices > kMaxCodecCount || faces > kMaxCodecFaces)
+    throw InvalidInput("mesh too large for the codec: " + std::to_string(vertices) + " vertices, " +
+                       std::to_string(faces) + " faces (at most " + std::to_string(kMaxCodecCount) +
+                       " vertices and " + std::to_string(kMaxCodecFaces) + " faces)");
+}
+
 std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options,
                                  CodecReport* report) {
   using clock = std::chrono::steady_clock;
@@ -223,6 +230,7 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
     const std::vector<uint8_t> used = referenced_mask(mesh);
     rep.referenced_vertices = static_cast<int64_t>(std::count(used.begin(), used.end(), 1));
   }
+  require_codec_fits(rep.referenced_vertices, rep.input_faces);
 
   int unit_bits = 0;
   const std::vector<int32_t> table = step_table(options, &unit_bits);
@@ -241,6 +249,10 @@ std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& option
   detail::RangeEncoder conn_enc, side_enc, geom_enc;
   const detail::CodedConnectivity coded = detail::encode_connectivity(closed, conn_enc);
   const auto nv = static_cast<int32_t>(coded.vertex_of.size());
+  if (nv > kMaxCodecCount || coded.faces.rows() > kMaxCodecCount)
+    throw InvalidInput("mesh too large for the codec once its holes are closed: " +
+                       std::to_string(nv) + " vertices, " + std::to_string(coded.faces.rows()) +
+                       " faces (a stream holds at most " + std::to_string(kMaxCodecCount) + ")");
 
   Grid grid;
   grid.unit_bits = unit_bits;
@@ -365,8 +377,8 @@ TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options
   if (!grid.origin.allFinite() || !std::isfinite(grid.L) || !(grid.L > 0)) bad("invalid grid");
   const uint32_t nv = r.u32(), nf = r.u32(), nd = r.u32(), nc = r.u32();
   const uint32_t len_conn = r.u32(), len_side = r.u32(), len_geom = r.u32();
-  constexpr uint32_t kMaxCount = 1u << 28;
-  if (nv > kMaxCount || nf > kMaxCount || nd > kMaxCount || nc > nf) bad("invalid counts");
+  if (nv > kMaxCodecCount || nf > kMaxCodecCount || nd > kMaxCodecCount || nc > nf)
+    bad("invalid counts");
   if (nv > 3 * static_cast<uint64_t>(nf)) bad("more vertices than the faces can hold");
   const uint64_t payload = static_cast<uint64_t>(len_conn) + len_side + len_geom;
   const uint64_t expected = r.pos() + payload + 4;

@@ -5,6 +5,7 @@
 /// quantization step that roughness can drive (Lavoué 2009 §5.1), adaptive range coding. The
 /// byte layout is specified in docs/bitstream.md.
 
+#include <climits>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -110,11 +111,23 @@ struct CodecReport {
 /// predictor. encode_mesh() calls it first. \throws InvalidInput naming the option.
 void validate(const CodecOptions& options);
 
+/// The decoder reads at most this many vertices and faces (of the closed mesh, below).
+inline constexpr int64_t kMaxCodecCount = int64_t{1} << 28;
+/// The most input faces the encoder takes: it closes every hole with a fan (one face per
+/// boundary half-edge, so up to 4 faces per input face) and indexes the closed mesh's
+/// half-edges (3 per face) with int32, so 12 faces' worth must not exceed INT32_MAX.
+inline constexpr int64_t kMaxCodecFaces = INT32_MAX / 12;
+/// \throws InvalidInput naming both counts when a mesh of `vertices` (referenced) and
+/// `faces` exceeds kMaxCodecCount vertices or kMaxCodecFaces faces. encode_mesh() calls it
+/// (and refuses a closed mesh beyond kMaxCodecCount, which no decoder would read).
+void require_codec_fits(int64_t vertices, int64_t faces);
+
 /// Encodes a mesh. Faces with a repeated index and unreferenced vertices are dropped; edges
 /// shared by more than two faces or by two faces of opposite orientation are cut open, and
 /// vertices whose faces form several fans are split, so that any input is coded (reported in
 /// `report`). The output does not depend on the thread count.
-/// \pre require_valid(mesh). \throws InvalidInput for invalid options.
+/// \pre require_valid(mesh). \throws InvalidInput for invalid options or a mesh beyond
+/// require_codec_fits.
 std::vector<uint8_t> encode_mesh(const TriMesh& mesh, const CodecOptions& options = {},
                                  CodecReport* report = nullptr);
 
