@@ -1187,6 +1187,11 @@ map, {name: value} with the names of roughness_option_fields() ("smoothing.lambd
         // Otherwise the unit is the CLI's for the field's name, and the caption the CLI's.
         py::object data = values;
         double eps = scale.is_none() ? std::nan("") : as_double(scale, "scale");
+        if (!scale.is_none() && !(std::isfinite(eps) && eps > 0))
+          throw py::value_error(
+              "render: scale must be the map's eps, a finite number > 0 "
+              "(fraction of L), or None; got " +
+              detail::format_number(eps));
         o.unit = field_unit(o.field);
         if (py::isinstance<PyRoughness>(values)) {
           constexpr std::string_view kMaps[] = {"roughness", "kmax", "kav", "kmax_smoothed",

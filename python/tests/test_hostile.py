@@ -108,7 +108,10 @@ CHILD = textwrap.dedent(
             "height": [0, 127, 8193] + BIG + [None],
             "colormap": TEXT,
             "range": [(0, 1, 2), (1, 0), (0, math.nan), (0, math.inf), "x", (0, 10**400), 5],
-            "title": [1, None],
+            "title": [1],
+            "scale": ["x", 0, -0.01, math.nan, math.inf, 10**400],
+            "unit": [1],
+            "name": [1, None],
             **mesh_args("render")}),
         "colorize": (lambda **k: asperity.colorize(**{"values": np.arange(4.0), **k}), {
             "values": ["x", None, [[1, 2], [3]], np.zeros((2, 2))],
