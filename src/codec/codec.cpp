@@ -210,6 +210,13 @@ std::string setting_label(const CodecOptions& o) {
   return s;
 }
 
+void require_codec_fits(int64_t vertices, int64_t faces) {
+  if (vertices > kMaxCodecCount || faces > kMaxCodecFaces)
+    throw InvalidInput("mesh too large for the codec: " + std::to_string(vertices) + " vertices, " +
+                       std::to_string(faces) + " faces (at most " + std::to_string(kMaxCodecCount) +
+                       " vertices and " + std::to_string(kMaxCodecFaces) + " faces)");
+}
+
 namespace {
 
 // encode_mesh, with the box and the roughness's adjacency of `prepared` when it is given
@@ -229,6 +236,7 @@ std::vector<uint8_t> encode(const TriMesh& mesh, const PreparedMesh* prepared,
     const std::vector<uint8_t> used = referenced_mask(mesh);
     rep.referenced_vertices = static_cast<int64_t>(std::count(used.begin(), used.end(), 1));
   }
+  require_codec_fits(rep.referenced_vertices, rep.input_faces);
 
   int unit_bits = 0;
   const std::vector<int32_t> table = step_table(options, &unit_bits);
@@ -247,6 +255,10 @@ std::vector<uint8_t> encode(const TriMesh& mesh, const PreparedMesh* prepared,
   detail::RangeEncoder conn_enc, side_enc, geom_enc;
   const detail::CodedConnectivity coded = detail::encode_connectivity(closed, conn_enc);
   const auto nv = static_cast<int32_t>(coded.vertex_of.size());
+  if (nv > kMaxCodecCount || coded.faces.rows() > kMaxCodecCount)
+    throw InvalidInput("mesh too large for the codec once its holes are closed: " +
+                       std::to_string(nv) + " vertices, " + std::to_string(coded.faces.rows()) +
+                       " faces (a stream holds at most " + std::to_string(kMaxCodecCount) + ")");
 
   Grid grid;
   grid.unit_bits = unit_bits;
@@ -383,8 +395,8 @@ TriMesh decode_mesh(std::span<const uint8_t> bytes, const DecodeOptions& options
   if (!grid.origin.allFinite() || !std::isfinite(grid.L) || !(grid.L > 0)) bad("invalid grid");
   const uint32_t nv = r.u32(), nf = r.u32(), nd = r.u32(), nc = r.u32();
   const uint32_t len_conn = r.u32(), len_side = r.u32(), len_geom = r.u32();
-  constexpr uint32_t kMaxCount = 1u << 28;
-  if (nv > kMaxCount || nf > kMaxCount || nd > kMaxCount || nc > nf) bad("invalid counts");
+  if (nv > kMaxCodecCount || nf > kMaxCodecCount || nd > kMaxCodecCount || nc > nf)
+    bad("invalid counts");
   if (nv > 3 * static_cast<uint64_t>(nf)) bad("more vertices than the faces can hold");
   const uint64_t payload = static_cast<uint64_t>(len_conn) + len_side + len_geom;
   const uint64_t expected = r.pos() + payload + 4;
