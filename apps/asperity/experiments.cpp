@@ -16,6 +16,14 @@
 #include "asperity/io/mesh_io.h"
 #include "cli.h"
 
+// GCC 12 at -O3 (the release preset) reports the empty std::function progress members inside
+// a value-initialised MaskingOptions as "may be used uninitialized" when their destructor is
+// inlined here (a known false positive of GCC 12's -Wmaybe-uninitialized around
+// std::function); every member has a default initialiser.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 namespace asperity::cli {
 namespace {
 

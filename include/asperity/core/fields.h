@@ -107,14 +107,30 @@ struct Field {
   bool (*named)(const O&) = nullptr;   ///< Choice: the value is a named one
 
   /// The default, from a value-initialised O.
-  std::string default_text() const { return show(O{}); }
+  // GCC 12 at -O3 (the release preset) takes the empty std::function progress members of a
+  // value-initialised options struct for "maybe uninitialized" when it inlines their
+  // destructor here: a false positive of GCC 12 around std::function.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+  std::string default_text() const {
+    return show(O{});
+  }
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic pop
+#endif
   /// The name in the JSON "parameters" block and the fingerprint ("smoothing.lambda").
-  std::string_view json_key() const { return key.empty() ? name : key; }
+  std::string_view json_key() const {
+    return key.empty() ? name : key;
+  }
   /// "in [lo, hi]" / "in (lo, hi]" / "one of a, b, c"; empty for a flag.
   std::string range_text() const;
   /// Sets the field of `o` from `text` (a number, a name, "true"/"false" for a flag).
   /// \throws InvalidInput "WHAT must be in [lo, hi], got TEXT" (or names the choices).
-  void set(O& o, std::string_view text, std::string_view what) const { read(*this, o, text, what); }
+  void set(O& o, std::string_view text, std::string_view what) const {
+    read(*this, o, text, what);
+  }
   /// \throws InvalidInput (prefixed by `what`) unless the value of `o` is in range.
   void check(const O& o, std::string_view what) const;
 };
@@ -309,9 +325,20 @@ std::string describe(const Field<O>& f) {
 /// line (readers look for it whole).
 inline std::string format_option(std::string_view name, std::string_view metavar,
                                  std::string_view help, size_t column = 28, size_t width = 94) {
-  std::string out = "  " + std::string(name) + (metavar.empty() ? "" : " " + std::string(metavar));
-  out += out.size() + 2 > column ? "\n" + std::string(column, ' ')
-                                 : std::string(column - out.size(), ' ');
+  // Appended piece by piece: GCC 12 at -O3 takes `"x" + std::string(...)` for an overlapping
+  // copy (-Wrestrict, a false positive) and the release build must stay free of warnings.
+  std::string out = "  ";
+  out += name;
+  if (!metavar.empty()) {
+    out += ' ';
+    out += metavar;
+  }
+  if (out.size() + 2 > column) {
+    out += '\n';
+    out.append(column, ' ');
+  } else {
+    out.append(column - out.size(), ' ');
+  }
   std::string text(help);
   for (size_t at = text.find("[default "); at != std::string::npos; at = text.find("[default ", at))
     text[at + 8] = '\x1f';
@@ -320,7 +347,8 @@ inline std::string format_option(std::string_view name, std::string_view metavar
   bool first = true;
   for (std::string word; words >> word; first = false) {
     if (!first && at + 1 + word.size() > width) {
-      out += "\n" + std::string(column, ' ');
+      out += '\n';
+      out.append(column, ' ');
       at = column;
     } else if (!first) {
       out += ' ';
