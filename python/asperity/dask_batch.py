@@ -19,6 +19,7 @@ Scheduling, transport and retries are Dask's (distributed); nothing here is a sc
 """
 
 import argparse
+import logging
 import os
 import sys
 import uuid
@@ -150,6 +151,12 @@ def main(argv=None, task=process):
     inputs = [os.path.abspath(p) for p in inputs]
 
     from dask.distributed import Client, LocalCluster, as_completed
+
+    # A client shut down on a loaded machine can leave a connection attempt's TimeoutError in
+    # a future nobody awaits, which asyncio logs as "Future exception was never retrieved"
+    # after our own one-line report. Every failure this command can meet is reported above
+    # or below by a line of its own; asyncio's garbage-collection report adds nothing.
+    logging.getLogger("asyncio").setLevel(logging.CRITICAL)
 
     cluster = client = None
     try:
