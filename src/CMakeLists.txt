@@ -89,6 +89,7 @@ asperity_add_layer(
   SOURCES
     compare.cpp
     compare_fields.cpp
+    compare_json.cpp
     compare_options.cpp
     distance.cpp
     estimators.cpp
@@ -102,15 +103,18 @@ asperity_add_layer(
     application_fields.cpp
     attacks.cpp
     masking.cpp
+    masking_json.cpp
     registration.cpp
     segmentation.cpp
     watermark.cpp
+    watermark_embed.cpp
   LINKS asperity_roughness)
 asperity_add_layer(
   codec
   SOURCES
     codec.cpp
     codec_fields.cpp
+    codec_json.cpp
     connectivity.cpp
     geometry.cpp
   LINKS asperity_roughness)
@@ -163,12 +167,15 @@ else()
 endif()
 target_sources(asperity_render PRIVATE ${viewer_cpp})
 # The runs of the roughness maps: the batch engine (`asperity batch`, asperity.dask_batch),
-# the run record every door prints, the names of the map outputs, the process runner.
+# the run record every door prints, the names of the map outputs, the process runner, and
+# the CLI's argument reader and command descriptions.
 asperity_add_layer(
   runs
   SOURCES
     batch.cpp
     batch_options.cpp
+    command_line.cpp
+    command_text.cpp
     input_maps.cpp
     process.cpp
     roughness_maps.cpp
@@ -178,19 +185,15 @@ asperity_add_layer(
   experiments
   SOURCES
     charts.cpp
-    command_line.cpp
-    command_text.cpp
     compress_target.cpp
     compression.cpp
     estimators.cpp
     experiment_fields.cpp
     masking.cpp
     report.cpp
-    result_json.cpp
     simplification.cpp
     watermark.cpp
     watermark_benchmark.cpp
-    watermark_embed.cpp
   LINKS asperity_io asperity_runs asperity_metrics asperity_applications asperity_codec
                    meshoptimizer::meshoptimizer)
 

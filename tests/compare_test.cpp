@@ -1,14 +1,15 @@
 // compare_meshes (metrics/compare.h), the one entry point of `asperity compare` and the
 // Python module's compare: each metric gives what its own function gives, identical meshes
-// give 0, and its JSON (experiments/result_json.h) holds the fields of `compare --json`.
+// give 0, and its JSON (metrics/compare_json.h) holds the fields of `compare --json`.
 
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "asperity/core/errors.h"
-#include "asperity/experiments/result_json.h"
 #include "asperity/metrics/compare.h"
+#include "asperity/metrics/compare_json.h"
+#include "asperity/roughness/roughness.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -74,8 +75,7 @@ TEST(Compare, JsonHoldsTheReportFields) {
   const Pair& p = pair();
   CompareOptions o;
   o.metric = MeshMetric::Rms;
-  const std::string j =
-      experiments::to_json(compare_meshes(p.reference, p.test, o), "a.off", "b.off").str();
+  const std::string j = to_json(compare_meshes(p.reference, p.test, o), "a.off", "b.off").str();
   for (const char* key :
        {"\"metric\": \"rms\"", "\"value_absolute\"", "\"units\": \"L\"", "\"reference\": \"a.off\"",
         "\"test\": \"b.off\"", "\"one_sided\"", "\"samples_per_vertex\": 10"})
@@ -84,8 +84,7 @@ TEST(Compare, JsonHoldsTheReportFields) {
   EXPECT_LT(j.find("\"bbox_side\""), j.find("\"parameters\""));
   o.metric = MeshMetric::Msdm2;
   o.msdm2.scales = 1;
-  const std::string j2 =
-      experiments::to_json(compare_meshes(p.reference, p.test, o), "a.off", "b.off").str();
+  const std::string j2 = to_json(compare_meshes(p.reference, p.test, o), "a.off", "b.off").str();
   EXPECT_EQ(j2.find("\"one_sided\""), std::string::npos);
   EXPECT_NE(j2.find("\"direction\": \"symmetric\""), std::string::npos) << j2;
 }

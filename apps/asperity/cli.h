@@ -19,10 +19,10 @@
 #include "asperity/core/mesh.h"
 #include "asperity/core/prepared_mesh.h"
 #include "asperity/core/timing.h"
-#include "asperity/experiments/command_line.h"
-#include "asperity/experiments/command_text.h"
 #include "asperity/io/output_files.h"
 #include "asperity/roughness/option_fields.h"
+#include "asperity/runs/command_line.h"
+#include "asperity/runs/command_text.h"
 
 namespace asperity::cli {
 
@@ -55,7 +55,7 @@ inline Options radius_options() {
 }
 
 inline std::string about(std::string_view command) {
-  return std::string(experiments::command_description(command));
+  return std::string(command_description(command));
 }
 
 /// A command's --help (usage lines, a preformatted description, sections of options) and the

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "asperity/codec/codec.h"
+#include "asperity/codec/codec_json.h"
 #include "asperity/core/errors.h"
 #include "asperity/experiments/compression.h"
-#include "asperity/experiments/result_json.h"
 #include "asperity/io/mesh_io.h"
 #include "cli.h"
 
@@ -71,7 +71,7 @@ int run_compress(Context& c) {
   Json j = Json()
                .add("input", input)
                .add("output", out)
-               .merge(experiments::to_json(rep, opt, in.L()))
+               .merge(to_json(rep, opt, in.L()))
                .add("timings_s", Json()
                                      .add("encode", t_encode)
                                      .add("roughness", rep.seconds_roughness)

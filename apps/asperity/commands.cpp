@@ -8,13 +8,14 @@
 #include <vector>
 
 #include "asperity/applications/masking.h"
+#include "asperity/applications/masking_json.h"
 #include "asperity/core/adjacency.h"
 #include "asperity/core/stats.h"
 #include "asperity/core/toolkit.h"
-#include "asperity/experiments/result_json.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/metrics/compare.h"
+#include "asperity/metrics/compare_json.h"
 #include "asperity/metrics/estimators.h"
 #include "asperity/runs/roughness_maps.h"
 #include "asperity/runs/run_record.h"
@@ -204,7 +205,7 @@ int run_compare(Context& c) {
                                              {"quality", span_of(r.local), unit}};
     write_ply(*tmp_map, test.mesh, fields, colorize(span_of(r.local)));
   }
-  c.json(tmp_json, experiments::to_json(r, ref_path, test_path)
+  c.json(tmp_json, to_json(r, ref_path, test_path)
                        .add("timings_s", Json()
                                              .add("read", ref.read_seconds + test.read_seconds)
                                              .add("metric", t_metric)
@@ -238,10 +239,8 @@ int run_mask_noise(Context& c) {
   c.warn_below_ring(input, r);
   const MaskNoiseResult noised = mask_noise(in.mesh, span_of(r.roughness), mo);
   write_mesh(tmp_out, TriMesh{noised.V, in.mesh.F});
-  c.json(
-      tmp_json,
-      Json().add("input", input).add("output", out).merge(experiments::to_json(noised, mo, r, ro)),
-      false);
+  c.json(tmp_json, Json().add("input", input).add("output", out).merge(to_json(noised, mo, r, ro)),
+         false);
   c.commit();
   if (!c.quiet)
     std::fprintf(stderr, "asperity: %s: noise on %lld %s vertices, a = %.4g L, RMS %.4g L -> %s\n",

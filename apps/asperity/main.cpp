@@ -10,7 +10,7 @@
 
 namespace {
 
-const std::string kUsage = std::string(asperity::experiments::command_description("asperity"));
+const std::string kUsage = std::string(asperity::cli::command_description("asperity"));
 
 // The commands; a name of two words is a subcommand of a group (its help names them).
 using namespace asperity::cli;  // NOLINT: the table below names every command

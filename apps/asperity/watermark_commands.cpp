@@ -10,10 +10,11 @@
 #include "asperity/applications/registration.h"
 #include "asperity/applications/segmentation.h"
 #include "asperity/applications/watermark.h"
+#include "asperity/applications/watermark_embed.h"
 #include "asperity/core/errors.h"
-#include "asperity/experiments/watermark_embed.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/metrics/msdm2.h"
 #include "cli.h"
 
 namespace asperity::cli {
@@ -117,18 +118,18 @@ int run_embed(Context& c) {
   const std::string tmp_out = c.output(out);
   const auto tmp_json = c.optional("--json");
   const PreparedMesh in = c.load(input);
-  const experiments::EmbedRun run =
-      experiments::embed_mark(in.mesh, in.report, roughness(c.args, kRadius),
-                              read_fields<SegmentationOptions>(c.args), wo, bits);
+  const EmbedRun run = embed_mark(in.mesh, in.report, roughness(c.args, kRadius),
+                                  read_fields<SegmentationOptions>(c.args), wo, bits);
   c.warn_below_ring(input, run.analysis.roughness);
   write_mesh(tmp_out, run.marked);
   if (tmp_json)
-    c.json(tmp_json,
-           Json()
-               .add("input", input)
-               .add("output", out)
-               .merge(experiments::embed_json(run, in.mesh, in.report, wo)),
-           false);
+    c.json(
+        tmp_json,
+        Json()
+            .add("input", input)
+            .add("output", out)
+            .merge(embed_json(run, wo, compute_msdm2(in.mesh, run.marked, {}, &in.report).value)),
+        false);
   c.commit();
   if (!c.quiet)
     std::fprintf(stderr, "asperity: %s: mark %s in %d regions, RMS %.4g L, %.2f s -> %s\n",

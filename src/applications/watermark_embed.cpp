@@ -1,14 +1,13 @@
-#include "asperity/experiments/watermark_embed.h"
+#include "asperity/applications/watermark_embed.h"
 
 #include <chrono>
+#include <cstdint>
 #include <string>
 
 #include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
-#include "asperity/experiments/result_json.h"
-#include "asperity/metrics/msdm2.h"
 
-namespace asperity::experiments {
+namespace asperity {
 
 EmbedRun embed_mark(const TriMesh& mesh, const MeshReport& report,
                     const RoughnessOptions& roughness, const SegmentationOptions& segmentation,
@@ -26,8 +25,19 @@ EmbedRun embed_mark(const TriMesh& mesh, const MeshReport& report,
   return run;
 }
 
-Json embed_json(const EmbedRun& run, const TriMesh& mesh, const MeshReport& report,
-                const WatermarkOptions& options) {
+Json region_table(const Segmentation& seg, const SpectralBasis& basis,
+                  const Eigen::VectorXd& strengths) {
+  Json table;
+  for (int32_t j = 0; j < strengths.size(); ++j)
+    table.add(std::to_string(j), Json()
+                                     .add("strength", strengths[j])
+                                     .add("roughness", seg.region_roughness[j])
+                                     .add("vertices", static_cast<int64_t>(seg.region_vertices[j]))
+                                     .add("chip_rate", static_cast<int64_t>(basis.chip_rate(j))));
+  return table;
+}
+
+Json embed_json(const EmbedRun& run, const WatermarkOptions& options, double msdm2) {
   const WatermarkAnalysis& a = run.analysis;
   return Json()
       .add("bits", mark_hex(run.bits))
@@ -37,7 +47,7 @@ Json embed_json(const EmbedRun& run, const TriMesh& mesh, const MeshReport& repo
       .add("regions", static_cast<int64_t>(a.segmentation.regions()))
       .add("vsa_regions", static_cast<int64_t>(a.segmentation.vsa_regions))
       .add("rms_displacement", run.rms_displacement)
-      .add("msdm2", compute_msdm2(mesh, run.marked, {}, &report).value)
+      .add("msdm2", msdm2)
       .add("seconds", Json()
                           .add("roughness", a.seconds_roughness)
                           .add("segmentation", a.seconds_segmentation)
@@ -46,4 +56,4 @@ Json embed_json(const EmbedRun& run, const TriMesh& mesh, const MeshReport& repo
       .add("region", region_table(a.segmentation, *a.basis, run.strengths));
 }
 
-}  // namespace asperity::experiments
+}  // namespace asperity

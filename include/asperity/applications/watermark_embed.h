@@ -5,11 +5,12 @@
 
 #include <Eigen/Core>
 
+#include "asperity/applications/segmentation.h"
 #include "asperity/applications/watermark.h"
 #include "asperity/core/json.h"
 #include "asperity/core/mesh.h"
 
-namespace asperity::experiments {
+namespace asperity {
 
 struct EmbedRun {
   TriMesh marked;
@@ -25,9 +26,13 @@ EmbedRun embed_mark(const TriMesh& mesh, const MeshReport& report,
                     const RoughnessOptions& roughness, const SegmentationOptions& segmentation,
                     const WatermarkOptions& options, Mark bits);
 
-/// The JSON of an embedding: bits, key, strength, regions, RMS displacement, the symmetric
-/// MSDM2 of the marked mesh against `mesh` (computed here), timings and the region table.
-Json embed_json(const EmbedRun& run, const TriMesh& mesh, const MeshReport& report,
-                const WatermarkOptions& options);
+/// One object per region "j": its watermark strength, mean roughness, vertices and chip rate.
+Json region_table(const Segmentation& segmentation, const SpectralBasis& basis,
+                  const Eigen::VectorXd& strengths);
 
-}  // namespace asperity::experiments
+/// The JSON of an embedding: bits, key, strength, regions, RMS displacement, `msdm2` (the
+/// symmetric MSDM2 of the marked mesh against the original: the caller computes it, the
+/// metrics being a layer beside this one), timings and the region table.
+Json embed_json(const EmbedRun& run, const WatermarkOptions& options, double msdm2);
+
+}  // namespace asperity

@@ -1,6 +1,6 @@
-// The argument reader of the CLI (experiments/command_line.h).
+// The argument reader of the CLI (runs/command_line.h).
 
-#include "asperity/experiments/command_line.h"
+#include "asperity/runs/command_line.h"
 
 #include <algorithm>
 #include <cctype>

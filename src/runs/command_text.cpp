@@ -1,10 +1,10 @@
-// The descriptions of the commands of `asperity` (experiments/command_text.h).
+// The descriptions of the commands of `asperity` (runs/command_text.h).
 
-#include "asperity/experiments/command_text.h"
+#include "asperity/runs/command_text.h"
 
 #include <utility>
 
-namespace asperity::experiments {
+namespace asperity::cli {
 
 std::string_view command_description(std::string_view command) {
   static constexpr std::pair<std::string_view, std::string_view> kText[] = {
@@ -217,4 +217,4 @@ report says so and the Draco rows are left out.
   return {};
 }
 
-}  // namespace asperity::experiments
+}  // namespace asperity::cli

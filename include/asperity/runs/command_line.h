@@ -3,6 +3,7 @@
 /// \brief The argument reader of the asperity CLI's command runtime (apps/asperity/cli.h):
 /// the options a command accepts, as its --help lists them, and the arguments read against
 /// them; usage errors are one-line InvalidInput errors.
+/// Part of the runs layer, not of the paper's experiments (docs/design.md, "Layers").
 
 #include <map>
 #include <optional>
