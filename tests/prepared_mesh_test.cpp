@@ -12,11 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "asperity/applications/segmentation.h"
 #include "asperity/codec/codec.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/experiments/compression.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/metrics/estimators.h"
 #include "asperity/roughness/classes.h"
+#include "asperity/roughness/curvature.h"
 #include "asperity/roughness/roughness.h"
 #include "asperity/runs/process.h"
 #include "shapes.h"
@@ -171,6 +174,76 @@ TEST(PreparedMesh, ClassesAreTheSameLabels) {
   }
 }
 
+// Every field of two adjacencies, element for element (the CSR rows in the same order).
+void expect_same_adjacency(const Adjacency& a, const Adjacency& b) {
+  EXPECT_EQ(a.offsets, b.offsets);
+  EXPECT_EQ(a.neighbors, b.neighbors);
+  EXPECT_EQ(a.edge_of, b.edge_of);
+  EXPECT_EQ(a.edge_vertices, b.edge_vertices);
+  EXPECT_EQ(a.edge_faces, b.edge_faces);
+  EXPECT_EQ(a.edge_face_count, b.edge_face_count);
+  EXPECT_EQ(a.face_offsets, b.face_offsets);
+  EXPECT_EQ(a.faces, b.faces);
+}
+
+TEST(PreparedMesh, InputOrderAdjacencyIsTheAdjacencyOfTheInput) {
+  // The renumbered-back adjacency of the prepared mesh against build_adjacency of the plain
+  // mesh, on shapes whose input order is far from the spatial one, a non-manifold mesh (its
+  // table kept) and faces with a repeated index (one edge each, one corner per vertex).
+  TriMesh repeated = defective();
+  repeated.F.conservativeResize(repeated.F.rows() + 2, 3);
+  repeated.F.row(repeated.F.rows() - 2) << 3, 3, 4;
+  repeated.F.row(repeated.F.rows() - 1) << 5, 5, 5;
+  TriMesh shuffled = sphere();
+  {
+    // Reverse the vertex numbering: the spatial order then differs from the input's.
+    const auto n = static_cast<int32_t>(shuffled.V.rows());
+    shuffled.V = shuffled.V.colwise().reverse().eval();
+    for (Eigen::Index f = 0; f < shuffled.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) shuffled.F(f, k) = n - 1 - shuffled.F(f, k);
+  }
+  for (const TriMesh& m :
+       {sphere(), shuffled, shapes::cube(4), shapes::grid(6), defective(), repeated}) {
+    const PreparedMesh p = prepare_mesh(m);
+    const PassCounts before = pass_counts();
+    const Adjacency a = input_order_adjacency(p);
+    EXPECT_EQ(pass_counts().adjacencies, before.adjacencies);
+    expect_same_adjacency(a, build_adjacency(m));
+  }
+}
+
+TEST(PreparedMesh, InputOrderEntryPointsAreBitIdenticalToThePlainMesh) {
+  for (const TriMesh& m : {sphere(), defective()}) {
+    const PreparedMesh p = prepare_mesh(m);
+    const Adjacency adj = build_adjacency(m);
+    for (const RadiusRule rule : {RadiusRule::Fixed, RadiusRule::AtLeastMeanEdge}) {
+      CurvatureOptions o;
+      o.rule = rule;
+      const Curvature a = compute_curvature(p, o), b = compute_curvature(m, adj, o);
+      EXPECT_TRUE(same_bits(a.k_max, b.k_max));
+      EXPECT_TRUE(same_bits(a.k_min, b.k_min));
+      EXPECT_EQ(a.radius, b.radius);
+    }
+    const ScaleSuggestion s = suggest_scale(p), t = suggest_scale(m);
+    EXPECT_EQ(s.mean_edge, t.mean_edge);
+    EXPECT_EQ(s.mean_edge_absolute, t.mean_edge_absolute);
+    EXPECT_EQ(s.ring_radius, t.ring_radius);
+    EXPECT_EQ(s.scale, t.scale);
+    for (const RoughnessMethod method :
+         {RoughnessMethod::GeometricLaplacian, RoughnessMethod::M1, RoughnessMethod::M2,
+          RoughnessMethod::CurvatureVariance, RoughnessMethod::Fmpd})
+      EXPECT_TRUE(same_bits(estimate_roughness(p, method), estimate_roughness(m, method)))
+          << method_name(method);
+  }
+  const TriMesh m = sphere();
+  const PreparedMesh p = prepare_mesh(m);
+  const Roughness r = compute_roughness(p, RoughnessOptions{});
+  const Segmentation a = segment_by_roughness(p, span_of(r.roughness), {.regions = 6}),
+                     b = segment_by_roughness(m, span_of(r.roughness), {.regions = 6});
+  EXPECT_EQ(a.face_region, b.face_region);
+  EXPECT_EQ(a.vertex_region, b.vertex_region);
+}
+
 TEST(PreparedMesh, DerivesOneBoxAndOneAdjacency) {
   const TriMesh m = sphere();
   PassCounts before = pass_counts();
@@ -217,9 +290,11 @@ class CommandPasses : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  PassCounts run(const std::string& args) const {
-    const runs::ProcessResult r = runs::run_process(
-        "ASPERITY_COUNT_PASSES=1 " + std::string(ASPERITY_CLI) + " " + args + " --quiet");
+  // quiet: pass --quiet (info has none: it prints its report and no warnings).
+  PassCounts run(const std::string& args, bool quiet = true) const {
+    const runs::ProcessResult r =
+        runs::run_process("ASPERITY_COUNT_PASSES=1 " + std::string(ASPERITY_CLI) + " " + args +
+                          (quiet ? " --quiet" : ""));
     EXPECT_EQ(r.code, 0) << args << "\n" << r.out;
     return passes_of(r.out);
   }
@@ -265,6 +340,31 @@ TEST_F(CommandPasses, RenderMaskNoiseAndCompressAnalyseTheMeshOnce) {
   EXPECT_EQ(noise.adjacencies, 1);
   const PassCounts codec =
       run("compress " + path("a.off") + " -o " + path("a.asp") + " --mode two-level");
+  EXPECT_EQ(codec.adjacencies, 1);
+  EXPECT_EQ(codec.bounding_boxes, roughness_boxes(path("a.off"), {}) + 1);
+}
+
+TEST_F(CommandPasses, CurvatureInfoAndSegmentAnalyseTheMeshOnce) {
+  // Curvature and info need no box beyond prepare_mesh's; segment only the roughness's.
+  const PassCounts k = run("curvature " + path("a.off") + " -o " + path("k.ply"));
+  EXPECT_EQ(k.adjacencies, 1);
+  EXPECT_EQ(k.bounding_boxes, 1);
+  const PassCounts info = run("info " + path("a.off"), false);
+  EXPECT_EQ(info.adjacencies, 1);
+  EXPECT_EQ(info.bounding_boxes, 1);
+  const PassCounts seg = run("segment " + path("a.off") + " -o " + path("s.ply"));
+  EXPECT_EQ(seg.adjacencies, 1);
+  EXPECT_EQ(seg.bounding_boxes, roughness_boxes(path("a.off"), {}) + 1);
+}
+
+TEST_F(CommandPasses, RivalsAndTheContinuousCodecAnalyseTheMeshOnce) {
+  for (const char* method : {"gl", "m1", "m2", "curvature-variance", "fmpd"}) {
+    const PassCounts c =
+        run("roughness " + path("a.off") + " -o " + path("r.ply") + " --method " + method);
+    EXPECT_EQ(c.adjacencies, 1) << method;
+  }
+  const PassCounts codec =
+      run("compress " + path("a.off") + " -o " + path("c.asp") + " --mode continuous");
   EXPECT_EQ(codec.adjacencies, 1);
   EXPECT_EQ(codec.bounding_boxes, roughness_boxes(path("a.off"), {}) + 1);
 }

@@ -88,7 +88,7 @@ int run_roughness(Context& c) {
                   several ? static_cast<double>(list.size()) : maps[0].roughness.maxCoeff());
   } else {
     const auto t0 = std::chrono::steady_clock::now();
-    rival = estimate_roughness(in.mesh, method);
+    rival = estimate_roughness(in, method);
     fields = {{"roughness", span_of(rival)}, {"quality", span_of(rival)}};
     columns = {fields[0]};
     if (tmp_json) rec.input = runs::describe_input(input);
@@ -133,7 +133,7 @@ int run_curvature(Context& c) {
   const std::string out = c.args.output("OUT.ply", ".ply"), tmp_ply = c.output(out);
   const auto tmp_csv = c.optional("--csv");
   const PreparedMesh in = c.load(input);
-  const Curvature k = compute_curvature(in.mesh, build_adjacency(in.mesh), opt);
+  const Curvature k = compute_curvature(in, opt);
   const char* unit = "1/input unit";  // a sphere of radius r: 1/r
   const std::vector<ScalarField> fields = {{"kmin", span_of(k.k_min), unit},
                                            {"kmax", span_of(k.k_max), unit},
@@ -157,10 +157,9 @@ int run_info(Context& c) {
   const std::string input = c.args.input();
   c.inputs({input});
   const auto tmp_json = c.optional("--json");
-  const TriMesh mesh = read_mesh(input);
-  require_valid(mesh);
-  const MeshReport r = analyze(mesh);
-  const ScaleSuggestion scale = suggest_scale(mesh);
+  const PreparedMesh in = read_prepared_mesh(input);  // not load(): info prints no warning
+  const MeshReport& r = in.report;
+  const ScaleSuggestion scale = suggest_scale(in);
   std::fputs(runs::info_text(input, r, scale).c_str(), stdout);
   if (tmp_json) write_text_file(*tmp_json, runs::info_json(input, r, scale).str() + "\n");
   return c.commit();

@@ -43,7 +43,7 @@ int run_segment(Context& c) {
   const PreparedMesh in = c.load(input);
   const Roughness r = compute_roughness(in, ro);
   c.warn_below_ring(input, r);
-  const Segmentation s = segment_by_roughness(in.mesh, span_of(r.roughness), so);
+  const Segmentation s = segment_by_roughness(in, span_of(r.roughness), so);
   const std::vector<double> region(s.vertex_region.begin(), s.vertex_region.end());
   const ScalarField fields[] = {{"region", region}};
   write_ply(tmp, in.mesh, fields, label_colours(s.vertex_region));

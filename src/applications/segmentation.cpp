@@ -10,6 +10,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/core/visit_stamp.h"
 
 namespace asperity {
@@ -101,8 +102,11 @@ struct Vsa {
 
 }  // namespace
 
-Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> roughness,
-                                  const SegmentationOptions& o) {
+namespace {
+// segment_by_roughness with the mesh's adjacency given (null: built here once the options
+// are checked).
+Segmentation segment(const TriMesh& mesh, std::span<const double> roughness,
+                     const SegmentationOptions& o, const Adjacency* given) {
   const auto nv = mesh.V.rows();
   const auto nf = static_cast<int32_t>(mesh.F.rows());
   if (static_cast<Eigen::Index>(roughness.size()) != nv)
@@ -115,7 +119,9 @@ Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> r
     throw InvalidInput("segment_by_roughness: regions must be in [1, #F = " + std::to_string(nf) +
                        "], got " + std::to_string(o.regions));
 
-  const Adjacency adj = build_adjacency(mesh);
+  Adjacency own;
+  if (!given) own = build_adjacency(mesh);
+  const Adjacency& adj = given ? *given : own;
   const auto nb = face_neighbours(mesh, adj);
   std::vector<double> area(static_cast<size_t>(nf)), rough(static_cast<size_t>(nf));
   for (int32_t f = 0; f < nf; ++f) {
@@ -237,6 +243,19 @@ Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> r
     ++s.region_vertices[static_cast<size_t>(best)];
   }
   return s;
+}
+
+}  // namespace
+
+Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> roughness,
+                                  const SegmentationOptions& options) {
+  return segment(mesh, roughness, options, nullptr);
+}
+
+Segmentation segment_by_roughness(const PreparedMesh& p, std::span<const double> roughness,
+                                  const SegmentationOptions& options) {
+  const Adjacency adj = input_order_adjacency(p);
+  return segment(p.mesh, roughness, options, &adj);
 }
 
 }  // namespace asperity

@@ -147,7 +147,8 @@ std::vector<uint8_t> levels_for(const TriMesh& mesh, const PreparedMesh* prepare
   // midpoint. Variants measured before this choice are in docs/compression.md.
   std::vector<double> r(roughness.begin(), roughness.end());
   {
-    const Adjacency adj = build_adjacency(mesh);
+    // In input order, as the sums below run: a prepared mesh's, renumbered, else built.
+    const Adjacency adj = prepared ? input_order_adjacency(*prepared) : build_adjacency(mesh);
     std::vector<double> tmp(n);
     for (int pass = 0; pass < 2; ++pass) {
       for (size_t v = 0; v < n; ++v) {

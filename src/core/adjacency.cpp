@@ -66,7 +66,6 @@ Adjacency build_adjacency(const TriMesh& mesh) {
   adj.edge_vertices.reserve(bucket.size() / 2 + 1);
   adj.edge_faces.reserve(bucket.size() / 2 + 1);
   adj.edge_face_count.reserve(bucket.size() / 2 + 1);
-  std::vector<int32_t> degree(nv + 1, 0);
   for (int32_t a = 0; a < nv; ++a) {
     const auto first = bucket.begin() + bucket_start[a],
                last = bucket.begin() + bucket_start[a + 1];
@@ -78,15 +77,25 @@ Adjacency build_adjacency(const TriMesh& mesh) {
       adj.edge_vertices.push_back({a, it->other});
       adj.edge_faces.push_back({it->face, count > 1 ? (it + 1)->face : -1});
       adj.edge_face_count.push_back(static_cast<uint8_t>(std::min(count, 255)));
-      ++degree[a + 1];
-      ++degree[it->other + 1];
       it = run_end;
     }
   }
 
-  // 3. Vertex -> (neighbour, edge) CSR. Edges are generated in increasing (a, b) order, so
-  //    scattering them in edge order leaves every row sorted by neighbour: for row v the
-  //    neighbours below v come first (from edges (u, v), increasing u), then those above.
+  // 3. The vertex -> (neighbour, edge) rows, 4. the vertex -> face rows.
+  detail::fill_vertex_rows(adj, nv);
+  detail::fill_vertex_faces(adj, mesh.F, nv);
+  return adj;
+}
+
+void detail::fill_vertex_rows(Adjacency& adj, int32_t nv) {
+  std::vector<int32_t> degree(nv + 1, 0);
+  for (const auto& [a, b] : adj.edge_vertices) {
+    ++degree[a + 1];
+    ++degree[b + 1];
+  }
+  // Vertex -> (neighbour, edge) CSR. The edges are in increasing (a, b) order with a < b, so
+  // scattering them in edge order leaves every row sorted by neighbour: for row v the
+  // neighbours below v come first (from edges (u, v), increasing u), then those above.
   adj.offsets.assign(nv + 1, 0);
   for (int32_t v = 0; v < nv; ++v) adj.offsets[v + 1] = adj.offsets[v] + degree[v + 1];
   adj.neighbors.resize(adj.offsets[nv]);
@@ -104,10 +113,13 @@ Adjacency build_adjacency(const TriMesh& mesh) {
     adj.neighbors[fill[a]] = b;
     adj.edge_of[fill[a]++] = e;
   }
+}
 
-  // 4. Vertex -> face CSR, faces in increasing order; a repeated index counts once per face.
+void detail::fill_vertex_faces(Adjacency& adj, const Triangles& F, int32_t nv) {
+  const auto nf = static_cast<int32_t>(F.rows());
+  // Vertex -> face CSR, faces in increasing order; a repeated index counts once per face.
   auto for_each_distinct_corner = [&](int32_t f, auto&& g) {
-    const int32_t i = mesh.F(f, 0), j = mesh.F(f, 1), k = mesh.F(f, 2);
+    const int32_t i = F(f, 0), j = F(f, 1), k = F(f, 2);
     g(i);
     if (j != i) g(j);
     if (k != i && k != j) g(k);
@@ -117,10 +129,9 @@ Adjacency build_adjacency(const TriMesh& mesh) {
     for_each_distinct_corner(f, [&](int32_t v) { ++adj.face_offsets[v + 1]; });
   for (int32_t v = 0; v < nv; ++v) adj.face_offsets[v + 1] += adj.face_offsets[v];
   adj.faces.resize(adj.face_offsets[nv]);
-  fill.assign(adj.face_offsets.begin(), adj.face_offsets.end() - 1);
+  std::vector<int32_t> fill(adj.face_offsets.begin(), adj.face_offsets.end() - 1);
   for (int32_t f = 0; f < nf; ++f)
     for_each_distinct_corner(f, [&](int32_t v) { adj.faces[fill[v]++] = f; });
-  return adj;
 }
 
 bool Adjacency::has_non_manifold_edges() const {

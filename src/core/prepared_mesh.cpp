@@ -1,5 +1,7 @@
 #include "asperity/core/prepared_mesh.h"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -70,6 +72,47 @@ PreparedMesh prepare_mesh(TriMesh mesh) {
   // two faces (the curvature's normals need it there).
   if (!p.adjacency.has_non_manifold_edges()) p.adjacency.drop_vertex_faces();
   return p;
+}
+
+Adjacency input_order_adjacency(const PreparedMesh& p) {
+  // An Adjacency is a function of its edge set, each edge's face count and first two faces
+  // (by increasing face index, which a vertex renumbering keeps) and the faces: renaming the
+  // ends of p.adjacency's edges to input numbers and sorting the edges by (lower, higher)
+  // end gives build_adjacency(p.mesh)'s edge arrays; its vertex rows and vertex -> face
+  // table follow from those (fill_vertex_rows, fill_vertex_faces) as in build_adjacency.
+  const Adjacency& s = p.adjacency;
+  const int32_t nv = s.num_vertices(), ne = s.num_edges();
+  std::vector<std::array<int32_t, 2>> ends(static_cast<size_t>(ne));
+  std::vector<int32_t> start(static_cast<size_t>(nv) + 1, 0);
+  for (int32_t e = 0; e < ne; ++e) {
+    int32_t a = p.order[s.edge_vertices[e][0]], b = p.order[s.edge_vertices[e][1]];
+    if (a > b) std::swap(a, b);
+    ends[e] = {a, b};
+    ++start[a + 1];
+  }
+  for (int32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  // Counting sort by the lower end, then by the higher within each (edges are distinct).
+  std::vector<int32_t> sorted(static_cast<size_t>(ne));
+  {
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (int32_t e = 0; e < ne; ++e) sorted[fill[ends[e][0]]++] = e;
+  }
+  for (int32_t v = 0; v < nv; ++v)
+    std::sort(sorted.begin() + start[v], sorted.begin() + start[v + 1],
+              [&](int32_t x, int32_t y) { return ends[x][1] < ends[y][1]; });
+  Adjacency out;
+  out.edge_vertices.resize(static_cast<size_t>(ne));
+  out.edge_faces.resize(static_cast<size_t>(ne));
+  out.edge_face_count.resize(static_cast<size_t>(ne));
+  for (int32_t i = 0; i < ne; ++i) {
+    const int32_t e = sorted[i];
+    out.edge_vertices[i] = ends[e];
+    out.edge_faces[i] = s.edge_faces[e];
+    out.edge_face_count[i] = s.edge_face_count[e];
+  }
+  detail::fill_vertex_rows(out, nv);
+  detail::fill_vertex_faces(out, p.mesh.F, nv);
+  return out;
 }
 
 }  // namespace asperity

@@ -370,13 +370,10 @@ RoughnessMethod parse_method(std::string_view name) {
                      "'; valid: " + method_names());
 }
 
-Eigen::VectorXd estimate_roughness(const TriMesh& mesh, RoughnessMethod method,
-                                   const EstimatorOptions& options) {
-  if (method == RoughnessMethod::Lavoue2009)
-    return std::move(compute_roughness(mesh, options.lavoue2009).roughness);
-  check_options(options);
-  const TriMesh unit = unit_box_mesh(mesh);  // every length below is a fraction of L
-  const Adjacency adj = build_adjacency(unit);
+namespace {
+// A rival on the mesh in the unit box (every length below is a fraction of L), input order.
+Eigen::VectorXd rival(const TriMesh& unit, const Adjacency& adj, RoughnessMethod method,
+                      const EstimatorOptions& options) {
   switch (method) {
     case RoughnessMethod::GeometricLaplacian:
       return geometric_laplacian(unit, adj);
@@ -392,6 +389,26 @@ Eigen::VectorXd estimate_roughness(const TriMesh& mesh, RoughnessMethod method,
       break;
   }
   throw InvalidInput("estimate_roughness: unknown method");
+}
+}  // namespace
+
+Eigen::VectorXd estimate_roughness(const TriMesh& mesh, RoughnessMethod method,
+                                   const EstimatorOptions& options) {
+  if (method == RoughnessMethod::Lavoue2009)
+    return std::move(compute_roughness(mesh, options.lavoue2009).roughness);
+  check_options(options);
+  const TriMesh unit = unit_box_mesh(mesh);
+  return rival(unit, build_adjacency(unit), method, options);
+}
+
+Eigen::VectorXd estimate_roughness(const PreparedMesh& p, RoughnessMethod method,
+                                   const EstimatorOptions& options) {
+  if (method == RoughnessMethod::Lavoue2009)
+    return std::move(compute_roughness(p, options.lavoue2009).roughness);
+  check_options(options);
+  // The adjacency reads only the faces: that of the unit mesh is the input-order one.
+  const TriMesh unit{unit_box_positions(p.mesh.V, p.report.bbox), p.mesh.F};
+  return rival(unit, input_order_adjacency(p), method, options);
 }
 
 }  // namespace asperity

@@ -186,13 +186,21 @@ void validate(const CurvatureOptions& options) {
   validate_threads(options.threads, "curvature");
 }
 
-double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
-                        const CurvatureOptions& options) {
+namespace {
+// curvature_radius with the box's largest side given (0: computed here).
+double radius_of(const TriMesh& mesh, const Adjacency& adjacency, const CurvatureOptions& options,
+                 double max_side) {
   validate(options);
   if (options.radius_absolute != 0) return options.radius_absolute;
-  const double rho = options.radius * bounding_box(mesh).max_side();
+  const double rho = options.radius * (max_side > 0 ? max_side : bounding_box(mesh).max_side());
   if (options.rule == RadiusRule::Fixed) return rho;
   return std::max(rho, mean_edge_length(mesh.V, adjacency));
+}
+}  // namespace
+
+double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
+                        const CurvatureOptions& options) {
+  return radius_of(mesh, adjacency, options, 0);
 }
 
 Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
@@ -204,9 +212,16 @@ Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
   return detail::compute_curvature_in_order(mesh, adjacency, options, order);
 }
 
+Curvature compute_curvature(const PreparedMesh& p, const CurvatureOptions& options) {
+  validate(options);
+  // p.order is the spatial order of p.report.bbox, the box compute_curvature computes.
+  return detail::compute_curvature_in_order(p.mesh, input_order_adjacency(p), options, p.order,
+                                            p.L());
+}
+
 Curvature detail::compute_curvature_in_order(const TriMesh& mesh, const Adjacency& adjacency,
                                              const CurvatureOptions& options,
-                                             std::span<const int32_t> order) {
+                                             std::span<const int32_t> order, double max_side) {
   validate(options);
   {
     // The tensor sums squared lengths, which overflow beyond about 1e154 and lose precision
@@ -214,7 +229,7 @@ Curvature detail::compute_curvature_in_order(const TriMesh& mesh, const Adjacenc
     // result is that of the unscaled computation wherever that one is representable) and the
     // curvatures and radius scaled back.
     int e = 0;
-    std::frexp(bounding_box(mesh).max_side(), &e);
+    std::frexp(max_side > 0 ? max_side : bounding_box(mesh).max_side(), &e);
     if (e > 256 || e < -256) {
       TriMesh scaled;
       scaled.V = mesh.V * std::ldexp(1.0, -e);
@@ -228,7 +243,7 @@ Curvature detail::compute_curvature_in_order(const TriMesh& mesh, const Adjacenc
       return c;
     }
   }
-  const double rho = curvature_radius(mesh, adjacency, options);
+  const double rho = radius_of(mesh, adjacency, options, max_side);
   const Positions& P = mesh.V;
   const auto nv = P.rows();
   const detail::Threads threads{options.threads};

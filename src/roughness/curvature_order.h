@@ -12,9 +12,10 @@ namespace asperity::detail {
 /// traversal (SharedWindowBuilder); an empty order means the vertex order itself, for a mesh
 /// already in spatial order (compute_roughness), which saves the 20 bytes per vertex of
 /// computing one at the pipeline's memory peak. Any order gives the same result up to the
-/// order of summation, and the same bits for any thread count.
+/// order of summation, and the same bits for any thread count. max_side: the largest side of
+/// the mesh's bounding box when the caller has it (a PreparedMesh's), 0 to compute it.
 Curvature compute_curvature_in_order(const TriMesh& mesh, const Adjacency& adjacency,
                                      const CurvatureOptions& options,
-                                     std::span<const int32_t> order);
+                                     std::span<const int32_t> order, double max_side = 0);
 
 }  // namespace asperity::detail

@@ -119,6 +119,14 @@ ScaleSuggestion suggest_scale(const TriMesh& mesh) {
   return s;
 }
 
+ScaleSuggestion suggest_scale(const PreparedMesh& p) {
+  // The edges summed in the order suggest_scale(mesh) sums them: input numbering.
+  const BoundingBox& box = p.report.bbox;
+  ScaleSuggestion s = suggest_scale(unit_box_positions(p.mesh.V, box), input_order_adjacency(p));
+  s.mean_edge_absolute = s.mean_edge * box.max_side();
+  return s;
+}
+
 namespace {
 
 // What every scale of a mesh shares: the mesh scaled to L = 1 (centred) with its vertices in

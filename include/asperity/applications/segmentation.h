@@ -9,6 +9,7 @@
 
 #include "asperity/core/fields.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 
 namespace asperity {
 
@@ -48,6 +49,9 @@ struct Segmentation {
 /// \pre require_valid(mesh). \throws InvalidInput for invalid options or a roughness array
 /// whose size is not #V.
 Segmentation segment_by_roughness(const TriMesh& mesh, std::span<const double> roughness,
+                                  const SegmentationOptions& options = {});
+/// The same from a prepared mesh's adjacency (input_order_adjacency): none built again.
+Segmentation segment_by_roughness(const PreparedMesh& p, std::span<const double> roughness,
                                   const SegmentationOptions& options = {});
 
 /// The field table of SegmentationOptions (core/fields.h).

@@ -71,4 +71,13 @@ void require_adjacency_fits(int64_t vertices, int64_t faces);
 /// \throws InvalidInput as require_adjacency_fits.
 Adjacency build_adjacency(const TriMesh& mesh);
 
+namespace detail {
+/// build_adjacency's last steps: the vertex rows (offsets, neighbors, edge_of) from
+/// edge_vertices, which must be in increasing (a, b) order with a < b; and the vertex -> face
+/// table of faces F. Every field of an Adjacency is thus a function of its edges and faces
+/// alone, whatever order they were found in.
+void fill_vertex_rows(Adjacency& adjacency, int32_t vertices);
+void fill_vertex_faces(Adjacency& adjacency, const Triangles& F, int32_t vertices);
+}  // namespace detail
+
 }  // namespace asperity

@@ -39,6 +39,13 @@ struct PreparedMesh {
 /// one adjacency. \throws InvalidInput as require_valid and require_adjacency_fits.
 PreparedMesh prepare_mesh(TriMesh mesh);
 
+/// The adjacency of the mesh in its input numbering, equal field for field to
+/// build_adjacency(p.mesh) (with its vertex -> face table), derived from p.adjacency by
+/// renumbering its edges back and sorting them, not by finding the edges again: for the
+/// entry points whose sums run in input vertex order (curvature, segmentation, the rival
+/// estimators, scale suggestion, the continuous codec). Not counted as an adjacency build.
+Adjacency input_order_adjacency(const PreparedMesh& p);
+
 /// analyze() from a box and an adjacency already built: `adjacency` is that of the mesh with
 /// its vertices renumbered by `rank` (rank[v] = the new index of vertex v; empty: the input
 /// numbering), and must have its vertex -> face table. The same report as analyze(mesh).

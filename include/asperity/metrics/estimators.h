@@ -70,5 +70,8 @@ struct EstimatorOptions {
 /// \throws InvalidInput for invalid options.
 Eigen::VectorXd estimate_roughness(const TriMesh& mesh, RoughnessMethod method,
                                    const EstimatorOptions& options = {});
+/// The same bits from a prepared mesh's box and adjacency (input_order_adjacency).
+Eigen::VectorXd estimate_roughness(const PreparedMesh& p, RoughnessMethod method,
+                                   const EstimatorOptions& options = {});
 
 }  // namespace asperity

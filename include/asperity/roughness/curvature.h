@@ -18,6 +18,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/core/threads.h"  // kMaxThreads
 #include "asperity/core/toolkit.h"  // mean_edge_length, the AtLeastMeanEdge rule
 
@@ -84,5 +85,10 @@ double curvature_radius(const TriMesh& mesh, const Adjacency& adjacency,
 /// \throws InvalidInput for invalid options.
 Curvature compute_curvature(const TriMesh& mesh, const Adjacency& adjacency,
                             const CurvatureOptions& options = {});
+
+/// compute_curvature(p.mesh, build_adjacency(p.mesh), options), bit for bit, from the
+/// prepared box, spatial order and adjacency (input_order_adjacency): no box or adjacency
+/// built again.
+Curvature compute_curvature(const PreparedMesh& p, const CurvatureOptions& options = {});
 
 }  // namespace asperity

@@ -195,6 +195,9 @@ struct ScaleSuggestion {
 ScaleSuggestion suggest_scale(const TriMesh& mesh);
 /// The same from positions already in the unit box (unit_box_positions) and their adjacency.
 ScaleSuggestion suggest_scale(const Positions& unit_positions, const Adjacency& adjacency);
+/// suggest_scale(p.mesh), bit for bit, from the prepared box and adjacency (in input order,
+/// input_order_adjacency): no box or adjacency built again.
+ScaleSuggestion suggest_scale(const PreparedMesh& p);
 
 /// \throws InvalidInput "roughness: scale must be in [1e-06, 0.25] ..., got X" unless
 /// kMinScale <= scale <= kMaxScale (NaN fails).
