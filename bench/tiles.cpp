@@ -4,7 +4,13 @@
 // the mesh's (the halo overhead).
 //
 //   asperity_bench_tiles MESH SCALE TILES WIDTH...   (widths: fractions of L; 0 = derived)
+//   asperity_bench_tiles --overhead MESH SCALE DISPLACEMENT TILES...
+//
+// The second form only plans and cuts (no map): for each tile count, the derived per-group
+// halo's tile vertices against the core's, the largest tile, and the seconds the cut took.
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -12,10 +18,49 @@
 #include "asperity/io/mesh_io.h"
 #include "asperity/tiles/tiles.h"
 
+namespace {
+
+int overhead(int argc, char** argv) {
+  using namespace asperity;
+  const TriMesh mesh = read_mesh(argv[2]);
+  RoughnessOptions o;
+  o.scale = std::stod(argv[3]);
+  for (int a = 5; a < argc; ++a) {
+    tiles::TileOptions to;
+    to.tiles = std::stoi(argv[a]);
+    to.displacement = std::stod(argv[4]);
+    const auto start = std::chrono::steady_clock::now();
+    const tiles::TilePlan plan = tiles::plan_tiles(mesh, o, to);
+    int64_t held = 0, largest = 0;
+    for (int k = 0; k < plan.tiles(); ++k) {
+      const tiles::Tile t = tiles::extract_tile(mesh, plan, k);
+      held += t.halo_vertices + plan.core_begin[k + 1] - plan.core_begin[k];
+      largest = std::max<int64_t>(largest, t.mesh.V.rows());
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf(
+        "%d tiles of %lld core vertices: tiles hold %.3f x the mesh (halo %.4g L = %.2f eps "
+        "around compact groups, widest cluster %.4g L), largest tile %lld vertices with "
+        "padding, cut in %.1f s\n",
+        plan.tiles(), static_cast<long long>(plan.core_begin[1]),
+        static_cast<double>(held) / static_cast<double>(mesh.V.rows()), plan.halo.width,
+        plan.halo.width / o.scale, plan.halo.group_extent, static_cast<long long>(largest),
+        seconds);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace asperity;
+  if (argc >= 6 && std::string(argv[1]) == "--overhead") return overhead(argc, argv);
   if (argc < 5) {
-    std::fprintf(stderr, "usage: asperity_bench_tiles MESH SCALE TILES WIDTH...\n");
+    std::fprintf(stderr,
+                 "usage: asperity_bench_tiles MESH SCALE TILES WIDTH...\n"
+                 "       asperity_bench_tiles --overhead MESH SCALE DISPLACEMENT TILES...\n");
     return 2;
   }
   const TriMesh mesh = read_mesh(argv[1]);
@@ -45,9 +90,9 @@ int main(int argc, char** argv) {
       differ += d;
     }
     std::printf(
-        "width %.4g (%.2f eps; derived %.4g): %lld of %lld vertices differ, tiles hold %.3f x the "
-        "mesh\n",
-        plan.halo.width, plan.halo.width / o.scale, tiles::halo_width(plan.halo),
+        "width %.4g (%.2f eps%s): %lld of %lld vertices differ, tiles hold %.3f x the mesh\n",
+        plan.halo.width, plan.halo.width / o.scale,
+        plan.per_group ? ", derived per group: the width around compact groups" : "",
         static_cast<long long>(differ), static_cast<long long>(mesh.V.rows()),
         static_cast<double>(held) / static_cast<double>(mesh.V.rows()));
     std::fflush(stdout);

@@ -100,6 +100,54 @@ TEST(Tiles, ANarrowHaloChangesTheCores) {
   EXPECT_GT(differing(tiled.roughness, one.roughness), 0);
 }
 
+// The strip and, 0.4 L beside it, a row of 50 small triangles 0.02 L apart: the row's few
+// vertices fill traversal groups of their own whose windows link along the row (centres
+// closer than 2 (2 eps + l + 2D) = 0.035 L may share a window vertex), as groups that straddle a jump of the Morton
+// curve do on scanned meshes.
+TriMesh strip_and_row() {
+  TriMesh s = strip();
+  constexpr int kRow = 50;
+  TriMesh m;
+  m.V.resize(s.V.rows() + 3 * kRow, 3);
+  m.V.topRows(s.V.rows()) = s.V;
+  m.F.resize(s.F.rows() + kRow, 3);
+  m.F.topRows(s.F.rows()) = s.F;
+  for (int i = 0; i < kRow; ++i) {
+    const auto v = static_cast<int>(s.V.rows()) + 3 * i;
+    m.V.row(v) << 0.02 * i, 0.4, 0;
+    m.V.row(v + 1) << 0.02 * i + 0.0015, 0.4, 0.0003;
+    m.V.row(v + 2) << 0.02 * i, 0.4015, 0.0001;
+    m.F.row(s.F.rows() + i) << v, v + 1, v + 2;
+  }
+  return m;
+}
+
+// Spread groups cost their own tiles, not every tile: the derived halo (no width given) still
+// cuts the strip, and every field keeps the bytes of one run. (With the old bound, 12 times
+// the widest cluster of the whole mesh, every tile held the whole mesh.)
+TEST(Tiles, SpreadGroupsKeepTheDerivedHaloLocalAndTheBytesOfOneRun) {
+  const TriMesh m = strip_and_row();
+  const Roughness one = compute_roughness(m, options());
+  TileOptions to;
+  to.tiles = 7;
+  to.displacement = kMove;
+  const TilePlan plan = plan_tiles(m, options(), to);
+  // The row's vertices link into one cluster wider than a third of the strip.
+  EXPECT_GT(plan.halo.group_extent, 0.3);
+  int64_t held_less = 0;
+  for (int k = 0; k < plan.tiles(); ++k)
+    held_less +=
+        extract_tile(m, plan, k).halo_vertices + plan.core_begin[k + 1] - plan.core_begin[k] <
+        m.V.rows();
+  EXPECT_GE(held_less, 4);
+  const Roughness tiled = compute_roughness_tiled(m, options(), to);
+  EXPECT_TRUE(same_bytes(tiled.roughness, one.roughness));
+  EXPECT_TRUE(same_bytes(tiled.k_max, one.k_max));
+  EXPECT_TRUE(same_bytes(tiled.kav, one.kav));
+  EXPECT_TRUE(same_bytes(tiled.k_max_smoothed, one.k_max_smoothed));
+  EXPECT_TRUE(same_bytes(tiled.kav_smoothed, one.kav_smoothed));
+}
+
 TEST(Tiles, OptionsTheTilesCannotReproduceAreRefused) {
   const TriMesh m = strip();
   RoughnessOptions o = options();

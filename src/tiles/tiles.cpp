@@ -17,11 +17,15 @@ namespace {
 
 constexpr int64_t kGroup = 64;  // the lanes of the shared window traversal (shared_window.h)
 
-// The widest cluster of a traversal group: members linked when closer than `link` (two
-// windows that far apart can share a vertex), the largest distance within one cluster. The
-// order in which a lane sums its window follows every lane its window touches.
-double group_extent(const TriMesh& mesh, const std::vector<int32_t>& order, double L, double link) {
+// The linked clusters of each traversal group: members linked when closer than `link` (two
+// windows that far apart can share a vertex). The order in which a lane sums its window
+// follows every lane its window touches, so a lane's bits depend on its cluster's windows,
+// not on the rest of its group. cluster[rank] = the rank of the cluster's first member; the
+// return value is the widest cluster (largest distance within one), for the manifest.
+double group_clusters(const TriMesh& mesh, const std::vector<int32_t>& order, double L, double link,
+                      std::vector<int32_t>& cluster) {
   const auto n = static_cast<int64_t>(order.size());
+  cluster.assign(static_cast<size_t>(n), 0);
   double widest = 0;
   std::array<int, kGroup> parent{};
   for (int64_t begin = 0; begin < n; begin += kGroup) {
@@ -34,10 +38,15 @@ double group_extent(const TriMesh& mesh, const std::vector<int32_t>& order, doub
     };
     for (int i = 0; i < m; ++i)
       for (int j = i + 1; j < m; ++j)
-        if ((p(i) - p(j)).norm() / L <= link) parent[find(i)] = find(j);
-    for (int i = 0; i < m; ++i)
+        if ((p(i) - p(j)).norm() / L <= link) {
+          const int a = find(i), b = find(j);
+          parent[std::max(a, b)] = std::min(a, b);  // a root stays its cluster's first member
+        }
+    for (int i = 0; i < m; ++i) {
+      cluster[static_cast<size_t>(begin + i)] = static_cast<int32_t>(begin + find(i));
       for (int j = i + 1; j < m; ++j)
         if (find(i) == find(j)) widest = std::max(widest, (p(i) - p(j)).norm() / L);
+    }
   }
   return widest;
 }
@@ -48,12 +57,165 @@ uint64_t cell_key(int64_t x, int64_t y, int64_t z) {
          static_cast<uint64_t>(z + kBias);
 }
 
+// The windowed stages a core vertex's fields read through, last to first (docs/algorithms.md
+// §10): the kav_s window (2 eps) of k_max_s; k_max_s at each member (ball rho, its edge
+// points, their vertex normals); the smoothing passes (eps) back to the input. Each stage
+// reads a ball around each centre, in the input positions (a stage on moved positions reads
+// 2D farther), and then the face rings the crossed edges and faces add: one for a window, two
+// for the curvature (edge points, then their normals). A ring is at most the longest edge l.
+struct Stage {
+  double ball;  // fraction of L
+  int rings;
+};
+
+std::vector<Stage> stages(const Halo& h) {
+  std::vector<Stage> s = {{2 * h.eps + 2 * h.displacement, 1}, {h.rho + 2 * h.displacement, 2}};
+  for (int i = 0; i < h.passes; ++i) s.push_back({h.eps + 2 * h.displacement, 1});
+  return s;
+}
+
+// By rank: the vertices tile [begin, end) must hold at their true positions. Stage by stage
+// from the core outward: every vertex whose value the stage must produce exactly brings in its
+// linked cluster (its summation order follows their windows); the stage reads the ball around
+// each of those centres and the face rings around the ball's vertices. Cells of side (smallest
+// ball) / 2 keep it local: a centre cell against a cell entirely within the ball takes the
+// cell whole, a cell partly within it is tested vertex by vertex; a centre is visited again
+// only for a larger ball, a vertex expanded again only for more rings.
+std::vector<uint8_t> needed_ranks(const TriMesh& mesh, const TilePlan& plan, int64_t begin,
+                                  int64_t end) {
+  const double L = plan.box.max_side();
+  const std::vector<Stage> stage = stages(plan.halo);
+  double smallest = stage[0].ball;
+  for (const Stage& st : stage) smallest = std::min(smallest, st.ball);
+  const double side = std::max(smallest, 1e-6) * L / 2;
+  const auto n = static_cast<size_t>(plan.vertices);
+  auto position = [&](size_t r) { return mesh.V.row(plan.order[r]); };
+  auto cell = [&](size_t r) {
+    const Eigen::RowVector3d q = (position(r) - plan.box.min.transpose()) / side;
+    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(q[0])),
+                                  static_cast<int64_t>(std::floor(q[1])),
+                                  static_cast<int64_t>(std::floor(q[2]))};
+  };
+  // Compressed rows: the ranks of each occupied cell, the faces of each rank.
+  auto rows = [](size_t count, const std::vector<int32_t>& key, std::vector<int64_t>& first,
+                 std::vector<int32_t>& items, auto item) {
+    first.assign(count + 1, 0);
+    for (const int32_t k : key) ++first[static_cast<size_t>(k) + 1];
+    std::partial_sum(first.begin(), first.end(), first.begin());
+    std::vector<int64_t> at(first.begin(), first.end() - 1);
+    items.resize(key.size());
+    for (size_t i = 0; i < key.size(); ++i)
+      items[static_cast<size_t>(at[static_cast<size_t>(key[i])]++)] = item(i);
+  };
+  std::unordered_map<uint64_t, int32_t> id;
+  std::vector<std::array<int64_t, 3>> coords;
+  std::vector<int32_t> cell_of(n);
+  for (size_t r = 0; r < n; ++r) {
+    const auto c = cell(r);
+    const auto [it, added] =
+        id.try_emplace(cell_key(c[0], c[1], c[2]), static_cast<int32_t>(coords.size()));
+    if (added) coords.push_back(c);
+    cell_of[r] = it->second;
+  }
+  std::vector<int64_t> first;
+  std::vector<int32_t> members;
+  rows(coords.size(), cell_of, first, members, [](size_t i) { return static_cast<int32_t>(i); });
+  std::vector<int32_t> rank(n), corner(3 * static_cast<size_t>(mesh.F.rows()));
+  for (size_t r = 0; r < n; ++r) rank[static_cast<size_t>(plan.order[r])] = static_cast<int32_t>(r);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int j = 0; j < 3; ++j)
+      corner[static_cast<size_t>(3 * f + j)] = rank[static_cast<size_t>(mesh.F(f, j))];
+  std::vector<int64_t> face_first;
+  std::vector<int32_t> faces;
+  rows(n, corner, face_first, faces, [](size_t i) { return static_cast<int32_t>(i / 3); });
+
+  std::vector<uint8_t> need(n, 0), cluster_seen(n, 0);
+  std::vector<int8_t> rings(n, -1), whole(coords.size(), -1);  // rings expanded, -1: none
+  std::vector<double> applied(n, -1);  // by rank: the largest ball visited around it as a centre
+  std::vector<int32_t> fresh, centres, queue;
+  auto reach = [&](size_t v, int k) {  // v is read with k rings around it
+    if (!need[v]) {
+      need[v] = 1;
+      fresh.push_back(static_cast<int32_t>(v));
+    }
+    if (k <= rings[v]) return;
+    rings[v] = static_cast<int8_t>(k);
+    queue.push_back(static_cast<int32_t>(v));
+  };
+  for (int64_t r = begin; r < end; ++r) reach(static_cast<size_t>(r), 0);
+  for (const Stage& st : stage) {
+    for (const int32_t v : fresh) {
+      const int32_t c = plan.cluster[static_cast<size_t>(v)];
+      if (cluster_seen[static_cast<size_t>(c)]) continue;
+      cluster_seen[static_cast<size_t>(c)] = 1;
+      const int64_t g = c / kGroup * kGroup;
+      for (int64_t m = g; m < std::min<int64_t>(g + kGroup, plan.vertices); ++m)
+        if (plan.cluster[static_cast<size_t>(m)] == c) centres.push_back(static_cast<int32_t>(m));
+    }
+    fresh.clear();
+    const double R = st.ball * L * (1 + 1e-9);         // a hair over: rounding never drops a vertex
+    std::vector<std::pair<int32_t, int32_t>> pending;  // (cell, centre)
+    for (const int32_t c : centres)
+      if (applied[static_cast<size_t>(c)] < R) {
+        applied[static_cast<size_t>(c)] = R;
+        pending.emplace_back(cell_of[static_cast<size_t>(c)], c);
+      }
+    std::sort(pending.begin(), pending.end());
+    // The cell offsets within R: per axis, the gap is |d| - 1 cells and the span |d| + 1.
+    const auto k = static_cast<int64_t>(std::ceil(R / side)) + 1;
+    std::vector<std::pair<std::array<int64_t, 3>, bool>> offsets;  // (offset, entirely within)
+    for (int64_t dx = -k; dx <= k; ++dx)
+      for (int64_t dy = -k; dy <= k; ++dy)
+        for (int64_t dz = -k; dz <= k; ++dz) {
+          double gap = 0, span = 0;
+          for (const int64_t d : {dx, dy, dz}) {
+            const auto a = static_cast<double>(std::abs(d));
+            gap += std::pow(std::max(0.0, a - 1) * side, 2);
+            span += std::pow((a + 1) * side, 2);
+          }
+          if (gap <= R * R) offsets.push_back({{dx, dy, dz}, span <= R * R});
+        }
+    for (size_t a = 0; a < pending.size();) {
+      size_t b = a;
+      while (b < pending.size() && pending[b].first == pending[a].first) ++b;
+      const auto& cc = coords[static_cast<size_t>(pending[a].first)];
+      for (const auto& [d, within] : offsets) {
+        const auto it = id.find(cell_key(cc[0] + d[0], cc[1] + d[1], cc[2] + d[2]));
+        if (it == id.end() || whole[static_cast<size_t>(it->second)] >= st.rings) continue;
+        const auto y = static_cast<size_t>(it->second);
+        for (int64_t i = first[y]; i < first[y + 1]; ++i) {
+          const auto v = static_cast<size_t>(members[static_cast<size_t>(i)]);
+          if (rings[v] >= st.rings) continue;
+          bool near = within;
+          for (size_t j = a; j < b && !near; ++j)
+            near = (position(v) - position(static_cast<size_t>(pending[j].second))).squaredNorm() <=
+                   R * R;
+          if (near) reach(v, st.rings);
+        }
+        if (within) whole[y] = static_cast<int8_t>(st.rings);
+      }
+      a = b;
+    }
+    // The rings: each vertex with k rings brings the vertices of its faces with k - 1.
+    while (!queue.empty()) {
+      const auto v = static_cast<size_t>(queue.back());
+      queue.pop_back();
+      for (int64_t i = face_first[v]; i < face_first[v + 1]; ++i)
+        for (int j = 0; j < 3; ++j)
+          reach(static_cast<size_t>(
+                    corner[static_cast<size_t>(3 * faces[static_cast<size_t>(i)] + j)]),
+                rings[v] - 1);
+    }
+  }
+  return need;
+}
+
 }  // namespace
 
 double halo_width(const Halo& h) {
-  const double n = h.passes;
-  return (n + 2) * h.eps + h.rho + (n + 3) * h.longest_edge + (n + 2) * h.group_extent +
-         2 * (n + 2) * h.displacement;
+  double H = 0;
+  for (const Stage& s : stages(h)) H += s.ball + s.rings * h.longest_edge;
+  return H;
 }
 
 TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const TileOptions& to) {
@@ -90,9 +252,13 @@ TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const 
           std::max(h.longest_edge,
                    (mesh.V.row(mesh.F(f, k)) - mesh.V.row(mesh.F(f, (k + 1) % 3))).norm() / L);
   h.displacement = to.displacement >= 0 ? to.displacement : 0.25 * h.eps;
-  const double reach = 2 * h.eps + h.longest_edge + 2 * h.displacement;
-  h.group_extent = group_extent(mesh, plan.order, L, 2 * reach);
+  // Two windows share a vertex only when their centres are within twice the largest reach
+  // (ball and rings), 2 (2 eps + l + 2D) for the defaults.
+  double reach = 0;
+  for (const Stage& s : stages(h)) reach = std::max(reach, s.ball + s.rings * h.longest_edge);
+  h.group_extent = group_clusters(mesh, plan.order, L, 2 * reach, plan.cluster);
   h.width = to.width > 0 ? to.width : halo_width(h);
+  plan.per_group = to.width <= 0;
 
   const int64_t n = plan.vertices;
   int64_t core = to.tiles > 0 ? (n + to.tiles - 1) / to.tiles : to.core_vertices;
@@ -104,38 +270,43 @@ TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const 
 
 Tile extract_tile(const TriMesh& mesh, const TilePlan& plan, int k) {
   if (k < 0 || k >= plan.tiles()) throw InvalidInput("tiles: no tile " + std::to_string(k));
-  const double L = plan.box.max_side();
-  const double H = plan.halo.width * L;
-  // Cells of side H/4: a vertex within H of a core vertex lies in a cell at most 5 cells
-  // away from the core vertex's cell along each axis.
-  const double side = H / 4;
-  constexpr int kReach = 5;
-  auto cell = [&](int32_t v) {
-    const Eigen::RowVector3d q = (mesh.V.row(v) - plan.box.min.transpose()) / side;
-    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(q[0])),
-                                  static_cast<int64_t>(std::floor(q[1])),
-                                  static_cast<int64_t>(std::floor(q[2]))};
-  };
   const int64_t begin = plan.core_begin[static_cast<size_t>(k)];
   const int64_t end = plan.core_begin[static_cast<size_t>(k) + 1];
-  std::unordered_set<uint64_t> core_cells, near;
-  for (int64_t r = begin; r < end; ++r) {
-    const auto c = cell(plan.order[static_cast<size_t>(r)]);
-    if (!core_cells.insert(cell_key(c[0], c[1], c[2])).second) continue;
-    for (int64_t dx = -kReach; dx <= kReach; ++dx)
-      for (int64_t dy = -kReach; dy <= kReach; ++dy)
-        for (int64_t dz = -kReach; dz <= kReach; ++dz)
-          near.insert(cell_key(c[0] + dx, c[1] + dy, c[2] + dz));
-  }
   const int64_t n = plan.vertices;
-  std::vector<uint8_t> in(static_cast<size_t>(n), 0);  // by rank
-  std::vector<int64_t> groups;
-  for (int64_t r = 0; r < n; ++r) {
-    const auto c = cell(plan.order[static_cast<size_t>(r)]);
-    if (near.count(cell_key(c[0], c[1], c[2])) == 0) continue;
-    in[static_cast<size_t>(r)] = 1;
-    if (groups.empty() || groups.back() != r / kGroup) groups.push_back(r / kGroup);
+  const double L = plan.box.max_side();
+  std::vector<uint8_t> in;  // by rank
+  if (plan.per_group) {
+    in = needed_ranks(mesh, plan, begin, end);
+  } else {
+    // A given width: every vertex within H of a core vertex. Cells of side H/4: such a
+    // vertex lies in a cell at most 5 cells away from the core vertex's cell along each axis.
+    const double side = plan.halo.width * L / 4;
+    constexpr int kReach = 5;
+    auto cell = [&](int32_t v) {
+      const Eigen::RowVector3d q = (mesh.V.row(v) - plan.box.min.transpose()) / side;
+      return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(q[0])),
+                                    static_cast<int64_t>(std::floor(q[1])),
+                                    static_cast<int64_t>(std::floor(q[2]))};
+    };
+    std::unordered_set<uint64_t> core_cells, near;
+    for (int64_t r = begin; r < end; ++r) {
+      const auto c = cell(plan.order[static_cast<size_t>(r)]);
+      if (!core_cells.insert(cell_key(c[0], c[1], c[2])).second) continue;
+      for (int64_t dx = -kReach; dx <= kReach; ++dx)
+        for (int64_t dy = -kReach; dy <= kReach; ++dy)
+          for (int64_t dz = -kReach; dz <= kReach; ++dz)
+            near.insert(cell_key(c[0] + dx, c[1] + dy, c[2] + dz));
+    }
+    in.assign(static_cast<size_t>(n), 0);
+    for (int64_t r = 0; r < n; ++r) {
+      const auto c = cell(plan.order[static_cast<size_t>(r)]);
+      in[static_cast<size_t>(r)] = near.count(cell_key(c[0], c[1], c[2])) != 0;
+    }
   }
+  std::vector<int64_t> groups;
+  for (int64_t r = 0; r < n; ++r)
+    if (in[static_cast<size_t>(r)] && (groups.empty() || groups.back() != r / kGroup))
+      groups.push_back(r / kGroup);
 
   // The layout: 64 vertices at the box's min corner (a group of their own, first in the
   // tile's Morton order), every group present whole, one vertex at the max corner (last).

@@ -4,8 +4,9 @@
 /// cores, computed each on its own sub-mesh (core + halo), give bit for bit the per-vertex
 /// fields of one compute_roughness() run on the whole mesh.
 ///
-/// What makes a tile's core exact: R(v) depends only on the surface within the halo width
-/// H of v (halo_width()), and on three things of the whole mesh that a sub-mesh would
+/// What makes a tile's core exact: R(v) depends only on the surface within the windows of
+/// its pipeline's stages and of the linked clusters of their traversal groups (extract_tile()),
+/// and on three things of the whole mesh that a sub-mesh would
 /// otherwise change, which extract_tile() keeps: the normalisation (centre and L of the whole
 /// mesh's box: two isolated vertices at its corners), the spatial order (the tile's vertices
 /// in the global Morton order, which the tile's own sort then leaves alone), and the groups of
@@ -31,9 +32,9 @@ struct TileOptions {
   /// The largest smoothing displacement D the halo allows for, fraction of L; negative
   /// (default): 0.25 eps. Only known after the smoothing: compute_tile() checks it.
   double displacement = -1;
-  /// The halo width H itself instead of the derived one (fraction of L), for measuring how
-  /// wide the dependence really reaches; 0 (default): halo_width(). A narrower halo than the
-  /// derived one gives cores that may differ from one run.
+  /// A halo width H itself (fraction of L: every vertex within H of a core vertex) instead of
+  /// the derived per-group halo, for measuring how wide the dependence really reaches; 0
+  /// (default): derived. A narrower halo than the derived one gives cores that may differ.
   double width = 0;
 };
 
@@ -42,13 +43,14 @@ struct Halo {
   double eps = 0, rho = 0;
   int passes = 0;           ///< smoothing passes (2 x iterations)
   double longest_edge = 0;  ///< l_max of the mesh
-  double group_extent = 0;  ///< g: the widest linked cluster of a traversal group
+  double group_extent = 0;  ///< the widest linked cluster of a traversal group (reported)
   double displacement = 0;  ///< D allowed for
-  double width = 0;         ///< H
+  double width = 0;         ///< H: halo_width(), or TileOptions::width when given
 };
 
-/// H = (n + 2) eps + rho + (n + 3) l + (n + 2) g + 2 (n + 2) D for n smoothing passes
-/// (docs/algorithms.md, "Tiles", derives each term).
+/// The sum of the stages' reaches, (n + 2) eps + rho + (n + 3) l + 2 (n + 2) D for n smoothing
+/// passes: the halo around compact groups (docs/algorithms.md, "Tiles", derives each term).
+/// The derived tile adds, stage by stage, the linked clusters of the groups it reaches.
 double halo_width(const Halo& terms);
 
 /// The cut of a mesh: the global box and spatial order, the halo, and each tile's core as a
@@ -60,6 +62,9 @@ struct TilePlan {
   std::vector<int64_t> core_begin;  ///< tile k's core: ranks [core_begin[k], core_begin[k+1])
   Halo halo;
   RoughnessOptions options;  ///< resolved: the scale eps of the whole mesh
+  /// By rank: the rank of the first member of its linked cluster within its group of 64.
+  std::vector<int32_t> cluster;
+  bool per_group = true;  ///< the derived halo (false: TileOptions::width)
   int tiles() const { return static_cast<int>(core_begin.size()) - 1; }
 };
 
@@ -78,9 +83,10 @@ struct Tile {
   int64_t halo_vertices = 0;  ///< real vertices outside the core
 };
 
-/// Tile k of `plan`: every vertex within the halo width of a core vertex (a superset: whole
-/// grid cells of side H/4), the faces of the mesh whose three vertices it holds, in the
-/// mesh's order, and the padding described in the file comment.
+/// Tile k of `plan`: every vertex the core's fields read (stage by stage, the reach of each
+/// stage around every centre of the linked clusters it touches; or, with a given width, every
+/// vertex within it of a core vertex, in whole grid cells of side H/4), the faces of the mesh whose
+/// three vertices it holds, in the mesh's order, and the padding described in the file comment.
 Tile extract_tile(const TriMesh& mesh, const TilePlan& plan, int k);
 
 /// The fields of a tile's core vertices, by increasing input vertex.
