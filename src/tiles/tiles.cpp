@@ -78,16 +78,24 @@ std::vector<Stage> stages(const Halo& h) {
 // from the core outward: every vertex whose value the stage must produce exactly brings in its
 // linked cluster (its summation order follows their windows); the stage reads the ball around
 // each of those centres and the face rings around the ball's vertices. Cells of side (smallest
-// ball) / 2 keep it local: a centre cell against a cell entirely within the ball takes the
-// cell whole, a cell partly within it is tested vertex by vertex; a centre is visited again
-// only for a larger ball, a vertex expanded again only for more rings.
+// ball) / 2, or 3 mean edges, keep it local: a centre cell against a cell entirely within the ball
+// takes the cell whole, a cell partly within it is tested vertex by vertex; a centre is visited
+// again only for a larger ball, a vertex expanded again only for more rings.
 std::vector<uint8_t> needed_ranks(const TriMesh& mesh, const TilePlan& plan, int64_t begin,
                                   int64_t end) {
   const double L = plan.box.max_side();
   const std::vector<Stage> stage = stages(plan.halo);
   double smallest = stage[0].ball;
   for (const Stage& st : stage) smallest = std::min(smallest, st.ball);
-  const double side = std::max(smallest, 1e-6) * L / 2;
+  // Cells of at least 3 mean edges (about ten vertices each): below that, the cells and
+  // their offsets, not the vertices, would cost the time.
+  double edges = 0;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int j = 0; j < 3; ++j)
+      edges += (mesh.V.row(mesh.F(f, j)) - mesh.V.row(mesh.F(f, (j + 1) % 3))).norm();
+  const double mean_edge =
+      edges / static_cast<double>(std::max<Eigen::Index>(1, 3 * mesh.F.rows()));
+  const double side = std::max({smallest * L / 2, 3 * mean_edge, 1e-9 * L});
   const auto n = static_cast<size_t>(plan.vertices);
   auto position = [&](size_t r) { return mesh.V.row(plan.order[r]); };
   auto cell = [&](size_t r) {
