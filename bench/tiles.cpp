@@ -4,16 +4,18 @@
 // the mesh's (the halo overhead).
 //
 //   asperity_bench_tiles MESH SCALE TILES WIDTH...   (widths: fractions of L; 0 = derived)
-//   asperity_bench_tiles --overhead MESH SCALE DISPLACEMENT TILES...
+//   asperity_bench_tiles --overhead MESH SCALE DISPLACEMENT TILES[:K,K...]...
 //
-// The second form only plans and cuts (no map): for each tile count, the derived per-group
-// halo's tile vertices against the core's, the largest tile, and the seconds the cut took.
+// The second form only plans and cuts (no map): for each tile count (or only tiles K...), the
+// derived per-group halo's tile vertices against the core's, the largest tile, and the
+// seconds the plan and the cut took.
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "asperity/io/mesh_io.h"
 #include "asperity/tiles/tiles.h"
@@ -26,25 +28,41 @@ int overhead(int argc, char** argv) {
   RoughnessOptions o;
   o.scale = std::stod(argv[3]);
   for (int a = 5; a < argc; ++a) {
+    // TILES or TILES:K,K,...: cut only those tiles (a sample, on meshes where cutting them
+    // all takes too long).
+    const std::string arg = argv[a];
+    std::vector<int> only;
+    if (const auto colon = arg.find(':'); colon != std::string::npos)
+      for (size_t at = colon + 1; at <= arg.size();) {
+        const size_t comma = std::min(arg.find(',', at), arg.size());
+        only.push_back(std::stoi(arg.substr(at, comma - at)));
+        at = comma + 1;
+      }
     tiles::TileOptions to;
-    to.tiles = std::stoi(argv[a]);
+    to.tiles = std::stoi(arg);
     to.displacement = std::stod(argv[4]);
     const auto start = std::chrono::steady_clock::now();
     const tiles::TilePlan plan = tiles::plan_tiles(mesh, o, to);
-    int64_t held = 0, largest = 0;
-    for (int k = 0; k < plan.tiles(); ++k) {
+    if (only.empty())
+      for (int k = 0; k < plan.tiles(); ++k) only.push_back(k);
+    int64_t held = 0, largest = 0, cores = 0;
+    for (const int k : only) {
       const tiles::Tile t = tiles::extract_tile(mesh, plan, k);
       held += t.halo_vertices + plan.core_begin[k + 1] - plan.core_begin[k];
+      cores += plan.core_begin[k + 1] - plan.core_begin[k];
       largest = std::max<int64_t>(largest, t.mesh.V.rows());
+      std::printf("  tile %d: %lld core, %lld halo vertices\n", k,
+                  static_cast<long long>(plan.core_begin[k + 1] - plan.core_begin[k]),
+                  static_cast<long long>(t.halo_vertices));
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf(
-        "%d tiles of %lld core vertices: tiles hold %.3f x the mesh (halo %.4g L = %.2f eps "
-        "around compact groups, widest cluster %.4g L), largest tile %lld vertices with "
-        "padding, cut in %.1f s\n",
-        plan.tiles(), static_cast<long long>(plan.core_begin[1]),
-        static_cast<double>(held) / static_cast<double>(mesh.V.rows()), plan.halo.width,
+        "%d tiles of %lld core vertices (%zu cut): tile vertices / core vertices %.3f (halo "
+        "%.4g L = %.2f eps around compact groups, widest cluster %.4g L), largest tile %lld "
+        "vertices with padding, planned and cut in %.1f s\n",
+        plan.tiles(), static_cast<long long>(plan.core_begin[1]), only.size(),
+        static_cast<double>(held) / static_cast<double>(cores), plan.halo.width,
         plan.halo.width / o.scale, plan.halo.group_extent, static_cast<long long>(largest),
         seconds);
     std::fflush(stdout);
@@ -58,9 +76,10 @@ int main(int argc, char** argv) {
   using namespace asperity;
   if (argc >= 6 && std::string(argv[1]) == "--overhead") return overhead(argc, argv);
   if (argc < 5) {
-    std::fprintf(stderr,
-                 "usage: asperity_bench_tiles MESH SCALE TILES WIDTH...\n"
-                 "       asperity_bench_tiles --overhead MESH SCALE DISPLACEMENT TILES...\n");
+    std::fprintf(
+        stderr,
+        "usage: asperity_bench_tiles MESH SCALE TILES WIDTH...\n"
+        "       asperity_bench_tiles --overhead MESH SCALE DISPLACEMENT TILES[:K,K...]...\n");
     return 2;
   }
   const TriMesh mesh = read_mesh(argv[1]);
