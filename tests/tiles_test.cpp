@@ -102,8 +102,8 @@ TEST(Tiles, ANarrowHaloChangesTheCores) {
 
 // The strip and, 0.4 L beside it, a row of 50 small triangles 0.02 L apart: the row's few
 // vertices fill traversal groups of their own whose windows link along the row (centres
-// closer than 2 (2 eps + l + 2D) = 0.035 L may share a window vertex), as groups that straddle a jump of the Morton
-// curve do on scanned meshes.
+// closer than 2 (2 eps + l + 2D) ≈ 0.036 L may share a window vertex), as groups that
+// straddle a jump of the Morton curve do on scanned meshes.
 TriMesh strip_and_row() {
   TriMesh s = strip();
   constexpr int kRow = 50;
