@@ -93,6 +93,14 @@ TEST(Tiles, TwoThreeAndSevenTilesGiveTheBytesOfOneRun) {
     EXPECT_EQ(tiled.curvature_radius, one.curvature_radius);
     EXPECT_EQ(tiled.mean_edge, one.mean_edge);
     EXPECT_EQ(tiled.max_displacement, one.max_displacement);
+    // The streaming split's default, the distance halo with the widest cluster per stage.
+    if (count == 7) {
+      TileOptions at = to;
+      at.width = distance_halo_width(plan.halo);
+      const Roughness far = compute_roughness_tiled(m, options(), at);
+      EXPECT_TRUE(same_bytes(far.roughness, one.roughness));
+      EXPECT_TRUE(same_bytes(far.kav_smoothed, one.kav_smoothed));
+    }
   }
 }
 
@@ -108,6 +116,54 @@ TEST(Tiles, ANarrowHaloChangesTheCores) {
   const Roughness tiled = compute_roughness_tiled(m, options(), to);
   EXPECT_GT(differing(tiled.kav_smoothed, one.kav_smoothed), 0);
   EXPECT_GT(differing(tiled.roughness, one.roughness), 0);
+}
+
+// The strip and, 0.4 L beside it, a row of 50 small triangles 0.02 L apart: the row's few
+// vertices fill traversal groups of their own whose windows link along the row (centres
+// closer than 2 (2 eps + l + 2D) ≈ 0.036 L may share a window vertex), as groups that
+// straddle a jump of the Morton curve do on scanned meshes.
+TriMesh strip_and_row() {
+  TriMesh s = strip();
+  constexpr int kRow = 50;
+  TriMesh m;
+  m.V.resize(s.V.rows() + 3 * kRow, 3);
+  m.V.topRows(s.V.rows()) = s.V;
+  m.F.resize(s.F.rows() + kRow, 3);
+  m.F.topRows(s.F.rows()) = s.F;
+  for (int i = 0; i < kRow; ++i) {
+    const auto v = static_cast<int>(s.V.rows()) + 3 * i;
+    m.V.row(v) << 0.02 * i, 0.4, 0;
+    m.V.row(v + 1) << 0.02 * i + 0.0015, 0.4, 0.0003;
+    m.V.row(v + 2) << 0.02 * i, 0.4015, 0.0001;
+    m.F.row(s.F.rows() + i) << v, v + 1, v + 2;
+  }
+  return m;
+}
+
+// Spread groups cost their own tiles, not every tile: the derived halo (no width given) still
+// cuts the strip, and every field keeps the bytes of one run. (With the old bound, 12 times
+// the widest cluster of the whole mesh, every tile held the whole mesh.)
+TEST(Tiles, SpreadGroupsKeepTheDerivedHaloLocalAndTheBytesOfOneRun) {
+  const TriMesh m = strip_and_row();
+  const Roughness one = compute_roughness(m, options());
+  TileOptions to;
+  to.tiles = 7;
+  to.displacement = kMove;
+  const TilePlan plan = plan_tiles(m, options(), to);
+  // The row's vertices link into one cluster wider than a third of the strip.
+  EXPECT_GT(plan.halo.group_extent, 0.3);
+  int64_t held_less = 0;
+  for (int k = 0; k < plan.tiles(); ++k)
+    held_less +=
+        extract_tile(m, plan, k).halo_vertices + plan.core_begin[k + 1] - plan.core_begin[k] <
+        m.V.rows();
+  EXPECT_GE(held_less, 4);
+  const Roughness tiled = compute_roughness_tiled(m, options(), to);
+  EXPECT_TRUE(same_bytes(tiled.roughness, one.roughness));
+  EXPECT_TRUE(same_bytes(tiled.k_max, one.k_max));
+  EXPECT_TRUE(same_bytes(tiled.kav, one.kav));
+  EXPECT_TRUE(same_bytes(tiled.k_max_smoothed, one.k_max_smoothed));
+  EXPECT_TRUE(same_bytes(tiled.kav_smoothed, one.kav_smoothed));
 }
 
 TEST(Tiles, OptionsTheTilesCannotReproduceAreRefused) {
@@ -153,8 +209,10 @@ std::string file_bytes(const std::string& path) {
 
 namespace fs = std::filesystem;
 
-// The streaming splitter writes the tiles that the in-memory planner cuts, byte for byte,
-// from a binary PLY (streamed) and from an OFF (read whole), leaving no temporary behind.
+// The streaming splitter writes the tiles that the in-memory planner cuts at a distance halo,
+// byte for byte, from a binary PLY (streamed) and from an OFF (read whole), leaving no
+// temporary behind: with no width given, the planner's at the conservative bound (the
+// per-group halo is the planner's own), with a width given, the planner's at that width.
 TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
   const fs::path dir = fs::temp_directory_path() / "asperity_tile_split";
   fs::remove_all(dir);
@@ -163,15 +221,27 @@ TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
     const std::string path = (dir / name).string();
     write_mesh(path, strip());
     const TriMesh m = read_mesh(path);  // the positions as the file holds them
-    for (const int count : {2, 3, 7}) {
+    for (const int count : {2, 3, 7, -3}) {
       TileOptions to;
-      to.tiles = count;
+      to.tiles = std::abs(count);
       to.displacement = kMove;
+      if (count < 0) to.width = 5 * options().scale;
       const std::string d = (dir / ("d" + std::to_string(count))).string();
       fs::remove_all(d);
-      ASSERT_EQ(split_to_directory(path, d, options(), to), count);
-      const TilePlan plan = plan_tiles(m, options(), to);
-      for (int k = 0; k < count; ++k)
+      ASSERT_EQ(split_to_directory(path, d, options(), to), std::abs(count));
+      TileOptions at = to;
+      if (count > 0) {
+        const Halo h = plan_tiles(m, options(), to).halo;
+        // The bound written out: every stage's ball and rings, and the widest cluster per stage.
+        const int stages = h.passes + 2;
+        at.width = (stages * h.eps + h.rho + (stages + 1) * h.longest_edge) +
+                   stages * (h.group_extent + 2 * h.displacement);
+        EXPECT_NEAR(distance_halo_width(h), at.width, 1e-12);
+        at.width = distance_halo_width(h);
+      }
+      const TilePlan plan = plan_tiles(m, options(), at);
+      ASSERT_FALSE(plan.per_group);
+      for (int k = 0; k < plan.tiles(); ++k)
         EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") ==
                     tile_bytes(extract_tile(m, plan, k)))
             << name << ", " << count << " tiles, tile " << k;
@@ -221,7 +291,10 @@ TEST(TileFiles, AnUnusualBinaryPlyIsStreamedAsReadMeshReadsIt) {
   to.tiles = 3;
   to.displacement = kMove;
   ASSERT_EQ(split_to_directory(path, (dir / "d").string(), options(), to), 3);
-  const TilePlan plan = plan_tiles(m, options(), to);
+  // The splitter's default halo (see the test above).
+  TileOptions at = to;
+  at.width = distance_halo_width(plan_tiles(m, options(), to).halo);
+  const TilePlan plan = plan_tiles(m, options(), at);
   for (int k = 0; k < 3; ++k)
     EXPECT_TRUE(file_bytes((dir / "d" / ("tile_" + std::to_string(k) + ".bin")).string()) ==
                 tile_bytes(extract_tile(m, plan, k)))

@@ -21,10 +21,12 @@ double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) 
   return std::sqrt(x * x + y * y + z * z);
 }
 
-// The widest cluster of a traversal group: members linked when closer than `link` (two
-// windows that far apart can share a vertex), the largest distance within one cluster. The
-// order in which a lane sums its window follows every lane its window touches.
-double cluster_extent(const std::array<double, 3>* p, int m, double L, double link) {
+// The linked clusters of a traversal group: members linked when closer than `link` (two
+// windows that far apart can share a vertex). The order in which a lane sums its window
+// follows every lane its window touches, so a lane's bits depend on its cluster's windows,
+// not on the rest of its group. Returns the widest cluster (largest distance within one).
+double cluster_extent(const std::array<double, 3>* p, int m, double L, double link,
+                      int32_t* first) {
   double widest = 0;
   std::array<int, kGroup> parent{};
   std::iota(parent.begin(), parent.begin() + m, 0);
@@ -34,10 +36,15 @@ double cluster_extent(const std::array<double, 3>* p, int m, double L, double li
   };
   for (int i = 0; i < m; ++i)
     for (int j = i + 1; j < m; ++j)
-      if (distance(p[i], p[j]) / L <= link) parent[find(i)] = find(j);
-  for (int i = 0; i < m; ++i)
+      if (distance(p[i], p[j]) / L <= link) {
+        const int a = find(i), b = find(j);
+        parent[std::max(a, b)] = std::min(a, b);  // a root stays its cluster's first member
+      }
+  for (int i = 0; i < m; ++i) {
+    if (first != nullptr) first[i] = find(i);
     for (int j = i + 1; j < m; ++j)
       if (find(i) == find(j)) widest = std::max(widest, distance(p[i], p[j]) / L);
+  }
   return widest;
 }
 
@@ -63,6 +70,18 @@ Halo halo_terms(const RoughnessOptions& resolved, const TileOptions& to) {
   return h;
 }
 
+std::vector<Stage> stages(const Halo& h) {
+  std::vector<Stage> s = {{2 * h.eps + 2 * h.displacement, 1}, {h.rho + 2 * h.displacement, 2}};
+  for (int i = 0; i < h.passes; ++i) s.push_back({h.eps + 2 * h.displacement, 1});
+  return s;
+}
+
+double group_link(const Halo& h) {
+  double reach = 0;
+  for (const Stage& s : stages(h)) reach = std::max(reach, s.ball + s.rings * h.longest_edge);
+  return 2 * reach;
+}
+
 std::vector<int64_t> core_begins(int64_t n, const TileOptions& to) {
   int64_t core = to.tiles > 0 ? (n + to.tiles - 1) / to.tiles : to.core_vertices;
   core = std::max<int64_t>(kGroup, (core + kGroup - 1) / kGroup * kGroup);
@@ -81,24 +100,182 @@ std::array<double, 3> at(const TriMesh& mesh, int32_t v) {
   return {mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2)};
 }
 
-double group_extent(const TriMesh& mesh, const std::vector<int32_t>& order, double L, double link) {
+// The linked clusters of every traversal group: cluster[rank] = the rank of its cluster's
+// first member. Returns the widest cluster, for the manifest.
+double group_clusters(const TriMesh& mesh, const std::vector<int32_t>& order, double L, double link,
+                      std::vector<int32_t>& cluster) {
   const auto n = static_cast<int64_t>(order.size());
+  cluster.assign(static_cast<size_t>(n), 0);
   double widest = 0;
   std::array<std::array<double, 3>, kGroup> p{};
+  std::array<int32_t, kGroup> first{};
   for (int64_t begin = 0; begin < n; begin += kGroup) {
     const int m = static_cast<int>(std::min(kGroup, n - begin));
     for (int i = 0; i < m; ++i) p[i] = at(mesh, order[static_cast<size_t>(begin + i)]);
-    widest = std::max(widest, detail::cluster_extent(p.data(), m, L, link));
+    widest = std::max(widest, detail::cluster_extent(p.data(), m, L, link, first.data()));
+    for (int i = 0; i < m; ++i)
+      cluster[static_cast<size_t>(begin + i)] = static_cast<int32_t>(begin + first[i]);
   }
   return widest;
+}
+
+using detail::cell_key, detail::Stage, detail::stages;
+
+// By rank: the vertices tile [begin, end) must hold at their true positions. Stage by stage
+// from the core outward: every vertex whose value the stage must produce exactly brings in its
+// linked cluster (its summation order follows their windows); the stage reads the ball around
+// each of those centres and the face rings around the ball's vertices. Cells of side (smallest
+// ball) / 2, or 3 mean edges, keep it local: a centre cell against a cell entirely within the ball
+// takes the cell whole, a cell partly within it is tested vertex by vertex; a centre is visited
+// again only for a larger ball, a vertex expanded again only for more rings.
+std::vector<uint8_t> needed_ranks(const TriMesh& mesh, const TilePlan& plan, int64_t begin,
+                                  int64_t end) {
+  const double L = plan.box.max_side();
+  const std::vector<Stage> stage = stages(plan.halo);
+  double smallest = stage[0].ball;
+  for (const Stage& st : stage) smallest = std::min(smallest, st.ball);
+  // Cells of at least 3 mean edges (about ten vertices each): below that, the cells and
+  // their offsets, not the vertices, would cost the time.
+  double edges = 0;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int j = 0; j < 3; ++j)
+      edges += (mesh.V.row(mesh.F(f, j)) - mesh.V.row(mesh.F(f, (j + 1) % 3))).norm();
+  const double mean_edge =
+      edges / static_cast<double>(std::max<Eigen::Index>(1, 3 * mesh.F.rows()));
+  const double side = std::max({smallest * L / 2, 3 * mean_edge, 1e-9 * L});
+  const auto n = static_cast<size_t>(plan.vertices);
+  auto position = [&](size_t r) { return mesh.V.row(plan.order[r]); };
+  auto cell = [&](size_t r) {
+    const Eigen::RowVector3d q = (position(r) - plan.box.min.transpose()) / side;
+    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(q[0])),
+                                  static_cast<int64_t>(std::floor(q[1])),
+                                  static_cast<int64_t>(std::floor(q[2]))};
+  };
+  // Compressed rows: the ranks of each occupied cell, the faces of each rank.
+  auto rows = [](size_t count, const std::vector<int32_t>& key, std::vector<int64_t>& first,
+                 std::vector<int32_t>& items, auto item) {
+    first.assign(count + 1, 0);
+    for (const int32_t k : key) ++first[static_cast<size_t>(k) + 1];
+    std::partial_sum(first.begin(), first.end(), first.begin());
+    std::vector<int64_t> at(first.begin(), first.end() - 1);
+    items.resize(key.size());
+    for (size_t i = 0; i < key.size(); ++i)
+      items[static_cast<size_t>(at[static_cast<size_t>(key[i])]++)] = item(i);
+  };
+  std::unordered_map<uint64_t, int32_t> id;
+  std::vector<std::array<int64_t, 3>> coords;
+  std::vector<int32_t> cell_of(n);
+  for (size_t r = 0; r < n; ++r) {
+    const auto c = cell(r);
+    const auto [it, added] =
+        id.try_emplace(cell_key(c[0], c[1], c[2]), static_cast<int32_t>(coords.size()));
+    if (added) coords.push_back(c);
+    cell_of[r] = it->second;
+  }
+  std::vector<int64_t> first;
+  std::vector<int32_t> members;
+  rows(coords.size(), cell_of, first, members, [](size_t i) { return static_cast<int32_t>(i); });
+  std::vector<int32_t> rank(n), corner(3 * static_cast<size_t>(mesh.F.rows()));
+  for (size_t r = 0; r < n; ++r) rank[static_cast<size_t>(plan.order[r])] = static_cast<int32_t>(r);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int j = 0; j < 3; ++j)
+      corner[static_cast<size_t>(3 * f + j)] = rank[static_cast<size_t>(mesh.F(f, j))];
+  std::vector<int64_t> face_first;
+  std::vector<int32_t> faces;
+  rows(n, corner, face_first, faces, [](size_t i) { return static_cast<int32_t>(i / 3); });
+
+  std::vector<uint8_t> need(n, 0), cluster_seen(n, 0);
+  std::vector<int8_t> rings(n, -1), whole(coords.size(), -1);  // rings expanded, -1: none
+  std::vector<double> applied(n, -1);  // by rank: the largest ball visited around it as a centre
+  std::vector<int32_t> fresh, centres, queue;
+  auto reach = [&](size_t v, int k) {  // v is read with k rings around it
+    if (!need[v]) {
+      need[v] = 1;
+      fresh.push_back(static_cast<int32_t>(v));
+    }
+    if (k <= rings[v]) return;
+    rings[v] = static_cast<int8_t>(k);
+    queue.push_back(static_cast<int32_t>(v));
+  };
+  for (int64_t r = begin; r < end; ++r) reach(static_cast<size_t>(r), 0);
+  for (const Stage& st : stage) {
+    for (const int32_t v : fresh) {
+      const int32_t c = plan.cluster[static_cast<size_t>(v)];
+      if (cluster_seen[static_cast<size_t>(c)]) continue;
+      cluster_seen[static_cast<size_t>(c)] = 1;
+      const int64_t g = c / kGroup * kGroup;
+      for (int64_t m = g; m < std::min<int64_t>(g + kGroup, plan.vertices); ++m)
+        if (plan.cluster[static_cast<size_t>(m)] == c) centres.push_back(static_cast<int32_t>(m));
+    }
+    fresh.clear();
+    const double R = st.ball * L * (1 + 1e-9);         // a hair over: rounding never drops a vertex
+    std::vector<std::pair<int32_t, int32_t>> pending;  // (cell, centre)
+    for (const int32_t c : centres)
+      if (applied[static_cast<size_t>(c)] < R) {
+        applied[static_cast<size_t>(c)] = R;
+        pending.emplace_back(cell_of[static_cast<size_t>(c)], c);
+      }
+    std::sort(pending.begin(), pending.end());
+    // The cell offsets within R: per axis, the gap is |d| - 1 cells and the span |d| + 1.
+    const auto k = static_cast<int64_t>(std::ceil(R / side)) + 1;
+    std::vector<std::pair<std::array<int64_t, 3>, bool>> offsets;  // (offset, entirely within)
+    for (int64_t dx = -k; dx <= k; ++dx)
+      for (int64_t dy = -k; dy <= k; ++dy)
+        for (int64_t dz = -k; dz <= k; ++dz) {
+          double gap = 0, span = 0;
+          for (const int64_t d : {dx, dy, dz}) {
+            const auto a = static_cast<double>(std::abs(d));
+            gap += std::pow(std::max(0.0, a - 1) * side, 2);
+            span += std::pow((a + 1) * side, 2);
+          }
+          if (gap <= R * R) offsets.push_back({{dx, dy, dz}, span <= R * R});
+        }
+    for (size_t a = 0; a < pending.size();) {
+      size_t b = a;
+      while (b < pending.size() && pending[b].first == pending[a].first) ++b;
+      const auto& cc = coords[static_cast<size_t>(pending[a].first)];
+      for (const auto& [d, within] : offsets) {
+        const auto it = id.find(cell_key(cc[0] + d[0], cc[1] + d[1], cc[2] + d[2]));
+        if (it == id.end() || whole[static_cast<size_t>(it->second)] >= st.rings) continue;
+        const auto y = static_cast<size_t>(it->second);
+        for (int64_t i = first[y]; i < first[y + 1]; ++i) {
+          const auto v = static_cast<size_t>(members[static_cast<size_t>(i)]);
+          if (rings[v] >= st.rings) continue;
+          bool near = within;
+          for (size_t j = a; j < b && !near; ++j)
+            near = (position(v) - position(static_cast<size_t>(pending[j].second))).squaredNorm() <=
+                   R * R;
+          if (near) reach(v, st.rings);
+        }
+        if (within) whole[y] = static_cast<int8_t>(st.rings);
+      }
+      a = b;
+    }
+    // The rings: each vertex with k rings brings the vertices of its faces with k - 1.
+    while (!queue.empty()) {
+      const auto v = static_cast<size_t>(queue.back());
+      queue.pop_back();
+      for (int64_t i = face_first[v]; i < face_first[v + 1]; ++i)
+        for (int j = 0; j < 3; ++j)
+          reach(static_cast<size_t>(
+                    corner[static_cast<size_t>(3 * faces[static_cast<size_t>(i)] + j)]),
+                rings[v] - 1);
+    }
+  }
+  return need;
 }
 
 }  // namespace
 
 double halo_width(const Halo& h) {
-  const double n = h.passes;
-  return (n + 2) * h.eps + h.rho + (n + 3) * h.longest_edge + (n + 2) * h.group_extent +
-         2 * (n + 2) * h.displacement;
+  double H = 0;
+  for (const Stage& s : stages(h)) H += s.ball + s.rings * h.longest_edge;
+  return H;
+}
+
+double distance_halo_width(const Halo& h) {
+  // Each stage's centres lie within g of a vertex the stage before needed (its cluster).
+  return halo_width(h) + static_cast<double>(stages(h).size()) * h.group_extent;
 }
 
 TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const TileOptions& to) {
@@ -123,39 +300,47 @@ TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const 
       h.longest_edge =
           std::max(h.longest_edge,
                    detail::distance(at(mesh, mesh.F(f, k)), at(mesh, mesh.F(f, (k + 1) % 3))) / L);
-  h.group_extent = group_extent(mesh, plan.order, L, detail::group_link(h));
+  h.group_extent = group_clusters(mesh, plan.order, L, detail::group_link(h), plan.cluster);
   h.width = to.width > 0 ? to.width : halo_width(h);
+  plan.per_group = to.width <= 0;
   plan.core_begin = detail::core_begins(plan.vertices, to);
   return plan;
 }
 
 Tile extract_tile(const TriMesh& mesh, const TilePlan& plan, int k) {
   if (k < 0 || k >= plan.tiles()) throw InvalidInput("tiles: no tile " + std::to_string(k));
-  const double L = plan.box.max_side();
-  const double H = plan.halo.width * L;
-  const double side = H / 4;
-  using detail::cell_key, detail::kReach;
-  auto cell = [&](int32_t v) { return detail::cell_of(mesh.V.row(v).data(), plan.box, side); };
   const int64_t begin = plan.core_begin[static_cast<size_t>(k)];
   const int64_t end = plan.core_begin[static_cast<size_t>(k) + 1];
-  std::unordered_set<uint64_t> core_cells, near;
-  for (int64_t r = begin; r < end; ++r) {
-    const auto c = cell(plan.order[static_cast<size_t>(r)]);
-    if (!core_cells.insert(cell_key(c[0], c[1], c[2])).second) continue;
-    for (int64_t dx = -kReach; dx <= kReach; ++dx)
-      for (int64_t dy = -kReach; dy <= kReach; ++dy)
-        for (int64_t dz = -kReach; dz <= kReach; ++dz)
-          near.insert(cell_key(c[0] + dx, c[1] + dy, c[2] + dz));
-  }
   const int64_t n = plan.vertices;
-  std::vector<uint8_t> in(static_cast<size_t>(n), 0);  // by rank
-  std::vector<int64_t> groups;
-  for (int64_t r = 0; r < n; ++r) {
-    const auto c = cell(plan.order[static_cast<size_t>(r)]);
-    if (near.count(cell_key(c[0], c[1], c[2])) == 0) continue;
-    in[static_cast<size_t>(r)] = 1;
-    if (groups.empty() || groups.back() != r / kGroup) groups.push_back(r / kGroup);
+  const double L = plan.box.max_side();
+  std::vector<uint8_t> in;  // by rank
+  if (plan.per_group) {
+    in = needed_ranks(mesh, plan, begin, end);
+  } else {
+    // A given width: every vertex within H of a core vertex. Cells of side H/4: such a
+    // vertex lies in a cell at most 5 cells away from the core vertex's cell along each axis.
+    const double side = plan.halo.width * L / 4;
+    auto cell = [&](int32_t v) { return detail::cell_of(mesh.V.row(v).data(), plan.box, side); };
+    std::unordered_set<uint64_t> core_cells, near;
+    using detail::kReach;
+    for (int64_t r = begin; r < end; ++r) {
+      const auto c = cell(plan.order[static_cast<size_t>(r)]);
+      if (!core_cells.insert(cell_key(c[0], c[1], c[2])).second) continue;
+      for (int64_t dx = -kReach; dx <= kReach; ++dx)
+        for (int64_t dy = -kReach; dy <= kReach; ++dy)
+          for (int64_t dz = -kReach; dz <= kReach; ++dz)
+            near.insert(cell_key(c[0] + dx, c[1] + dy, c[2] + dz));
+    }
+    in.assign(static_cast<size_t>(n), 0);
+    for (int64_t r = 0; r < n; ++r) {
+      const auto c = cell(plan.order[static_cast<size_t>(r)]);
+      in[static_cast<size_t>(r)] = near.count(cell_key(c[0], c[1], c[2])) != 0;
+    }
   }
+  std::vector<int64_t> groups;
+  for (int64_t r = 0; r < n; ++r)
+    if (in[static_cast<size_t>(r)] && (groups.empty() || groups.back() != r / kGroup))
+      groups.push_back(r / kGroup);
 
   // The layout: 64 vertices at the box's min corner (a group of their own, first in the
   // tile's Morton order), every group present whole, one vertex at the max corner (last).
