@@ -1,13 +1,14 @@
 // The streaming splitter (docs/algorithms.md section 10, "Streaming"): a mesh file cut into
-// the tiles of plan_tiles()/extract_tile(), byte for byte, with memory bounded by the tile
-// size instead of the mesh. Every pass reads or writes files in the tile directory:
+// the distance tiles of plan_tiles()/extract_tile() (a given width, else the conservative
+// distance_halo_width()), byte for byte, with memory bounded by the tile size instead of the
+// mesh. Every pass reads or writes files in the tile directory:
 //   1. the input to positions (input order) and faces.bin (binary little-endian PLY streamed;
 //      any other file read whole, then released: the documented fallback);
 //   2. the faces, with their corners' positions through a fixed-size block cache: the box of
 //      the referenced vertices and the longest edge;
 //   3. the Morton codes, bucketed by their high bits (a fixed histogram) into files of at most
 //      about a tile's vertices, each sorted in memory: the global spatial order;
-//   4. the sorted positions: the group extent g, hence the halo H; the grid cells of side
+//   4. the sorted positions: the group extent g, hence the halo H (+ (n + 2) g); the cells of side
 //      H/4 with the tiles whose cores they hold, and for every occupied cell the tiles within
 //      5 cells (what a cell costs is geometric: it does not grow with the vertex count);
 //   5. the sorted positions again, a traversal group at a time: each group's 64 records
@@ -564,7 +565,9 @@ int split_to_directory(const std::string& input, const std::string& dir,
         h.group_extent,
         detail::cluster_extent(p.data(), static_cast<int>(g.size()), L, detail::group_link(h)));
   });
-  h.width = to.width > 0 ? to.width : halo_width(h);
+  // Distance-based: without a width, the bound that holds for any groups (the per-group rule of
+  // extract_tile() would need the whole mesh's clusters and face rings in memory).
+  h.width = to.width > 0 ? to.width : distance_halo_width(h);
   const double side = h.width * L / 4;
   struct Cell {
     std::array<int64_t, 3> c;

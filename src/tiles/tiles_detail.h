@@ -21,14 +21,26 @@ constexpr int kReach = 5;
 void check_tileable(const RoughnessOptions& options, const TileOptions& to);
 /// The halo terms that need no positions: eps (of `resolved`), rho, passes, D.
 Halo halo_terms(const RoughnessOptions& resolved, const TileOptions& to);
-/// Two lanes whose centres are closer than this can share a window vertex.
-inline double group_link(const Halo& h) {
-  return 2 * (2 * h.eps + h.longest_edge + 2 * h.displacement);
-}
+// The windowed stages a core vertex's fields read through, last to first (docs/algorithms.md
+// §10): the kav_s window (2 eps) of k_max_s; k_max_s at each member (ball rho, its edge
+// points, their vertex normals); the smoothing passes (eps) back to the input. Each stage
+// reads a ball around each centre, in the input positions (a stage on moved positions reads
+// 2D farther), and then the face rings the crossed edges and faces add: one for a window, two
+// for the curvature (edge points, then their normals). A ring is at most the longest edge l.
+struct Stage {
+  double ball;  // fraction of L
+  int rings;
+};
+std::vector<Stage> stages(const Halo& h);
+/// Two lanes whose centres are closer than this can share a window vertex: twice the largest
+/// reach of a stage (ball and rings), 2 (2 eps + l + 2D) for the defaults.
+double group_link(const Halo& h);
 /// |a - b|, the one length formula of both planners (l_max and g).
 double distance(const std::array<double, 3>& a, const std::array<double, 3>& b);
-/// The widest linked cluster of one traversal group of m positions (fractions of L).
-double cluster_extent(const std::array<double, 3>* p, int m, double L, double link);
+/// The widest linked cluster of one traversal group of m positions (fractions of L); with
+/// `first`, also each member's cluster as the index of its first member.
+double cluster_extent(const std::array<double, 3>* p, int m, double L, double link,
+                      int32_t* first = nullptr);
 /// tile k's core: ranks [begin[k], begin[k + 1]).
 std::vector<int64_t> core_begins(int64_t vertices, const TileOptions& to);
 
