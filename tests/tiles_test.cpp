@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -252,6 +253,49 @@ TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
         EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
     }
   }
+  fs::remove_all(dir);
+}
+
+// A directory that holds a split is resumed for the same request only: another option,
+// another tile count or a changed input file is refused (a stale split would stitch the map
+// of something else), and the same request leaves every file as it was.
+TEST(TileFiles, ADirectoryOfAnotherRequestIsRefusedAndTheSameOneResumed) {
+  const fs::path dir = fs::temp_directory_path() / "asperity_tile_request";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "strip.ply").string(), d = (dir / "tiles").string();
+  write_mesh(path, strip());
+  TileOptions to;
+  to.tiles = 2;
+  to.displacement = kMove;
+  ASSERT_EQ(split_to_directory(path, d, options(), to), 2);
+  const auto manifest = file_bytes(d + "/manifest.txt");
+  const auto tile_time = fs::last_write_time(d + "/tile_0.bin");
+  EXPECT_EQ(split_to_directory(path, d, options(), to), 2);
+  EXPECT_EQ(file_bytes(d + "/manifest.txt"), manifest);
+  EXPECT_EQ(fs::last_write_time(d + "/tile_0.bin"), tile_time);
+
+  auto refused = [&](const RoughnessOptions& o, const TileOptions& t, const std::string& key) {
+    try {
+      split_to_directory(path, d, o, t);
+      ADD_FAILURE() << "a split of another request (" << key << ") was resumed";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  RoughnessOptions other = options();
+  other.scale *= 1.5;
+  refused(other, to, "request_scale");
+  TileOptions three = to;
+  three.tiles = 3;
+  refused(options(), three, "request_tiles");
+  // The same path, another mesh of the same size (one vertex moved), written later.
+  TriMesh moved = strip();
+  moved.V(0, 2) += 1e-3;
+  write_mesh(path, moved);
+  fs::last_write_time(path, tile_time + std::chrono::seconds(5));
+  refused(options(), to, "request_input_mtime_ns");
+  EXPECT_EQ(file_bytes(d + "/manifest.txt"), manifest);  // nothing of the old split was touched
   fs::remove_all(dir);
 }
 

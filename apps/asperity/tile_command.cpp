@@ -1,7 +1,6 @@
 // `asperity tile`: one mesh in exact tiles on disk, split, run, stitch (asperity/tiles/tiles.h).
 
 #include <cstdio>
-#include <filesystem>
 
 #include "asperity/tiles/tiles.h"
 #include "cli.h"
@@ -30,7 +29,7 @@ void run(const Context& c, const std::string& directory) {
 }
 int all(Context& c) {
   const std::string input = c.args.input(), out = c.args.output();
-  if (!std::filesystem::exists(dir(c) + "/manifest.txt")) split(c, input);
+  split(c, input);  // resumes a split of the same request, refuses another one
   run(c, dir(c));
   return tiles::stitch_directory(dir(c), out), 0;
 }

@@ -23,13 +23,14 @@ def _run_one(directory, k):
 
 
 def run(input, output, directory, client=None, workers=None, **split_options):
-    """Splits `input` into `directory` (unless it holds a manifest already), runs every tile
-    without a result, as tasks on the Dask `client` or in `workers` local processes (default:
-    the CPU count), then writes `output` (.csv or .ply). `split_options`: scale, tiles,
+    """Splits `input` into `directory` (unless it holds this request's split already), runs
+    every tile without a result, as tasks on the Dask `client` or in `workers` local processes
+    (default: the CPU count), then writes `output` (.csv or .ply). `split_options`: scale, tiles,
     tile_vertices, displacement, width, fix_boundary (tile_split). Returns the tile count."""
     directory = os.fspath(directory)
-    if not os.path.exists(os.path.join(directory, "manifest.txt")):
-        tile_split(input, directory, **split_options)
+    # A directory holding the split of this same request is resumed; of another request
+    # (input file, its size or time, an option), refused with a ValueError.
+    tile_split(input, directory, **split_options)
     n = tile_count(directory)
     if client is not None:
         # One task per tile; pure=False: a re-run after a failure must run again.

@@ -21,18 +21,8 @@
 namespace asperity::tiles {
 namespace {
 
-using detail::exists, detail::get, detail::open_in, detail::put, detail::result_path,
-    detail::tile_path, detail::write_atomically;
-
-// The manifest: "key value" lines (also read by python/asperity/tiles.py).
-std::map<std::string, std::string> read_manifest(const std::string& dir) {
-  std::ifstream in(dir + "/manifest.txt");
-  if (!in) throw IoError("tiles: no manifest in " + dir + " (run `asperity tile split` first)");
-  std::map<std::string, std::string> m;
-  std::string key, value;
-  while (in >> key && std::getline(in >> std::ws, value)) m[key] = value;
-  return m;
-}
+using detail::exists, detail::get, detail::open_in, detail::put, detail::read_manifest,
+    detail::result_path, detail::tile_path, detail::write_atomically;
 
 double number(const std::map<std::string, std::string>& m, const std::string& key) {
   const auto it = m.find(key);

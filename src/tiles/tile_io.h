@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "asperity/core/errors.h"
@@ -52,6 +53,16 @@ void write_atomically(const std::string& path, Write write) {
 inline bool exists(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0;
+}
+
+// The manifest: "key value" lines (also read by python/asperity/tiles.py).
+inline std::map<std::string, std::string> read_manifest(const std::string& dir) {
+  std::ifstream in(dir + "/manifest.txt");
+  if (!in) throw IoError("tiles: no manifest in " + dir + " (run `asperity tile split` first)");
+  std::map<std::string, std::string> m;
+  std::string key, value;
+  while (in >> key && std::getline(in >> std::ws, value)) m[key] = value;
+  return m;
 }
 
 }  // namespace asperity::tiles::detail

@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -38,6 +39,7 @@
 
 #include "asperity/core/errors.h"
 #include "asperity/io/mesh_io.h"
+#include "asperity/roughness/option_fields.h"
 #include "asperity/tiles/tiles.h"
 #include "core/spatial_order.h"
 #include "tiles/tile_io.h"
@@ -506,6 +508,38 @@ void for_each_group(const std::string& sorted, Fn fn) {
 
 }  // namespace
 
+namespace {
+
+// The request of a split as manifest lines: the input (its absolute path, size and
+// modification time: a changed or replaced file is another request) and every option the
+// tiles depend on, numbers with 17 digits.
+std::vector<std::pair<std::string, std::string>> split_request(const std::string& input,
+                                                               const RoughnessOptions& o,
+                                                               const TileOptions& to) {
+  struct stat st {};
+  if (::stat(input.c_str(), &st) != 0) throw IoError("cannot read '" + input + "'");
+  auto number = [](double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  const long long mtime_ns =
+      static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  return {{"request_input", std::filesystem::absolute(input).lexically_normal().string()},
+          {"request_input_bytes", std::to_string(static_cast<long long>(st.st_size))},
+          {"request_input_mtime_ns", std::to_string(mtime_ns)},
+          {"request_scale", number(o.scale)},
+          {"request_radius_rule", std::string(name_of(o.radius_rule))},
+          {"request_curvature_radius", number(o.curvature_radius)},
+          {"request_fix_boundary", o.smoothing.fix_boundary ? "1" : "0"},
+          {"request_core_vertices", std::to_string(static_cast<long long>(to.core_vertices))},
+          {"request_tiles", std::to_string(to.tiles)},
+          {"request_displacement", number(to.displacement)},
+          {"request_width", number(to.width)}};
+}
+
+}  // namespace
+
 int split_to_directory(const std::string& input, const std::string& dir,
                        const RoughnessOptions& options, const TileOptions& to) {
   if (options.smoothing.iterations != SmoothingOptions{}.iterations ||
@@ -517,6 +551,22 @@ int split_to_directory(const std::string& input, const std::string& dir,
   if (options.auto_scale)
     throw InvalidInput(
         "tiles: --scale auto needs the whole mesh; give the scale (asperity info prints it)");
+  // What was asked, recorded in the manifest: a directory that holds the split of another
+  // request (another input, another file at the same path, other options) is refused rather
+  // than resumed, so a re-run never stitches tiles of something else.
+  const std::vector<std::pair<std::string, std::string>> request =
+      split_request(input, options, to);
+  if (detail::exists(dir + "/manifest.txt")) {
+    const auto m = detail::read_manifest(dir);
+    for (const auto& [key, value] : request) {
+      const auto it = m.find(key);
+      if (it == m.end() || it->second != value)
+        throw InvalidInput("tiles: " + dir + " holds the split of another request (" + key + " " +
+                           (it == m.end() ? std::string("missing") : it->second) + " there, " +
+                           value + " here); remove it or choose another directory");
+    }
+    return static_cast<int>(std::stod(m.at("tiles")));  // the same request: resume
+  }
   ::mkdir(dir.c_str(), 0777);
   const std::string positions = dir + "/split_positions.tmp", sorted = dir + "/split_sorted.tmp";
   const auto [n, nf] = read_input(input, positions, dir + "/faces.bin");
@@ -715,6 +765,7 @@ int split_to_directory(const std::string& input, const std::string& dir,
       out << key << ' ' << buf << '\n';
     };
     out << "input " << input << '\n';
+    for (const auto& [key, value] : request) out << key << ' ' << value << '\n';
     line("vertices", static_cast<double>(n));
     line("faces", static_cast<double>(nf));
     line("tiles", tiles);
