@@ -372,7 +372,7 @@ std::pair<int64_t, int64_t> read_input(const std::string& input, const std::stri
             const char* b = in.take(size_of(q.type));
             if (!b) truncated(input, e, i);
             for (int k = 0; k < 3; ++k)
-              if (e.name == "vertex" && q.name == std::string_view("xyz" + k, 1))
+              if (e.name == "vertex" && q.name == std::string_view(&"xyz"[k], 1))
                 p[k] = as_double(b, q.type);
             continue;
           }
@@ -569,7 +569,10 @@ int split_to_directory(const std::string& input, const std::string& dir,
   }
   ::mkdir(dir.c_str(), 0777);
   const std::string positions = dir + "/split_positions.tmp", sorted = dir + "/split_sorted.tmp";
-  const auto [n, nf] = read_input(input, positions, dir + "/faces.bin");
+  // Plain locals, not a structured binding: the manifest's lambda below captures them, which
+  // clang (the fuzz build) refuses for a binding.
+  const auto counts = read_input(input, positions, dir + "/faces.bin");
+  const auto n = counts.first, nf = counts.second;
 
   // Pass 2: the box of the referenced vertices and the longest edge.
   BoundingBox box;
