@@ -418,6 +418,12 @@ TriMesh grid(int nx) {
 // add less than 16 MB, where reading the mesh whole (`asperity info`) adds more than 40 MB
 // (about 60 B per vertex).
 TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Under ASan freed blocks wait in a quarantine (up to 256 MB) and every allocation gets
+  // shadow memory, so the children's peak RSS grows with what they allocated over time, not
+  // with what they hold: the bound measured here is the optimised build's (make test).
+  GTEST_SKIP() << "peak memory is not measurable under AddressSanitizer";
+#endif
   const fs::path dir = fs::temp_directory_path() / "asperity_tile_memory";
   fs::remove_all(dir);
   fs::create_directories(dir);
