@@ -4,7 +4,8 @@
 #
 #   core <- io <- render
 #   core, io, roughness <- runs (batch, run record, process runner)
-#   core <- roughness <- metrics, applications, codec <- experiments (also on runs)
+#   core <- roughness <- metrics, applications; metrics <- codec (compress --target's MSDM2)
+#   metrics, applications, codec, runs <- experiments
 #
 # `asperity::asperity` is the whole library. Each folder of src/ is one layer; its public
 # headers are include/asperity/<layer>/, its private ones sit beside its sources.
@@ -115,9 +116,10 @@ asperity_add_layer(
     codec.cpp
     codec_fields.cpp
     codec_json.cpp
+    codec_target.cpp
     connectivity.cpp
     geometry.cpp
-  LINKS asperity_roughness)
+  LINKS asperity_roughness asperity_metrics)
 # FreeType draws the captions and colour-bar numbers of the pictures, in DejaVu Sans.
 find_package(Freetype REQUIRED)
 find_file(ASPERITY_FONT DejaVuSans.ttf PATHS /usr/share/fonts/truetype/dejavu REQUIRED
@@ -185,7 +187,6 @@ asperity_add_layer(
   experiments
   SOURCES
     charts.cpp
-    compress_target.cpp
     compression.cpp
     estimators.cpp
     experiment_fields.cpp

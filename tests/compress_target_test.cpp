@@ -1,4 +1,4 @@
-// `compress --target` (experiments/compression.h): the chosen stream meets its target when
+// `compress --target` (codec/codec_target.h): the chosen stream meets its target when
 // decoded and measured here, a looser target never gives a larger stream, an unreachable
 // target is an error naming the best reached; the bisection helper against a linear scan;
 // the experiment's target mode writes its report, JSON and plots.
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "asperity/codec/codec.h"
+#include "asperity/codec/codec_target.h"
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/experiments/compression.h"
@@ -19,10 +20,6 @@
 
 namespace asperity {
 namespace {
-
-using experiments::CompressionTarget;
-using experiments::TargetMetric;
-using experiments::TargetSearch;
 
 // Bumps on one half, fine noise everywhere: rough and smooth parts, as the codec tests use.
 const TriMesh& test_mesh() {
@@ -66,8 +63,8 @@ TEST(CompressTarget, ChosenStreamMeetsItsTargetWhenDecoded) {
   for (const CompressionTarget t : {CompressionTarget{TargetMetric::Msdm2, 0.1},
                                     CompressionTarget{TargetMetric::MaxError, 1e-3},
                                     CompressionTarget{TargetMetric::Rms, 2e-4}}) {
-    SCOPED_TRACE(experiments::target_text(t));
-    const TargetSearch s = experiments::search_target(mesh, t);
+    SCOPED_TRACE(target_text(t));
+    const TargetSearch s = search_target(mesh, t);
     ASSERT_TRUE(s.reached());
     const double m = measured(mesh, s);
     EXPECT_LE(m, t.value);
@@ -112,13 +109,13 @@ TEST(CompressTarget, LooserTargetNeverGivesALargerStream) {
                                             ? std::vector<double>{0.02, 0.05, 0.1, 0.2, 0.4}
                                             : std::vector<double>{1e-4, 3e-4, 1e-3, 3e-3, 1e-2};
     int64_t previous = -1;
-    experiments::TargetCache cache;  // the settings the searches share are encoded once
+    TargetCache cache;  // the settings the searches share are encoded once
     for (const double v : targets) {
-      const TargetSearch s = experiments::search_target(mesh, {metric, v}, {}, &cache);
+      const TargetSearch s = search_target(mesh, {metric, v}, {}, &cache);
       ASSERT_TRUE(s.reached()) << v;
       const auto bytes = static_cast<int64_t>(s.stream.size());
       if (previous >= 0) {
-        EXPECT_LE(bytes, previous) << experiments::target_text(s.target);
+        EXPECT_LE(bytes, previous) << target_text(s.target);
       }
       previous = bytes;
     }
@@ -128,13 +125,13 @@ TEST(CompressTarget, LooserTargetNeverGivesALargerStream) {
 TEST(CompressTarget, UnreachableTargetNamesTheBestReached) {
   const TriMesh& mesh = test_mesh();
   const CompressionTarget t{TargetMetric::MaxError, 1e-9};  // below 20 bits' half step
-  const TargetSearch s = experiments::search_target(mesh, t);
+  const TargetSearch s = search_target(mesh, t);
   EXPECT_FALSE(s.reached());
   EXPECT_TRUE(s.stream.empty());
   ASSERT_GE(s.best, 0);
   EXPECT_EQ(s.candidates[static_cast<size_t>(s.best)].label, "static 20");
   try {
-    experiments::compress_to_target(mesh, t);
+    compress_to_target(mesh, t);
     FAIL() << "no exception";
   } catch (const InvalidInput& e) {
     const std::string msg = e.what();
@@ -146,14 +143,14 @@ TEST(CompressTarget, UnreachableTargetNamesTheBestReached) {
 }
 
 TEST(CompressTarget, ParseTarget) {
-  const CompressionTarget a = experiments::parse_target("msdm2=0.05");
+  const CompressionTarget a = parse_target("msdm2=0.05");
   EXPECT_EQ(a.metric, TargetMetric::Msdm2);
   EXPECT_EQ(a.value, 0.05);
-  EXPECT_EQ(experiments::parse_target("max-error=1e-3").metric, TargetMetric::MaxError);
-  EXPECT_EQ(experiments::parse_target("rms=0.5").value, 0.5);
+  EXPECT_EQ(parse_target("max-error=1e-3").metric, TargetMetric::MaxError);
+  EXPECT_EQ(parse_target("rms=0.5").value, 0.5);
   for (const char* bad : {"msdm2", "msdm2=", "msdm2=x", "msdm2=0", "msdm2=1", "msdm2=-0.1", "rms=2",
                           "psnr=40", "=0.1", "msdm2=0.1x", "msdm2=nan"})
-    EXPECT_THROW(experiments::parse_target(bad), InvalidInput) << bad;
+    EXPECT_THROW(parse_target(bad), InvalidInput) << bad;
   EXPECT_EQ(experiments::parse_msdm2_targets("msdm2=0.1,0.2"), (std::vector<double>{0.1, 0.2}));
   for (const char* bad : {"rms=0.1", "msdm2=0.1,", "msdm2=0.1,,0.2", "0.1"})
     EXPECT_THROW(experiments::parse_msdm2_targets(bad), InvalidInput) << bad;
@@ -165,7 +162,7 @@ TEST(CompressTarget, SmallestPassingIsTheLinearScansAnswer) {
   for (int threshold = lo; threshold <= hi + 1; ++threshold)
     for (int first = lo - 2; first <= hi + 2; ++first) {
       int calls = 0;
-      const int k = experiments::smallest_passing(lo, hi, first, [&](int x) {
+      const int k = smallest_passing(lo, hi, first, [&](int x) {
         ++calls;
         EXPECT_GE(x, lo);
         EXPECT_LE(x, hi);

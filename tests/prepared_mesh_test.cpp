@@ -14,8 +14,8 @@
 
 #include "asperity/applications/segmentation.h"
 #include "asperity/codec/codec.h"
+#include "asperity/codec/codec_target.h"
 #include "asperity/core/toolkit.h"
-#include "asperity/experiments/compression.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/metrics/estimators.h"
 #include "asperity/roughness/classes.h"
@@ -152,9 +152,8 @@ TEST(PreparedMesh, EncodeIsByteIdenticalToThePlainMesh) {
     EXPECT_EQ(encode_mesh(p, o), encode_mesh(m, o)) << name_of(mode);
   }
   // The target search encodes many settings: the same choice and stream.
-  const experiments::CompressionTarget target{experiments::TargetMetric::Rms, 2e-4};
-  const experiments::TargetSearch a = experiments::compress_to_target(p, target),
-                                  b = experiments::compress_to_target(m, target);
+  const CompressionTarget target{TargetMetric::Rms, 2e-4};
+  const TargetSearch a = compress_to_target(p, target), b = compress_to_target(m, target);
   EXPECT_EQ(a.chosen, b.chosen);
   EXPECT_EQ(a.candidates.size(), b.candidates.size());
   EXPECT_EQ(a.stream, b.stream);

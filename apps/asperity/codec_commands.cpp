@@ -10,8 +10,8 @@
 
 #include "asperity/codec/codec.h"
 #include "asperity/codec/codec_json.h"
+#include "asperity/codec/codec_target.h"
 #include "asperity/core/errors.h"
-#include "asperity/experiments/compression.h"
 #include "asperity/io/mesh_io.h"
 #include "cli.h"
 
@@ -55,11 +55,11 @@ int run_compress(Context& c) {
   CodecReport rep;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<uint8_t> bytes;
-  std::optional<experiments::TargetSearch> search;
+  std::optional<TargetSearch> search;
   if (const auto target = c.args.value("--target")) {
     if (c.args.given("--bits") || c.args.given("--mode") || c.args.given("--rough-bits"))
       throw UsageError("--target chooses --bits, --mode and --rough-bits; give none of them");
-    search = experiments::compress_to_target(in, experiments::parse_target(*target), opt);
+    search = compress_to_target(in, parse_target(*target), opt);
     bytes = std::move(search->stream), rep = std::move(search->report), opt = search->options;
   } else {
     bytes = encode_mesh(in, opt, &rep);
@@ -78,7 +78,7 @@ int run_compress(Context& c) {
                                      .add("read", in.read_seconds)
                                      .add("write", t_write)
                                      .add("total", seconds_since(c.start)));
-  if (search) j.add("target", experiments::to_json(*search));
+  if (search) j.add("target", to_json(*search));
   c.json(tmp_json, j);
   c.commit();
   if (!c.quiet) {

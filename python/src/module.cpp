@@ -21,13 +21,13 @@
 #include <vector>
 
 #include "asperity/codec/codec.h"
+#include "asperity/codec/codec_target.h"
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/core/stats.h"
 #include "asperity/core/threads.h"
 #include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
-#include "asperity/experiments/compression.h"
 #include "asperity/io/colormap.h"
 #include "asperity/io/image.h"
 #include "asperity/io/mesh_io.h"
@@ -1134,20 +1134,19 @@ in roughness():
         if (!kwargs.contains("rough_bits")) o.rough_bits = std::min(o.rough_bits, o.bits);
         o.threads = as_int(threads, "threads");
         validate(o);
-        std::optional<experiments::CompressionTarget> goal;
+        std::optional<CompressionTarget> goal;
         if (!target.is_none()) {  // {"msdm2": 0.05}: one metric and its bound
           if (!py::isinstance<py::dict>(target) || py::len(target) != 1)
             throw InvalidInput("target must be a dict of one entry, e.g. {\"msdm2\": 0.05}");
           const auto item = *py::reinterpret_borrow<py::dict>(target).begin();
           char value[32];
           std::snprintf(value, sizeof value, "%.17g", as_double(item.second, "target"));
-          goal = experiments::parse_target(as_str(item.first, "target's metric") + "=" + value);
+          goal = parse_target(as_str(item.first, "target's metric") + "=" + value);
         }
         std::vector<uint8_t> bytes;
         {
           py::gil_scoped_release release;
-          bytes =
-              goal ? experiments::compress_to_target(mesh, *goal, o).stream : encode_mesh(mesh, o);
+          bytes = goal ? compress_to_target(mesh, *goal, o).stream : encode_mesh(mesh, o);
         }
         return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
       },

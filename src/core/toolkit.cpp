@@ -59,6 +59,22 @@ std::vector<uint8_t> referenced_mask(const TriMesh& mesh) {
                     static_cast<size_t>(mesh.V.rows()));
 }
 
+TriMesh compact(const TriMesh& mesh) {
+  const std::vector<uint8_t> used = referenced_mask(mesh);
+  std::vector<int32_t> remap(used.size(), -1);
+  int32_t n = 0;
+  for (size_t v = 0; v < used.size(); ++v)
+    if (used[v]) remap[v] = n++;
+  TriMesh out;
+  out.V.resize(n, 3);
+  for (size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] >= 0) out.V.row(remap[v]) = mesh.V.row(static_cast<Eigen::Index>(v));
+  out.F.resize(mesh.F.rows(), 3);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) out.F(f, k) = remap[static_cast<size_t>(mesh.F(f, k))];
+  return out;
+}
+
 void umbrella_step(const Adjacency& adj, const Positions& from, Positions& to, double gamma) {
   detail::parallel_for(from.rows(), [&](int64_t i) {
     const auto v = static_cast<int32_t>(i);

@@ -48,23 +48,4 @@ inline Eigen::VectorXd estimate(const TriMesh& mesh, RoughnessMethod method,
   return std::move(r.roughness);
 }
 
-// The mesh without its unreferenced vertices (same faces, same vertex order
-// otherwise): the reference of the experiment, since surface distances also
-// sample isolated vertices.
-inline TriMesh compact(const TriMesh& mesh) {
-  const std::vector<uint8_t> used = referenced_mask(mesh);
-  std::vector<int32_t> remap(used.size(), -1);
-  int32_t n = 0;
-  for (size_t v = 0; v < used.size(); ++v)
-    if (used[v]) remap[v] = n++;
-  TriMesh out;
-  out.V.resize(n, 3);
-  for (size_t v = 0; v < remap.size(); ++v)
-    if (remap[v] >= 0) out.V.row(remap[v]) = mesh.V.row(static_cast<Eigen::Index>(v));
-  out.F.resize(mesh.F.rows(), 3);
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) out.F(f, k) = remap[static_cast<size_t>(mesh.F(f, k))];
-  return out;
-}
-
 }  // namespace asperity::experiments

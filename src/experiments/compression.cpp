@@ -491,6 +491,23 @@ DracoTools find_draco(const std::optional<std::string>& explicit_encoder) {
   return d;
 }
 
+std::vector<double> parse_msdm2_targets(std::string_view text) {
+  const std::string t(text);
+  if (t.rfind("msdm2=", 0) != 0)
+    throw InvalidInput("experiment compression: --target '" + t + "' must be msdm2=V,V,...");
+  std::vector<double> out;
+  size_t begin = 6;
+  while (true) {
+    const size_t comma = t.find(',', begin);
+    const std::string item = t.substr(begin, comma == std::string::npos ? comma : comma - begin);
+    out.push_back(parse_target("msdm2=" + item).value);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  if (out.size() > 10) throw InvalidInput("experiment compression: at most 10 targets");
+  return out;
+}
+
 CompressionResult run_compression_experiment(const std::vector<ExperimentInput>& inputs,
                                              const CompressionOptions& options,
                                              const ExperimentHooks& hooks) {

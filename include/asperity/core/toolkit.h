@@ -48,6 +48,11 @@ std::vector<uint8_t> index_mask(std::span<const int32_t> indices, size_t n);
 /// index_mask of the face indices: 1 for each vertex referenced by at least one face.
 std::vector<uint8_t> referenced_mask(const TriMesh& mesh);
 
+/// The mesh without its unreferenced vertices (same faces, same vertex order otherwise): the
+/// reference of the experiments and of `compress --target`, since surface distances and
+/// MSDM2 also sample isolated vertices.
+TriMesh compact(const TriMesh& mesh);
+
 /// Root mean square of the displacements |b_v - a_v| over all rows (input units; a and b of
 /// the same size): the watermark's distortion, in the CLI and the experiment.
 double rms_displacement(const Positions& a, const Positions& b);

@@ -1,18 +1,20 @@
 // `compress --target`: the smallest asperity stream whose decoded mesh meets a distortion
-// target, found by bisection (compression.h).
+// target, found by bisection (codec_target.h).
+#include "asperity/codec/codec_target.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "asperity/core/errors.h"
-#include "asperity/experiments/compression.h"
+#include "asperity/core/fields.h"
+#include "asperity/core/toolkit.h"
 #include "asperity/metrics/msdm2.h"
-#include "experiments/common.h"
 
-namespace asperity::experiments {
+namespace asperity {
 namespace {
 
 constexpr std::array<std::pair<std::string_view, TargetMetric>, 3> kTargetMetrics = {{
@@ -97,8 +99,8 @@ class Searcher {
         v = e.report.rms_error;
         break;
       case TargetMetric::Msdm2: {
-        if (reference_.V.rows() == 0) reference_ = compact(mesh_);
         const TriMesh decoded = decode_mesh(e.stream, {.max_vertices = 0});
+        if (reference_.V.rows() == 0) reference_ = compact(mesh_);
         v = compute_msdm2(reference_, decoded).value;
         break;
       }
@@ -149,23 +151,6 @@ CompressionTarget parse_target(std::string_view text) {
   if (!(out.value > 0) || (msdm2 ? out.value >= 1 : out.value > 1))
     throw InvalidInput("target " + t + " is out of range (" +
                        (msdm2 ? "(0, 1)" : "(0, 1] in units of L") + ")");
-  return out;
-}
-
-std::vector<double> parse_msdm2_targets(std::string_view text) {
-  const std::string t(text);
-  if (t.rfind("msdm2=", 0) != 0)
-    throw InvalidInput("experiment compression: --target '" + t + "' must be msdm2=V,V,...");
-  std::vector<double> out;
-  size_t begin = 6;
-  while (true) {
-    const size_t comma = t.find(',', begin);
-    const std::string item = t.substr(begin, comma == std::string::npos ? comma : comma - begin);
-    out.push_back(parse_target("msdm2=" + item).value);
-    if (comma == std::string::npos) break;
-    begin = comma + 1;
-  }
-  if (out.size() > 10) throw InvalidInput("experiment compression: at most 10 targets");
   return out;
 }
 
@@ -322,4 +307,4 @@ Json to_json(const TargetSearch& search) {
   return j;
 }
 
-}  // namespace asperity::experiments
+}  // namespace asperity
