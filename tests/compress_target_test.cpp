@@ -184,11 +184,8 @@ TEST(CompressTarget, SmallestPassingIsTheLinearScansAnswer) {
 }
 
 TEST(CompressTarget, ExperimentTargetModeWritesReportJsonAndPlots) {
-  experiments::ExperimentInput in;
-  in.mesh = test_mesh();
-  in.name = "bumpy";
-  in.path = "bumpy.off";
-  in.report = analyze(in.mesh);
+  const experiments::ExperimentInput in =
+      experiments::experiment_input(test_mesh(), "bumpy.off", "bumpy");
   experiments::CompressionOptions o;
   o.targets = {0.1, 0.3};
   o.draco = experiments::find_draco();  // Draco's side only when draco_encoder is installed

@@ -251,9 +251,7 @@ TEST_F(Experiment, WatermarkCorrelationFallsWithNoise) {
 // calls returning result structs, and the report writers they share.
 
 experiments::ExperimentInput input_of(const std::string& name, TriMesh mesh) {
-  require_valid(mesh);
-  MeshReport report = analyze(mesh);
-  return {name + ".off", name, std::move(mesh), report};
+  return experiments::experiment_input(std::move(mesh), name + ".off", name);
 }
 
 size_t count(const std::string& text, const std::string& what) {

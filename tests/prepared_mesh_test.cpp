@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -13,11 +14,16 @@
 #include <vector>
 
 #include "asperity/applications/segmentation.h"
+#include "asperity/applications/watermark.h"
 #include "asperity/codec/codec.h"
 #include "asperity/codec/codec_target.h"
 #include "asperity/core/toolkit.h"
+#include "asperity/experiments/compression.h"
+#include "asperity/experiments/simplification.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/metrics/estimators.h"
+#include "asperity/metrics/msdm.h"
+#include "asperity/metrics/msdm2.h"
 #include "asperity/roughness/classes.h"
 #include "asperity/roughness/curvature.h"
 #include "asperity/roughness/roughness.h"
@@ -260,6 +266,57 @@ TEST(PreparedMesh, DerivesOneBoxAndOneAdjacency) {
   EXPECT_EQ(pass_counts().adjacencies - before.adjacencies, 1);
 }
 
+TEST(PreparedMesh, MetricsAndTheWatermarkBasisAreBitIdenticalToThePlainMesh) {
+  // The experiments compare their prepared input with meshes they derive from it.
+  const TriMesh m = sphere();
+  const PreparedMesh p = prepare_mesh(m);
+  TriMesh moved = m;
+  shapes::jitter(moved, 0.002, 5);
+  const MsdmResult a = compute_msdm(p, moved), b = compute_msdm(m, moved);
+  EXPECT_EQ(a.value, b.value);
+  EXPECT_TRUE(same_bits(a.local, b.local));
+  const Msdm2Result c = compute_msdm2(p, moved), d = compute_msdm2(m, moved);
+  EXPECT_EQ(c.value, d.value);
+  EXPECT_EQ(c.test_to_reference, d.test_to_reference);
+  EXPECT_EQ(c.reference_to_test, d.reference_to_test);
+  EXPECT_TRUE(same_bits(c.local, d.local));
+  EXPECT_GT(c.value, 0);
+  // A non-manifold reference is refused by both, with the same message.
+  const PreparedMesh bad = prepare_mesh(defective());
+  std::string plain, prepared;
+  try {
+    compute_msdm2(defective(), defective());
+  } catch (const InvalidInput& e) {
+    plain = e.what();
+  }
+  try {
+    compute_msdm2(bad, defective());
+  } catch (const InvalidInput& e) {
+    prepared = e.what();
+  }
+  EXPECT_FALSE(plain.empty());
+  EXPECT_EQ(prepared, plain);
+  // Roughness, regions and the spectral basis the watermark embeds with.
+  const WatermarkAnalysis x = analyse_for_watermark(p), y = analyse_for_watermark(m);
+  expect_same_map(x.roughness, y.roughness);
+  EXPECT_EQ(x.segmentation.vertex_region, y.segmentation.vertex_region);
+  ASSERT_EQ(x.basis->regions(), y.basis->regions());
+  for (int32_t j = 0; j < x.basis->regions(); ++j) {
+    EXPECT_EQ(x.basis->vertices(j), y.basis->vertices(j));
+    const Eigen::MatrixXd &u = x.basis->eigenvectors(j), &v = y.basis->eigenvectors(j);
+    ASSERT_EQ(u.size(), v.size());
+    EXPECT_EQ(std::memcmp(u.data(), v.data(), sizeof(double) * static_cast<size_t>(u.size())), 0);
+  }
+  // The MSDM2 target search: the same candidates, measures and stream.
+  const CompressionTarget target{TargetMetric::Msdm2, 0.1};
+  const TargetSearch s = search_target(p, target), t = search_target(m, target);
+  ASSERT_EQ(s.candidates.size(), t.candidates.size());
+  for (size_t k = 0; k < s.candidates.size(); ++k)
+    EXPECT_TRUE(s.candidates[k].metric == t.candidates[k].metric ||
+                (std::isnan(s.candidates[k].metric) && std::isnan(t.candidates[k].metric)));
+  EXPECT_EQ(s.stream, t.stream);
+}
+
 // ------------------------------------------------------------------- the commands, counted
 
 // The passes a child process printed (ASPERITY_COUNT_PASSES), or {-1, -1}.
@@ -366,6 +423,53 @@ TEST_F(CommandPasses, RivalsAndTheContinuousCodecAnalyseTheMeshOnce) {
       run("compress " + path("a.off") + " -o " + path("c.asp") + " --mode continuous");
   EXPECT_EQ(codec.adjacencies, 1);
   EXPECT_EQ(codec.bounding_boxes, roughness_boxes(path("a.off"), {}) + 1);
+}
+
+// The experiments analyse each input once: its adjacency is built when it is loaded and never
+// again; what they build beyond it belongs to the meshes they derive (simplified levels,
+// noisy, watermarked and decoded copies), each counted below from what the experiment makes.
+TEST_F(CommandPasses, ExperimentsAnalyseEachInputOnce) {
+  // estimators: six estimators on the one prepared input; the boxes beyond prepare_mesh's are
+  // those the estimators take on a prepared mesh.
+  const PassCounts est = run("experiment estimators " + path("a.off") + " -o " + path("e"));
+  EXPECT_EQ(est.adjacencies, 1);
+  {
+    const PreparedMesh p = prepare_mesh(read_mesh(path("a.off")));
+    const PassCounts before = pass_counts();
+    for (const RoughnessMethod method : experiments::all_methods())
+      if (method == RoughnessMethod::Lavoue2009)
+        compute_roughness(p, RoughnessOptions{});
+      else
+        estimate_roughness(p, method);
+    EXPECT_EQ(est.bounding_boxes, pass_counts().bounding_boxes - before.bounding_boxes + 1);
+  }
+  // simplification: each level's mesh is prepared once for its six estimators.
+  for (const std::string targets : {"300", "300,200"}) {
+    const int levels = targets == "300" ? 1 : 2;
+    const PassCounts c = run("experiment simplification " + path("a.off") + " -o " +
+                             path("s" + targets) + " --targets " + targets);
+    EXPECT_EQ(c.adjacencies, 1 + levels) << targets;
+  }
+  // masking: per level two noisy copies, each analysed by MSDM2 (its report and its own
+  // adjacency); MSDM and MSDM2 take the input's from its preparation.
+  for (const std::string levels : {"0.001", "0.001,0.002"}) {
+    const int n = levels == "0.001" ? 1 : 2;
+    const PassCounts c = run("experiment masking " + path("a.off") + " -o " + path("m" + levels) +
+                             " --levels " + levels);
+    EXPECT_EQ(c.adjacencies, 1 + 2 * 2 * n) << levels;
+  }
+  // watermark: the roughness, regions and spectral basis of the input from its preparation;
+  // the first watermarked copy of each of the two schemes is measured by MSDM2 (twice each).
+  const PassCounts wm = run("experiment watermark " + path("a.off") + " -o " + path("w") +
+                            " --noise 0.001 --scaling 0.1 --trials 2 --regions 4");
+  EXPECT_EQ(wm.adjacencies, 1 + 2 * 2);
+  // compression: every variant's decoded mesh is measured by MSDM2 (twice each); the codec's
+  // encodings and MSDM2 read the input's preparation.
+  const size_t variants =
+      experiments::compression_variants(experiments::find_draco().available()).size();
+  const PassCounts cx =
+      run("experiment compression " + path("a.off") + " -o " + path("c") + " --repeat 1");
+  EXPECT_EQ(cx.adjacencies, 1 + 2 * static_cast<int64_t>(variants));
 }
 
 }  // namespace

@@ -125,7 +125,7 @@ TEST(WatermarkBenchmark, ProtocolsAndTrendsOnASmallSphere) {
   o.segmentation.regions = 4;          // regions of about 250 vertices: 3 chips per bit
   const TriMesh m = bumpy_sphere(10);  // 1002 vertices
   const auto r = experiments::run_watermark_benchmark(
-      {experiments::ExperimentInput{"sphere.off", "sphere", m, analyze(m)}}, o);
+      {experiments::experiment_input(m, "sphere.off", "sphere")}, o);
   ASSERT_EQ(r.meshes.size(), 1u);
   const auto& schemes = r.meshes[0].schemes;
   ASSERT_EQ(schemes.size(), 4u);

@@ -105,14 +105,11 @@ class Run {
       if (!c_.quiet) std::fprintf(stderr, "asperity: warning: %s\n", message.c_str());
     };
   }
-  // The inputs, read and checked (once each).
+  // The inputs, read and prepared (once each): the experiments pass them on as PreparedMesh.
   std::vector<ex::ExperimentInput> load_inputs() const {
     std::vector<ex::ExperimentInput> out;
     const std::vector<std::string> names = ex::mesh_names(inputs());
-    for (size_t k = 0; k < names.size(); ++k) {
-      PreparedMesh in = c_.load(inputs()[k]);
-      out.push_back({inputs()[k], names[k], std::move(in.mesh), in.report});
-    }
+    for (size_t k = 0; k < names.size(); ++k) out.push_back({c_.load(inputs()[k]), names[k]});
     return out;
   }
   std::string file(const std::string& name) { return folder_.file(name); }

@@ -10,6 +10,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/core/timing.h"
 #include "asperity/core/toolkit.h"
 #include "core/parallel.h"
@@ -58,6 +59,13 @@ std::string mark_hex(Mark mark) {
 
 SpectralBasis::SpectralBasis(const TriMesh& mesh, const Segmentation& seg,
                              const MeshReport* given_report)
+    : SpectralBasis(mesh, seg, given_report, nullptr) {}
+
+SpectralBasis::SpectralBasis(const PreparedMesh& p, const Segmentation& seg)
+    : SpectralBasis(p.mesh, seg, &p.report, &p) {}
+
+SpectralBasis::SpectralBasis(const TriMesh& mesh, const Segmentation& seg,
+                             const MeshReport* given_report, const PreparedMesh* prepared)
     : num_vertices_(mesh.V.rows()), faces_(mesh.F) {
   const auto nv = mesh.V.rows();
   if (static_cast<Eigen::Index>(seg.vertex_region.size()) != nv)
@@ -73,7 +81,7 @@ SpectralBasis::SpectralBasis(const TriMesh& mesh, const Segmentation& seg,
     if (j < -1 || j >= nr) throw InvalidInput("SpectralBasis: vertex label out of range");
     if (j >= 0) vertices_[static_cast<size_t>(j)].push_back(static_cast<int32_t>(v));
   }
-  const Adjacency adj = build_adjacency(mesh);
+  const Adjacency adj = prepared ? input_order_adjacency(*prepared) : build_adjacency(mesh);
   eigenvectors_.assign(static_cast<size_t>(nr), {});
   for_each_region(nr, [&](int64_t jj) {
     const auto j = static_cast<size_t>(jj);
@@ -191,9 +199,12 @@ double bit_error_rate(Mark a, Mark b) {
   return static_cast<double>(std::popcount(a ^ b)) / kMarkBits;
 }
 
-WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness,
-                                        const SegmentationOptions& segmentation,
-                                        const MeshReport* report) {
+namespace {
+// The roughness, its segmentation and their basis, timed: of a TriMesh or a PreparedMesh
+// (whose overloads reuse its box, adjacency and report).
+template <class Mesh, class MakeBasis>
+WatermarkAnalysis analysis_of(const Mesh& mesh, const RoughnessOptions& roughness,
+                              const SegmentationOptions& segmentation, MakeBasis make_basis) {
   using Clock = std::chrono::steady_clock;
   WatermarkAnalysis a;
   auto t = Clock::now();
@@ -204,9 +215,25 @@ WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOpti
   a.segmentation = segment_by_roughness(mesh, span_of(r), segmentation);
   a.seconds_segmentation = seconds_since(t);
   t = Clock::now();
-  a.basis = std::make_unique<SpectralBasis>(mesh, a.segmentation, report);
+  a.basis = make_basis(a.segmentation);
   a.seconds_basis = seconds_since(t);
   return a;
+}
+}  // namespace
+
+WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness,
+                                        const SegmentationOptions& segmentation,
+                                        const MeshReport* report) {
+  return analysis_of(mesh, roughness, segmentation, [&](const Segmentation& seg) {
+    return std::make_unique<SpectralBasis>(mesh, seg, report);
+  });
+}
+
+WatermarkAnalysis analyse_for_watermark(const PreparedMesh& mesh, const RoughnessOptions& roughness,
+                                        const SegmentationOptions& segmentation) {
+  return analysis_of(mesh, roughness, segmentation, [&](const Segmentation& seg) {
+    return std::make_unique<SpectralBasis>(mesh, seg);
+  });
 }
 
 }  // namespace asperity

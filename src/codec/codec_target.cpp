@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "asperity/core/errors.h"
@@ -100,13 +101,20 @@ class Searcher {
         break;
       case TargetMetric::Msdm2: {
         const TriMesh decoded = decode_mesh(e.stream, {.max_vertices = 0});
-        if (reference_.V.rows() == 0) reference_ = compact(mesh_);
-        v = compute_msdm2(reference_, decoded).value;
+        v = compute_msdm2(reference(), decoded).value;
         break;
       }
     }
     e.metric.emplace(target_.metric, v);
     return v;
+  }
+
+  // The MSDM2 reference: the input without its unreferenced vertices, prepared once (the
+  // prepared input itself when it has none).
+  const PreparedMesh& reference() {
+    if (prepared_ && prepared_->report.unreferenced_vertices == 0) return *prepared_;
+    if (!reference_) reference_ = prepare_mesh(compact(mesh_));
+    return *reference_;
   }
 
   const TriMesh& mesh_;
@@ -115,7 +123,7 @@ class Searcher {
   const CodecOptions& base_;
   TargetCache& cache_;
   TargetSearch& out_;
-  TriMesh reference_;  // the input without unreferenced vertices, made on first use
+  std::optional<PreparedMesh> reference_;  // made on first use
 };
 
 // The coarsest rough_bits validate() allows for `mode` at `bits`.
@@ -254,6 +262,11 @@ TargetSearch search(const TriMesh& mesh, const PreparedMesh* prepared,
 TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
                            const CodecOptions& base, TargetCache* cache) {
   return search(mesh, nullptr, target, base, cache);
+}
+
+TargetSearch search_target(const PreparedMesh& mesh, const CompressionTarget& target,
+                           const CodecOptions& base, TargetCache* cache) {
+  return search(mesh.mesh, &mesh, target, base, cache);
 }
 
 TargetSearch compress_to_target(const TriMesh& mesh, const CompressionTarget& target,

@@ -32,10 +32,10 @@ MeshResult describe(const ExperimentInput& in) {
   return out;
 }
 
-// Values of one estimator on `mesh`: lavoue2009 through compute_roughness (its map goes to
-// hooks.roughness as `what`, and its radius and windows_below_ring flag to `info` when given),
-// the rivals through estimate_roughness.
-inline Eigen::VectorXd estimate(const TriMesh& mesh, RoughnessMethod method,
+// Values of one estimator on `mesh` (prepared once for all the estimators): lavoue2009 through
+// compute_roughness (its map goes to hooks.roughness as `what`, and its radius and
+// windows_below_ring flag to `info` when given), the rivals through estimate_roughness.
+inline Eigen::VectorXd estimate(const PreparedMesh& mesh, RoughnessMethod method,
                                 const EstimatorOptions& options, const ExperimentHooks& hooks,
                                 const std::string& what, Roughness* info = nullptr) {
   if (method != RoughnessMethod::Lavoue2009) return estimate_roughness(mesh, method, options);

@@ -166,13 +166,13 @@ class ScratchDir {
 };
 
 struct Evaluator {
-  const TriMesh& reference;
+  const PreparedMesh& reference;
   double samples;
   bool msdm2_only = false;  // the target searches need nothing else
   void operator()(const TriMesh& decoded, CompressionVariant& v) const {
     if (!msdm2_only) {
       const SurfaceDistance d =
-          surface_distance(reference, decoded, {.samples_per_vertex = samples});
+          surface_distance(reference.mesh, decoded, {.samples_per_vertex = samples});
       v.hausdorff = d.hausdorff();  // fractions of L
       v.rms = d.rms();
     }
@@ -198,8 +198,8 @@ double best_time(int repeat, F&& f) {
   return best;
 }
 
-void run_asperity(const TriMesh& mesh, const CodecOptions& base, int64_t referenced, int repeat,
-                  const Evaluator& eval, CompressionVariant& v) {
+void run_asperity(const PreparedMesh& mesh, const CodecOptions& base, int64_t referenced,
+                  int repeat, const Evaluator& eval, CompressionVariant& v) {
   CodecOptions o = base;
   o.bits = v.bits;
   o.rough_bits = v.family == "static" ? v.bits : v.rough_bits;
@@ -441,7 +441,7 @@ void draco_target(const DracoTools& draco, const std::string& in_ply, const Scra
   t.chosen_qp = qp <= 20 ? qp : 0;
 }
 
-void run_targets(const TriMesh& mesh, const std::string& name, const std::string& in_ply,
+void run_targets(const PreparedMesh& mesh, const std::string& name, const std::string& in_ply,
                  const ScratchDir& scratch, const CompressionOptions& options,
                  const ExperimentHooks& hooks, double fraction, CompressionMesh& m) {
   TargetCache cache;
@@ -521,11 +521,16 @@ CompressionResult run_compression_experiment(const std::vector<ExperimentInput>&
   const double n_steps = static_cast<double>(inputs.size() * proto.size());
   double step = 0;
   for (const ExperimentInput& in : inputs) {
-    const TriMesh mesh = compact(in.mesh);
+    // The reference, prepared once for every variant: the input without its unreferenced
+    // vertices (the input itself when it has none).
+    const PreparedMesh compacted =
+        in.report.unreferenced_vertices > 0 ? prepare_mesh(compact(in.mesh)) : PreparedMesh{};
+    const PreparedMesh& reference = in.report.unreferenced_vertices > 0 ? compacted : in;
+    const TriMesh& mesh = reference.mesh;
     const int64_t referenced = mesh.V.rows();
-    const BoundingBox box = bounding_box(mesh);
+    const BoundingBox box = reference.report.bbox;
     const double L = box.max_side();
-    const Evaluator eval{mesh, options.samples_per_vertex};
+    const Evaluator eval{reference, options.samples_per_vertex};
     std::string in_ply;
     if (draco.available()) {
       in_ply = scratch.file(in.name + ".ply");
@@ -546,7 +551,7 @@ CompressionResult run_compression_experiment(const std::vector<ExperimentInput>&
     m.non_manifold_edges = in.report.non_manifold_edges;
     m.non_manifold_vertices = in.report.non_manifold_vertices;
     if (!options.targets.empty()) {
-      run_targets(mesh, in.name, in_ply, scratch, options, hooks,
+      run_targets(reference, in.name, in_ply, scratch, options, hooks,
                   static_cast<double>(result.meshes.size()) / static_cast<double>(inputs.size()),
                   m);
       result.meshes.push_back(std::move(m));
@@ -562,7 +567,7 @@ CompressionResult run_compression_experiment(const std::vector<ExperimentInput>&
         else if (v.family == "meshopt")
           run_meshopt(mesh, box, referenced, options.repeat, eval, v);
         else
-          run_asperity(mesh, options.codec, referenced, options.repeat, eval, v);
+          run_asperity(reference, options.codec, referenced, options.repeat, eval, v);
       } catch (const std::exception& e) {  // one failed variant does not stop the others
         v.ok = false;
         v.note = e.what();

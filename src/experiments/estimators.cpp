@@ -55,7 +55,7 @@ EstimatorsResult run_estimators_experiment(const ExperimentInput& in,
     progress(hooks, "estimators: " + std::string(method_name(e.method)),
              static_cast<double>(k) / static_cast<double>(methods.size()));
     const auto t0 = std::chrono::steady_clock::now();
-    e.values = estimate(in.mesh, e.method, options.estimators, hooks, in.path);
+    e.values = estimate(in, e.method, options.estimators, hooks, in.path);
     e.seconds = seconds_since(t0);
     const auto x = span_of(e.values);
     const Summary s = summarize(x);

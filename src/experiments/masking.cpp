@@ -54,7 +54,7 @@ MaskingResult run_masking_experiment(const std::vector<ExperimentInput>& inputs,
     require_manifold(in.report, in.path, "the masking metrics need a manifold surface");
     MaskingMesh out = describe<MaskingMesh>(in);
     progress(hooks, "masking: roughness of " + in.name, step++ / n_steps);
-    const Roughness r = compute_roughness(in.mesh, ro);
+    const Roughness r = compute_roughness(in, ro);
     if (hooks.roughness) hooks.roughness(in.path, r);
     out.curvature_radius = r.curvature_radius;
     const auto values = span_of(r.roughness);
@@ -80,8 +80,8 @@ MaskingResult run_masking_experiment(const std::vector<ExperimentInput>& inputs,
         v.amplitude = noise.amplitude;
         v.achieved_rms = noise.achieved_rms;
         const TriMesh noised{noise.V, in.mesh.F};
-        v.msdm = compute_msdm(in.mesh, noised).value;
-        v.msdm2 = compute_msdm2(in.mesh, noised).value;
+        v.msdm = compute_msdm(in, noised).value;
+        v.msdm2 = compute_msdm2(in, noised).value;
         v.rms_surface =  // a fraction of L
             surface_distance(in.mesh, noised, {.samples_per_vertex = options.samples_per_vertex})
                 .rms();

@@ -1,9 +1,17 @@
 #include "asperity/experiments/report.h"
 
+#include <utility>
+
 #include "asperity/io/mesh_io.h"
 #include "experiments/format.h"
 
 namespace asperity::experiments {
+
+ExperimentInput experiment_input(TriMesh mesh, std::string path, std::string name) {
+  ExperimentInput in{prepare_mesh(std::move(mesh)), std::move(name)};
+  in.path = std::move(path);
+  return in;
+}
 
 std::string markdown_row(const std::vector<std::string>& cells) {
   std::string out = "|";

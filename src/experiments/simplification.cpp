@@ -132,13 +132,14 @@ SimplificationResult run_simplification_experiment(const std::vector<ExperimentI
       progress(hooks, "simplification: " + in.name + " to " + std::to_string(target) + " vertices",
                step++ / n_steps);
       const Simplified s = simplify_to(in.mesh, target);
-      const double L = bounding_box(s.mesh).max_side();
+      const PreparedMesh level_mesh = prepare_mesh(s.mesh);  // once for the six estimators
+      const double L = level_mesh.L();
       const std::string label = std::to_string(s.mesh.V.rows()) + " v";
       SimplificationLevel level;
       for (EstimatorOverLevels& e : out.estimators) {
         Roughness info;
-        const Eigen::VectorXd v =
-            estimate(s.mesh, e.method, options.estimators, hooks, in.name + " at " + label, &info);
+        const Eigen::VectorXd v = estimate(level_mesh, e.method, options.estimators, hooks,
+                                           in.name + " at " + label, &info);
         if (e.method == RoughnessMethod::Lavoue2009) {
           level.curvature_radius = info.curvature_radius;
           level.windows_below_ring = info.windows_below_ring;

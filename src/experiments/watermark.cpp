@@ -91,7 +91,7 @@ WatermarkExperimentResult run_watermark_experiment(const std::vector<ExperimentI
     };
     progress(hooks, "watermark: analysis of " + in.name, step++ / n_steps);
     const WatermarkAnalysis analysis =
-        analyse_for_watermark(mesh, options.roughness, options.segmentation, &in.report);
+        analyse_for_watermark(in, options.roughness, options.segmentation);
     const Roughness& r = analysis.roughness;
     if (hooks.roughness) hooks.roughness(in.path, r);
     const Segmentation& seg = analysis.segmentation;
@@ -121,7 +121,7 @@ WatermarkExperimentResult run_watermark_experiment(const std::vector<ExperimentI
       return TriMesh{embed_watermark(mesh, basis, bits, s, key), mesh.F};
     };
     const auto msdm2_of = [&](bool adaptive, double a) {
-      return compute_msdm2(mesh, embed_with(adaptive, a, mark0, key0)).value;
+      return compute_msdm2(in, embed_with(adaptive, a, mark0, key0)).value;
     };
     if (options.equal_msdm2) {
       progress(hooks, "watermark: equal-MSDM2 bisection on " + in.name, step / n_steps);
@@ -135,7 +135,7 @@ WatermarkExperimentResult run_watermark_experiment(const std::vector<ExperimentI
       progress(hooks, "watermark: " + in.name + " " + s.label, step++ / n_steps);
       const TriMesh first = embed_with(s.adaptive, s.strength, mark0, key0);
       s.rms = rms_of(first);
-      s.msdm2 = compute_msdm2(mesh, first).value;
+      s.msdm2 = compute_msdm2(in, first).value;
       std::vector<std::vector<double>> cn(options.noise.size()), cs(options.scaling.size());
       double no_attack = 0;
       for (int t = 0; t < options.trials; ++t) {

@@ -200,8 +200,7 @@ WatermarkBenchmarkResult run_watermark_benchmark(const std::vector<ExperimentInp
     out.centre_distance = (mesh.V.rowwise() - centroid).rowwise().norm().mean();
     const double L = out.bbox_side;
     progress(hooks, "watermark-benchmark: analysis of " + in.name, step++ / n_steps);
-    const WatermarkAnalysis analysis =
-        analyse_for_watermark(mesh, o.roughness, o.segmentation, &in.report);
+    const WatermarkAnalysis analysis = analyse_for_watermark(in, o.roughness, o.segmentation);
     if (hooks.roughness) hooks.roughness(in.path, analysis.roughness);
     const Segmentation& seg = analysis.segmentation;
     const SpectralBasis& basis = *analysis.basis;
@@ -216,7 +215,7 @@ WatermarkBenchmarkResult run_watermark_benchmark(const std::vector<ExperimentInp
           surface_distance(mesh, marked, {.samples_per_vertex = o.samples_per_vertex});
       return d.rms() * L / out.bbox_diagonal;
     };
-    const auto msdm_of = [&](const TriMesh& marked) { return compute_msdm(mesh, marked).value; };
+    const auto msdm_of = [&](const TriMesh& marked) { return compute_msdm(in, marked).value; };
     // Noise amplitude A is relative to the mean centre distance; attack_noise takes L-units.
     const std::vector<AttackSpec> attacks = benchmark_attacks(o, out.centre_distance / L);
 
@@ -252,7 +251,7 @@ WatermarkBenchmarkResult run_watermark_benchmark(const std::vector<ExperimentInp
           const TriMesh marked = embed(adaptive, s.strength, bits, key);
           mrms.push_back(mrms_of(marked));
           msdm.push_back(msdm_of(marked));
-          if (t == 0) s.msdm2 = compute_msdm2(mesh, marked).value;
+          if (t == 0) s.msdm2 = compute_msdm2(in, marked).value;
           const auto read = [&](const Positions& suspect) {
             return extract_watermark(mesh, TriMesh{suspect, mesh.F}, basis, key).bits;
           };

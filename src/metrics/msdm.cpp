@@ -37,7 +37,11 @@ void collect(const Window& win, const Positions& P, const Eigen::Vector3d& centr
 
 }  // namespace
 
-MsdmResult compute_msdm(const TriMesh& reference, const TriMesh& test, const MsdmOptions& o) {
+namespace {
+
+// `prepared`, when given, is `reference` prepared: its box and adjacency are taken from it.
+MsdmResult msdm(const TriMesh& reference, const TriMesh& test, const MsdmOptions& o,
+                const PreparedMesh* prepared) {
   if (reference.V.rows() != test.V.rows() || reference.F.rows() != test.F.rows() ||
       reference.F != test.F)
     throw InvalidInput(
@@ -46,10 +50,11 @@ MsdmResult compute_msdm(const TriMesh& reference, const TriMesh& test, const Msd
     throw InvalidInput("msdm: radii and sigma must be positive");
 
   // Both meshes in the reference's L units (the same similarity for both).
-  const BoundingBox box = bounding_box(reference);
+  const BoundingBox box = prepared ? prepared->report.bbox : bounding_box(reference);
   const TriMesh x{unit_box_positions(reference.V, box), reference.F},
       y{unit_box_positions(test.V, box), test.F};
-  const Adjacency adj = build_adjacency(x);  // shared: same faces
+  // Shared: same faces (an adjacency depends on the faces and the vertex count only).
+  const Adjacency adj = prepared ? input_order_adjacency(*prepared) : build_adjacency(x);
   const CurvatureOptions copt{.radius_absolute = o.curvature_radius, .directions = false};
   auto field = [&](const TriMesh& m) {
     const Curvature c = compute_curvature(m, adj, copt);
@@ -112,6 +117,16 @@ MsdmResult compute_msdm(const TriMesh& reference, const TriMesh& test, const Msd
   for (Eigen::Index v = 0; v < r.local.size(); ++v) sum += std::pow(r.local[v], 3);
   r.value = std::cbrt(sum / static_cast<double>(r.local.size()));
   return r;
+}
+
+}  // namespace
+
+MsdmResult compute_msdm(const TriMesh& reference, const TriMesh& test, const MsdmOptions& o) {
+  return msdm(reference, test, o, nullptr);
+}
+
+MsdmResult compute_msdm(const PreparedMesh& reference, const TriMesh& test, const MsdmOptions& o) {
+  return msdm(reference.mesh, test, o, &reference);
 }
 
 }  // namespace asperity

@@ -55,10 +55,11 @@ struct WindowScratch {
 
 // What MSDM2 needs of one mesh, built once for both directions.
 struct Side {
-  explicit Side(const TriMesh& m)
+  // `prepared`, when given, is `m` prepared: its box and adjacency are taken from it.
+  explicit Side(const TriMesh& m, const PreparedMesh* prepared = nullptr)
       : mesh(m),
-        L(bounding_box(m).max_side()),
-        adjacency(build_adjacency(m)),
+        L((prepared ? prepared->report.bbox : bounding_box(m)).max_side()),
+        adjacency(prepared ? input_order_adjacency(*prepared) : build_adjacency(m)),
         normals(detail::mepp_face_normals(m)),
         used(referenced_mask(m)) {}
   const TriMesh& mesh;
@@ -251,8 +252,10 @@ Directed directed_msdm2(const Side& sa, const Side& sb, const std::vector<ScaleF
   return out;
 }
 
-void require_manifold(const TriMesh& m, const MeshReport* report, const char* which) {
-  require_valid(m);
+// `valid`: the mesh is a PreparedMesh's, checked already.
+void require_manifold(const TriMesh& m, const MeshReport* report, const char* which,
+                      bool valid = false) {
+  if (!valid) require_valid(m);
   asperity::require_manifold(report ? *report : analyze(m), std::string("msdm2: the ") + which,
                              "the closest-point matching needs a manifold");
 }
@@ -283,13 +286,13 @@ void scale_fields(const Side& ref, const Side& test, int scales, std::vector<Sca
   }
 }
 
-}  // namespace
-
-Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const Msdm2Options& o,
-                          const MeshReport* reference_report, const MeshReport* test_report) {
+// `prepared`, when given, is `reference` prepared and `reference_report` its report.
+Msdm2Result msdm2(const TriMesh& reference, const TriMesh& test, const Msdm2Options& o,
+                  const MeshReport* reference_report, const MeshReport* test_report,
+                  const PreparedMesh* prepared) {
   if (o.scales < 1 || o.scales > 10)
     throw InvalidInput("msdm2: scales must be in [1, 10], got " + std::to_string(o.scales));
-  require_manifold(reference, reference_report, "reference");
+  require_manifold(reference, reference_report, "reference", prepared != nullptr);
   require_manifold(test, test_report, "test");
   {
     // MSDM2 is a ratio of curvatures, so scaling both meshes alike changes nothing; far from
@@ -297,12 +300,12 @@ Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const M
     // the closest-point search then never settles) both are scaled by a power of two, which
     // is exact.
     int e = 0;
-    std::frexp(bounding_box(reference).max_side(), &e);
+    std::frexp((prepared ? prepared->report.bbox : bounding_box(reference)).max_side(), &e);
     if (e > 256 || e < -256) {
       TriMesh ref = reference, tst = test;
       ref.V *= std::ldexp(1.0, -e);
       tst.V *= std::ldexp(1.0, -e);
-      return compute_msdm2(ref, tst, o, reference_report, test_report);
+      return msdm2(ref, tst, o, reference_report, test_report, nullptr);
     }
   }
   Msdm2Result r;
@@ -312,7 +315,7 @@ Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const M
     r.local = Eigen::VectorXd::Zero(test.V.rows());
     return r;
   }
-  const Side ref_side(reference), test_side(test);
+  const Side ref_side(reference, prepared), test_side(test);
   std::vector<ScaleFields> fields_t2r, fields_r2t;
   scale_fields(ref_side, test_side, o.scales, fields_t2r, fields_r2t);
   const Directed t2r = directed_msdm2(test_side, ref_side, fields_t2r);
@@ -332,6 +335,18 @@ Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const M
       break;
   }
   return r;
+}
+
+}  // namespace
+
+Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test, const Msdm2Options& o,
+                          const MeshReport* reference_report, const MeshReport* test_report) {
+  return msdm2(reference, test, o, reference_report, test_report, nullptr);
+}
+
+Msdm2Result compute_msdm2(const PreparedMesh& reference, const TriMesh& test, const Msdm2Options& o,
+                          const MeshReport* test_report) {
+  return msdm2(reference.mesh, test, o, &reference.report, test_report, &reference);
 }
 
 }  // namespace asperity

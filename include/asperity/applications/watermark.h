@@ -12,6 +12,7 @@
 #include "asperity/applications/segmentation.h"
 #include "asperity/core/fields.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/roughness/roughness.h"
 
 namespace asperity {
@@ -34,6 +35,9 @@ class SpectralBasis {
   /// \throws InvalidInput for a non-manifold mesh or labels whose size is not #V.
   SpectralBasis(const TriMesh& mesh, const Segmentation& segmentation,
                 const MeshReport* report = nullptr);
+  /// The same basis from a mesh prepared once: its report, and its adjacency renumbered back
+  /// to the input order (input_order_adjacency) instead of a second one.
+  SpectralBasis(const PreparedMesh& mesh, const Segmentation& segmentation);
 
   int32_t regions() const { return static_cast<int32_t>(vertices_.size()); }
   /// Vertex indices of region j, ascending.
@@ -46,6 +50,9 @@ class SpectralBasis {
   void require_same_connectivity(const TriMesh& mesh) const;
 
  private:
+  // `prepared`, when given, is `mesh` prepared: its adjacency is taken from it.
+  SpectralBasis(const TriMesh& mesh, const Segmentation& segmentation, const MeshReport* report,
+                const PreparedMesh* prepared);
   int64_t num_vertices_ = 0;
   Triangles faces_;
   std::vector<std::vector<int32_t>> vertices_;
@@ -68,6 +75,11 @@ struct WatermarkAnalysis {
 WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness = {},
                                         const SegmentationOptions& segmentation = {},
                                         const MeshReport* report = nullptr);
+/// The same analysis of a mesh prepared once (compute_roughness, segment_by_roughness and
+/// SpectralBasis of the PreparedMesh): no second box, adjacency or report of it.
+WatermarkAnalysis analyse_for_watermark(const PreparedMesh& mesh,
+                                        const RoughnessOptions& roughness = {},
+                                        const SegmentationOptions& segmentation = {});
 
 struct WatermarkOptions {
   /// Global strength alpha in units of L (coefficient offset per chip and axis on the mesh

@@ -97,6 +97,11 @@ struct TargetCache {
 /// for invalid options or target, and as compute_msdm2 (a non-manifold mesh, for msdm2).
 TargetSearch search_target(const TriMesh& mesh, const CompressionTarget& target,
                            const CodecOptions& base = {}, TargetCache* cache = nullptr);
+/// The same search from a mesh prepared once: the encodings read its box and adjacency, and
+/// MSDM2 its report and adjacency (the input itself is the reference when no vertex is
+/// unreferenced).
+TargetSearch search_target(const PreparedMesh& mesh, const CompressionTarget& target,
+                           const CodecOptions& base = {}, TargetCache* cache = nullptr);
 
 /// search_target(), then \throws InvalidInput(unreachable_message()) when unreachable.
 TargetSearch compress_to_target(const TriMesh& mesh, const CompressionTarget& target,

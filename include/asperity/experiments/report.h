@@ -16,20 +16,24 @@
 
 #include "asperity/core/json.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/io/output_files.h"
 #include "asperity/roughness/roughness.h"
 #include "asperity/runs/roughness_maps.h"
 
 namespace asperity::experiments {
 
-/// One mesh of an experiment: where it came from, the name its tables and files use, the
-/// checked mesh (require_valid) and its analyze() report.
-struct ExperimentInput {
-  std::string path;
+/// One mesh of an experiment: the mesh prepared once (its path, the checked mesh, its
+/// report, box and adjacency), which the experiment hands to the entry points that accept a
+/// PreparedMesh, and the name its tables and files use. The meshes an experiment derives
+/// (noisy, simplified, attacked, decoded) are prepared, or analysed, on their own.
+struct ExperimentInput : PreparedMesh {
   std::string name;  ///< see mesh_names()
-  TriMesh mesh;
-  MeshReport report;
 };
+
+/// prepare_mesh(mesh) with `path` and `name` (an input built in memory).
+/// \throws InvalidInput as prepare_mesh.
+ExperimentInput experiment_input(TriMesh mesh, std::string path, std::string name);
 
 /// Callbacks of a long run; each may be empty.
 struct ExperimentHooks {

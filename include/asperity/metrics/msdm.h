@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 
 namespace asperity {
 
@@ -35,6 +36,10 @@ struct MsdmResult {
 /// MSDM = (mean LMSDM^3)^(1/3).
 /// \throws InvalidInput unless both meshes have the same vertex count and identical faces.
 MsdmResult compute_msdm(const TriMesh& reference, const TriMesh& test,
+                        const MsdmOptions& options = {});
+/// The same with the reference prepared once (its box, and its adjacency renumbered back to
+/// the input order: the test mesh has the same faces), bit-identical.
+MsdmResult compute_msdm(const PreparedMesh& reference, const TriMesh& test,
                         const MsdmOptions& options = {});
 
 }  // namespace asperity

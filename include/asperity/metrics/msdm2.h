@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "asperity/core/mesh.h"
+#include "asperity/core/prepared_mesh.h"
 
 namespace asperity {
 
@@ -38,6 +39,11 @@ struct Msdm2Result {
 Msdm2Result compute_msdm2(const TriMesh& reference, const TriMesh& test,
                           const Msdm2Options& options = {},
                           const MeshReport* reference_report = nullptr,
+                          const MeshReport* test_report = nullptr);
+/// The same with the reference prepared once (its report, box, and adjacency renumbered back
+/// to the input order instead of a second one), bit-identical.
+Msdm2Result compute_msdm2(const PreparedMesh& reference, const TriMesh& test,
+                          const Msdm2Options& options = {},
                           const MeshReport* test_report = nullptr);
 
 }  // namespace asperity
