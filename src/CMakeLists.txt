@@ -60,6 +60,7 @@ asperity_add_layer(
     ply.cpp
     read_mesh.cpp
     stl.cpp
+    vtk.cpp
     write.cpp
   LINKS asperity_core PNG::PNG)
 # meshoptimizer: the simplifier of the proxy scale path (roughness/proxy.cpp), of the

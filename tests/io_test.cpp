@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -1413,6 +1414,155 @@ TEST(IoSharedData, RealMeshCounts) {
     ++read;
   }
   EXPECT_GT(read, 0);
+}
+
+// ------------------------------------------------------------------------------- legacy VTK
+
+/// A plain reader of the legacy VTK that write_vtk promises, written from the format's
+/// description (big-endian binary blocks, each ended by a newline), not from the writer.
+struct VtkFile {
+  std::string version, points_type;
+  std::vector<double> points;
+  std::vector<int32_t> cells, types;
+  std::map<std::string, std::pair<std::string, std::vector<double>>> scalars;  // type, values
+  std::vector<uint8_t> rgb;
+};
+
+VtkFile parse_vtk(const std::string& bytes) {
+  VtkFile v;
+  size_t at = 0;
+  const auto line = [&] {
+    const size_t end = bytes.find('\n', at);
+    EXPECT_NE(end, std::string::npos);
+    std::string text = bytes.substr(at, end - at);
+    at = end + 1;
+    return text;
+  };
+  // `count` big-endian values of `size` bytes each, then the block's newline.
+  const auto block = [&](size_t count, size_t size, auto convert) {
+    EXPECT_LE(at + count * size, bytes.size());
+    for (size_t i = 0; i < count; ++i, at += size) {
+      uint64_t raw = 0;
+      for (size_t b = 0; b < size; ++b) raw = raw << 8 | static_cast<uint8_t>(bytes[at + b]);
+      convert(raw);
+    }
+    EXPECT_EQ(bytes[at], '\n');
+    ++at;
+  };
+  const auto real = [](const std::string& type, uint64_t raw) {
+    if (type == "double") return std::bit_cast<double>(raw);
+    return static_cast<double>(std::bit_cast<float>(static_cast<uint32_t>(raw)));
+  };
+  v.version = line();
+  EXPECT_EQ(line(), "written by asperity");
+  EXPECT_EQ(line(), "BINARY");
+  EXPECT_EQ(line(), "DATASET UNSTRUCTURED_GRID");
+  size_t n = 0;
+  while (at < bytes.size()) {
+    std::istringstream words(line());
+    std::string key;
+    words >> key;
+    if (key == "POINTS") {
+      words >> n >> v.points_type;
+      const size_t size = v.points_type == "double" ? 8 : 4;
+      block(3 * n, size, [&](uint64_t r) { v.points.push_back(real(v.points_type, r)); });
+    } else if (key == "CELLS" || key == "CELL_TYPES") {
+      size_t count = 0, items = 0;
+      words >> count;
+      if (key == "CELLS") words >> items;
+      auto& out = key == "CELLS" ? v.cells : v.types;
+      block(key == "CELLS" ? items : count, 4,
+            [&](uint64_t r) { out.push_back(static_cast<int32_t>(static_cast<uint32_t>(r))); });
+    } else if (key == "POINT_DATA") {
+      size_t m = 0;
+      words >> m;
+      EXPECT_EQ(m, n);
+    } else if (key == "SCALARS") {
+      std::string name, type;
+      int components = 0;
+      words >> name >> type >> components;
+      EXPECT_EQ(components, 1);
+      EXPECT_EQ(line(), "LOOKUP_TABLE default");
+      auto& [t, values] = v.scalars[name];
+      t = type;
+      block(n, type == "double" ? 8 : 4, [&](uint64_t r) { values.push_back(real(type, r)); });
+    } else if (key == "COLOR_SCALARS") {
+      std::string name;
+      int components = 0;
+      words >> name >> components;
+      EXPECT_EQ(name, "RGB");
+      EXPECT_EQ(components, 3);
+      block(3 * n, 1, [&](uint64_t r) { v.rgb.push_back(static_cast<uint8_t>(r)); });
+    } else {
+      ADD_FAILURE() << "unexpected section '" << key << "'";
+      break;
+    }
+  }
+  return v;
+}
+
+// ParaView's PLY reader drops every field (docs/interop.md): the VTK carries them all, with
+// the PLY's precision rules, and the bytes read back as what was given.
+TEST(IoVtk, CarriesPositionsTrianglesFieldsAndColours) {
+  TempDir dir;
+  TriMesh mesh;
+  mesh.V.resize(4, 3);
+  mesh.V << 0.1, 0.2, 0.3, 1.0 / 3.0, 0, 0, 0, 2.9, 0, 0, 0, 7;
+  mesh.F.resize(2, 3);
+  mesh.F << 0, 1, 2, 0, 2, 3;
+  const std::vector<double> r = {0.5, 1.0 / 3.0, 2, 4}, huge = {1e300, 0, -1, 2};
+  const ScalarField fields[] = {{"roughness", r, "1/L", 0.01}, {"wide", huge}};
+  const std::vector<Rgb> colours = {{1, 2, 3}, {255, 0, 128}, {7, 8, 9}, {10, 11, 12}};
+  write_vtk(dir.file("m.vtk"), mesh, fields, colours);
+  const VtkFile v = parse_vtk(read_bytes(dir.file("m.vtk")));
+  EXPECT_EQ(v.version, "# vtk DataFile Version 4.2");
+  EXPECT_EQ(v.points_type, "double");  // a double mesh keeps its bits
+  ASSERT_EQ(v.points.size(), 12u);
+  for (int i = 0; i < 4; ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(v.points[3 * i + c], mesh.V(i, c));
+  EXPECT_EQ(v.cells, (std::vector<int32_t>{3, 0, 1, 2, 3, 0, 2, 3}));
+  EXPECT_EQ(v.types, (std::vector<int32_t>{5, 5}));  // VTK_TRIANGLE
+  ASSERT_EQ(v.scalars.size(), 2u);
+  EXPECT_EQ(v.scalars.at("roughness").first, "float");
+  for (size_t i = 0; i < r.size(); ++i)
+    EXPECT_EQ(v.scalars.at("roughness").second[i], static_cast<double>(static_cast<float>(r[i])));
+  EXPECT_EQ(v.scalars.at("wide").first, "double");  // beyond the float range
+  EXPECT_EQ(v.scalars.at("wide").second, huge);
+  EXPECT_EQ(v.rgb, (std::vector<uint8_t>{1, 2, 3, 255, 0, 128, 7, 8, 9, 10, 11, 12}));
+
+  // A float source writes float positions, and a mesh alone has no POINT_DATA.
+  write_mesh(dir.file("m.stl"), mesh);
+  const TriMesh stl = read_mesh(dir.file("m.stl"));
+  write_vtk(dir.file("f.vtk"), stl, {});
+  const VtkFile f = parse_vtk(read_bytes(dir.file("f.vtk")));
+  EXPECT_EQ(f.points_type, "float");
+  EXPECT_EQ(f.points.size(), 3 * static_cast<size_t>(stl.V.rows()));
+  EXPECT_TRUE(f.scalars.empty());
+  EXPECT_TRUE(f.rgb.empty());
+}
+
+TEST(IoVtk, RefusesWhatItCannotWriteAndLeavesNothing) {
+  TempDir dir;
+  TriMesh mesh;
+  mesh.V.resize(3, 3);
+  mesh.V << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  mesh.F.resize(1, 3);
+  mesh.F << 0, 1, 2;
+  const std::vector<double> ok = {1, 2, 3}, nan = {1, std::nan(""), 3}, short_field = {1};
+  const ScalarField rgb_name[] = {{"RGB", ok}}, blank[] = {{"a b", ok}},
+                    twice[] = {{"k", ok}, {"k", ok}}, non_finite[] = {{"k", nan}},
+                    wrong_size[] = {{"k", short_field}};
+  EXPECT_THROW(write_vtk(dir.file("a.vtk"), mesh, rgb_name), InvalidInput);
+  EXPECT_THROW(write_vtk(dir.file("a.vtk"), mesh, blank), InvalidInput);
+  EXPECT_THROW(write_vtk(dir.file("a.vtk"), mesh, twice), InvalidInput);
+  EXPECT_THROW(write_vtk(dir.file("a.vtk"), mesh, non_finite), InvalidInput);
+  EXPECT_THROW(write_vtk(dir.file("a.vtk"), mesh, wrong_size), InvalidInput);
+  const std::vector<Rgb> two_colours(2);
+  EXPECT_THROW(write_vtk(dir.file("a.vtk"), mesh, {}, two_colours), InvalidInput);
+  TriMesh bad = mesh;
+  bad.F(0, 2) = 3;
+  EXPECT_THROW(write_vtk(dir.file("a.vtk"), bad, {}), InvalidInput);
+  EXPECT_TRUE(dir.entries().empty());
 }
 
 }  // namespace

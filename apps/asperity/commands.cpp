@@ -34,6 +34,19 @@ Options lavoue2009_options() {
   return o + Options{{"--all-fields", "", "also write kmax, kav, kmax_smoothed, kav_smoothed"}};
 }
 
+constexpr const char* kVtkHelp =
+    "legacy VTK of the same mesh and fields (no `quality`), for ParaView and VisIt, whose PLY "
+    "readers drop every field";
+
+// The PLY's fields for write_vtk: `quality` is MeshLab's copy of the first one.
+void write_vtk_map(const std::string& path, const TriMesh& mesh,
+                   std::span<const ScalarField> fields, std::span<const Rgb> colors) {
+  std::vector<ScalarField> kept;
+  for (const ScalarField& f : fields)
+    if (f.name != "quality") kept.push_back(f);
+  write_vtk(path, mesh, kept, colors);
+}
+
 Help roughness_help() {
   return {
       "asperity roughness INPUT -o OUT.ply [options]",
@@ -47,6 +60,7 @@ Help roughness_help() {
              "sigma), fmpd (Wang et al. 2012) [default lavoue2009]"},
             {"--csv", "FILE",
              "CSV: vertex,roughness,kmax,kav,kav_smoothed (other methods: vertex,roughness)"},
+            {"--vtk", "FILE", kVtkHelp},
             {"--json", "FILE", "JSON summary (method, statistics, smoothing fold-over, timings)"}} +
             run_options("no progress or warnings on stderr",
                         "threads [default: all cores]; results do not depend on it")},
@@ -72,6 +86,7 @@ int run_roughness(Context& c) {
   c.inputs({input});
   const std::string out = c.args.output("OUT.ply", ".ply"), tmp_ply = c.output(out);
   const auto tmp_csv = c.optional("--csv"), tmp_json = c.optional("--json");
+  const auto tmp_vtk = c.optional("--vtk");
   opt.progress = [&](const char* stage, double f) { c.progress(stage, f); };
   const PreparedMesh in = c.load(input);
   runs::RunRecord rec;  // the run record (runs/run_record.h), as batch, Dask and Python print it
@@ -99,7 +114,9 @@ int run_roughness(Context& c) {
     rec.threads = thread_count();
     std::snprintf(summary, sizeof summary, "%s max %.4g", name.c_str(), rival.maxCoeff());
   }
-  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(lavoue ? maps[0].roughness : rival)));
+  const std::vector<Rgb> colors = colorize(span_of(lavoue ? maps[0].roughness : rival));
+  write_ply(tmp_ply, in.mesh, fields, colors);
+  if (tmp_vtk) write_vtk_map(*tmp_vtk, in.mesh, fields, colors);
   if (tmp_csv) write_csv(*tmp_csv, columns);
   const double total = seconds_since(c.start);
   if (tmp_json) {
@@ -117,10 +134,11 @@ int run_roughness(Context& c) {
 Help curvature_help() {
   return {"asperity curvature INPUT -o OUT.ply [options]",
           about("curvature"),
-          {{"options", Options{{"-o, --output", "FILE", "output PLY (required)"}} +
-                           options_of<CurvatureOptions>() +
-                           Options{{"--csv", "FILE", "CSV: vertex,kmin,kmax"}} +
-                           run_options("no progress or warnings on stderr")}}};
+          {{"options",
+            Options{{"-o, --output", "FILE", "output PLY (required)"}} +
+                options_of<CurvatureOptions>() +
+                Options{{"--csv", "FILE", "CSV: vertex,kmin,kmax"}, {"--vtk", "FILE", kVtkHelp}} +
+                run_options("no progress or warnings on stderr")}}};
 }
 
 int run_curvature(Context& c) {
@@ -132,14 +150,16 @@ int run_curvature(Context& c) {
   c.threads();
   c.inputs({input});
   const std::string out = c.args.output("OUT.ply", ".ply"), tmp_ply = c.output(out);
-  const auto tmp_csv = c.optional("--csv");
+  const auto tmp_csv = c.optional("--csv"), tmp_vtk = c.optional("--vtk");
   const PreparedMesh in = c.load(input);
   const Curvature k = compute_curvature(in, opt);
   const char* unit = "1/input unit";  // a sphere of radius r: 1/r
   const std::vector<ScalarField> fields = {{"kmin", span_of(k.k_min), unit},
                                            {"kmax", span_of(k.k_max), unit},
                                            {"quality", span_of(k.k_max), unit}};
-  write_ply(tmp_ply, in.mesh, fields, colorize(span_of(k.k_max)));
+  const std::vector<Rgb> colors = colorize(span_of(k.k_max));
+  write_ply(tmp_ply, in.mesh, fields, colors);
+  if (tmp_vtk) write_vtk_map(*tmp_vtk, in.mesh, fields, colors);
   if (tmp_csv) write_csv(*tmp_csv, std::span(fields).first(2));
   c.commit();
   if (!c.quiet)

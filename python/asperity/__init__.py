@@ -46,6 +46,7 @@ from ._asperity import (  # noqa: F401
     write_batch_summaries,
     write_mesh,
     write_ply,
+    write_vtk,
 )
 
 __all__ = [
@@ -75,4 +76,5 @@ __all__ = [
     "write_batch_summaries",
     "write_mesh",
     "write_ply",
+    "write_vtk",
 ]

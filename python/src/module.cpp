@@ -709,70 +709,80 @@ PYBIND11_MODULE(_asperity, m) {
       "uint8 (n, 3) colours over the 1st-99th percentiles of the finite values, as asperity's "
       "PLY outputs; NaN and +-inf are magenta (255, 0, 255).");
 
+  // write_ply and write_vtk: the same arguments, checked once.
+  const auto write_map = [](bool vtk, const py::object& path_arg, const py::object& V,
+                            const py::object& F, const py::object& fields, const py::object& colors,
+                            const py::object& units, const py::object& scales) {
+    const std::string path = as_path(path_arg, "path");
+    const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
+    if (!py::isinstance<py::dict>(fields))
+      throw py::type_error("fields must be a dict {name: values}, got " + type_name(fields));
+    if (!py::isinstance<py::dict>(units))
+      throw py::type_error("units must be a dict {name: unit}, got " + type_name(units));
+    if (!py::isinstance<py::dict>(scales))
+      throw py::type_error("scales must be a dict {name: eps}, got " + type_name(scales));
+    std::vector<std::string> names;
+    std::vector<std::vector<double>> values;
+    for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(fields)) {
+      names.push_back(as_str(k, "fields: a key"));
+      values.push_back(to_values(v, mesh.V.rows(), "fields['" + names.back() + "']"));
+    }
+    std::vector<Rgb> rgb;
+    if (!colors.is_none()) {
+      // Whole numbers in [0, 255] of any integer or float dtype; nothing is wrapped or
+      // rounded into a colour silently.
+      const py::array a = as_array(colors, "colors", "an (n, 3) array of integers");
+      const char kind = a.dtype().kind();
+      if (a.ndim() != 2 || a.shape(0) != mesh.V.rows() || a.shape(1) != 3 ||
+          (kind != 'i' && kind != 'u' && kind != 'f'))
+        throw py::value_error(
+            "colors must be (n, 3) integers in [0, 255], one row per vertex, "
+            "got shape " +
+            shape_of(a) + " of dtype " + std::string(py::str(a.dtype())));
+      const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+      rgb.resize(static_cast<size_t>(c.shape(0)));
+      for (size_t i = 0; i < 3 * rgb.size(); ++i) {
+        const double x = c.data()[i];
+        if (!(x >= 0 && x <= 255 && x == std::floor(x)))
+          throw py::value_error("colors must be whole numbers in [0, 255], got " +
+                                detail::format_number(x) + " at row " + std::to_string(i / 3));
+        rgb[i / 3][i % 3] = static_cast<uint8_t>(x);
+      }
+    }
+    std::vector<std::string> unit(names.size());
+    for (const auto& [k, u] : py::reinterpret_borrow<py::dict>(units)) {
+      const std::string key = as_str(k, "units: a key");
+      const auto it = std::find(names.begin(), names.end(), key);
+      if (it == names.end()) throw py::value_error("units: '" + key + "' is not a field");
+      unit[static_cast<size_t>(it - names.begin())] = as_str(u, "units['" + key + "']");
+    }
+    std::vector<double> scale(names.size(), std::numeric_limits<double>::quiet_NaN());
+    for (const auto& [k, e] : py::reinterpret_borrow<py::dict>(scales)) {
+      const std::string key = as_str(k, "scales: a key");
+      const auto it = std::find(names.begin(), names.end(), key);
+      if (it == names.end()) throw py::value_error("scales: '" + key + "' is not a field");
+      const double x = as_double(e, "scales['" + key + "']");
+      if (!(std::isfinite(x) && x > 0))
+        throw py::value_error("scales['" + key + "'] must be a positive finite eps, got " +
+                              detail::format_number(x));
+      scale[static_cast<size_t>(it - names.begin())] = x;
+    }
+    std::vector<ScalarField> sf;
+    for (size_t i = 0; i < names.size(); ++i)
+      sf.push_back({names[i], values[i], unit[i], scale[i]});
+    py::gil_scoped_release release;
+    if (vtk) {
+      write_vtk(path, mesh, sf, rgb);
+    } else {
+      write_ply(path, mesh, sf, rgb);
+    }
+  };
   m.def(
       "write_ply",
-      [](const py::object& path_arg, const py::object& V, const py::object& F,
-         const py::object& fields, const py::object& colors, const py::object& units,
-         const py::object& scales) {
-        const std::string path = as_path(path_arg, "path");
-        const TriMesh mesh{to_positions(V, "V"), to_triangles(F, "F")};
-        if (!py::isinstance<py::dict>(fields))
-          throw py::type_error("fields must be a dict {name: values}, got " + type_name(fields));
-        if (!py::isinstance<py::dict>(units))
-          throw py::type_error("units must be a dict {name: unit}, got " + type_name(units));
-        if (!py::isinstance<py::dict>(scales))
-          throw py::type_error("scales must be a dict {name: eps}, got " + type_name(scales));
-        std::vector<std::string> names;
-        std::vector<std::vector<double>> values;
-        for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(fields)) {
-          names.push_back(as_str(k, "fields: a key"));
-          values.push_back(to_values(v, mesh.V.rows(), "fields['" + names.back() + "']"));
-        }
-        std::vector<Rgb> rgb;
-        if (!colors.is_none()) {
-          // Whole numbers in [0, 255] of any integer or float dtype; nothing is wrapped or
-          // rounded into a colour silently.
-          const py::array a = as_array(colors, "colors", "an (n, 3) array of integers");
-          const char kind = a.dtype().kind();
-          if (a.ndim() != 2 || a.shape(0) != mesh.V.rows() || a.shape(1) != 3 ||
-              (kind != 'i' && kind != 'u' && kind != 'f'))
-            throw py::value_error(
-                "colors must be (n, 3) integers in [0, 255], one row per vertex, "
-                "got shape " +
-                shape_of(a) + " of dtype " + std::string(py::str(a.dtype())));
-          const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-          rgb.resize(static_cast<size_t>(c.shape(0)));
-          for (size_t i = 0; i < 3 * rgb.size(); ++i) {
-            const double x = c.data()[i];
-            if (!(x >= 0 && x <= 255 && x == std::floor(x)))
-              throw py::value_error("colors must be whole numbers in [0, 255], got " +
-                                    detail::format_number(x) + " at row " + std::to_string(i / 3));
-            rgb[i / 3][i % 3] = static_cast<uint8_t>(x);
-          }
-        }
-        std::vector<std::string> unit(names.size());
-        for (const auto& [k, u] : py::reinterpret_borrow<py::dict>(units)) {
-          const std::string key = as_str(k, "units: a key");
-          const auto it = std::find(names.begin(), names.end(), key);
-          if (it == names.end()) throw py::value_error("units: '" + key + "' is not a field");
-          unit[static_cast<size_t>(it - names.begin())] = as_str(u, "units['" + key + "']");
-        }
-        std::vector<double> scale(names.size(), std::numeric_limits<double>::quiet_NaN());
-        for (const auto& [k, e] : py::reinterpret_borrow<py::dict>(scales)) {
-          const std::string key = as_str(k, "scales: a key");
-          const auto it = std::find(names.begin(), names.end(), key);
-          if (it == names.end()) throw py::value_error("scales: '" + key + "' is not a field");
-          const double x = as_double(e, "scales['" + key + "']");
-          if (!(std::isfinite(x) && x > 0))
-            throw py::value_error("scales['" + key + "'] must be a positive finite eps, got " +
-                                  detail::format_number(x));
-          scale[static_cast<size_t>(it - names.begin())] = x;
-        }
-        std::vector<ScalarField> sf;
-        for (size_t i = 0; i < names.size(); ++i)
-          sf.push_back({names[i], values[i], unit[i], scale[i]});
-        py::gil_scoped_release release;
-        write_ply(path, mesh, sf, rgb);
+      [write_map](const py::object& path, const py::object& V, const py::object& F,
+                  const py::object& fields, const py::object& colors, const py::object& units,
+                  const py::object& scales) {
+        write_map(false, path, V, F, fields, colors, units, scales);
       },
       py::arg("path"), py::arg("V"), py::arg("F"), py::arg("fields") = py::dict(),
       py::arg("colors") = py::none(), py::arg("units") = py::dict(), py::arg("scales") = py::dict(),
@@ -781,6 +791,18 @@ PYBIND11_MODULE(_asperity, m) {
       "header lines `comment unit NAME UNIT`) and the eps of roughness maps ({name: 0.01}, "
       "lines `comment scale NAME E`, which render and report caption them with), written "
       "atomically (as asperity roughness writes it: its maps are in 1/L).");
+
+  m.def(
+      "write_vtk",
+      [write_map](const py::object& path, const py::object& V, const py::object& F,
+                  const py::object& fields, const py::object& colors) {
+        write_map(true, path, V, F, fields, colors, py::dict(), py::dict());
+      },
+      py::arg("path"), py::arg("V"), py::arg("F"), py::arg("fields") = py::dict(),
+      py::arg("colors") = py::none(),
+      "Legacy VTK (4.2, binary) for ParaView and VisIt, whose PLY readers drop every field: "
+      "triangles, the fields as point-data SCALARS, the colours as COLOR_SCALARS 'RGB', written "
+      "atomically (as asperity roughness --vtk writes it).");
 
   m.def(
       "roughness",

@@ -342,6 +342,13 @@ void store_le(char* p, T value) {
   std::memcpy(p, &value, sizeof(T));
 }
 
+/// Stores a T big-endian (legacy VTK's binary byte order) into unaligned memory.
+template <class T>
+void store_be(char* p, T value) {
+  if constexpr (kHostLittleEndian) value = byte_swapped(value);
+  std::memcpy(p, &value, sizeof(T));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Growable mesh arrays
 
@@ -644,6 +651,13 @@ void write_off(AtomicFile& out, const TriMesh& mesh);
 void write_obj(AtomicFile& out, const TriMesh& mesh);
 void write_stl(AtomicFile& out, const TriMesh& mesh);
 void write_ply_ascii(AtomicFile& out, const TriMesh& mesh);
+/// True when the positions are written as float without loss: a float source whose values are
+/// all floats still (PLY and VTK outputs keep the input's precision).
+bool positions_fit_float(const TriMesh& mesh);
+/// Legacy VTK 4.2, binary (big-endian), an unstructured grid of triangles with the fields as
+/// point-data SCALARS and the colours as COLOR_SCALARS `RGB`; input checked by the caller.
+void write_vtk_binary(AtomicFile& out, const TriMesh& mesh, std::span<const ScalarField> fields,
+                      std::span<const Rgb> colors);
 void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const ScalarField> fields,
                       std::span<const Rgb> colors);
 

@@ -66,21 +66,22 @@ void check_field_sizes(std::span<const ScalarField> fields, size_t expected, con
 
 /// A PLY property name is one header word; the standard names would clash with the ones the
 /// writer emits itself.
-void check_ply_names(std::span<const ScalarField> fields) {
-  std::set<std::string> seen = {"x", "y", "z", "red", "green", "blue"};
+void check_ply_names(std::span<const ScalarField> fields, const char* function = "write_ply",
+                     std::set<std::string> seen = {"x", "y", "z", "red", "green", "blue"}) {
   for (const ScalarField& field : fields) {
     bool ok = !field.name.empty();
     for (const char c : field.name) ok = ok && c > ' ' && c < 0x7f;
     if (!ok)
-      throw InvalidInput("write_ply: field name '" + field.name +
-                         "' is not a PLY property name (empty, blank or non-ASCII)");
+      throw InvalidInput(std::string(function) + ": field name '" + field.name +
+                         "' is not a property name (empty, blank or non-ASCII)");
     if (!seen.insert(field.name).second)
-      throw InvalidInput("write_ply: field name '" + field.name + "' is used twice or reserved");
+      throw InvalidInput(std::string(function) + ": field name '" + field.name +
+                         "' is used twice or reserved");
     // The unit is the rest of a header line: printable ASCII, not starting with a blank.
     bool unit_ok = field.unit.empty() || field.unit[0] != ' ';
     for (const char c : field.unit) unit_ok = unit_ok && c >= ' ' && c < 0x7f;
     if (!unit_ok)
-      throw InvalidInput("write_ply: the unit of field '" + field.name +
+      throw InvalidInput(std::string(function) + ": the unit of field '" + field.name +
                          "' is not one line of printable ASCII");
   }
 }
@@ -145,6 +146,26 @@ void write_ply(const std::string& path, const TriMesh& mesh, std::span<const Sca
   detail::check_finite_for_writing(mesh, "write_ply");
   detail::AtomicFile out(path);
   detail::write_ply_binary(out, mesh, fields, colors);
+  out.commit();
+}
+
+void write_vtk(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
+               std::span<const Rgb> colors) {
+  const auto nv = static_cast<size_t>(mesh.V.rows());
+  check_field_sizes(fields, nv, "write_vtk", "one per vertex");
+  if (!colors.empty() && colors.size() != nv)
+    throw InvalidInput("write_vtk: " + std::to_string(colors.size()) + " colours for " +
+                       std::to_string(nv) + " vertices");
+  check_ply_names(fields, "write_vtk", {"RGB"});
+  check_finite_fields(fields, "write_vtk");
+  detail::check_faces_for_writing(mesh, "write_vtk");
+  detail::check_finite_for_writing(mesh, "write_vtk");
+  // Format 4.2 sizes its cell list with a 32-bit int: 4 ints per triangle.
+  if (mesh.F.rows() > std::numeric_limits<int32_t>::max() / 4)
+    throw InvalidInput("write_vtk: " + std::to_string(mesh.F.rows()) +
+                       " triangles are more than legacy VTK can index; write PLY");
+  detail::AtomicFile out(path);
+  detail::write_vtk_binary(out, mesh, fields, colors);
   out.commit();
 }
 

@@ -98,6 +98,15 @@ using Rgb = std::array<uint8_t, 3>;
 void write_ply(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
                std::span<const Rgb> colors = {});
 
+/// Legacy VTK (format 4.2, binary), for ParaView and VisIt, whose PLY readers drop every
+/// scalar property: an unstructured grid of triangles, positions in the mesh's precision (as
+/// write_ply), each field as point-data SCALARS (float, double beyond the float range), the
+/// colours as COLOR_SCALARS `RGB`. Units and scales are not carried (the PLY keeps them).
+/// \throws IoError, InvalidInput (as write_ply; a field named `RGB`; more than 536,870,911
+///         triangles, the format's 32-bit cell list).
+void write_vtk(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
+               std::span<const Rgb> colors = {});
+
 /// CSV: header `vertex,<name>,...` then one row per vertex (index, then the fields with
 /// 9 significant digits).
 /// \throws IoError, InvalidInput (sizes differ, a value that is inf or NaN).
