@@ -1,11 +1,15 @@
 """asperity's PLY maps opened by the programs users open them with (issue 19, interop).
 
 Each test runs the real program when it is installed and skips otherwise; CI installs them
-(.ci/run). The expected values come from asperity's CSV of the same run, not from asperity's
-own PLY reader: what is checked is what the other program decoded.
+(.ci/run), all but ParaView (Debian's paraview + python3-paraview: 540 MB installed). The
+expected values come from asperity's CSV of the same run (or the input positions, or the PLY's
+bytes decoded here by hand), not from asperity's own PLY reader: what is checked is what the
+other program decoded. What each program showed, and the CloudCompare GUI checked by hand:
+docs/interop.md.
 """
 
 import csv
+import json
 import os
 import shutil
 import subprocess
@@ -47,7 +51,24 @@ def run(tmp_path_factory):
         rows = list(csv.DictReader(f))
     fields = {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "vertex"}
     assert np.ptp(fields["roughness"]) > 0  # a map worth checking: not one value
-    return {"dir": d, "ply": ply, "fields": fields, "n": len(V)}
+    return {"dir": d, "ply": ply, "fields": fields, "n": len(V), "V": V, "faces": len(F)}
+
+
+def decode_vertices(path):
+    """The vertex records of a binary little-endian PLY, decoded from its header by hand."""
+    data = path.read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    types = {"float": "<f4", "double": "<f8", "uint8": "u1", "uchar": "u1"}
+    names, n, element = [], 0, None
+    for line in data[:end].decode().splitlines():
+        words = line.split()
+        if words[:1] == ["element"]:
+            element = words[1]
+            if element == "vertex":
+                n = int(words[2])
+        elif words[:1] == ["property"] and element == "vertex":
+            names.append((words[2], types[words[1]]))
+    return np.frombuffer(data[end:], dtype=np.dtype(names), count=n)
 
 
 def close_to_float(decoded, expected, atol=0.0):
@@ -111,3 +132,86 @@ def test_meshlab_reads_quality_and_colours(run, tmp_path):
     rows = np.frombuffer(data[end:end + run["n"] * record.itemsize], dtype=record)
     assert close_to_float(rows["q"], run["fields"]["roughness"])
     assert np.ptp(rows["r"]) > 0
+
+
+# ParaView's PLY reader seen from pvpython: the point-data arrays with their values, the points
+# and the number of cells, as JSON on stdout (pvpython is ParaView's own interpreter).
+PARAVIEW_DUMP = """
+import json, sys
+from paraview import servermanager
+from paraview.simple import GetParaViewVersion, OpenDataFile
+reader = OpenDataFile(sys.argv[1])
+data = servermanager.Fetch(reader)
+arrays = {}
+for i in range(data.GetPointData().GetNumberOfArrays()):
+    a = data.GetPointData().GetArray(i)
+    k = a.GetNumberOfComponents()
+    arrays[a.GetName()] = {"type": a.GetDataTypeAsString(), "values": [
+        [a.GetComponent(j, c) for c in range(k)] for j in range(a.GetNumberOfTuples())]}
+points = data.GetPoints()
+print(json.dumps({"version": str(GetParaViewVersion()), "reader": reader.GetXMLName(),
+                  "point_type": points.GetData().GetDataTypeAsString(),
+                  "points": [points.GetPoint(j) for j in range(points.GetNumberOfPoints())],
+                  "cells": data.GetNumberOfCells(), "arrays": arrays}))
+"""
+
+
+def paraview_open(path, tmp_path):
+    script = tmp_path / "paraview_dump.py"
+    script.write_text(PARAVIEW_DUMP)
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+    r = subprocess.run(["pvpython", str(script), str(path)], env=env, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+needs_paraview = pytest.mark.skipif(shutil.which("pvpython") is None,
+                                    reason="ParaView (pvpython) not installed")
+
+
+@needs_paraview
+def test_paraview_reads_geometry_and_colours_of_the_ply(run, tmp_path):
+    seen = paraview_open(run["ply"], tmp_path)
+    assert seen["reader"] == "PLYReader"
+    assert seen["cells"] == run["faces"]
+    # VTK's PLY reader keeps points as float32 whatever the file holds (ours: double here).
+    assert seen["point_type"] == "float"
+    assert np.array_equal(np.array(seen["points"]), run["V"].astype(np.float32).astype(float))
+    # The colours arrive as one 3-component unsigned char array "RGB", byte for byte.
+    ours = decode_vertices(run["ply"])
+    rgb = np.array(seen["arrays"]["RGB"]["values"])
+    assert seen["arrays"]["RGB"]["type"] == "unsigned char"
+    assert np.array_equal(rgb, np.stack([ours["red"], ours["green"], ours["blue"]], axis=1))
+    # A field that ParaView shows must hold the CSV's values under either name.
+    shown = {}
+    for name, expected in run["fields"].items():
+        for candidate in ("scalar_" + name, name):
+            if candidate in seen["arrays"]:
+                shown[name] = candidate
+                values = np.array(seen["arrays"][candidate]["values"])[:, 0]
+                assert close_to_float(values, expected), candidate
+    if seen["version"].startswith("5.11"):
+        # What README says of ParaView 5.11: its PLY reader keeps x y z, nx ny nz, u v and
+        # red green blue (alpha) only, so no field and not "quality" either.
+        assert shown == {} and "quality" not in seen["arrays"], seen["arrays"].keys()
+
+
+@needs_paraview
+def test_paraview_reads_every_field_after_meshio_convert(run, tmp_path):
+    # The route README gives ParaView users: meshio rewrites the PLY as VTU, fields included.
+    meshio = pytest.importorskip("meshio")
+    vtu = tmp_path / "grid.vtu"
+    meshio.write(str(vtu), meshio.read(str(run["ply"])))
+    seen = paraview_open(vtu, tmp_path)
+    assert seen["cells"] == run["faces"]
+    assert np.array_equal(np.array(seen["points"]), run["V"])  # doubles kept
+    for name, expected in run["fields"].items():
+        array = seen["arrays"]["scalar_" + name]
+        assert array["type"] == "float", name
+        assert close_to_float(np.array(array["values"])[:, 0], expected), name
+    assert close_to_float(np.array(seen["arrays"]["quality"]["values"])[:, 0],
+                          run["fields"]["roughness"])
+    ours = decode_vertices(run["ply"])
+    for c in ("red", "green", "blue"):
+        assert np.array_equal(np.array(seen["arrays"][c]["values"])[:, 0], ours[c]), c
