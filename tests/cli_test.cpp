@@ -72,8 +72,8 @@ TEST_F(Cli, HelpAndVersion) {
   // --help of roughness names every option with its default.
   const Result r = run("roughness --help");
   for (const char* opt : {"--scale", "--curvature-radius", "--radius-rule", "--smoothing",
-                          "--iterations", "--fix-boundary", "--all-fields", "--csv", "--json",
-                          "--threads", "--quiet", "default 0.01"})
+                          "--iterations", "--fix-boundary", "--all-fields", "--csv", "--vtk",
+                          "--json", "--threads", "--quiet", "default 0.01"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
 
@@ -127,6 +127,8 @@ TEST_F(Cli, BadUsageExitsTwoWithOneLine) {
            "roughness " + in + " -o " + out + " --smoothing magic",
            "roughness " + in + " -o " + path("o.txt"), "roughness " + in + " -o " + in,
            "roughness " + in + " -o " + path("missing/o.ply"),
+           "roughness " + in + " -o " + out + " --vtk " + path("missing/o.vtk"),
+           "curvature " + in + " -o " + out + " --vtk " + in,
            "curvature " + in + " -o " + out + " --radius -1", "info"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out;

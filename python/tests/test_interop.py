@@ -44,14 +44,15 @@ def run(tmp_path_factory):
         f.write("OFF\n%d %d 0\n" % (len(V), len(F)))
         f.writelines("%.17g %.17g %.17g\n" % tuple(v) for v in V)
         f.writelines("3 %d %d %d\n" % tuple(t) for t in F)
-    ply, table = d / "grid.ply", d / "grid.csv"
+    ply, table, vtk = d / "grid.ply", d / "grid.csv", d / "grid.vtk"
     subprocess.run([CLI, "roughness", str(off), "-o", str(ply), "--csv", str(table),
-                    "--scale", "0.05", "--all-fields", "--quiet"], check=True)
+                    "--vtk", str(vtk), "--scale", "0.05", "--all-fields", "--quiet"], check=True)
     with open(table) as f:
         rows = list(csv.DictReader(f))
     fields = {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "vertex"}
     assert np.ptp(fields["roughness"]) > 0  # a map worth checking: not one value
-    return {"dir": d, "ply": ply, "fields": fields, "n": len(V), "V": V, "faces": len(F)}
+    return {"dir": d, "ply": ply, "vtk": vtk, "fields": fields, "n": len(V), "V": V,
+            "faces": len(F)}
 
 
 def decode_vertices(path):
@@ -215,3 +216,49 @@ def test_paraview_reads_every_field_after_meshio_convert(run, tmp_path):
     ours = decode_vertices(run["ply"])
     for c in ("red", "green", "blue"):
         assert np.array_equal(np.array(seen["arrays"][c]["values"])[:, 0], ours[c]), c
+
+
+def ply_colours(path):
+    ours = decode_vertices(path)
+    return np.stack([ours["red"], ours["green"], ours["blue"]], axis=1)
+
+
+def ply_field_names(path):
+    """The PLY's fields in file order (scalar_NAME properties), which the VTK output keeps."""
+    return [n[len("scalar_"):] for n in decode_vertices(path).dtype.names
+            if n.startswith("scalar_")]
+
+
+@needs_paraview
+def test_paraview_reads_every_field_of_the_vtk_output(run, tmp_path):
+    # `roughness --vtk`: the output for ParaView, whose PLY reader drops the fields.
+    seen = paraview_open(run["vtk"], tmp_path)
+    assert seen["cells"] == run["faces"]
+    assert seen["point_type"] == "double"
+    assert np.array_equal(np.array(seen["points"]), run["V"])
+    assert set(seen["arrays"]) == set(ply_field_names(run["ply"])) | {"RGB"}  # no "quality"
+    for name, expected in run["fields"].items():
+        assert seen["arrays"][name]["type"] == "float", name
+        assert close_to_float(np.array(seen["arrays"][name]["values"])[:, 0], expected), name
+    assert seen["arrays"]["RGB"]["type"] == "unsigned char"
+    assert np.array_equal(np.array(seen["arrays"]["RGB"]["values"]), ply_colours(run["ply"]))
+
+
+def test_meshio_reads_every_field_of_the_vtk_output(run):
+    meshio = pytest.importorskip("meshio")
+    m = meshio.read(str(run["vtk"]))
+    assert np.array_equal(m.points, run["V"])
+    assert sum(len(c.data) for c in m.cells if c.type == "triangle") == run["faces"]
+    for name, expected in run["fields"].items():
+        assert close_to_float(m.point_data[name].ravel(), expected), name
+
+
+def test_python_write_vtk_gives_the_cli_bytes(run, tmp_path):
+    # The same fields and colours through the Python door: the same file, byte for byte.
+    import asperity
+    V, F = asperity.read_mesh(str(run["dir"] / "grid.off"))
+    ours = decode_vertices(run["ply"])
+    fields = {name: ours["scalar_" + name].astype(float) for name in ply_field_names(run["ply"])}
+    out = tmp_path / "py.vtk"
+    asperity.write_vtk(str(out), V, F, fields=fields, colors=ply_colours(run["ply"]))
+    assert out.read_bytes() == run["vtk"].read_bytes()
