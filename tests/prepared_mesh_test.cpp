@@ -463,6 +463,11 @@ TEST_F(CommandPasses, ExperimentsAnalyseEachInputOnce) {
   const PassCounts wm = run("experiment watermark " + path("a.off") + " -o " + path("w") +
                             " --noise 0.001 --scaling 0.1 --trials 2 --regions 4");
   EXPECT_EQ(wm.adjacencies, 1 + 2 * 2);
+  // watermark embed: the input's analysis from its preparation; the marked copy is measured by
+  // MSDM2 (twice) for the JSON.
+  const PassCounts embed = run("watermark embed " + path("a.off") + " -o " + path("wm.off") +
+                               " --key 7 --regions 4 --json " + path("wm.json"));
+  EXPECT_EQ(embed.adjacencies, 1 + 2);
   // compression: every variant's decoded mesh is measured by MSDM2 (twice each); the codec's
   // encodings and MSDM2 read the input's preparation.
   const size_t variants =

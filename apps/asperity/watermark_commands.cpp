@@ -102,8 +102,7 @@ std::optional<Mark> bits_of(const Args& args) {
 // share), with the warning of a roughness map whose windows are below one ring.
 WatermarkAnalysis analyse(const Context& c, const PreparedMesh& in) {
   const RoughnessOptions ro = roughness(c.args, kRadius);
-  WatermarkAnalysis a =
-      analyse_for_watermark(in.mesh, ro, read_fields<SegmentationOptions>(c.args), &in.report);
+  WatermarkAnalysis a = analyse_for_watermark(in, ro, read_fields<SegmentationOptions>(c.args));
   c.warn_below_ring(in.path, a.roughness);
   return a;
 }
@@ -118,18 +117,17 @@ int run_embed(Context& c) {
   const std::string tmp_out = c.output(out);
   const auto tmp_json = c.optional("--json");
   const PreparedMesh in = c.load(input);
-  const EmbedRun run = embed_mark(in.mesh, in.report, roughness(c.args, kRadius),
+  const EmbedRun run = embed_mark(in, roughness(c.args, kRadius),
                                   read_fields<SegmentationOptions>(c.args), wo, bits);
   c.warn_below_ring(input, run.analysis.roughness);
   write_mesh(tmp_out, run.marked);
   if (tmp_json)
-    c.json(
-        tmp_json,
-        Json()
-            .add("input", input)
-            .add("output", out)
-            .merge(embed_json(run, wo, compute_msdm2(in.mesh, run.marked, {}, &in.report).value)),
-        false);
+    c.json(tmp_json,
+           Json()
+               .add("input", input)
+               .add("output", out)
+               .merge(embed_json(run, wo, compute_msdm2(in, run.marked).value)),
+           false);
   c.commit();
   if (!c.quiet)
     std::fprintf(stderr, "asperity: %s: mark %s in %d regions, RMS %.4g L, %.2f s -> %s\n",

@@ -222,10 +222,9 @@ WatermarkAnalysis analysis_of(const Mesh& mesh, const RoughnessOptions& roughnes
 }  // namespace
 
 WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness,
-                                        const SegmentationOptions& segmentation,
-                                        const MeshReport* report) {
+                                        const SegmentationOptions& segmentation) {
   return analysis_of(mesh, roughness, segmentation, [&](const Segmentation& seg) {
-    return std::make_unique<SpectralBasis>(mesh, seg, report);
+    return std::make_unique<SpectralBasis>(mesh, seg);
   });
 }
 

@@ -9,13 +9,14 @@
 
 namespace asperity {
 
-EmbedRun embed_mark(const TriMesh& mesh, const MeshReport& report,
-                    const RoughnessOptions& roughness, const SegmentationOptions& segmentation,
-                    const WatermarkOptions& options, Mark bits) {
+EmbedRun embed_mark(const PreparedMesh& in, const RoughnessOptions& roughness,
+                    const SegmentationOptions& segmentation, const WatermarkOptions& options,
+                    Mark bits) {
+  const TriMesh& mesh = in.mesh;
   EmbedRun run;
   const auto t0 = std::chrono::steady_clock::now();
   run.bits = bits;
-  run.analysis = analyse_for_watermark(mesh, roughness, segmentation, &report);
+  run.analysis = analyse_for_watermark(in, roughness, segmentation);
   run.strengths =
       region_strengths(run.analysis.segmentation, run.analysis.roughness.roughness, options);
   run.marked =

@@ -70,11 +70,10 @@ struct WatermarkAnalysis {
 };
 
 /// compute_roughness(mesh, roughness), segment_by_roughness on its map, and the
-/// SpectralBasis of the regions. `report`, when given, is analyze(mesh) (trusted).
+/// SpectralBasis of the regions.
 /// \throws InvalidInput as those three (a non-manifold mesh, invalid options).
 WatermarkAnalysis analyse_for_watermark(const TriMesh& mesh, const RoughnessOptions& roughness = {},
-                                        const SegmentationOptions& segmentation = {},
-                                        const MeshReport* report = nullptr);
+                                        const SegmentationOptions& segmentation = {});
 /// The same analysis of a mesh prepared once (compute_roughness, segment_by_roughness and
 /// SpectralBasis of the PreparedMesh): no second box, adjacency or report of it.
 WatermarkAnalysis analyse_for_watermark(const PreparedMesh& mesh,

@@ -21,10 +21,11 @@ struct EmbedRun {
   double seconds = 0;           ///< analysis + embedding
 };
 
-/// Analyses `mesh` (analyse_for_watermark) and embeds `bits` with `options`.
-EmbedRun embed_mark(const TriMesh& mesh, const MeshReport& report,
-                    const RoughnessOptions& roughness, const SegmentationOptions& segmentation,
-                    const WatermarkOptions& options, Mark bits);
+/// Analyses the prepared mesh (analyse_for_watermark, no second box or adjacency of it) and
+/// embeds `bits` with `options`.
+EmbedRun embed_mark(const PreparedMesh& mesh, const RoughnessOptions& roughness,
+                    const SegmentationOptions& segmentation, const WatermarkOptions& options,
+                    Mark bits);
 
 /// One object per region "j": its watermark strength, mean roughness, vertices and chip rate.
 Json region_table(const Segmentation& segmentation, const SpectralBasis& basis,
