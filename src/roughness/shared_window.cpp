@@ -137,40 +137,115 @@ __attribute__((target("avx2"))) void sphere_exits_avx2(const double* fx, const d
   }
 }
 
-// The same eight at a time, where the CPU has AVX-512 (F and DQ): the same operations, with
-// mask blends for the selections. n is padded to a multiple of 8 by the caller.
-__attribute__((target("avx512f,avx512dq"))) void sphere_exits_avx512(
-    const double* fx, const double* fy, const double* fz, const double* dx, const double* dy,
-    const double* dz, size_t n, double r2, double* t) {
+// The member a and the edge vector d = b - a of every crossing, coordinate by coordinate
+// (ax ay az dx dy dz, each `stride` long, with room for 8 entries read beyond the last).
+struct CrossingEnds {
+  const double* at;
+  size_t stride;
+  const double* operator[](int k) const { return at + static_cast<size_t>(k) * stride; }
+};
+
+// Entry l of each lane of a 64-entry table (l < 64), by permutations of its four quarters.
+[[gnu::always_inline]] inline __attribute__((target("avx512f"))) __m512d lane_entry(
+    const double* table, __m512i l) {
+  const __m512d q0 = _mm512_permutex2var_pd(_mm512_load_pd(table), l, _mm512_load_pd(table + 8));
+  const __m512d q1 =
+      _mm512_permutex2var_pd(_mm512_load_pd(table + 16), l, _mm512_load_pd(table + 24));
+  const __m512d q2 =
+      _mm512_permutex2var_pd(_mm512_load_pd(table + 32), l, _mm512_load_pd(table + 40));
+  const __m512d q3 =
+      _mm512_permutex2var_pd(_mm512_load_pd(table + 48), l, _mm512_load_pd(table + 56));
+  const __mmask8 b4 = _mm512_test_epi64_mask(l, _mm512_set1_epi64(16));
+  const __mmask8 b5 = _mm512_test_epi64_mask(l, _mm512_set1_epi64(32));
+  return _mm512_mask_blend_pd(b5, _mm512_mask_blend_pd(b4, q0, q1),
+                              _mm512_mask_blend_pd(b4, q2, q3));
+}
+
+// The exit parameters t of edge points [0, n) at AVX-512 (F and DQ), eight at a time and
+// without the staging of sphere_exits_avx2: the points of a crossing are consecutive, so
+// eight consecutive points lie on at most eight consecutive crossings, whose a and d are
+// loaded once and permuted to the points, as are the lane centres. f = a - centre and then
+// the operations of sphere_exit (as sphere_exits_avx2, with mask blends for the
+// selections), so the same bits. With `points`, also the edge
+// points a + t d (as x, y, z triples). Reads up to 7 lane bytes and crossing indices beyond
+// n and writes up to 7 results beyond n (not used: the lane is masked to 6 bits, and a
+// permutation index reads no memory).
+__attribute__((target("avx512f,avx512dq"))) void point_exits_avx512(
+    const CrossingEnds& e, const CentreLanes& c, const uint8_t* lane, const int32_t* crossing,
+    size_t n, double r2, double* t, double* points) {
   const __m512d rr = _mm512_set1_pd(r2), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
   const __m512d lo = _mm512_set1_pd(std::numeric_limits<double>::min());
   const __m512d sign = _mm512_set1_pd(-0.0);
+  const __m512i lane_bits = _mm512_set1_epi64(SharedWindowBuilder::kMaxLanes - 1);
+  // x y z of eight points into three vectors of triples: each from two permutations.
+  const __m512i xy0 = _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10);
+  const __m512i z0 = _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7);
+  const __m512i xy1 = _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5);
+  const __m512i z1 = _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7);
+  const __m512i xy2 = _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0);
+  const __m512i z2 = _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15);
   for (size_t i = 0; i < n; i += 8) {
-    const __m512d px = _mm512_loadu_pd(fx + i), py = _mm512_loadu_pd(fy + i),
-                  pz = _mm512_loadu_pd(fz + i);
-    const __m512d qx = _mm512_loadu_pd(dx + i), qy = _mm512_loadu_pd(dy + i),
-                  qz = _mm512_loadu_pd(dz + i);
+    const int32_t c0 = crossing[i];
+    // The zero-masked forms with every lane set are the plain ones (GCC 12's plain ones read
+    // an undefined register, which -Wmaybe-uninitialized reports). MAXPD(v, 0) returns 0 for
+    // NaN too, as std::max(0.0, v) does.
+    const __m512i rel = _mm512_maskz_cvtepi32_epi64(
+        0xFF, _mm256_sub_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(crossing + i)),
+                               _mm256_set1_epi32(c0)));
+    const auto u0 = static_cast<size_t>(c0);
+    __m512d at[6];
+    for (int k = 0; k < 6; ++k)
+      at[k] = _mm512_maskz_permutexvar_pd(0xFF, rel, _mm512_loadu_pd(e[k] + u0));
+    const __m512i l =
+        _mm512_and_si512(_mm512_maskz_cvtepu8_epi64(
+                             0xFF, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(lane + i))),
+                         lane_bits);
+    const __m512d px = _mm512_sub_pd(at[0], lane_entry(c.x, l));
+    const __m512d py = _mm512_sub_pd(at[1], lane_entry(c.y, l));
+    const __m512d pz = _mm512_sub_pd(at[2], lane_entry(c.z, l));
+    const __m512d qx = at[3], qy = at[4], qz = at[5];
     const __m512d dd = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(qx, qx), _mm512_mul_pd(qy, qy)),
                                      _mm512_mul_pd(qz, qz));
     const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(px, qx), _mm512_mul_pd(py, qy)),
                                     _mm512_mul_pd(pz, qz));
-    const __m512d c =
+    const __m512d cc =
         _mm512_sub_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(px, px), _mm512_mul_pd(py, py)),
                                     _mm512_mul_pd(pz, pz)),
                       rr);
-    // MAXPD(v, 0) returns 0 for NaN too, as std::max(0.0, v) does. The zero-masked forms
-    // with every lane set are the plain ones (GCC 12's plain ones read an undefined register,
-    // which -Wmaybe-uninitialized reports).
     const __m512d s = _mm512_maskz_sqrt_pd(
         0xFF,
-        _mm512_maskz_max_pd(0xFF, _mm512_sub_pd(_mm512_mul_pd(q, q), _mm512_mul_pd(dd, c)), zero));
-    const __m512d t_pos = _mm512_div_pd(_mm512_xor_pd(c, sign), _mm512_add_pd(q, s));
+        _mm512_maskz_max_pd(0xFF, _mm512_sub_pd(_mm512_mul_pd(q, q), _mm512_mul_pd(dd, cc)), zero));
+    const __m512d t_pos = _mm512_div_pd(_mm512_xor_pd(cc, sign), _mm512_add_pd(q, s));
     const __m512d t_neg = _mm512_div_pd(_mm512_sub_pd(s, q), dd);
     __m512d r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(q, zero, _CMP_GE_OQ), t_neg, t_pos);
     r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(one, r, _CMP_LT_OQ), r, one);    // hi < t
     r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(r, lo, _CMP_LT_OQ), r, lo);      // t < lo
     r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(dd, zero, _CMP_GT_OQ), one, r);  // !(dd > 0): 1
     _mm512_storeu_pd(t + i, r);
+    if (points == nullptr) continue;
+    // a + t d, the operations of Eigen's a + t * (b - a).
+    const __m512d x = _mm512_add_pd(at[0], _mm512_mul_pd(r, qx));
+    const __m512d y = _mm512_add_pd(at[1], _mm512_mul_pd(r, qy));
+    const __m512d z = _mm512_add_pd(at[2], _mm512_mul_pd(r, qz));
+    double* const out = points + 3 * i;
+    _mm512_storeu_pd(out, _mm512_permutex2var_pd(_mm512_permutex2var_pd(x, xy0, y), z0, z));
+    _mm512_storeu_pd(out + 8, _mm512_permutex2var_pd(_mm512_permutex2var_pd(x, xy1, y), z1, z));
+    _mm512_storeu_pd(out + 16, _mm512_permutex2var_pd(_mm512_permutex2var_pd(x, xy2, y), z2, z));
+  }
+}
+
+// counts[l] += the number of the n crossings that lane l crosses, by byte counters (AVX-512
+// BW) emptied before they can overflow.
+__attribute__((target("avx512f,avx512bw"))) void lane_counts_avx512(const SharedCrossing* crossings,
+                                                                    size_t n, size_t* counts) {
+  alignas(64) uint8_t bytes[SharedWindowBuilder::kMaxLanes];
+  for (size_t first = 0; first < n; first += 255) {
+    const size_t last = std::min(n, first + 255);
+    __m512i acc = _mm512_setzero_si512();
+    for (size_t u = first; u < last; ++u)
+      acc = _mm512_sub_epi8(acc, _mm512_movm_epi8(crossings[u].lanes));  // -(-1) per lane
+    _mm512_store_si512(bytes, acc);
+    for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l) counts[l] += bytes[l];
   }
 }
 
@@ -340,7 +415,7 @@ SharedWindowBuilder::SharedWindowBuilder(const Adjacency& adjacency)
     : adjacency_(adjacency), slot_of_(static_cast<size_t>(adjacency.num_vertices()), 0) {}
 
 void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> centres, double r,
-                                bool lane_lists) {
+                                bool lane_lists, bool point_positions) {
   for (size_t i = 0; i < nslots_; ++i) slot_of_[slots_[i].vertex] = 0;  // forget the last group
   nslots_ = njoined_ = ncrossings_ = npoints_ = 0;
   for (auto& e : edges_) e.clear();
@@ -531,12 +606,42 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
 
   // The exit parameter of every edge point, with the centre of its lane: one flat loop over
   // the points (a loop over the lanes of each crossing would end at unpredictable counts).
-  // The AVX2 path stages the operands a chunk at a time, so that they stay in the L1 cache.
   if (exits_.size() < npoints_ + kStage) exits_.resize(2 * npoints_ + kStage);
   double* const t = exits_.data();
-  const bool wide = isa >= WindowIsa::Avx2;
+  npositions_ = 0;
+  if (isa == WindowIsa::Avx512) {
+    // a and d once per crossing (the subtractions of the staging below, once for all the
+    // crossing's points), the per-lane counts from the masks, then the points in registers
+    // (and, for the smoothing, the edge points themselves).
+    const size_t stride = ncrossings + 8;
+    if (ends_.size() < 6 * stride) ends_.resize(12 * stride);
+    double* const e = ends_.data();
+    for (size_t u = 0; u < ncrossings; ++u) {
+      const double* const pa = pos + 3 * crossings_[u].inside;
+      const double* const pb = pos + 3 * crossings_[u].outside;
+      e[u] = pa[0];
+      e[stride + u] = pa[1];
+      e[2 * stride + u] = pa[2];
+      e[3 * stride + u] = pb[0] - pa[0];
+      e[4 * stride + u] = pb[1] - pa[1];
+      e[5 * stride + u] = pb[2] - pa[2];
+    }
+    lane_counts_avx512(crossings_.data(), ncrossings, counts_.data());
+    double* formed = nullptr;
+    if (point_positions) {
+      if (positions_.size() < npoints_ + 8) positions_.resize(2 * npoints_ + 8);
+      formed = positions_.data()->data();
+      npositions_ = npoints_;
+    }
+    point_exits_avx512({e, stride}, c, point_lane_.data(), point_crossing_.data(), npoints_, r2, t,
+                       formed);
+  }
+  // Below AVX-512 the operands of each point are formed here: the SSE2 path computes the
+  // exits one by one, the AVX2 one stages them a chunk at a time, so that they stay in the L1
+  // cache, for sphere_exits_avx2.
+  const bool wide = isa == WindowIsa::Avx2;
   double* const st = stage_.data();
-  for (size_t first = 0; first < npoints_; first += kStage) {
+  for (size_t first = 0; first < (isa == WindowIsa::Avx512 ? 0 : npoints_); first += kStage) {
     const size_t n = std::min(kStage, npoints_ - first);
     for (size_t i = 0; i < n; ++i) {
       const size_t p = first + i;
@@ -559,12 +664,11 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
       st[5 * kStage + i] = dz;
     }
     if (!wide) continue;
-    const size_t padded = wide_test ? (n + 7) & ~size_t{7} : (n + 3) & ~size_t{3};
+    const size_t padded = (n + 3) & ~size_t{3};
     for (size_t i = n; i < padded; ++i)  // the padding repeats the last point
       for (size_t k = 0; k < 6; ++k) st[k * kStage + i] = st[k * kStage + n - 1];
-    (wide_test ? sphere_exits_avx512 : sphere_exits_avx2)(st, st + kStage, st + 2 * kStage,
-                                                          st + 3 * kStage, st + 4 * kStage,
-                                                          st + 5 * kStage, padded, r2, t + first);
+    sphere_exits_avx2(st, st + kStage, st + 2 * kStage, st + 3 * kStage, st + 4 * kStage,
+                      st + 5 * kStage, padded, r2, t + first);
   }
 
   if (!lane_lists) return;

@@ -82,9 +82,11 @@ class SharedWindowBuilder {
   /// Builds W_r around each of `centres` (at most 64 distinct vertices; lane l is
   /// centres[l]) on positions `P`. Requires r > 0. The edge points are stored by crossing
   /// (crossings(), exits()); `lane_lists` also copies them into one list per lane
-  /// (edge_points), which the callers that work by crossing do without.
-  void build(const Positions& P, std::span<const int32_t> centres, double r,
-             bool lane_lists = true);
+  /// (edge_points), which the callers that work by crossing do without; `point_positions`
+  /// asks for the edge points themselves where they come with the exits
+  /// (point_positions()).
+  void build(const Positions& P, std::span<const int32_t> centres, double r, bool lane_lists = true,
+             bool point_positions = false);
 
   int lanes() const { return lanes_; }
   int32_t centre(int lane) const { return centres_[lane]; }
@@ -101,6 +103,12 @@ class SharedWindowBuilder {
   std::span<const SharedCrossing> crossings() const { return {crossings_.data(), ncrossings_}; }
   /// Exit parameters t of the edge points, by crossing (see SharedCrossing).
   std::span<const double> exits() const { return {exits_.data(), npoints_}; }
+  /// The edge points themselves (a + t (b - a), parallel to exits()) when built with
+  /// point_positions and the AVX-512 instruction set, which forms them with the exits;
+  /// otherwise empty (the caller forms them).
+  std::span<const Eigen::Vector3d> point_positions() const {
+    return {positions_.data(), npositions_};
+  }
   /// The lane and the crossing of each edge point (parallel to exits()), so that callers can
   /// work in one flat loop over the points.
   std::span<const uint8_t> point_lanes() const { return {point_lane_.data(), npoints_}; }
@@ -186,9 +194,12 @@ class SharedWindowBuilder {
   size_t njoined_ = 0;
   std::vector<SharedCrossing> crossings_;  // the first ncrossings_ are in use
   size_t ncrossings_ = 0;
-  std::vector<int32_t> crossing_at_;  // per neighbour of each member: its crossing or -1
-  std::vector<double> exits_;         // the first npoints_ are in use
-  std::vector<uint8_t> point_lane_;   // parallel to exits_, with room written ahead
+  std::vector<int32_t> crossing_at_;        // per neighbour of each member: its crossing or -1
+  std::vector<double> ends_;                // AVX-512: a and b - a of each crossing, by coordinate
+  std::vector<Eigen::Vector3d> positions_;  // point_positions(), with room written ahead
+  size_t npositions_ = 0;
+  std::vector<double> exits_;        // the first npoints_ are in use
+  std::vector<uint8_t> point_lane_;  // parallel to exits_, with room written ahead
   std::vector<int32_t> point_crossing_;
   size_t npoints_ = 0;
   static constexpr size_t kStage = 256;   // edge points per chunk of the AVX2 sphere exits

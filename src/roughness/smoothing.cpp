@@ -187,12 +187,18 @@ class GroupSteps {
     const std::span<const detail::SharedCrossing> crossings = builder.crossings();
     const std::span<const double> t = builder.exits();
     const std::span<const int32_t> crossing_of = builder.point_crossings();
+    const std::span<const Eigen::Vector3d> formed = builder.point_positions();
+    if (formed.size() == t.size()) {  // formed by the builder (the same bits)
+      pts_ = formed.data();
+      return formed;
+    }
     points_.resize(t.size());
     for (size_t p = 0; p < t.size(); ++p) {
       const detail::SharedCrossing& cr = crossings[static_cast<size_t>(crossing_of[p])];
       const Eigen::Vector3d a = position(P, cr.inside);
       points_[p] = a + t[p] * (position(P, cr.outside) - a);
     }
+    pts_ = points_.data();
     return points_;
   }
 
@@ -241,18 +247,18 @@ class GroupSteps {
                              ? segment_ends_popcnt(ends)
                              : segment_ends<false>(ends);
     weights_.resize(n);
-    detail::half_segment_sums(points_.data(), others_.data(), n, weights_.data());
+    detail::half_segment_sums(pts_, others_.data(), n, weights_.data());
     // The segments whose other end was not found, recomputed as OneCentreWindow does.
     for (size_t i = 0; i < nlost; ++i) {
       const auto p = static_cast<size_t>(lost_[i]);
       const int l = lane_of[p];
       const auto u = static_cast<size_t>(crossing_of[p]);
-      const Eigen::Vector3d& x = points_[p];
+      const Eigen::Vector3d& x = pts_[p];
       double weight = 0;
       for (size_t k = 0; k < 2; ++k) {
         const Eigen::Vector3d y = exit_crossing(links_[2 * u + k], l) == -1
                                       ? other_end(P, builder, r2, p, k)
-                                      : points_[static_cast<size_t>(others_[2 * p + k])];
+                                      : pts_[static_cast<size_t>(others_[2 * p + k])];
         weight += 0.5 * (y - x).norm();
       }
       weights_[p] = weight;
@@ -295,7 +301,7 @@ class GroupSteps {
     const double inv_2s2 = feature ? 1.0 / (2 * sigma * sigma) : 0;
     for (size_t p = 0; p < n; ++p) {
       const int l = lane_of[p];
-      const Eigen::Vector3d& x = points_[p];
+      const Eigen::Vector3d& x = pts_[p];
       if (!curve) {
         mean[l] += x;
         continue;
@@ -320,7 +326,7 @@ class GroupSteps {
         plain |= static_cast<uint64_t>(builder.edge_point_count(l) != 0 && !(total[l] > 0)) << l;
       if (plain != 0)
         for (size_t p = 0; p < n; ++p)
-          if ((plain >> lane_of[p]) & 1u) mean[lane_of[p]] += points_[p];
+          if ((plain >> lane_of[p]) & 1u) mean[lane_of[p]] += pts_[p];
     }
 
     // window_step's conclusion, lane by lane.
@@ -417,12 +423,13 @@ class GroupSteps {
                                           : crossing_point(P, centre, r2, cr.inside, link.c);
   }
 
-  std::vector<Eigen::Vector3d> points_;  // the edge points, as exits()
-  std::vector<FaceLink> links_;          // two per crossing
-  std::vector<Normal> normals_;          // one per crossing (feature-preserving)
-  std::vector<int32_t> others_;          // two per edge point: the other end of its segments
-  std::vector<double> weights_;          // one per edge point
-  std::vector<int32_t> lost_;            // the edge points with a segment end not found
+  std::vector<Eigen::Vector3d> points_;   // the edge points, as exits(), unless the builder's
+  const Eigen::Vector3d* pts_ = nullptr;  // the edge points in use: points_ or the builder's
+  std::vector<FaceLink> links_;           // two per crossing
+  std::vector<Normal> normals_;           // one per crossing (feature-preserving)
+  std::vector<int32_t> others_;           // two per edge point: the other end of its segments
+  std::vector<double> weights_;           // one per edge point
+  std::vector<int32_t> lost_;             // the edge points with a segment end not found
 };
 
 struct SharedScratch {
@@ -542,7 +549,8 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
             size_t lanes = 0;
             for (int64_t v = begin; v < end; ++v)
               if (!fixed[v]) centres[lanes++] = static_cast<int32_t>(v);
-            builder.build(current, std::span<const int32_t>(centres.data(), lanes), eps, false);
+            builder.build(current, std::span<const int32_t>(centres.data(), lanes), eps, false,
+                          true);
             std::array<Eigen::Vector3d, kLanes> steps;
             scratch.steps.compute(builder, current, mesh.F, adjacency, fans ? &*fans : nullptr, r2,
                                   curve, sigma, steps.data());
