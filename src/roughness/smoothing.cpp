@@ -299,7 +299,26 @@ class GroupSteps {
       mean[l] = weighted[l] = predicted[l] = Eigen::Vector3d::Zero();
     }
     const double inv_2s2 = feature ? 1.0 / (2 * sigma * sigma) : 0;
-    for (size_t p = 0; p < n; ++p) {
+    // The robust variant (the default) in a loop of its own, on plain arrays: with the
+    // variant tests inside, GCC 12 reloads the weights and spills in this loop.
+    if (curve && !feature) {
+      const uint8_t* const lane = lane_of.data();
+      const double* const w = weights_.data();
+      const double* const x = pts_->data();
+      double* const acc = weighted[0].data();
+      double* const sum = total.data();
+      for (size_t p = 0; p < n; ++p) {
+        const size_t l = lane[p];
+        const double weight = w[p];
+        // weighted[l] += weight * x, by components, as Eigen forms it.
+        const double ax = weight * x[3 * p], ay = weight * x[3 * p + 1], az = weight * x[3 * p + 2];
+        acc[3 * l] += ax;
+        acc[3 * l + 1] += ay;
+        acc[3 * l + 2] += az;
+        sum[l] += weight;
+      }
+    }
+    for (size_t p = 0; p < (curve && !feature ? 0 : n); ++p) {
       const int l = lane_of[p];
       const Eigen::Vector3d& x = pts_[p];
       if (!curve) {
