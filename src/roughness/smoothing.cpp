@@ -301,7 +301,7 @@ class GroupSteps {
     const double inv_2s2 = feature ? 1.0 / (2 * sigma * sigma) : 0;
     // The robust variant (the default) in a loop of its own, on plain arrays: with the
     // variant tests inside, GCC 12 reloads the weights and spills in this loop.
-    if (curve && !feature) {
+    if (curve && !feature && n > 0) {
       const uint8_t* const lane = lane_of.data();
       const double* const w = weights_.data();
       const double* const x = pts_->data();
@@ -318,7 +318,7 @@ class GroupSteps {
         sum[l] += weight;
       }
     }
-    for (size_t p = 0; p < (curve && !feature ? 0 : n); ++p) {
+    for (size_t p = 0; p < (curve && !feature ? size_t{0} : n); ++p) {
       const int l = lane_of[p];
       const Eigen::Vector3d& x = pts_[p];
       if (!curve) {
