@@ -94,14 +94,6 @@ TEST(Tiles, TwoThreeAndSevenTilesGiveTheBytesOfOneRun) {
     EXPECT_EQ(tiled.curvature_radius, one.curvature_radius);
     EXPECT_EQ(tiled.mean_edge, one.mean_edge);
     EXPECT_EQ(tiled.max_displacement, one.max_displacement);
-    // The streaming split's default, the distance halo with the widest cluster per stage.
-    if (count == 7) {
-      TileOptions at = to;
-      at.width = distance_halo_width(plan.halo);
-      const Roughness far = compute_roughness_tiled(m, options(), at);
-      EXPECT_TRUE(same_bytes(far.roughness, one.roughness));
-      EXPECT_TRUE(same_bytes(far.kav_smoothed, one.kav_smoothed));
-    }
   }
 }
 
@@ -210,10 +202,10 @@ std::string file_bytes(const std::string& path) {
 
 namespace fs = std::filesystem;
 
-// The streaming splitter writes the tiles that the in-memory planner cuts at a distance halo,
-// byte for byte, from a binary PLY (streamed) and from an OFF (read whole), leaving no
-// temporary behind: with no width given, the planner's at the conservative bound (the
-// per-group halo is the planner's own), with a width given, the planner's at that width.
+// The streaming splitter writes the tiles of the in-memory planner byte for byte, from a binary
+// PLY (streamed) and from an OFF (read whole), leaving no temporary behind: with no width given,
+// the per-group halo (the rule over the cell files against the rule over the whole mesh), with a
+// width given, the distance halo at that width.
 TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
   const fs::path dir = fs::temp_directory_path() / "asperity_tile_split";
   fs::remove_all(dir);
@@ -230,22 +222,19 @@ TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
       const std::string d = (dir / ("d" + std::to_string(count))).string();
       fs::remove_all(d);
       ASSERT_EQ(split_to_directory(path, d, options(), to), std::abs(count));
-      TileOptions at = to;
-      if (count > 0) {
-        const Halo h = plan_tiles(m, options(), to).halo;
-        // The bound written out: every stage's ball and rings, and the widest cluster per stage.
-        const int stages = h.passes + 2;
-        at.width = (stages * h.eps + h.rho + (stages + 1) * h.longest_edge) +
-                   stages * (h.group_extent + 2 * h.displacement);
-        EXPECT_NEAR(distance_halo_width(h), at.width, 1e-12);
-        at.width = distance_halo_width(h);
-      }
-      const TilePlan plan = plan_tiles(m, options(), at);
-      ASSERT_FALSE(plan.per_group);
-      for (int k = 0; k < plan.tiles(); ++k)
-        EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") ==
-                    tile_bytes(extract_tile(m, plan, k)))
+      const TilePlan plan = plan_tiles(m, options(), to);
+      ASSERT_EQ(plan.per_group, count > 0);
+      int cut = 0;  // tiles holding less than the whole strip
+      for (int k = 0; k < plan.tiles(); ++k) {
+        const Tile t = extract_tile(m, plan, k);
+        cut += t.halo_vertices + plan.core_begin[k + 1] - plan.core_begin[k] < m.V.rows();
+        EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") == tile_bytes(t))
             << name << ", " << count << " tiles, tile " << k;
+      }
+      // Seven per-group tiles do cut the strip: the two at its ends at least.
+      if (count == 7) {
+        EXPECT_GE(cut, 2);
+      }
       EXPECT_EQ(file_bytes(d + "/faces.bin"),
                 std::string(reinterpret_cast<const char*>(m.F.data()),
                             sizeof(int32_t) * static_cast<size_t>(m.F.size())));
@@ -253,6 +242,46 @@ TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
         EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
     }
   }
+  fs::remove_all(dir);
+}
+
+// The streamed per-group tiles of a mesh whose groups spread (the strip and the row beside it)
+// are the planner's, byte for byte, and stitched they give the bytes of one run: the row's
+// wide clusters reach cells far from the core, which the splitter reads only there.
+TEST(TileFiles, StreamedPerGroupTilesOfSpreadGroupsStitchToTheBytesOfOneRun) {
+  const fs::path dir = fs::temp_directory_path() / "asperity_tile_spread";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "spread.ply").string(), d = (dir / "d").string();
+  write_mesh(path, strip_and_row());
+  const TriMesh m = read_mesh(path);
+  const Roughness one = compute_roughness(m, options());
+  TileOptions to;
+  to.tiles = 7;
+  to.displacement = kMove;
+  ASSERT_EQ(split_to_directory(path, d, options(), to), 7);
+  const TilePlan plan = plan_tiles(m, options(), to);
+  for (int k = 0; k < plan.tiles(); ++k)
+    EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") ==
+                tile_bytes(extract_tile(m, plan, k)))
+        << "tile " << k;
+  for (int k = 0; k < 7; ++k) run_tile_file(d, k);
+  stitch_directory(d, (dir / "map.ply").string());
+  const TriMesh back = read_mesh((dir / "map.ply").string());
+  ASSERT_EQ(back.V.rows(), m.V.rows());
+  // The stitched PLY's fields, read back as read_mesh leaves the positions: compare the raw
+  // doubles after the header against the one run's fields written the same way.
+  const std::string bytes = file_bytes((dir / "map.ply").string());
+  const size_t body = bytes.find("end_header\n") + 11;
+  int64_t differ = 0;
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    double rec[8];
+    std::memcpy(rec, bytes.data() + body + 64 * static_cast<size_t>(v), sizeof rec);
+    const double want[5] = {one.roughness[v], one.k_max[v], one.kav[v], one.k_max_smoothed[v],
+                            one.kav_smoothed[v]};
+    differ += std::memcmp(rec + 3, want, sizeof want) != 0;
+  }
+  EXPECT_EQ(differ, 0);
   fs::remove_all(dir);
 }
 
@@ -335,10 +364,8 @@ TEST(TileFiles, AnUnusualBinaryPlyIsStreamedAsReadMeshReadsIt) {
   to.tiles = 3;
   to.displacement = kMove;
   ASSERT_EQ(split_to_directory(path, (dir / "d").string(), options(), to), 3);
-  // The splitter's default halo (see the test above).
-  TileOptions at = to;
-  at.width = distance_halo_width(plan_tiles(m, options(), to).halo);
-  const TilePlan plan = plan_tiles(m, options(), at);
+  // The splitter's default halo, per group (see the test above).
+  const TilePlan plan = plan_tiles(m, options(), to);
   for (int k = 0; k < 3; ++k)
     EXPECT_TRUE(file_bytes((dir / "d" / ("tile_" + std::to_string(k) + ".bin")).string()) ==
                 tile_bytes(extract_tile(m, plan, k)))

@@ -20,9 +20,8 @@ std::span<const Field<TileOptions>> option_fields(std::type_identity<TileOptions
            "moves farther fails and says so"}),
       field<O, &O::width>(
           {"width", "--width", "H", "L", 0, 10,
-           "the halo width itself; 0: the split's conservative distance bound, with the widest "
-           "group cluster once per stage (the per-group halo is in-memory only); a narrower "
-           "halo is only as exact as measured"}),
+           "the halo width itself; 0: the halo derived per traversal group (exact); a "
+           "narrower halo is only as exact as measured"}),
   };
   return table;
 }

@@ -1,18 +1,23 @@
 // The streaming splitter (docs/algorithms.md section 10, "Streaming"): a mesh file cut into
-// the distance tiles of plan_tiles()/extract_tile() (a given width, else the conservative
-// distance_halo_width()), byte for byte, with memory bounded by the tile size instead of the
-// mesh. Every pass reads or writes files in the tile directory:
+// the tiles of plan_tiles()/extract_tile(), byte for byte, with memory bounded by the tile size
+// instead of the mesh. Every pass reads or writes files in the tile directory:
 //   1. the input to positions (input order) and faces.bin (binary little-endian PLY streamed;
 //      any other file read whole, then released: the documented fallback);
 //   2. the faces, with their corners' positions through a fixed-size block cache: the box of
-//      the referenced vertices and the longest edge;
+//      the referenced vertices, the longest edge and the edges' sum;
 //   3. the Morton codes, bucketed by their high bits (a fixed histogram) into files of at most
 //      about a tile's vertices, each sorted in memory: the global spatial order;
-//   4. the sorted positions: the group extent g, hence the halo H (+ (n + 2) g); the cells of side
-//      H/4 with the tiles whose cores they hold, and for every occupied cell the tiles within
-//      5 cells (what a cell costs is geometric: it does not grow with the vertex count);
-//   5. the sorted positions again, a traversal group at a time: each group's 64 records
-//      appended to the vertex file of every tile it touches;
+//   4. the sorted positions: the group extent g (reported) and the halo terms.
+// Then, without a width (the per-group halo):
+//   5. the vertices and the faces into files by coarse cell (about H/4 across), the ranks by
+//      input vertex through a file;
+//   6-7. per tile: the per-group rule (halo_rule.h) over those files, reading only the cells
+//      and the traversal groups it reaches, and the tile file from what it needs.
+// With a width (the distance halo):
+//   5. the cells of side H/4 with the tiles whose cores they hold, and for every occupied cell
+//      the tiles within 5 cells (what a cell costs is geometric: it does not grow with the
+//      vertex count); then the sorted positions again, a traversal group at a time: each
+//      group's 64 records appended to the vertex file of every tile it touches;
 //   6. the faces, again through the cache: each face appended to the face file of every tile
 //      that holds its three corners;
 //   7. per tile: its vertex and face files into tile_K.bin, the layout of extract_tile().
@@ -34,6 +39,7 @@
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -42,6 +48,7 @@
 #include "asperity/roughness/option_fields.h"
 #include "asperity/tiles/tiles.h"
 #include "core/spatial_order.h"
+#include "tiles/halo_rule.h"
 #include "tiles/tile_io.h"
 #include "tiles/tiles_detail.h"
 
@@ -98,22 +105,35 @@ std::vector<T> read_all(const std::string& path) {
   return out;
 }
 
-// Input positions by vertex, from the file of n x 3 doubles, through kSlots cached blocks of
-// kBlock vertices (6 MB): faces mostly name nearby vertices; any order works, only slower.
-class PositionCache {
+// Reads `bytes` at `offset` of an open file whole.
+void read_at(int fd, void* data, size_t bytes, off_t offset, const std::string& path) {
+  auto* to = static_cast<char*>(data);
+  while (bytes > 0) {
+    const ssize_t r = ::pread(fd, to, bytes, offset);
+    if (r <= 0 && errno != EINTR) throw IoError("tiles: cannot read " + path);
+    if (r <= 0) continue;
+    to += r, offset += r, bytes -= static_cast<size_t>(r);
+  }
+}
+
+// Records of a file of T by index (positions by input vertex, ranks by input vertex), through
+// kSlots cached blocks of kBlock records (6 MB of positions): faces mostly name nearby
+// vertices; any order works, only slower.
+template <class T>
+class BlockCache {
  public:
   static constexpr int64_t kBlock = 1024, kSlots = 256;
-  PositionCache(const std::string& path, int64_t n)
+  BlockCache(const std::string& path, int64_t n)
       : n_(n), fd_(::open(path.c_str(), O_RDONLY)), path_(path) {
     if (fd_ < 0) throw IoError("tiles: cannot read " + path);
     slot_of_.assign(static_cast<size_t>((n + kBlock - 1) / kBlock), -1);
     block_of_.assign(kSlots, -1);
-    data_.resize(static_cast<size_t>(kSlots * kBlock * 3));
+    data_.resize(static_cast<size_t>(kSlots * kBlock));
   }
-  PositionCache(const PositionCache&) = delete;
-  PositionCache& operator=(const PositionCache&) = delete;
-  ~PositionCache() { ::close(fd_); }
-  Point operator()(int64_t v) {
+  BlockCache(const BlockCache&) = delete;
+  BlockCache& operator=(const BlockCache&) = delete;
+  ~BlockCache() { ::close(fd_); }
+  const T& operator()(int64_t v) {
     const int64_t b = v / kBlock;
     int32_t s = slot_of_[static_cast<size_t>(b)];
     if (s < 0) {
@@ -124,18 +144,10 @@ class PositionCache {
       block_of_[static_cast<size_t>(s)] = b;
       slot_of_[static_cast<size_t>(b)] = s;
       const int64_t count = std::min(kBlock, n_ - b * kBlock);
-      char* to = reinterpret_cast<char*>(&data_[static_cast<size_t>(s * kBlock * 3)]);
-      size_t left = static_cast<size_t>(count) * sizeof(Point);
-      auto at = static_cast<off_t>(b * kBlock * static_cast<int64_t>(sizeof(Point)));
-      while (left > 0) {
-        const ssize_t r = ::pread(fd_, to, left, at);
-        if (r <= 0 && errno != EINTR) throw IoError("tiles: cannot read " + path_);
-        if (r <= 0) continue;
-        to += r, at += r, left -= static_cast<size_t>(r);
-      }
+      read_at(fd_, &data_[static_cast<size_t>(s * kBlock)], static_cast<size_t>(count) * sizeof(T),
+              static_cast<off_t>(b * kBlock * static_cast<int64_t>(sizeof(T))), path_);
     }
-    const double* p = &data_[static_cast<size_t>((s * kBlock + v - b * kBlock) * 3)];
-    return {p[0], p[1], p[2]};
+    return data_[static_cast<size_t>(s * kBlock + v - b * kBlock)];
   }
 
  private:
@@ -143,10 +155,11 @@ class PositionCache {
   int fd_;
   std::string path_;
   int64_t hand_ = 0;
-  std::vector<int32_t> slot_of_;  // per block of the file (4 bytes per 1024 vertices)
+  std::vector<int32_t> slot_of_;  // per block of the file (4 bytes per 1024 records)
   std::vector<int64_t> block_of_;
-  std::vector<double> data_;
+  std::vector<T> data_;
 };
+using PositionCache = BlockCache<Point>;
 
 // ------------------------------------------------------------------ pass 1: the input
 
@@ -175,46 +188,32 @@ T load(const char* p) {
   return x;
 }
 
-// The value as read_mesh's PLY parser converts it (a plain cast of the stored type).
-double as_double(const char* p, Ty t) {
+// A stored scalar as read_mesh's PLY parser converts it: a plain cast of the stored type, to
+// double for a coordinate, to int64_t for a list count or a vertex index (is_int() types only).
+template <class To>
+To as(const char* p, Ty t) {
   switch (t) {
     case Ty::I8:
-      return load<int8_t>(p);
+      return static_cast<To>(load<int8_t>(p));
     case Ty::U8:
-      return load<uint8_t>(p);
+      return static_cast<To>(load<uint8_t>(p));
     case Ty::I16:
-      return load<int16_t>(p);
+      return static_cast<To>(load<int16_t>(p));
     case Ty::U16:
-      return load<uint16_t>(p);
+      return static_cast<To>(load<uint16_t>(p));
     case Ty::I32:
-      return load<int32_t>(p);
+      return static_cast<To>(load<int32_t>(p));
     case Ty::U32:
-      return load<uint32_t>(p);
+      return static_cast<To>(load<uint32_t>(p));
     case Ty::F32:
-      return load<float>(p);
+      return static_cast<To>(load<float>(p));
     case Ty::F64:
-      return load<double>(p);
+      return static_cast<To>(load<double>(p));
   }
   return 0;
 }
 bool is_int(Ty t) {
   return t != Ty::F32 && t != Ty::F64;
-}
-int64_t as_int(const char* p, Ty t) {
-  switch (t) {
-    case Ty::I8:
-      return load<int8_t>(p);
-    case Ty::U8:
-      return load<uint8_t>(p);
-    case Ty::I16:
-      return load<int16_t>(p);
-    case Ty::U16:
-      return load<uint16_t>(p);
-    case Ty::I32:
-      return load<int32_t>(p);
-    default:
-      return load<uint32_t>(p);
-  }
 }
 
 struct Prop {
@@ -373,12 +372,12 @@ std::pair<int64_t, int64_t> read_input(const std::string& input, const std::stri
             if (!b) truncated(input, e, i);
             for (int k = 0; k < 3; ++k)
               if (e.name == "vertex" && q.name == std::string_view(&"xyz"[k], 1))
-                p[k] = as_double(b, q.type);
+                p[k] = as<double>(b, q.type);
             continue;
           }
           const char* c = in.take(size_of(q.count));
           if (!c) truncated(input, e, i);
-          const int64_t count = as_int(c, q.count);
+          const auto count = as<int64_t>(c, q.count);
           const bool indices = q.name == "vertex_indices" || q.name == "vertex_index";
           if (count < 0)
             throw FormatError(input + ": face " + std::to_string(i) + ": negative list size");
@@ -394,7 +393,7 @@ std::pair<int64_t, int64_t> read_input(const std::string& input, const std::stri
           if (!indices) continue;
           polygon.clear();
           for (int64_t k = 0; k < count; ++k) {
-            const int64_t v = as_int(items + k * static_cast<int64_t>(size_of(q.type)), q.type);
+            const auto v = as<int64_t>(items + k * static_cast<int64_t>(size_of(q.type)), q.type);
             if (v < 0 || static_cast<uint64_t>(v) >= vertices)
               throw FormatError(input + ": face " + std::to_string(i) + ": vertex index " +
                                 std::to_string(v) + " out of range (" + std::to_string(vertices) +
@@ -506,6 +505,358 @@ void for_each_group(const std::string& sorted, Fn fn) {
   if (!group.empty()) fn(first, group);
 }
 
+// The tile files, in the layout of extract_tile(): 64 vertices at the box's min corner, the
+// groups' records, the max corner; the faces (tile vertices) and the thin face; the ids; the
+// core flags.
+struct TileWriter {
+  std::string dir;
+  BoundingBox box;
+  int64_t held = 0, largest = 0;  // tile vertices, with the padding
+  void write(int k, const std::vector<TileVertex>& vs, const std::vector<Tri>& faces) {
+    const double L = box.max_side();
+    const int64_t rows = detail::kGroup + static_cast<int64_t>(vs.size()) + 1;
+    held += rows;
+    largest = std::max(largest, rows);
+    detail::write_atomically(detail::tile_path(dir, k), [&](std::ofstream& out) {
+      const int64_t head[2] = {rows, static_cast<int64_t>(faces.size()) + 1};
+      detail::put(out, head, 2);
+      for (int64_t i = 0; i < detail::kGroup; ++i) {
+        Point p{box.min[0], box.min[1], box.min[2]};
+        if (i == 1) p[0] += 1e-9 * L;
+        detail::put(out, p.data(), 3);
+      }
+      for (const TileVertex& v : vs) detail::put(out, v.p.data(), 3);
+      detail::put(out, box.max.data(), 3);
+      for (const Tri& f : faces) detail::put(out, f.data(), 3);
+      const int32_t thin[3] = {0, 1, static_cast<int32_t>(rows - 1)};
+      detail::put(out, thin, 3);
+      const std::vector<int64_t> pad(detail::kGroup, -1);
+      detail::put(out, pad.data(), pad.size());
+      for (const TileVertex& v : vs) detail::put(out, &v.id, 1);
+      detail::put(out, pad.data(), 1);
+      const std::vector<uint8_t> no(detail::kGroup, 0);
+      detail::put(out, no.data(), no.size());
+      for (const TileVertex& v : vs) {
+        const auto c = static_cast<uint8_t>(v.core);
+        detail::put(out, &c, 1);
+      }
+      detail::put(out, no.data(), 1);
+    });
+  }
+};
+
+// ------------------------------------------------------------------ the per-group halo
+
+// The per-group rule (halo_rule.h) reads the mesh where it looks only: the vertices and the
+// faces are written into files by coarse cell (a block of ratio^3 of the rule's cells, about
+// H/4 across, so that their index is geometric like the distance cells), and each tile loads
+// the coarse cells the rule reaches, the traversal groups it names from the sorted file.
+struct CellVertex {
+  Point p;
+  int64_t rank;
+};
+struct CellFace {
+  int64_t f;  // its index in faces.bin: the tile keeps the mesh's face order
+  int32_t r[3];
+  int32_t unused;
+};
+struct Bucket {  // a coarse cell's records in the two cell files
+  int64_t v_first = 0, v_count = 0, f_first = 0, f_count = 0;
+};
+
+int64_t floor_div(int64_t a, int64_t b) {
+  return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+struct CellIndex {
+  BoundingBox box;
+  double side = 0;    // the rule's cells
+  int64_t ratio = 1;  // a coarse cell: ratio^3 rule cells
+  std::unordered_map<uint64_t, int32_t> id;
+  std::vector<Bucket> bucket;
+  std::array<int64_t, 3> coarse(const std::array<int64_t, 3>& c) const {
+    return {floor_div(c[0], ratio), floor_div(c[1], ratio), floor_div(c[2], ratio)};
+  }
+  std::array<int64_t, 3> coarse_of(const Point& p) const {
+    return coarse(detail::cell_of(p.data(), box, side));
+  }
+  int32_t find(const std::array<int64_t, 3>& cc) const {
+    const auto it = id.find(detail::cell_key(cc[0], cc[1], cc[2]));
+    return it == id.end() ? -1 : it->second;
+  }
+};
+
+// Records into the buckets of one file, each bucket a run from its offset, through a buffer of
+// a few records per bucket.
+template <class Rec>
+class BucketWriter {
+ public:
+  BucketWriter(const std::string& path, std::vector<int64_t> first)
+      : file_(path, "wb"), next_(std::move(first)), buf_(next_.size()) {}
+  void add(size_t b, const Rec& r) {
+    buf_[b].push_back(r);
+    if (buf_[b].size() == kBuffer) flush(b);
+  }
+  void close() {
+    for (size_t b = 0; b < buf_.size(); ++b) flush(b);
+    file_.close();
+  }
+
+ private:
+  static constexpr size_t kBuffer = 16;
+  void flush(size_t b) {
+    if (buf_[b].empty()) return;
+    if (::fseeko(file_.get(), static_cast<off_t>(next_[b] * static_cast<int64_t>(sizeof(Rec))),
+                 SEEK_SET) != 0)
+      throw IoError("tiles: cannot seek in a cell file");
+    file_.write(buf_[b].data(), buf_[b].size());
+    next_[b] += static_cast<int64_t>(buf_[b].size());
+    buf_[b].clear();
+  }
+  File file_;
+  std::vector<int64_t> next_;
+  std::vector<std::vector<Rec>> buf_;
+};
+
+// Writes the cell files (and the ranks by input vertex they need), returns their index.
+CellIndex write_cell_files(const std::string& dir, const std::string& sorted,
+                           const std::string& positions, int64_t n, const BoundingBox& box,
+                           double side, int64_t ratio) {
+  CellIndex ix;
+  ix.box = box, ix.side = side, ix.ratio = ratio;
+  auto bucket_of = [&](const Point& p) {
+    const auto cc = ix.coarse_of(p);
+    const auto it = ix.id.try_emplace(detail::cell_key(cc[0], cc[1], cc[2]),
+                                      static_cast<int32_t>(ix.bucket.size()));
+    if (it.second) ix.bucket.emplace_back();
+    return static_cast<size_t>(it.first->second);
+  };
+  const std::string rank_path = dir + "/split_rank.tmp";
+  {
+    const int fd = ::open(rank_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd < 0) throw IoError("tiles: cannot write " + rank_path);
+    bool ok = true;
+    for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
+      ++ix.bucket[bucket_of(k.p)].v_count;
+      const auto rank = static_cast<int32_t>(r);
+      ok &= ::pwrite(fd, &rank, sizeof rank, static_cast<off_t>(k.id * 4)) == sizeof rank;
+    });
+    if (::close(fd) != 0 || !ok) throw IoError("tiles: cannot write " + rank_path);
+  }
+  // Each face once into the bucket of every coarse cell one of its corners is in.
+  auto for_each_face = [&](auto fn) {
+    PositionCache position(positions, n);
+    BlockCache<int32_t> rank(rank_path, n);
+    for_each_record<Tri>(dir + "/faces.bin", [&](int64_t f, const Tri& t) {
+      std::array<size_t, 3> b{};
+      CellFace face{f, {}, 0};
+      for (int j = 0; j < 3; ++j) {
+        b[static_cast<size_t>(j)] = bucket_of(position(t[static_cast<size_t>(j)]));
+        face.r[j] = rank(t[static_cast<size_t>(j)]);
+      }
+      for (int j = 0; j < 3; ++j)
+        if (std::find(b.begin(), b.begin() + j, b[static_cast<size_t>(j)]) == b.begin() + j)
+          fn(b[static_cast<size_t>(j)], face);
+    });
+  };
+  for_each_face([&](size_t b, const CellFace&) { ++ix.bucket[b].f_count; });
+  std::vector<int64_t> vf, ff;
+  for (Bucket& b : ix.bucket) {
+    b.v_first = vf.empty() ? 0 : vf.back() + ix.bucket[vf.size() - 1].v_count;
+    b.f_first = ff.empty() ? 0 : ff.back() + ix.bucket[ff.size() - 1].f_count;
+    vf.push_back(b.v_first), ff.push_back(b.f_first);
+  }
+  {
+    BucketWriter<CellVertex> out(dir + "/split_cell_vertices.tmp", vf);
+    for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
+      out.add(bucket_of(k.p), CellVertex{k.p, r});
+    });
+    out.close();
+  }
+  {
+    BucketWriter<CellFace> out(dir + "/split_cell_faces.tmp", ff);
+    for_each_face([&](size_t b, const CellFace& f) { out.add(b, f); });
+    out.close();
+  }
+  std::remove(rank_path.c_str());
+  return ix;
+}
+
+// The rule's source over the files: groups from the sorted file (positions, ids, clusters as
+// the planner forms them), cells and faces from the cell files, each read once, when the rule
+// first looks there. What it holds is what the tile's rule reached, plus one coarse cell.
+class FileSource {
+ public:
+  struct Group {
+    int m = 0;
+    std::array<Point, detail::kGroup> p{};
+    std::array<int64_t, detail::kGroup> id{};
+    std::array<int32_t, detail::kGroup> first{};
+  };
+  FileSource(const CellIndex& ix, const std::string& dir, const std::string& sorted, int64_t n,
+             double link)
+      : ix_(ix),
+        n_(n),
+        link_(link),
+        sorted_(sorted),
+        vertices_(dir + "/split_cell_vertices.tmp"),
+        faces_path_(dir + "/split_cell_faces.tmp") {
+    for (const std::string* path : {&sorted_, &vertices_, &faces_path_}) {
+      fd_.push_back(::open(path->c_str(), O_RDONLY));
+      if (fd_.back() < 0) throw IoError("tiles: cannot read " + *path);
+    }
+  }
+  FileSource(const FileSource&) = delete;
+  FileSource& operator=(const FileSource&) = delete;
+  ~FileSource() {
+    for (const int fd : fd_) ::close(fd);
+  }
+  const Group& group(int64_t g) {
+    const auto it = groups_.try_emplace(g);
+    Group& out = it.first->second;
+    if (!it.second) return out;
+    out.m = static_cast<int>(std::min(detail::kGroup, n_ - g * detail::kGroup));
+    std::array<Ranked, detail::kGroup> rec{};
+    read_at(fd_[0], rec.data(), sizeof(Ranked) * static_cast<size_t>(out.m),
+            static_cast<off_t>(g * detail::kGroup * static_cast<int64_t>(sizeof(Ranked))), sorted_);
+    for (int i = 0; i < out.m; ++i) out.p[i] = rec[i].p, out.id[i] = rec[i].id;
+    detail::cluster_extent(out.p.data(), out.m, ix_.box.max_side(), link_, out.first.data());
+    return out;
+  }
+  const Point& position(int64_t r) {
+    return group(r / detail::kGroup).p[static_cast<size_t>(r % detail::kGroup)];
+  }
+  int64_t cluster(int64_t r) {
+    const int64_t g = r / detail::kGroup;
+    return g * detail::kGroup + group(g).first[static_cast<size_t>(r % detail::kGroup)];
+  }
+  template <class Fn>
+  bool cell(const std::array<int64_t, 3>& c, Fn fn) {
+    load(ix_.coarse(c));
+    const auto it = fine_.find(detail::cell_key(c[0], c[1], c[2]));
+    if (it == fine_.end()) return false;
+    for (const CellVertex& v : it->second) fn(v.rank, v.p);
+    return true;
+  }
+  template <class Fn>
+  void faces(int64_t r, Fn fn) {
+    load(ix_.coarse_of(position(r)));
+    const auto it = incident_.find(r);
+    if (it == incident_.end()) return;
+    for (int64_t i = it->second.first; i < it->second.first + it->second.second; ++i)
+      fn(face_[static_cast<size_t>(slots_[static_cast<size_t>(i)])].r);
+  }
+  // Every face of the coarse cells read so far (a face across cells more than once).
+  const std::vector<CellFace>& loaded_faces() const { return face_; }
+
+ private:
+  void load(const std::array<int64_t, 3>& cc) {
+    if (!loaded_.insert(detail::cell_key(cc[0], cc[1], cc[2])).second) return;
+    const int32_t b = ix_.find(cc);
+    if (b < 0) return;
+    const Bucket& k = ix_.bucket[static_cast<size_t>(b)];
+    std::vector<CellVertex> vs(static_cast<size_t>(k.v_count));
+    read_at(fd_[1], vs.data(), sizeof(CellVertex) * vs.size(),
+            static_cast<off_t>(k.v_first * static_cast<int64_t>(sizeof(CellVertex))), vertices_);
+    std::vector<int64_t> ranks;  // increasing: the file was written in rank order
+    for (const CellVertex& v : vs) {
+      const auto c = detail::cell_of(v.p.data(), ix_.box, ix_.side);
+      fine_[detail::cell_key(c[0], c[1], c[2])].push_back(v);
+      ranks.push_back(v.rank);
+    }
+    std::vector<CellFace> fs(static_cast<size_t>(k.f_count));
+    read_at(fd_[2], fs.data(), sizeof(CellFace) * fs.size(),
+            static_cast<off_t>(k.f_first * static_cast<int64_t>(sizeof(CellFace))), faces_path_);
+    std::vector<std::pair<int64_t, int64_t>> pairs;  // (corner in this cell, face slot)
+    for (const CellFace& f : fs) {
+      const auto slot = static_cast<int64_t>(face_.size());
+      face_.push_back(f);
+      for (const int32_t r : f.r)
+        if (std::binary_search(ranks.begin(), ranks.end(), int64_t{r})) pairs.emplace_back(r, slot);
+    }
+    std::sort(pairs.begin(), pairs.end());
+    for (size_t i = 0; i < pairs.size();) {
+      size_t j = i;
+      while (j < pairs.size() && pairs[j].first == pairs[i].first)
+        slots_.push_back(pairs[j++].second);
+      incident_[pairs[i].first] = {static_cast<int64_t>(slots_.size() - (j - i)),
+                                   static_cast<int64_t>(j - i)};
+      i = j;
+    }
+  }
+
+  const CellIndex& ix_;
+  int64_t n_;
+  double link_;
+  std::string sorted_, vertices_, faces_path_;
+  std::vector<int> fd_;
+  std::unordered_map<int64_t, Group> groups_;
+  std::unordered_set<uint64_t> loaded_;
+  std::unordered_map<uint64_t, std::vector<CellVertex>> fine_;
+  std::vector<CellFace> face_;
+  std::vector<int64_t> slots_;
+  std::unordered_map<int64_t, std::pair<int64_t, int64_t>> incident_;  // (first slot, count)
+};
+
+// Passes 5 to 7 with the per-group halo: the cell files, then per tile the rule over them and
+// the tile file from what it needs (the groups from the sorted file, the faces of the cells).
+void split_per_group(const std::string& dir, const std::string& sorted,
+                     const std::string& positions, const TilePlan& plan, double edges,
+                     TileWriter& out) {
+  const Halo& h = plan.halo;
+  const double L = plan.box.max_side();
+  const double side = detail::rule_cell_side(h, L, edges, plan.faces);
+  const auto ratio = static_cast<int64_t>(
+      std::clamp(std::floor(halo_width(h) * L / 4 / side), 1.0, double{1 << 16}));
+  const CellIndex ix =
+      write_cell_files(dir, sorted, positions, plan.vertices, plan.box, side, ratio);
+  for (int k = 0; k < plan.tiles(); ++k) {
+    const int64_t begin = plan.core_begin[static_cast<size_t>(k)];
+    const int64_t end = plan.core_begin[static_cast<size_t>(k) + 1];
+    FileSource src(ix, dir, sorted, plan.vertices, detail::group_link(h));
+    const std::vector<int64_t> need =
+        detail::rule_needed(src, h, plan.box, side, plan.vertices, begin, end);
+    auto needed = [&](int64_t r) { return std::binary_search(need.begin(), need.end(), r); };
+    // Every face of a needed vertex is in the cell of that vertex: read them all.
+    for (const int64_t r : need) src.faces(r, [](const int32_t*) {});
+    std::vector<std::pair<int64_t, Tri>> faces;  // (index in the mesh, corners as ranks)
+    for (const CellFace& f : src.loaded_faces())
+      if (needed(f.r[0]) && needed(f.r[1]) && needed(f.r[2]))
+        faces.push_back({f.f, {f.r[0], f.r[1], f.r[2]}});
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    std::vector<int64_t> groups;
+    for (const int64_t r : need)
+      if (groups.empty() || groups.back() != r / detail::kGroup)
+        groups.push_back(r / detail::kGroup);
+    std::vector<TileVertex> vs;
+    for (const int64_t g : groups) {
+      const FileSource::Group& group = src.group(g);
+      for (int i = 0; i < group.m; ++i) {
+        const int64_t r = g * detail::kGroup + i;
+        vs.push_back({group.p[static_cast<size_t>(i)],
+                      needed(r) ? group.id[static_cast<size_t>(i)] : -1,
+                      r >= begin && r < end ? 1 : 0});
+      }
+    }
+    std::vector<Tri> local;  // groups of 64 after the 64 corner vertices
+    for (const auto& f : faces) {
+      Tri t{};
+      for (int j = 0; j < 3; ++j) {
+        const int64_t r = f.second[static_cast<size_t>(j)];
+        const auto gi =
+            std::lower_bound(groups.begin(), groups.end(), r / detail::kGroup) - groups.begin();
+        t[static_cast<size_t>(j)] =
+            static_cast<int32_t>(detail::kGroup + gi * detail::kGroup + r % detail::kGroup);
+      }
+      local.push_back(t);
+    }
+    out.write(k, vs, local);
+  }
+  std::remove((dir + "/split_cell_vertices.tmp").c_str());
+  std::remove((dir + "/split_cell_faces.tmp").c_str());
+}
+
 }  // namespace
 
 namespace {
@@ -578,7 +929,7 @@ int split_to_directory(const std::string& input, const std::string& dir,
   BoundingBox box;
   box.min.setConstant(std::numeric_limits<double>::infinity());
   box.max.setConstant(-std::numeric_limits<double>::infinity());
-  double longest = 0;
+  double longest = 0, edges = 0;  // edges: the rule's cell side, as the planner sums them
   {
     PositionCache position(positions, n);
     for_each_record<Tri>(dir + "/faces.bin", [&](int64_t, const Tri& f) {
@@ -587,7 +938,9 @@ int split_to_directory(const std::string& input, const std::string& dir,
         box.min = box.min.cwiseMin(Eigen::Vector3d(c[k][0], c[k][1], c[k][2]));
         box.max = box.max.cwiseMax(Eigen::Vector3d(c[k][0], c[k][1], c[k][2]));
         // l / L is monotone in l: the largest l over L is the largest of the l / L.
-        longest = std::max(longest, detail::distance(c[k], c[(k + 1) % 3]));
+        const double e = detail::distance(c[k], c[(k + 1) % 3]);
+        longest = std::max(longest, e);
+        edges += e;
       }
     });
   }
@@ -618,147 +971,124 @@ int split_to_directory(const std::string& input, const std::string& dir,
         h.group_extent,
         detail::cluster_extent(p.data(), static_cast<int>(g.size()), L, detail::group_link(h)));
   });
-  // Distance-based: without a width, the bound that holds for any groups (the per-group rule of
-  // extract_tile() would need the whole mesh's clusters and face rings in memory).
-  h.width = to.width > 0 ? to.width : distance_halo_width(h);
-  const double side = h.width * L / 4;
-  struct Cell {
-    std::array<int64_t, 3> c;
-    std::vector<int32_t> core, near;  // the tiles with core vertices in it, the tiles near it
-  };
-  std::unordered_map<uint64_t, Cell> cells;
-  auto cell_at = [&](const Point& p) -> Cell& {
-    const auto c = detail::cell_of(p.data(), box, side);
-    Cell& cell = cells[detail::cell_key(c[0], c[1], c[2])];
-    cell.c = c;
-    return cell;
-  };
-  {
-    int32_t tile = 0;
-    for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
-      while (r >= plan.core_begin[static_cast<size_t>(tile) + 1]) ++tile;
-      Cell& cell = cell_at(k.p);
-      if (cell.core.empty() || cell.core.back() != tile) cell.core.push_back(tile);
-    });
-  }
-  for (auto& [key, cell] : cells) {
-    if (cell.core.empty()) continue;
-    for (int64_t dx = -detail::kReach; dx <= detail::kReach; ++dx)
-      for (int64_t dy = -detail::kReach; dy <= detail::kReach; ++dy)
-        for (int64_t dz = -detail::kReach; dz <= detail::kReach; ++dz) {
-          const auto it =
-              cells.find(detail::cell_key(cell.c[0] + dx, cell.c[1] + dy, cell.c[2] + dz));
-          if (it == cells.end()) continue;
-          // Kept free of repeats as it grows: a cell hears from up to 11^3 core cells.
-          std::vector<int32_t>& near = it->second.near;
-          for (const int32_t t : cell.core)
-            if (std::find(near.begin(), near.end(), t) == near.end()) near.push_back(t);
-        }
-  }
-  for (auto& [key, cell] : cells) {
-    std::sort(cell.near.begin(), cell.near.end());
-    cell.near.shrink_to_fit();
-    cell.core = {};
-  }
-  auto vertex_path = [&](int k) { return dir + "/split_vertices_" + std::to_string(k) + ".tmp"; };
-  auto face_path = [&](int k) { return dir + "/split_faces_" + std::to_string(k) + ".tmp"; };
-
-  // Pass 5: every group whole into each tile it touches.
-  {
-    std::vector<File> out;
-    for (int k = 0; k < tiles; ++k) out.emplace_back(vertex_path(k), "wb");
-    std::vector<const std::vector<int32_t>*> near;
-    std::vector<int32_t> touched;
-    for_each_group(sorted, [&](int64_t first, const std::vector<Ranked>& g) {
-      near.clear(), touched.clear();
-      for (const Ranked& k : g) {
-        near.push_back(&cell_at(k.p).near);
-        touched.insert(touched.end(), near.back()->begin(), near.back()->end());
-      }
-      std::sort(touched.begin(), touched.end());
-      touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-      for (const int32_t t : touched)
-        for (size_t i = 0; i < g.size(); ++i) {
-          const int64_t r = first + static_cast<int64_t>(i);
-          const bool in = std::binary_search(near[i]->begin(), near[i]->end(), t);
-          const bool core = r >= plan.core_begin[static_cast<size_t>(t)] &&
-                            r < plan.core_begin[static_cast<size_t>(t) + 1];
-          const TileVertex tv{g[i].p, in ? g[i].id : -1, core ? 1 : 0};
-          out[static_cast<size_t>(t)].write(&tv, 1);
-        }
-    });
-    for (File& f : out) f.close();
-  }
-  std::remove(sorted.c_str());
-
-  // Pass 6: each face into the tiles that hold its three corners.
-  {
-    std::vector<File> out;
-    for (int k = 0; k < tiles; ++k) out.emplace_back(face_path(k), "wb");
-    PositionCache position(positions, n);
-    std::vector<int32_t> both, all;
-    for_each_record<Tri>(dir + "/faces.bin", [&](int64_t, const Tri& f) {
-      const std::vector<int32_t>& a = cell_at(position(f[0])).near;
-      const std::vector<int32_t>& b = cell_at(position(f[1])).near;
-      const std::vector<int32_t>& c = cell_at(position(f[2])).near;
-      both.clear(), all.clear();
-      std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(both));
-      std::set_intersection(both.begin(), both.end(), c.begin(), c.end(), std::back_inserter(all));
-      for (const int32_t t : all) out[static_cast<size_t>(t)].write(&f, 1);
-    });
-    for (File& f : out) f.close();
-  }
-  std::remove(positions.c_str());
-  cells = {};
-
-  // Pass 7: the tile files, in the layout of extract_tile().
-  int64_t held = 0, largest = 0;
-  for (int k = 0; k < tiles; ++k) {
-    const std::vector<TileVertex> vs = read_all<TileVertex>(vertex_path(k));
-    const std::vector<Tri> fs = read_all<Tri>(face_path(k));
-    std::remove(vertex_path(k).c_str());
-    std::remove(face_path(k).c_str());
-    const int64_t rows = detail::kGroup + static_cast<int64_t>(vs.size()) + 1;
-    std::vector<std::pair<int64_t, int32_t>> local;  // (input vertex, tile vertex)
-    for (size_t i = 0; i < vs.size(); ++i)
-      if (vs[i].id >= 0)
-        local.emplace_back(vs[i].id,
-                           static_cast<int32_t>(detail::kGroup + static_cast<int64_t>(i)));
-    std::sort(local.begin(), local.end());
-    auto local_of = [&](int32_t v) {
-      return std::lower_bound(local.begin(), local.end(), std::pair<int64_t, int32_t>(v, -1))
-          ->second;
+  TileWriter tile_file{dir, box};
+  if (to.width <= 0) {
+    // The per-group halo of plan_tiles() and extract_tile(), read from files where it reaches.
+    h.width = halo_width(h);
+    split_per_group(dir, sorted, positions, plan, edges, tile_file);
+    std::remove(sorted.c_str());
+    std::remove(positions.c_str());
+  } else {
+    h.width = to.width;
+    const double side = h.width * L / 4;
+    struct Cell {
+      std::array<int64_t, 3> c;
+      std::vector<int32_t> core, near;  // the tiles with core vertices in it, the tiles near it
     };
-    held += rows;
-    largest = std::max(largest, rows);
-    detail::write_atomically(detail::tile_path(dir, k), [&](std::ofstream& out) {
-      const int64_t head[2] = {rows, static_cast<int64_t>(fs.size()) + 1};
-      detail::put(out, head, 2);
-      for (int64_t i = 0; i < detail::kGroup; ++i) {
-        Point p{box.min[0], box.min[1], box.min[2]};
-        if (i == 1) p[0] += 1e-9 * L;
-        detail::put(out, p.data(), 3);
-      }
-      for (const TileVertex& v : vs) detail::put(out, v.p.data(), 3);
-      detail::put(out, box.max.data(), 3);
-      for (const Tri& f : fs) {
-        const int32_t tri[3] = {local_of(f[0]), local_of(f[1]), local_of(f[2])};
-        detail::put(out, tri, 3);
-      }
-      const int32_t thin[3] = {0, 1, static_cast<int32_t>(rows - 1)};
-      detail::put(out, thin, 3);
-      const std::vector<int64_t> pad(detail::kGroup, -1);
-      detail::put(out, pad.data(), pad.size());
-      for (const TileVertex& v : vs) detail::put(out, &v.id, 1);
-      detail::put(out, pad.data(), 1);
-      const std::vector<uint8_t> no(detail::kGroup, 0);
-      detail::put(out, no.data(), no.size());
-      for (const TileVertex& v : vs) {
-        const auto c = static_cast<uint8_t>(v.core);
-        detail::put(out, &c, 1);
-      }
-      detail::put(out, no.data(), 1);
-    });
+    std::unordered_map<uint64_t, Cell> cells;
+    auto cell_at = [&](const Point& p) -> Cell& {
+      const auto c = detail::cell_of(p.data(), box, side);
+      Cell& cell = cells[detail::cell_key(c[0], c[1], c[2])];
+      cell.c = c;
+      return cell;
+    };
+    {
+      int32_t tile = 0;
+      for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
+        while (r >= plan.core_begin[static_cast<size_t>(tile) + 1]) ++tile;
+        Cell& cell = cell_at(k.p);
+        if (cell.core.empty() || cell.core.back() != tile) cell.core.push_back(tile);
+      });
+    }
+    for (auto& [key, cell] : cells) {
+      if (cell.core.empty()) continue;
+      for (int64_t dx = -detail::kReach; dx <= detail::kReach; ++dx)
+        for (int64_t dy = -detail::kReach; dy <= detail::kReach; ++dy)
+          for (int64_t dz = -detail::kReach; dz <= detail::kReach; ++dz) {
+            const auto it =
+                cells.find(detail::cell_key(cell.c[0] + dx, cell.c[1] + dy, cell.c[2] + dz));
+            if (it == cells.end()) continue;
+            // Kept free of repeats as it grows: a cell hears from up to 11^3 core cells.
+            std::vector<int32_t>& near = it->second.near;
+            for (const int32_t t : cell.core)
+              if (std::find(near.begin(), near.end(), t) == near.end()) near.push_back(t);
+          }
+    }
+    for (auto& [key, cell] : cells) {
+      std::sort(cell.near.begin(), cell.near.end());
+      cell.near.shrink_to_fit();
+      cell.core = {};
+    }
+    auto vertex_path = [&](int k) { return dir + "/split_vertices_" + std::to_string(k) + ".tmp"; };
+    auto face_path = [&](int k) { return dir + "/split_faces_" + std::to_string(k) + ".tmp"; };
+
+    // Pass 5: every group whole into each tile it touches.
+    {
+      std::vector<File> out;
+      for (int k = 0; k < tiles; ++k) out.emplace_back(vertex_path(k), "wb");
+      std::vector<const std::vector<int32_t>*> near;
+      std::vector<int32_t> touched;
+      for_each_group(sorted, [&](int64_t first, const std::vector<Ranked>& g) {
+        near.clear(), touched.clear();
+        for (const Ranked& k : g) {
+          near.push_back(&cell_at(k.p).near);
+          touched.insert(touched.end(), near.back()->begin(), near.back()->end());
+        }
+        std::sort(touched.begin(), touched.end());
+        touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+        for (const int32_t t : touched)
+          for (size_t i = 0; i < g.size(); ++i) {
+            const int64_t r = first + static_cast<int64_t>(i);
+            const bool in = std::binary_search(near[i]->begin(), near[i]->end(), t);
+            const bool core = r >= plan.core_begin[static_cast<size_t>(t)] &&
+                              r < plan.core_begin[static_cast<size_t>(t) + 1];
+            const TileVertex tv{g[i].p, in ? g[i].id : -1, core ? 1 : 0};
+            out[static_cast<size_t>(t)].write(&tv, 1);
+          }
+      });
+      for (File& f : out) f.close();
+    }
+    std::remove(sorted.c_str());
+
+    // Pass 6: each face into the tiles that hold its three corners.
+    {
+      std::vector<File> out;
+      for (int k = 0; k < tiles; ++k) out.emplace_back(face_path(k), "wb");
+      PositionCache position(positions, n);
+      std::vector<int32_t> both, all;
+      for_each_record<Tri>(dir + "/faces.bin", [&](int64_t, const Tri& f) {
+        const std::vector<int32_t>& a = cell_at(position(f[0])).near;
+        const std::vector<int32_t>& b = cell_at(position(f[1])).near;
+        const std::vector<int32_t>& c = cell_at(position(f[2])).near;
+        both.clear(), all.clear();
+        std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(both));
+        std::set_intersection(both.begin(), both.end(), c.begin(), c.end(),
+                              std::back_inserter(all));
+        for (const int32_t t : all) out[static_cast<size_t>(t)].write(&f, 1);
+      });
+      for (File& f : out) f.close();
+    }
+    std::remove(positions.c_str());
+    cells = {};
+
+    // Pass 7: the tile files, in the layout of extract_tile().
+    for (int k = 0; k < tiles; ++k) {
+      const std::vector<TileVertex> vs = read_all<TileVertex>(vertex_path(k));
+      std::vector<Tri> fs = read_all<Tri>(face_path(k));
+      std::remove(vertex_path(k).c_str());
+      std::remove(face_path(k).c_str());
+      std::vector<std::pair<int64_t, int32_t>> local;  // (input vertex, tile vertex)
+      for (size_t i = 0; i < vs.size(); ++i)
+        if (vs[i].id >= 0)
+          local.emplace_back(vs[i].id,
+                             static_cast<int32_t>(detail::kGroup + static_cast<int64_t>(i)));
+      std::sort(local.begin(), local.end());
+      for (Tri& f : fs)
+        for (int32_t& v : f)
+          v = std::lower_bound(local.begin(), local.end(), std::pair<int64_t, int32_t>(v, -1))
+                  ->second;
+      tile_file.write(k, vs, fs);
+    }
   }
   // Written last: a manifest means every tile file is there.
   detail::write_atomically(dir + "/manifest.txt", [&](std::ofstream& out) {
@@ -782,8 +1112,8 @@ int split_to_directory(const std::string& input, const std::string& dir,
     line("group_extent", h.group_extent);
     line("displacement", h.displacement);
     line("halo", h.width);
-    line("tile_vertices_total", static_cast<double>(held));
-    line("tile_vertices_largest", static_cast<double>(largest));
+    line("tile_vertices_total", static_cast<double>(tile_file.held));
+    line("tile_vertices_largest", static_cast<double>(tile_file.largest));
   });
   return tiles;
 }

@@ -11,6 +11,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/toolkit.h"
 #include "core/spatial_order.h"
+#include "tiles/halo_rule.h"
 #include "tiles/tiles_detail.h"
 
 namespace asperity::tiles {
@@ -121,147 +122,82 @@ double group_clusters(const TriMesh& mesh, const std::vector<int32_t>& order, do
 
 using detail::cell_key, detail::Stage, detail::stages;
 
-// By rank: the vertices tile [begin, end) must hold at their true positions. Stage by stage
-// from the core outward: every vertex whose value the stage must produce exactly brings in its
-// linked cluster (its summation order follows their windows); the stage reads the ball around
-// each of those centres and the face rings around the ball's vertices. Cells of side (smallest
-// ball) / 2, or 3 mean edges, keep it local: a centre cell against a cell entirely within the ball
-// takes the cell whole, a cell partly within it is tested vertex by vertex; a centre is visited
-// again only for a larger ball, a vertex expanded again only for more rings.
+// The per-group rule's view of a mesh in memory (halo_rule.h): positions, the cells of the
+// rule and the faces of each vertex, by rank.
+class MeshSource {
+ public:
+  MeshSource(const TriMesh& mesh, const TilePlan& plan, double side)
+      : cluster_(plan.cluster), position_(static_cast<size_t>(plan.vertices)) {
+    const auto n = static_cast<size_t>(plan.vertices);
+    for (size_t r = 0; r < n; ++r) position_[r] = at(mesh, plan.order[r]);
+    // Compressed rows: the ranks of each occupied cell, the faces of each rank.
+    auto rows = [](size_t count, const std::vector<int32_t>& key, std::vector<int64_t>& first,
+                   std::vector<int32_t>& items, auto item) {
+      first.assign(count + 1, 0);
+      for (const int32_t k : key) ++first[static_cast<size_t>(k) + 1];
+      std::partial_sum(first.begin(), first.end(), first.begin());
+      std::vector<int64_t> next(first.begin(), first.end() - 1);
+      items.resize(key.size());
+      for (size_t i = 0; i < key.size(); ++i)
+        items[static_cast<size_t>(next[static_cast<size_t>(key[i])]++)] = item(i);
+    };
+    std::vector<int32_t> cell_of(n);
+    for (size_t r = 0; r < n; ++r) {
+      const auto c = detail::cell_of(position_[r].data(), plan.box, side);
+      const auto it = id_.try_emplace(cell_key(c[0], c[1], c[2]), static_cast<int32_t>(id_.size()));
+      cell_of[r] = it.first->second;
+    }
+    rows(id_.size(), cell_of, first_, members_, [](size_t i) { return static_cast<int32_t>(i); });
+    std::vector<int32_t> rank(n);
+    for (size_t r = 0; r < n; ++r)
+      rank[static_cast<size_t>(plan.order[r])] = static_cast<int32_t>(r);
+    corner_.resize(3 * static_cast<size_t>(mesh.F.rows()));
+    for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+      for (int j = 0; j < 3; ++j)
+        corner_[static_cast<size_t>(3 * f + j)] = rank[static_cast<size_t>(mesh.F(f, j))];
+    rows(n, corner_, face_first_, faces_, [](size_t i) { return static_cast<int32_t>(i / 3); });
+  }
+  const detail::Point& position(int64_t r) const { return position_[static_cast<size_t>(r)]; }
+  int64_t cluster(int64_t r) const { return cluster_[static_cast<size_t>(r)]; }
+  template <class Fn>
+  bool cell(const std::array<int64_t, 3>& c, Fn fn) const {
+    const auto it = id_.find(cell_key(c[0], c[1], c[2]));
+    if (it == id_.end()) return false;
+    const auto y = static_cast<size_t>(it->second);
+    for (int64_t i = first_[y]; i < first_[y + 1]; ++i) {
+      const int32_t r = members_[static_cast<size_t>(i)];
+      fn(int64_t{r}, position_[static_cast<size_t>(r)]);
+    }
+    return true;
+  }
+  template <class Fn>
+  void faces(int64_t r, Fn fn) const {
+    for (int64_t i = face_first_[static_cast<size_t>(r)];
+         i < face_first_[static_cast<size_t>(r) + 1]; ++i)
+      fn(&corner_[3 * static_cast<size_t>(faces_[static_cast<size_t>(i)])]);
+  }
+
+ private:
+  const std::vector<int32_t>& cluster_;
+  std::vector<detail::Point> position_;
+  std::unordered_map<uint64_t, int32_t> id_;
+  std::vector<int64_t> first_, face_first_;
+  std::vector<int32_t> members_, corner_, faces_;
+};
+
+// By rank: the vertices tile [begin, end) must hold at their true positions (halo_rule.h).
 std::vector<uint8_t> needed_ranks(const TriMesh& mesh, const TilePlan& plan, int64_t begin,
                                   int64_t end) {
-  const double L = plan.box.max_side();
-  const std::vector<Stage> stage = stages(plan.halo);
-  double smallest = stage[0].ball;
-  for (const Stage& st : stage) smallest = std::min(smallest, st.ball);
-  // Cells of at least 3 mean edges (about ten vertices each): below that, the cells and
-  // their offsets, not the vertices, would cost the time.
-  double edges = 0;
+  double edges = 0;  // in face order, as the streaming splitter sums them
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int j = 0; j < 3; ++j)
-      edges += (mesh.V.row(mesh.F(f, j)) - mesh.V.row(mesh.F(f, (j + 1) % 3))).norm();
-  const double mean_edge =
-      edges / static_cast<double>(std::max<Eigen::Index>(1, 3 * mesh.F.rows()));
-  const double side = std::max({smallest * L / 2, 3 * mean_edge, 1e-9 * L});
-  const auto n = static_cast<size_t>(plan.vertices);
-  auto position = [&](size_t r) { return mesh.V.row(plan.order[r]); };
-  auto cell = [&](size_t r) {
-    const Eigen::RowVector3d q = (position(r) - plan.box.min.transpose()) / side;
-    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(q[0])),
-                                  static_cast<int64_t>(std::floor(q[1])),
-                                  static_cast<int64_t>(std::floor(q[2]))};
-  };
-  // Compressed rows: the ranks of each occupied cell, the faces of each rank.
-  auto rows = [](size_t count, const std::vector<int32_t>& key, std::vector<int64_t>& first,
-                 std::vector<int32_t>& items, auto item) {
-    first.assign(count + 1, 0);
-    for (const int32_t k : key) ++first[static_cast<size_t>(k) + 1];
-    std::partial_sum(first.begin(), first.end(), first.begin());
-    std::vector<int64_t> at(first.begin(), first.end() - 1);
-    items.resize(key.size());
-    for (size_t i = 0; i < key.size(); ++i)
-      items[static_cast<size_t>(at[static_cast<size_t>(key[i])]++)] = item(i);
-  };
-  std::unordered_map<uint64_t, int32_t> id;
-  std::vector<std::array<int64_t, 3>> coords;
-  std::vector<int32_t> cell_of(n);
-  for (size_t r = 0; r < n; ++r) {
-    const auto c = cell(r);
-    const auto [it, added] =
-        id.try_emplace(cell_key(c[0], c[1], c[2]), static_cast<int32_t>(coords.size()));
-    if (added) coords.push_back(c);
-    cell_of[r] = it->second;
-  }
-  std::vector<int64_t> first;
-  std::vector<int32_t> members;
-  rows(coords.size(), cell_of, first, members, [](size_t i) { return static_cast<int32_t>(i); });
-  std::vector<int32_t> rank(n), corner(3 * static_cast<size_t>(mesh.F.rows()));
-  for (size_t r = 0; r < n; ++r) rank[static_cast<size_t>(plan.order[r])] = static_cast<int32_t>(r);
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int j = 0; j < 3; ++j)
-      corner[static_cast<size_t>(3 * f + j)] = rank[static_cast<size_t>(mesh.F(f, j))];
-  std::vector<int64_t> face_first;
-  std::vector<int32_t> faces;
-  rows(n, corner, face_first, faces, [](size_t i) { return static_cast<int32_t>(i / 3); });
-
-  std::vector<uint8_t> need(n, 0), cluster_seen(n, 0);
-  std::vector<int8_t> rings(n, -1), whole(coords.size(), -1);  // rings expanded, -1: none
-  std::vector<double> applied(n, -1);  // by rank: the largest ball visited around it as a centre
-  std::vector<int32_t> fresh, centres, queue;
-  auto reach = [&](size_t v, int k) {  // v is read with k rings around it
-    if (!need[v]) {
-      need[v] = 1;
-      fresh.push_back(static_cast<int32_t>(v));
-    }
-    if (k <= rings[v]) return;
-    rings[v] = static_cast<int8_t>(k);
-    queue.push_back(static_cast<int32_t>(v));
-  };
-  for (int64_t r = begin; r < end; ++r) reach(static_cast<size_t>(r), 0);
-  for (const Stage& st : stage) {
-    for (const int32_t v : fresh) {
-      const int32_t c = plan.cluster[static_cast<size_t>(v)];
-      if (cluster_seen[static_cast<size_t>(c)]) continue;
-      cluster_seen[static_cast<size_t>(c)] = 1;
-      const int64_t g = c / kGroup * kGroup;
-      for (int64_t m = g; m < std::min<int64_t>(g + kGroup, plan.vertices); ++m)
-        if (plan.cluster[static_cast<size_t>(m)] == c) centres.push_back(static_cast<int32_t>(m));
-    }
-    fresh.clear();
-    const double R = st.ball * L * (1 + 1e-9);         // a hair over: rounding never drops a vertex
-    std::vector<std::pair<int32_t, int32_t>> pending;  // (cell, centre)
-    for (const int32_t c : centres)
-      if (applied[static_cast<size_t>(c)] < R) {
-        applied[static_cast<size_t>(c)] = R;
-        pending.emplace_back(cell_of[static_cast<size_t>(c)], c);
-      }
-    std::sort(pending.begin(), pending.end());
-    // The cell offsets within R: per axis, the gap is |d| - 1 cells and the span |d| + 1.
-    const auto k = static_cast<int64_t>(std::ceil(R / side)) + 1;
-    std::vector<std::pair<std::array<int64_t, 3>, bool>> offsets;  // (offset, entirely within)
-    for (int64_t dx = -k; dx <= k; ++dx)
-      for (int64_t dy = -k; dy <= k; ++dy)
-        for (int64_t dz = -k; dz <= k; ++dz) {
-          double gap = 0, span = 0;
-          for (const int64_t d : {dx, dy, dz}) {
-            const auto a = static_cast<double>(std::abs(d));
-            gap += std::pow(std::max(0.0, a - 1) * side, 2);
-            span += std::pow((a + 1) * side, 2);
-          }
-          if (gap <= R * R) offsets.push_back({{dx, dy, dz}, span <= R * R});
-        }
-    for (size_t a = 0; a < pending.size();) {
-      size_t b = a;
-      while (b < pending.size() && pending[b].first == pending[a].first) ++b;
-      const auto& cc = coords[static_cast<size_t>(pending[a].first)];
-      for (const auto& [d, within] : offsets) {
-        const auto it = id.find(cell_key(cc[0] + d[0], cc[1] + d[1], cc[2] + d[2]));
-        if (it == id.end() || whole[static_cast<size_t>(it->second)] >= st.rings) continue;
-        const auto y = static_cast<size_t>(it->second);
-        for (int64_t i = first[y]; i < first[y + 1]; ++i) {
-          const auto v = static_cast<size_t>(members[static_cast<size_t>(i)]);
-          if (rings[v] >= st.rings) continue;
-          bool near = within;
-          for (size_t j = a; j < b && !near; ++j)
-            near = (position(v) - position(static_cast<size_t>(pending[j].second))).squaredNorm() <=
-                   R * R;
-          if (near) reach(v, st.rings);
-        }
-        if (within) whole[y] = static_cast<int8_t>(st.rings);
-      }
-      a = b;
-    }
-    // The rings: each vertex with k rings brings the vertices of its faces with k - 1.
-    while (!queue.empty()) {
-      const auto v = static_cast<size_t>(queue.back());
-      queue.pop_back();
-      for (int64_t i = face_first[v]; i < face_first[v + 1]; ++i)
-        for (int j = 0; j < 3; ++j)
-          reach(static_cast<size_t>(
-                    corner[static_cast<size_t>(3 * faces[static_cast<size_t>(i)] + j)]),
-                rings[v] - 1);
-    }
-  }
+      edges += detail::distance(at(mesh, mesh.F(f, j)), at(mesh, mesh.F(f, (j + 1) % 3)));
+  const double side = detail::rule_cell_side(plan.halo, plan.box.max_side(), edges, mesh.F.rows());
+  MeshSource src(mesh, plan, side);
+  std::vector<uint8_t> need(static_cast<size_t>(plan.vertices), 0);
+  for (const int64_t r :
+       detail::rule_needed(src, plan.halo, plan.box, side, plan.vertices, begin, end))
+    need[static_cast<size_t>(r)] = 1;
   return need;
 }
 
@@ -271,11 +207,6 @@ double halo_width(const Halo& h) {
   double H = 0;
   for (const Stage& s : stages(h)) H += s.ball + s.rings * h.longest_edge;
   return H;
-}
-
-double distance_halo_width(const Halo& h) {
-  // Each stage's centres lie within g of a vertex the stage before needed (its cluster).
-  return halo_width(h) + static_cast<double>(stages(h).size()) * h.group_extent;
 }
 
 TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options, const TileOptions& to) {

@@ -49,17 +49,13 @@ struct Halo {
   double longest_edge = 0;  ///< l_max of the mesh
   double group_extent = 0;  ///< the widest linked cluster of a traversal group (reported)
   double displacement = 0;  ///< D allowed for
-  double width = 0;         ///< H: halo_width() (split: distance_halo_width()) or the width
+  double width = 0;         ///< H: halo_width() or the width given
 };
 
 /// The sum of the stages' reaches, (n + 2) eps + rho + (n + 3) l + 2 (n + 2) D for n smoothing
 /// passes: the halo around compact groups (docs/algorithms.md, "Tiles", derives each term).
 /// The derived tile adds, stage by stage, the linked clusters of the groups it reaches.
 double halo_width(const Halo& terms);
-/// A distance halo that holds whatever the groups: halo_width() plus the widest cluster g once
-/// per stage, (n + 2) g. The streaming splitter's halo when no width is given (it cuts by
-/// distance; the per-group rule needs the clusters and rings of the whole mesh in memory).
-double distance_halo_width(const Halo& terms);
 
 /// The cut of a mesh: the global box and spatial order, the halo, and each tile's core as a
 /// range of global ranks (positions in the spatial order), each a multiple of 64 apart.
@@ -123,13 +119,13 @@ Roughness compute_roughness_tiled(const TriMesh& mesh, const RoughnessOptions& o
 
 /// Writes the tiles of `input` and a manifest into `directory` (created): manifest.txt,
 /// tile_K.bin, faces.bin (the faces in input order, for the stitched PLY); the tiles are those
-/// of plan_tiles() and extract_tile() with TileOptions::width, byte for byte: the width given,
-/// else distance_halo_width() (the splitter cuts by distance; the per-group halo of a plan
-/// without a width is in-memory only). Returns the plan's tile count. Streams:
+/// of plan_tiles() and extract_tile(), byte for byte: the per-group halo, or the distance halo
+/// of TileOptions::width when given. Returns the plan's tile count. Streams:
 /// a binary little-endian PLY is never held whole (any other file is read whole once, then
-/// released); the splitter's memory is bounded by the tile size, the grid cells of side H/4
-/// the mesh occupies and a fixed 6 MB cache, not by the vertex count (docs/algorithms.md,
-/// section 10). \throws InvalidInput for `scale` auto (it needs the whole mesh).
+/// released); the splitter's memory is bounded by the tile size (the per-group rule reads the
+/// cells it reaches from files), the grid cells of side about H/4 the mesh occupies and a fixed
+/// 6 MB cache, not by the vertex count (docs/algorithms.md, section 10). \throws InvalidInput
+/// for `scale` auto (it needs the whole mesh).
 int split_to_directory(const std::string& input, const std::string& directory,
                        const RoughnessOptions& options, const TileOptions& tile_options);
 
