@@ -440,10 +440,10 @@ TriMesh grid(int nx) {
   return m;
 }
 
-// For a fixed tile size (cores of 16384 vertices, a halo of 20 grid steps), the peak memory of
-// the splitter and of the stitcher does not grow with the mesh: 4x the vertices (720K more)
-// add less than 16 MB, where reading the mesh whole (`asperity info`) adds more than 40 MB
-// (about 60 B per vertex).
+// For a fixed tile size (cores of 16384 vertices, a halo of 20 grid steps or the per-group one),
+// the peak memory of the splitter and of the stitcher does not grow with the mesh: 4x the
+// vertices (720K more) add less than 16 MB, where reading the mesh whole (`asperity info`) adds
+// more than 40 MB (about 60 B per vertex).
 TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
 #if defined(__SANITIZE_ADDRESS__)
   // Under ASan freed blocks wait in a quarantine (up to 256 MB) and every allocation gets
@@ -454,12 +454,13 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
   const fs::path dir = fs::temp_directory_path() / "asperity_tile_memory";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  int64_t split[2], stitch[2], whole[2];
+  int64_t split[2], derived[2], stitch[2], whole[2];
   int64_t vertices[2];
   for (const int size : {0, 1}) {
     const int nx = size == 0 ? 6000 : 24000;
     const std::string mesh = (dir / "grid.ply").string(), d = (dir / "d").string();
     fs::remove_all(d);
+    fs::remove_all(d + "_derived");
     vertices[size] = static_cast<int64_t>(nx) * 40;
     // Written by a child: a child inherits the peak memory of the process it is forked from,
     // so this one never holds the mesh.
@@ -474,6 +475,9 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
     split[size] =
         peak_rss_of({"tile", "split", mesh, "--dir", d, "--tile-vertices", "16384", "--scale",
                      std::to_string(2 / L), "--width", std::to_string(20 / L), "--quiet"});
+    // The per-group halo (no width): the rule reads the cells it reaches from files.
+    derived[size] = peak_rss_of({"tile", "split", mesh, "--dir", d + "_derived", "--tile-vertices",
+                                 "16384", "--scale", std::to_string(2 / L), "--quiet"});
     // Results written here (fields made of the vertex id), one per tile, each tile taking
     // every n-th vertex: the stitcher merges any partition of the vertices.
     const int n = tile_count(d);
@@ -509,12 +513,14 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
   constexpr int64_t MB = 1 << 20;
   EXPECT_GT(whole[1] - whole[0], 40 * MB) << "the whole-mesh reference";
   EXPECT_LT(split[1] - split[0], 16 * MB) << split[0] / MB << " MB, " << split[1] / MB << " MB";
+  EXPECT_LT(derived[1] - derived[0], 16 * MB) << derived[0] / MB << " MB, " << derived[1] / MB;
   EXPECT_LT(stitch[1] - stitch[0], 16 * MB) << stitch[0] / MB << " MB, " << stitch[1] / MB;
   std::printf(
-      "peak RSS (MB) at %lld / %lld vertices: split %lld / %lld, stitch %lld / %lld, "
-      "info %lld / %lld\n",
+      "peak RSS (MB) at %lld / %lld vertices: split %lld / %lld, per group %lld / %lld, stitch "
+      "%lld / %lld, info %lld / %lld\n",
       static_cast<long long>(vertices[0]), static_cast<long long>(vertices[1]),
       static_cast<long long>(split[0] / MB), static_cast<long long>(split[1] / MB),
+      static_cast<long long>(derived[0] / MB), static_cast<long long>(derived[1] / MB),
       static_cast<long long>(stitch[0] / MB), static_cast<long long>(stitch[1] / MB),
       static_cast<long long>(whole[0] / MB), static_cast<long long>(whole[1] / MB));
   fs::remove_all(dir);

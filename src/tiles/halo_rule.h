@@ -51,11 +51,17 @@ std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& 
     bool need = false, cluster_seen = false;
     double applied = -1;  // the largest ball visited around it as a centre
   };
-  std::unordered_map<int64_t, State> state;
+  // By traversal group: the vertices the rule reaches come in whole groups, mostly.
+  std::unordered_map<int64_t, std::array<State, kGroup>> groups;
+  auto state_of = [&](int64_t r) -> State& { return groups[r / kGroup][r % kGroup]; };
+  auto known = [&](int64_t r) -> const State* {
+    const auto it = groups.find(r / kGroup);
+    return it == groups.end() ? nullptr : &it->second[r % kGroup];
+  };
   std::unordered_map<uint64_t, int8_t> whole;  // by cell: the rings it was taken whole with
   std::vector<int64_t> fresh, centres, queue, needed;
   auto reach = [&](int64_t v, int k) {  // v is read with k rings around it
-    State& s = state[v];
+    State& s = state_of(v);
     if (!s.need) {
       s.need = true;
       fresh.push_back(v);
@@ -70,7 +76,7 @@ std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& 
   for (const Stage& st : stages(h)) {
     for (const int64_t v : fresh) {
       const int64_t c = src.cluster(v);
-      State& cs = state[c];
+      State& cs = state_of(c);
       if (cs.cluster_seen) continue;
       cs.cluster_seen = true;
       const int64_t g = c / kGroup * kGroup;
@@ -81,7 +87,7 @@ std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& 
     const double R = st.ball * L * (1 + 1e-9);  // a hair over: rounding never drops a vertex
     std::vector<std::pair<std::array<int64_t, 3>, int64_t>> pending;  // (cell, centre)
     for (const int64_t c : centres) {
-      State& cs = state[c];
+      State& cs = state_of(c);
       if (cs.applied >= R) continue;
       cs.applied = R;
       pending.emplace_back(cell(src.position(c)), c);
@@ -115,8 +121,8 @@ std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& 
         if (w != whole.end() && w->second >= st.rings) continue;
         const bool inside = within;  // a plain local: lambdas may not capture a binding
         const bool exists = src.cell(y, [&](int64_t v, const Point& p) {
-          const auto it = state.find(v);
-          if (it != state.end() && it->second.rings >= st.rings) return;
+          const State* s = known(v);
+          if (s != nullptr && s->rings >= st.rings) return;
           bool near = inside;
           for (size_t j = 0; j < at.size() && !near; ++j) {
             const double x = p[0] - at[j][0], yy = p[1] - at[j][1], z = p[2] - at[j][2];
@@ -132,7 +138,7 @@ std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& 
     while (!queue.empty()) {
       const int64_t v = queue.back();
       queue.pop_back();
-      const int rings = state[v].rings;
+      const int rings = state_of(v).rings;
       src.faces(v, [&](const int32_t* corner) {
         for (int j = 0; j < 3; ++j) reach(corner[j], rings - 1);
       });

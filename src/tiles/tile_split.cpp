@@ -512,13 +512,15 @@ struct TileWriter {
   std::string dir;
   BoundingBox box;
   int64_t held = 0, largest = 0;  // tile vertices, with the padding
-  void write(int k, const std::vector<TileVertex>& vs, const std::vector<Tri>& faces) {
+  // face(i): the i-th of `faces` faces, as tile vertices.
+  template <class Face>
+  void write(int k, const std::vector<TileVertex>& vs, size_t faces, Face face) {
     const double L = box.max_side();
     const int64_t rows = detail::kGroup + static_cast<int64_t>(vs.size()) + 1;
     held += rows;
     largest = std::max(largest, rows);
     detail::write_atomically(detail::tile_path(dir, k), [&](std::ofstream& out) {
-      const int64_t head[2] = {rows, static_cast<int64_t>(faces.size()) + 1};
+      const int64_t head[2] = {rows, static_cast<int64_t>(faces) + 1};
       detail::put(out, head, 2);
       for (int64_t i = 0; i < detail::kGroup; ++i) {
         Point p{box.min[0], box.min[1], box.min[2]};
@@ -527,7 +529,7 @@ struct TileWriter {
       }
       for (const TileVertex& v : vs) detail::put(out, v.p.data(), 3);
       detail::put(out, box.max.data(), 3);
-      for (const Tri& f : faces) detail::put(out, f.data(), 3);
+      for (size_t i = 0; i < faces; ++i) detail::put(out, face(i).data(), 3);
       const int32_t thin[3] = {0, 1, static_cast<int32_t>(rows - 1)};
       detail::put(out, thin, 3);
       const std::vector<int64_t> pad(detail::kGroup, -1);
@@ -688,10 +690,12 @@ CellIndex write_cell_files(const std::string& dir, const std::string& sorted,
 class FileSource {
  public:
   struct Group {
-    int m = 0;
+    int m = 0;  // 0: not read yet
     std::array<Point, detail::kGroup> p{};
     std::array<int64_t, detail::kGroup> id{};
     std::array<int32_t, detail::kGroup> first{};
+    // Each member's faces, once its coarse cell is read: slots_[face_first ...].
+    std::array<int32_t, detail::kGroup> face_first{}, face_count{};
   };
   FileSource(const CellIndex& ix, const std::string& dir, const std::string& sorted, int64_t n,
              double link)
@@ -712,9 +716,8 @@ class FileSource {
     for (const int fd : fd_) ::close(fd);
   }
   const Group& group(int64_t g) {
-    const auto it = groups_.try_emplace(g);
-    Group& out = it.first->second;
-    if (!it.second) return out;
+    Group& out = groups_[g];
+    if (out.m > 0) return out;
     out.m = static_cast<int>(std::min(detail::kGroup, n_ - g * detail::kGroup));
     std::array<Ranked, detail::kGroup> rec{};
     read_at(fd_[0], rec.data(), sizeof(Ranked) * static_cast<size_t>(out.m),
@@ -741,13 +744,16 @@ class FileSource {
   template <class Fn>
   void faces(int64_t r, Fn fn) {
     load(ix_.coarse_of(position(r)));
-    const auto it = incident_.find(r);
-    if (it == incident_.end()) return;
-    for (int64_t i = it->second.first; i < it->second.first + it->second.second; ++i)
-      fn(face_[static_cast<size_t>(slots_[static_cast<size_t>(i)])].r);
+    const Group& g = groups_[r / detail::kGroup];
+    const auto i = static_cast<size_t>(r % detail::kGroup);
+    for (int32_t k = g.face_first[i]; k < g.face_first[i] + g.face_count[i]; ++k)
+      fn(face_[static_cast<size_t>(slots_[static_cast<size_t>(k)])].r);
   }
   // Every face of the coarse cells read so far (a face across cells more than once).
   const std::vector<CellFace>& loaded_faces() const { return face_; }
+  // The cells' vertices, which only the rule reads; the faces, once the tile has taken its own.
+  void drop_cells() { fine_ = {}; }
+  void drop_faces() { face_ = {}, slots_ = {}; }
 
  private:
   void load(const std::array<int64_t, 3>& cc) {
@@ -767,9 +773,9 @@ class FileSource {
     std::vector<CellFace> fs(static_cast<size_t>(k.f_count));
     read_at(fd_[2], fs.data(), sizeof(CellFace) * fs.size(),
             static_cast<off_t>(k.f_first * static_cast<int64_t>(sizeof(CellFace))), faces_path_);
-    std::vector<std::pair<int64_t, int64_t>> pairs;  // (corner in this cell, face slot)
+    std::vector<std::pair<int64_t, int32_t>> pairs;  // (corner in this cell, face slot)
     for (const CellFace& f : fs) {
-      const auto slot = static_cast<int64_t>(face_.size());
+      const auto slot = static_cast<int32_t>(face_.size());
       face_.push_back(f);
       for (const int32_t r : f.r)
         if (std::binary_search(ranks.begin(), ranks.end(), int64_t{r})) pairs.emplace_back(r, slot);
@@ -779,8 +785,10 @@ class FileSource {
       size_t j = i;
       while (j < pairs.size() && pairs[j].first == pairs[i].first)
         slots_.push_back(pairs[j++].second);
-      incident_[pairs[i].first] = {static_cast<int64_t>(slots_.size() - (j - i)),
-                                   static_cast<int64_t>(j - i)};
+      Group& g = groups_[pairs[i].first / detail::kGroup];
+      const auto at = static_cast<size_t>(pairs[i].first % detail::kGroup);
+      g.face_first[at] = static_cast<int32_t>(slots_.size() - (j - i));
+      g.face_count[at] = static_cast<int32_t>(j - i);
       i = j;
     }
   }
@@ -794,8 +802,7 @@ class FileSource {
   std::unordered_set<uint64_t> loaded_;
   std::unordered_map<uint64_t, std::vector<CellVertex>> fine_;
   std::vector<CellFace> face_;
-  std::vector<int64_t> slots_;
-  std::unordered_map<int64_t, std::pair<int64_t, int64_t>> incident_;  // (first slot, count)
+  std::vector<int32_t> slots_;
 };
 
 // Passes 5 to 7 with the per-group halo: the cell files, then per tile the rule over them and
@@ -819,16 +826,23 @@ void split_per_group(const std::string& dir, const std::string& sorted,
     auto needed = [&](int64_t r) { return std::binary_search(need.begin(), need.end(), r); };
     // Every face of a needed vertex is in the cell of that vertex: read them all.
     for (const int64_t r : need) src.faces(r, [](const int32_t*) {});
-    std::vector<std::pair<int64_t, Tri>> faces;  // (index in the mesh, corners as ranks)
-    for (const CellFace& f : src.loaded_faces())
-      if (needed(f.r[0]) && needed(f.r[1]) && needed(f.r[2]))
-        faces.push_back({f.f, {f.r[0], f.r[1], f.r[2]}});
-    std::sort(faces.begin(), faces.end());
-    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    src.drop_cells();
     std::vector<int64_t> groups;
     for (const int64_t r : need)
       if (groups.empty() || groups.back() != r / detail::kGroup)
         groups.push_back(r / detail::kGroup);
+    auto local = [&](int64_t r) {  // groups of 64 after the 64 corner vertices
+      const auto gi =
+          std::lower_bound(groups.begin(), groups.end(), r / detail::kGroup) - groups.begin();
+      return static_cast<int32_t>(detail::kGroup + gi * detail::kGroup + r % detail::kGroup);
+    };
+    std::vector<std::pair<int64_t, Tri>> faces;  // (index in the mesh, corners in the tile)
+    for (const CellFace& f : src.loaded_faces())
+      if (needed(f.r[0]) && needed(f.r[1]) && needed(f.r[2]))
+        faces.push_back({f.f, {local(f.r[0]), local(f.r[1]), local(f.r[2])}});
+    src.drop_faces();
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
     std::vector<TileVertex> vs;
     for (const int64_t g : groups) {
       const FileSource::Group& group = src.group(g);
@@ -839,19 +853,7 @@ void split_per_group(const std::string& dir, const std::string& sorted,
                       r >= begin && r < end ? 1 : 0});
       }
     }
-    std::vector<Tri> local;  // groups of 64 after the 64 corner vertices
-    for (const auto& f : faces) {
-      Tri t{};
-      for (int j = 0; j < 3; ++j) {
-        const int64_t r = f.second[static_cast<size_t>(j)];
-        const auto gi =
-            std::lower_bound(groups.begin(), groups.end(), r / detail::kGroup) - groups.begin();
-        t[static_cast<size_t>(j)] =
-            static_cast<int32_t>(detail::kGroup + gi * detail::kGroup + r % detail::kGroup);
-      }
-      local.push_back(t);
-    }
-    out.write(k, vs, local);
+    out.write(k, vs, faces.size(), [&](size_t i) -> const Tri& { return faces[i].second; });
   }
   std::remove((dir + "/split_cell_vertices.tmp").c_str());
   std::remove((dir + "/split_cell_faces.tmp").c_str());
@@ -1087,7 +1089,7 @@ int split_to_directory(const std::string& input, const std::string& dir,
         for (int32_t& v : f)
           v = std::lower_bound(local.begin(), local.end(), std::pair<int64_t, int32_t>(v, -1))
                   ->second;
-      tile_file.write(k, vs, fs);
+      tile_file.write(k, vs, fs.size(), [&](size_t i) -> const Tri& { return fs[i]; });
     }
   }
   // Written last: a manifest means every tile file is there.
