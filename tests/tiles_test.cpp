@@ -440,10 +440,10 @@ TriMesh grid(int nx) {
   return m;
 }
 
-// For a fixed tile size (cores of 16384 vertices, a halo of 20 grid steps or the per-group one),
-// the peak memory of the splitter and of the stitcher does not grow with the mesh: 4x the
-// vertices (720K more) add less than 16 MB, where reading the mesh whole (`asperity info`) adds
-// more than 40 MB (about 60 B per vertex).
+// For a fixed tile size (cores of 16384 vertices and a halo of 20 grid steps, or the per-group
+// halo with cores of 65536), the peak memory of the splitter and of the stitcher does not grow
+// with the mesh: 4x the vertices (720K more) add less than 16 MB, where reading the mesh whole
+// (`asperity info`) adds more than 40 MB (about 60 B per vertex).
 TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
 #if defined(__SANITIZE_ADDRESS__)
   // Under ASan freed blocks wait in a quarantine (up to 256 MB) and every allocation gets
@@ -475,9 +475,10 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
     split[size] =
         peak_rss_of({"tile", "split", mesh, "--dir", d, "--tile-vertices", "16384", "--scale",
                      std::to_string(2 / L), "--width", std::to_string(20 / L), "--quiet"});
-    // The per-group halo (no width): the rule reads the cells it reaches from files.
+    // The per-group halo (no width): the rule reads the cells it reaches from files (cores of
+    // 65536 here: fewer tiles, the same test in less time).
     derived[size] = peak_rss_of({"tile", "split", mesh, "--dir", d + "_derived", "--tile-vertices",
-                                 "16384", "--scale", std::to_string(2 / L), "--quiet"});
+                                 "65536", "--scale", std::to_string(2 / L), "--quiet"});
     // Results written here (fields made of the vertex id), one per tile, each tile taking
     // every n-th vertex: the stitcher merges any partition of the vertices.
     const int n = tile_count(d);
