@@ -269,8 +269,8 @@ TEST(TileFiles, StreamedPerGroupTilesOfSpreadGroupsStitchToTheBytesOfOneRun) {
   stitch_directory(d, (dir / "map.ply").string());
   const TriMesh back = read_mesh((dir / "map.ply").string());
   ASSERT_EQ(back.V.rows(), m.V.rows());
-  // The stitched PLY's fields, read back as read_mesh leaves the positions: compare the raw
-  // doubles after the header against the one run's fields written the same way.
+  // Each record of the stitched PLY (x, y, z and the five fields, doubles) against the fields
+  // of the one run, bit for bit.
   const std::string bytes = file_bytes((dir / "map.ply").string());
   const size_t body = bytes.find("end_header\n") + 11;
   int64_t differ = 0;

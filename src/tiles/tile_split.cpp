@@ -9,7 +9,7 @@
 //      about a tile's vertices, each sorted in memory: the global spatial order;
 //   4. the sorted positions: the group extent g (reported) and the halo terms.
 // Then, without a width (the per-group halo):
-//   5. the vertices and the faces into files by coarse cell (about H/4 across), the ranks by
+//   5. the vertices and the faces into files by coarse cell (about H/8 across), the ranks by
 //      input vertex through a file;
 //   6-7. per tile: the per-group rule (halo_rule.h) over those files, reading only the cells
 //      and the traversal groups it reaches, and the tile file from what it needs.
@@ -32,8 +32,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -551,7 +553,7 @@ struct TileWriter {
 
 // The per-group rule (halo_rule.h) reads the mesh where it looks only: the vertices and the
 // faces are written into files by coarse cell (a block of ratio^3 of the rule's cells, about
-// H/4 across, so that their index is geometric like the distance cells), and each tile loads
+// H/8 across, so that their index is geometric like the distance cells), and each tile loads
 // the coarse cells the rule reaches, the traversal groups it names from the sorted file.
 struct CellVertex {
   Point p;
@@ -694,8 +696,6 @@ class FileSource {
     std::array<Point, detail::kGroup> p{};
     std::array<int64_t, detail::kGroup> id{};
     std::array<int32_t, detail::kGroup> first{};
-    // Each member's faces, once its coarse cell is read: slots_[face_first ...].
-    std::array<int32_t, detail::kGroup> face_first{}, face_count{};
   };
   FileSource(const CellIndex& ix, const std::string& dir, const std::string& sorted, int64_t n,
              double link)
@@ -738,22 +738,24 @@ class FileSource {
     load(ix_.coarse(c));
     const auto it = fine_.find(detail::cell_key(c[0], c[1], c[2]));
     if (it == fine_.end()) return false;
-    for (const CellVertex& v : it->second) fn(v.rank, v.p);
+    for (const CellVertex* v = it->second.first; v != it->second.first + it->second.second; ++v)
+      fn(v->rank, v->p);
     return true;
   }
   template <class Fn>
   void faces(int64_t r, Fn fn) {
     load(ix_.coarse_of(position(r)));
-    const Group& g = groups_[r / detail::kGroup];
-    const auto i = static_cast<size_t>(r % detail::kGroup);
-    for (int32_t k = g.face_first[i]; k < g.face_first[i] + g.face_count[i]; ++k)
+    const auto it = incident_.find(r / detail::kGroup);
+    if (it == incident_.end()) return;
+    const auto [first, count] = it->second[static_cast<size_t>(r % detail::kGroup)];
+    for (int64_t k = first; k < first + count; ++k)
       fn(face_[static_cast<size_t>(slots_[static_cast<size_t>(k)])].r);
   }
   // Every face of the coarse cells read so far (a face across cells more than once).
-  const std::vector<CellFace>& loaded_faces() const { return face_; }
+  const std::deque<CellFace>& loaded_faces() const { return face_; }
   // The cells' vertices, which only the rule reads; the faces, once the tile has taken its own.
-  void drop_cells() { fine_ = {}; }
-  void drop_faces() { face_ = {}, slots_ = {}; }
+  void drop_cells() { fine_ = {}, cells_ = {}; }
+  void drop_faces() { face_ = {}, slots_ = {}, incident_ = {}; }
 
  private:
   void load(const std::array<int64_t, 3>& cc) {
@@ -765,17 +767,31 @@ class FileSource {
     read_at(fd_[1], vs.data(), sizeof(CellVertex) * vs.size(),
             static_cast<off_t>(k.v_first * static_cast<int64_t>(sizeof(CellVertex))), vertices_);
     std::vector<int64_t> ranks;  // increasing: the file was written in rank order
+    std::vector<std::pair<uint64_t, int64_t>> keyed;  // (rule cell, rank)
     for (const CellVertex& v : vs) {
       const auto c = detail::cell_of(v.p.data(), ix_.box, ix_.side);
-      fine_[detail::cell_key(c[0], c[1], c[2])].push_back(v);
+      keyed.emplace_back(detail::cell_key(c[0], c[1], c[2]), v.rank);
       ranks.push_back(v.rank);
+    }
+    // The rule cells of this coarse cell as runs of one array (exactly its size).
+    std::vector<size_t> by_cell(vs.size());
+    std::iota(by_cell.begin(), by_cell.end(), size_t{0});
+    std::sort(by_cell.begin(), by_cell.end(),
+              [&](size_t x, size_t y) { return keyed[x] < keyed[y]; });
+    std::vector<CellVertex>& held = cells_.emplace_back(vs.size());
+    for (size_t i = 0; i < vs.size(); ++i) held[i] = vs[by_cell[i]];
+    for (size_t i = 0; i < held.size();) {
+      size_t j = i;
+      while (j < held.size() && keyed[by_cell[j]].first == keyed[by_cell[i]].first) ++j;
+      fine_[keyed[by_cell[i]].first] = {&held[i], static_cast<int32_t>(j - i)};
+      i = j;
     }
     std::vector<CellFace> fs(static_cast<size_t>(k.f_count));
     read_at(fd_[2], fs.data(), sizeof(CellFace) * fs.size(),
             static_cast<off_t>(k.f_first * static_cast<int64_t>(sizeof(CellFace))), faces_path_);
-    std::vector<std::pair<int64_t, int32_t>> pairs;  // (corner in this cell, face slot)
+    std::vector<std::pair<int64_t, int64_t>> pairs;  // (corner in this cell, face slot)
     for (const CellFace& f : fs) {
-      const auto slot = static_cast<int32_t>(face_.size());
+      const auto slot = static_cast<int64_t>(face_.size());
       face_.push_back(f);
       for (const int32_t r : f.r)
         if (std::binary_search(ranks.begin(), ranks.end(), int64_t{r})) pairs.emplace_back(r, slot);
@@ -784,11 +800,10 @@ class FileSource {
     for (size_t i = 0; i < pairs.size();) {
       size_t j = i;
       while (j < pairs.size() && pairs[j].first == pairs[i].first)
-        slots_.push_back(pairs[j++].second);
-      Group& g = groups_[pairs[i].first / detail::kGroup];
-      const auto at = static_cast<size_t>(pairs[i].first % detail::kGroup);
-      g.face_first[at] = static_cast<int32_t>(slots_.size() - (j - i));
-      g.face_count[at] = static_cast<int32_t>(j - i);
+        slots_.push_back(static_cast<int32_t>(pairs[j++].second));
+      incident_[pairs[i].first / detail::kGroup]
+               [static_cast<size_t>(pairs[i].first % detail::kGroup)] = {
+                   static_cast<int64_t>(slots_.size() - (j - i)), static_cast<int32_t>(j - i)};
       i = j;
     }
   }
@@ -800,9 +815,14 @@ class FileSource {
   std::vector<int> fd_;
   std::unordered_map<int64_t, Group> groups_;
   std::unordered_set<uint64_t> loaded_;
-  std::unordered_map<uint64_t, std::vector<CellVertex>> fine_;
-  std::vector<CellFace> face_;
-  std::vector<int32_t> slots_;
+  // The coarse cells read (each sorted by rule cell) and, by rule cell, its run in them.
+  std::deque<std::vector<CellVertex>> cells_;
+  std::unordered_map<uint64_t, std::pair<const CellVertex*, int32_t>> fine_;
+  // Growing without copies (a tile's faces are most of what the source holds).
+  std::deque<CellFace> face_;
+  std::deque<int32_t> slots_;
+  // By traversal group, each member's faces (first slot, count), once its coarse cell is read.
+  std::unordered_map<int64_t, std::array<std::pair<int64_t, int32_t>, detail::kGroup>> incident_;
 };
 
 // Passes 5 to 7 with the per-group halo: the cell files, then per tile the rule over them and
@@ -814,7 +834,7 @@ void split_per_group(const std::string& dir, const std::string& sorted,
   const double L = plan.box.max_side();
   const double side = detail::rule_cell_side(h, L, edges, plan.faces);
   const auto ratio = static_cast<int64_t>(
-      std::clamp(std::floor(halo_width(h) * L / 4 / side), 1.0, double{1 << 16}));
+      std::clamp(std::floor(halo_width(h) * L / 8 / side), 1.0, double{1 << 16}));
   const CellIndex ix =
       write_cell_files(dir, sorted, positions, plan.vertices, plan.box, side, ratio);
   for (int k = 0; k < plan.tiles(); ++k) {
@@ -844,6 +864,7 @@ void split_per_group(const std::string& dir, const std::string& sorted,
     std::sort(faces.begin(), faces.end());
     faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
     std::vector<TileVertex> vs;
+    vs.reserve(groups.size() * detail::kGroup);
     for (const int64_t g : groups) {
       const FileSource::Group& group = src.group(g);
       for (int i = 0; i < group.m; ++i) {
