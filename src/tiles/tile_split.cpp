@@ -755,7 +755,8 @@ class FileSource {
   const std::deque<CellFace>& loaded_faces() const { return face_; }
   // The cells' vertices, which only the rule reads; the faces, once the tile has taken its own.
   void drop_cells() { fine_ = {}, cells_ = {}; }
-  void drop_faces() { face_ = {}, slots_ = {}, incident_ = {}; }
+  void drop_lists() { slots_ = {}, incident_ = {}; }  // each vertex's faces
+  void drop_faces() { face_ = {}; }
 
  private:
   void load(const std::array<int64_t, 3>& cc) {
@@ -856,10 +857,16 @@ void split_per_group(const std::string& dir, const std::string& sorted,
           std::lower_bound(groups.begin(), groups.end(), r / detail::kGroup) - groups.begin();
       return static_cast<int32_t>(detail::kGroup + gi * detail::kGroup + r % detail::kGroup);
     };
+    // The tile's faces, counted first: this array and the cells' faces are the peak of a tile.
+    src.drop_lists();
+    auto inside = [&](const CellFace& f) {
+      return needed(f.r[0]) && needed(f.r[1]) && needed(f.r[2]);
+    };
     std::vector<std::pair<int64_t, Tri>> faces;  // (index in the mesh, corners in the tile)
+    faces.reserve(static_cast<size_t>(
+        std::count_if(src.loaded_faces().begin(), src.loaded_faces().end(), inside)));
     for (const CellFace& f : src.loaded_faces())
-      if (needed(f.r[0]) && needed(f.r[1]) && needed(f.r[2]))
-        faces.push_back({f.f, {local(f.r[0]), local(f.r[1]), local(f.r[2])}});
+      if (inside(f)) faces.push_back({f.f, {local(f.r[0]), local(f.r[1]), local(f.r[2])}});
     src.drop_faces();
     std::sort(faces.begin(), faces.end());
     faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
