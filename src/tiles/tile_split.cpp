@@ -10,7 +10,7 @@
 //   4. the sorted positions: the group extent g (reported) and the halo terms.
 // Then, without a width (the per-group halo):
 //   5. the vertices and the faces into files by coarse cell (about H/8 across), the ranks by
-//      input vertex through a file;
+//      input vertex through a file (4M vertices a pass over the sorted file);
 //   6-7. per tile: the per-group rule (halo_rule.h) over those files, reading only the cells
 //      and the traversal groups it reaches, and the tile file from what it needs.
 // With a width (the distance halo):
@@ -636,16 +636,22 @@ CellIndex write_cell_files(const std::string& dir, const std::string& sorted,
     return static_cast<size_t>(it.first->second);
   };
   const std::string rank_path = dir + "/split_rank.tmp";
+  for_each_record<Ranked>(sorted,
+                          [&](int64_t, const Ranked& k) { ++ix.bucket[bucket_of(k.p)].v_count; });
   {
-    const int fd = ::open(rank_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
-    if (fd < 0) throw IoError("tiles: cannot write " + rank_path);
-    bool ok = true;
-    for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
-      ++ix.bucket[bucket_of(k.p)].v_count;
-      const auto rank = static_cast<int32_t>(r);
-      ok &= ::pwrite(fd, &rank, sizeof rank, static_cast<off_t>(k.id * 4)) == sizeof rank;
-    });
-    if (::close(fd) != 0 || !ok) throw IoError("tiles: cannot write " + rank_path);
+    // The ranks by input vertex, 4M vertices (16 MB) per pass over the sorted file.
+    constexpr int64_t kChunk = int64_t{1} << 22;
+    File out(rank_path, "wb");
+    std::vector<int32_t> chunk;
+    for (int64_t from = 0; from < n; from += kChunk) {
+      chunk.assign(static_cast<size_t>(std::min(kChunk, n - from)), -1);
+      for_each_record<Ranked>(sorted, [&](int64_t r, const Ranked& k) {
+        if (k.id >= from && k.id < from + kChunk)
+          chunk[static_cast<size_t>(k.id - from)] = static_cast<int32_t>(r);
+      });
+      out.write(chunk.data(), chunk.size());
+    }
+    out.close();
   }
   // Each face once into the bucket of every coarse cell one of its corners is in.
   auto for_each_face = [&](auto fn) {
