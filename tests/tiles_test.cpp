@@ -202,14 +202,21 @@ std::string file_bytes(const std::string& path) {
 
 namespace fs = std::filesystem;
 
+// An empty directory of this process's own: helpers and CI jobs run this suite side by side on
+// one machine, and a shared path in /tmp would let one run remove another's files.
+fs::path fresh_directory(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
 // The streaming splitter writes the tiles of the in-memory planner byte for byte, from a binary
 // PLY (streamed) and from an OFF (read whole), leaving no temporary behind: with no width given,
 // the per-group halo (the rule over the cell files against the rule over the whole mesh), with a
 // width given, the distance halo at that width.
 TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_split";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("asperity_tile_split");
   for (const char* name : {"strip.ply", "strip.off"}) {
     const std::string path = (dir / name).string();
     write_mesh(path, strip());
@@ -249,9 +256,7 @@ TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
 // are the planner's, byte for byte, and stitched they give the bytes of one run: the row's
 // wide clusters reach cells far from the core, which the splitter reads only there.
 TEST(TileFiles, StreamedPerGroupTilesOfSpreadGroupsStitchToTheBytesOfOneRun) {
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_spread";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("asperity_tile_spread");
   const std::string path = (dir / "spread.ply").string(), d = (dir / "d").string();
   write_mesh(path, strip_and_row());
   const TriMesh m = read_mesh(path);
@@ -289,9 +294,7 @@ TEST(TileFiles, StreamedPerGroupTilesOfSpreadGroupsStitchToTheBytesOfOneRun) {
 // another tile count or a changed input file is refused (a stale split would stitch the map
 // of something else), and the same request leaves every file as it was.
 TEST(TileFiles, ADirectoryOfAnotherRequestIsRefusedAndTheSameOneResumed) {
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_request";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("asperity_tile_request");
   const std::string path = (dir / "strip.ply").string(), d = (dir / "tiles").string();
   write_mesh(path, strip());
   TileOptions to;
@@ -331,9 +334,7 @@ TEST(TileFiles, ADirectoryOfAnotherRequestIsRefusedAndTheSameOneResumed) {
 // A PLY the streaming reader must read as read_mesh() does: float positions with an extra
 // property, a vertex element after the faces, quads (fanned), an extra face property.
 TEST(TileFiles, AnUnusualBinaryPlyIsStreamedAsReadMeshReadsIt) {
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_ply";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("asperity_tile_ply");
   const TriMesh s = strip();
   constexpr int nx = 700, ny = 21;
   std::ofstream out(dir / "quads.ply", std::ios::binary);
@@ -451,9 +452,7 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
   // with what they hold: the bound measured here is the optimised build's (make test).
   GTEST_SKIP() << "peak memory is not measurable under AddressSanitizer";
 #endif
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_memory";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("asperity_tile_memory");
   int64_t split[2], derived[2], stitch[2], whole[2];
   int64_t vertices[2];
   for (const int size : {0, 1}) {
