@@ -94,14 +94,6 @@ TEST(Tiles, TwoThreeAndSevenTilesGiveTheBytesOfOneRun) {
     EXPECT_EQ(tiled.curvature_radius, one.curvature_radius);
     EXPECT_EQ(tiled.mean_edge, one.mean_edge);
     EXPECT_EQ(tiled.max_displacement, one.max_displacement);
-    // The streaming split's default, the distance halo with the widest cluster per stage.
-    if (count == 7) {
-      TileOptions at = to;
-      at.width = distance_halo_width(plan.halo);
-      const Roughness far = compute_roughness_tiled(m, options(), at);
-      EXPECT_TRUE(same_bytes(far.roughness, one.roughness));
-      EXPECT_TRUE(same_bytes(far.kav_smoothed, one.kav_smoothed));
-    }
   }
 }
 
@@ -210,14 +202,21 @@ std::string file_bytes(const std::string& path) {
 
 namespace fs = std::filesystem;
 
-// The streaming splitter writes the tiles that the in-memory planner cuts at a distance halo,
-// byte for byte, from a binary PLY (streamed) and from an OFF (read whole), leaving no
-// temporary behind: with no width given, the planner's at the conservative bound (the
-// per-group halo is the planner's own), with a width given, the planner's at that width.
-TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_split";
+// An empty directory of this process's own: helpers and CI jobs run this suite side by side on
+// one machine, and a shared path in /tmp would let one run remove another's files.
+fs::path fresh_directory(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  return dir;
+}
+
+// The streaming splitter writes the tiles of the in-memory planner byte for byte, from a binary
+// PLY (streamed) and from an OFF (read whole), leaving no temporary behind: with no width given,
+// the per-group halo (the rule over the cell files against the rule over the whole mesh), with a
+// width given, the distance halo at that width.
+TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
+  const fs::path dir = fresh_directory("asperity_tile_split");
   for (const char* name : {"strip.ply", "strip.off"}) {
     const std::string path = (dir / name).string();
     write_mesh(path, strip());
@@ -230,22 +229,19 @@ TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
       const std::string d = (dir / ("d" + std::to_string(count))).string();
       fs::remove_all(d);
       ASSERT_EQ(split_to_directory(path, d, options(), to), std::abs(count));
-      TileOptions at = to;
-      if (count > 0) {
-        const Halo h = plan_tiles(m, options(), to).halo;
-        // The bound written out: every stage's ball and rings, and the widest cluster per stage.
-        const int stages = h.passes + 2;
-        at.width = (stages * h.eps + h.rho + (stages + 1) * h.longest_edge) +
-                   stages * (h.group_extent + 2 * h.displacement);
-        EXPECT_NEAR(distance_halo_width(h), at.width, 1e-12);
-        at.width = distance_halo_width(h);
-      }
-      const TilePlan plan = plan_tiles(m, options(), at);
-      ASSERT_FALSE(plan.per_group);
-      for (int k = 0; k < plan.tiles(); ++k)
-        EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") ==
-                    tile_bytes(extract_tile(m, plan, k)))
+      const TilePlan plan = plan_tiles(m, options(), to);
+      ASSERT_EQ(plan.per_group, count > 0);
+      int cut = 0;  // tiles holding less than the whole strip
+      for (int k = 0; k < plan.tiles(); ++k) {
+        const Tile t = extract_tile(m, plan, k);
+        cut += t.halo_vertices + plan.core_begin[k + 1] - plan.core_begin[k] < m.V.rows();
+        EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") == tile_bytes(t))
             << name << ", " << count << " tiles, tile " << k;
+      }
+      // Seven per-group tiles do cut the strip: the two at its ends at least.
+      if (count == 7) {
+        EXPECT_GE(cut, 2);
+      }
       EXPECT_EQ(file_bytes(d + "/faces.bin"),
                 std::string(reinterpret_cast<const char*>(m.F.data()),
                             sizeof(int32_t) * static_cast<size_t>(m.F.size())));
@@ -256,13 +252,49 @@ TEST(TileFiles, TheStreamingSplitWritesTheTilesOfTheInMemoryPlan) {
   fs::remove_all(dir);
 }
 
+// The streamed per-group tiles of a mesh whose groups spread (the strip and the row beside it)
+// are the planner's, byte for byte, and stitched they give the bytes of one run: the row's
+// wide clusters reach cells far from the core, which the splitter reads only there.
+TEST(TileFiles, StreamedPerGroupTilesOfSpreadGroupsStitchToTheBytesOfOneRun) {
+  const fs::path dir = fresh_directory("asperity_tile_spread");
+  const std::string path = (dir / "spread.ply").string(), d = (dir / "d").string();
+  write_mesh(path, strip_and_row());
+  const TriMesh m = read_mesh(path);
+  const Roughness one = compute_roughness(m, options());
+  TileOptions to;
+  to.tiles = 7;
+  to.displacement = kMove;
+  ASSERT_EQ(split_to_directory(path, d, options(), to), 7);
+  const TilePlan plan = plan_tiles(m, options(), to);
+  for (int k = 0; k < plan.tiles(); ++k)
+    EXPECT_TRUE(file_bytes(d + "/tile_" + std::to_string(k) + ".bin") ==
+                tile_bytes(extract_tile(m, plan, k)))
+        << "tile " << k;
+  for (int k = 0; k < 7; ++k) run_tile_file(d, k);
+  stitch_directory(d, (dir / "map.ply").string());
+  const TriMesh back = read_mesh((dir / "map.ply").string());
+  ASSERT_EQ(back.V.rows(), m.V.rows());
+  // Each record of the stitched PLY (x, y, z and the five fields, doubles) against the fields
+  // of the one run, bit for bit.
+  const std::string bytes = file_bytes((dir / "map.ply").string());
+  const size_t body = bytes.find("end_header\n") + 11;
+  int64_t differ = 0;
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    double rec[8];
+    std::memcpy(rec, bytes.data() + body + 64 * static_cast<size_t>(v), sizeof rec);
+    const double want[5] = {one.roughness[v], one.k_max[v], one.kav[v], one.k_max_smoothed[v],
+                            one.kav_smoothed[v]};
+    differ += std::memcmp(rec + 3, want, sizeof want) != 0;
+  }
+  EXPECT_EQ(differ, 0);
+  fs::remove_all(dir);
+}
+
 // A directory that holds a split is resumed for the same request only: another option,
 // another tile count or a changed input file is refused (a stale split would stitch the map
 // of something else), and the same request leaves every file as it was.
 TEST(TileFiles, ADirectoryOfAnotherRequestIsRefusedAndTheSameOneResumed) {
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_request";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("asperity_tile_request");
   const std::string path = (dir / "strip.ply").string(), d = (dir / "tiles").string();
   write_mesh(path, strip());
   TileOptions to;
@@ -302,9 +334,7 @@ TEST(TileFiles, ADirectoryOfAnotherRequestIsRefusedAndTheSameOneResumed) {
 // A PLY the streaming reader must read as read_mesh() does: float positions with an extra
 // property, a vertex element after the faces, quads (fanned), an extra face property.
 TEST(TileFiles, AnUnusualBinaryPlyIsStreamedAsReadMeshReadsIt) {
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_ply";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("asperity_tile_ply");
   const TriMesh s = strip();
   constexpr int nx = 700, ny = 21;
   std::ofstream out(dir / "quads.ply", std::ios::binary);
@@ -335,10 +365,8 @@ TEST(TileFiles, AnUnusualBinaryPlyIsStreamedAsReadMeshReadsIt) {
   to.tiles = 3;
   to.displacement = kMove;
   ASSERT_EQ(split_to_directory(path, (dir / "d").string(), options(), to), 3);
-  // The splitter's default halo (see the test above).
-  TileOptions at = to;
-  at.width = distance_halo_width(plan_tiles(m, options(), to).halo);
-  const TilePlan plan = plan_tiles(m, options(), at);
+  // The splitter's default halo, per group (see the test above).
+  const TilePlan plan = plan_tiles(m, options(), to);
   for (int k = 0; k < 3; ++k)
     EXPECT_TRUE(file_bytes((dir / "d" / ("tile_" + std::to_string(k) + ".bin")).string()) ==
                 tile_bytes(extract_tile(m, plan, k)))
@@ -413,10 +441,10 @@ TriMesh grid(int nx) {
   return m;
 }
 
-// For a fixed tile size (cores of 16384 vertices, a halo of 20 grid steps), the peak memory of
-// the splitter and of the stitcher does not grow with the mesh: 4x the vertices (720K more)
-// add less than 16 MB, where reading the mesh whole (`asperity info`) adds more than 40 MB
-// (about 60 B per vertex).
+// For a fixed tile size (cores of 16384 vertices and a halo of 20 grid steps, or the per-group
+// halo with cores of 65536), the peak memory of the splitter and of the stitcher does not grow
+// with the mesh: 4x the vertices (720K more) add less than 16 MB, where reading the mesh whole
+// (`asperity info`) adds more than 40 MB (about 60 B per vertex).
 TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
 #if defined(__SANITIZE_ADDRESS__)
   // Under ASan freed blocks wait in a quarantine (up to 256 MB) and every allocation gets
@@ -424,15 +452,14 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
   // with what they hold: the bound measured here is the optimised build's (make test).
   GTEST_SKIP() << "peak memory is not measurable under AddressSanitizer";
 #endif
-  const fs::path dir = fs::temp_directory_path() / "asperity_tile_memory";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  int64_t split[2], stitch[2], whole[2];
+  const fs::path dir = fresh_directory("asperity_tile_memory");
+  int64_t split[2], derived[2], stitch[2], whole[2];
   int64_t vertices[2];
   for (const int size : {0, 1}) {
     const int nx = size == 0 ? 6000 : 24000;
     const std::string mesh = (dir / "grid.ply").string(), d = (dir / "d").string();
     fs::remove_all(d);
+    fs::remove_all(d + "_derived");
     vertices[size] = static_cast<int64_t>(nx) * 40;
     // Written by a child: a child inherits the peak memory of the process it is forked from,
     // so this one never holds the mesh.
@@ -447,6 +474,10 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
     split[size] =
         peak_rss_of({"tile", "split", mesh, "--dir", d, "--tile-vertices", "16384", "--scale",
                      std::to_string(2 / L), "--width", std::to_string(20 / L), "--quiet"});
+    // The per-group halo (no width): the rule reads the cells it reaches from files (cores of
+    // 65536 here: fewer tiles, the same test in less time).
+    derived[size] = peak_rss_of({"tile", "split", mesh, "--dir", d + "_derived", "--tile-vertices",
+                                 "65536", "--scale", std::to_string(2 / L), "--quiet"});
     // Results written here (fields made of the vertex id), one per tile, each tile taking
     // every n-th vertex: the stitcher merges any partition of the vertices.
     const int n = tile_count(d);
@@ -482,12 +513,14 @@ TEST(TileFiles, SplitAndStitchMemoryDoesNotGrowWithTheMesh) {
   constexpr int64_t MB = 1 << 20;
   EXPECT_GT(whole[1] - whole[0], 40 * MB) << "the whole-mesh reference";
   EXPECT_LT(split[1] - split[0], 16 * MB) << split[0] / MB << " MB, " << split[1] / MB << " MB";
+  EXPECT_LT(derived[1] - derived[0], 16 * MB) << derived[0] / MB << " MB, " << derived[1] / MB;
   EXPECT_LT(stitch[1] - stitch[0], 16 * MB) << stitch[0] / MB << " MB, " << stitch[1] / MB;
   std::printf(
-      "peak RSS (MB) at %lld / %lld vertices: split %lld / %lld, stitch %lld / %lld, "
-      "info %lld / %lld\n",
+      "peak RSS (MB) at %lld / %lld vertices: split %lld / %lld, per group %lld / %lld, stitch "
+      "%lld / %lld, info %lld / %lld\n",
       static_cast<long long>(vertices[0]), static_cast<long long>(vertices[1]),
       static_cast<long long>(split[0] / MB), static_cast<long long>(split[1] / MB),
+      static_cast<long long>(derived[0] / MB), static_cast<long long>(derived[1] / MB),
       static_cast<long long>(stitch[0] / MB), static_cast<long long>(stitch[1] / MB),
       static_cast<long long>(whole[0] / MB), static_cast<long long>(whole[1] / MB));
   fs::remove_all(dir);
