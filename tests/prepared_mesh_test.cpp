@@ -305,6 +305,7 @@ TEST(PreparedMesh, MetricsAndTheWatermarkBasisAreBitIdenticalToThePlainMesh) {
     EXPECT_EQ(x.basis->vertices(j), y.basis->vertices(j));
     const Eigen::MatrixXd &u = x.basis->eigenvectors(j), &v = y.basis->eigenvectors(j);
     ASSERT_EQ(u.size(), v.size());
+    if (u.size() == 0) continue;  // an empty region's basis has no data (memcmp of null is UB)
     EXPECT_EQ(std::memcmp(u.data(), v.data(), sizeof(double) * static_cast<size_t>(u.size())), 0);
   }
   // The MSDM2 target search: the same candidates, measures and stream.
