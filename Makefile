@@ -63,7 +63,8 @@ demo: deps
 	@mkdir -p out
 	@tar -xzf $(DEMO_ARCHIVE) -O $(DEMO_MEMBER) > out/.dragon.off.tmp && mv out/.dragon.off.tmp out/chinese_dragon_10k.off
 	build/bin/asperity roughness out/chinese_dragon_10k.off -o out/chinese_dragon_roughness.ply \
-	  --csv out/chinese_dragon_roughness.csv --json out/chinese_dragon_roughness.json
+	  --csv out/chinese_dragon_roughness.csv --json out/chinese_dragon_roughness.json \
+	  --vtk out/chinese_dragon_roughness.vtk
 	build/bin/asperity render out/chinese_dragon_10k.off -o out/chinese_dragon_roughness.png \
 	  --view front,iso --size 1200x620
 	build/bin/asperity report out/chinese_dragon_roughness.ply -o out/chinese_dragon_report.html
@@ -73,7 +74,8 @@ demo: deps
 	@echo "Picture: out/chinese_dragon_roughness.png (the map, front and iso views, colour bar)."
 	@echo "Report:  out/chinese_dragon_report.html (open it in a browser: 3-D view, histogram, statistics)."
 	@echo "Mesh:    meshlab out/chinese_dragon_roughness.ply (vertex colours; Render > Color > Per Vertex),"
-	@echo "         CloudCompare (scalar field 'roughness') or ParaView (point data 'scalar_roughness')."
+	@echo "         CloudCompare (scalar field 'roughness'); ParaView: out/chinese_dragon_roughness.vtk"
+	@echo "         (point data 'roughness'; ParaView's PLY reader drops every field)."
 
 bench: build
 	bench/run_benchmarks.sh
