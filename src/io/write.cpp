@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "asperity/core/errors.h"
 #include "asperity/io/mesh_io.h"
@@ -66,8 +67,8 @@ void check_field_sizes(std::span<const ScalarField> fields, size_t expected, con
 
 /// A PLY property name is one header word; the standard names would clash with the ones the
 /// writer emits itself.
-void check_ply_names(std::span<const ScalarField> fields, const char* function = "write_ply",
-                     std::set<std::string> seen = {"x", "y", "z", "red", "green", "blue"}) {
+void check_ply_names(std::span<const ScalarField> fields, const char* function,
+                     std::set<std::string> seen) {
   for (const ScalarField& field : fields) {
     bool ok = !field.name.empty();
     for (const char c : field.name) ok = ok && c > ' ' && c < 0x7f;
@@ -84,6 +85,21 @@ void check_ply_names(std::span<const ScalarField> fields, const char* function =
       throw InvalidInput(std::string(function) + ": the unit of field '" + field.name +
                          "' is not one line of printable ASCII");
   }
+}
+
+/// What write_ply and write_vtk refuse before creating anything: fields or colours that are
+/// not one per vertex, bad or `reserved` names, non-finite values, bad faces or positions.
+void check_map(const TriMesh& mesh, std::span<const ScalarField> fields,
+               std::span<const Rgb> colors, const char* function, std::set<std::string> reserved) {
+  const auto nv = static_cast<size_t>(mesh.V.rows());
+  check_field_sizes(fields, nv, function, "one per vertex");
+  if (!colors.empty() && colors.size() != nv)
+    throw InvalidInput(std::string(function) + ": " + std::to_string(colors.size()) +
+                       " colours for " + std::to_string(nv) + " vertices");
+  check_ply_names(fields, function, std::move(reserved));
+  check_finite_fields(fields, function);
+  detail::check_faces_for_writing(mesh, function);
+  detail::check_finite_for_writing(mesh, function);
 }
 
 /// RFC 4180 quoting, needed only for names holding a comma, quote or line break.
@@ -135,15 +151,7 @@ void write_mesh(const std::string& path, const TriMesh& mesh, bool ascii_ply) {
 
 void write_ply(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
                std::span<const Rgb> colors) {
-  const auto nv = static_cast<size_t>(mesh.V.rows());
-  check_field_sizes(fields, nv, "write_ply", "one per vertex");
-  if (!colors.empty() && colors.size() != nv)
-    throw InvalidInput("write_ply: " + std::to_string(colors.size()) + " colours for " +
-                       std::to_string(nv) + " vertices");
-  check_ply_names(fields);
-  check_finite_fields(fields, "write_ply");
-  detail::check_faces_for_writing(mesh, "write_ply");
-  detail::check_finite_for_writing(mesh, "write_ply");
+  check_map(mesh, fields, colors, "write_ply", {"x", "y", "z", "red", "green", "blue"});
   detail::AtomicFile out(path);
   detail::write_ply_binary(out, mesh, fields, colors);
   out.commit();
@@ -151,15 +159,7 @@ void write_ply(const std::string& path, const TriMesh& mesh, std::span<const Sca
 
 void write_vtk(const std::string& path, const TriMesh& mesh, std::span<const ScalarField> fields,
                std::span<const Rgb> colors) {
-  const auto nv = static_cast<size_t>(mesh.V.rows());
-  check_field_sizes(fields, nv, "write_vtk", "one per vertex");
-  if (!colors.empty() && colors.size() != nv)
-    throw InvalidInput("write_vtk: " + std::to_string(colors.size()) + " colours for " +
-                       std::to_string(nv) + " vertices");
-  check_ply_names(fields, "write_vtk", {"RGB"});
-  check_finite_fields(fields, "write_vtk");
-  detail::check_faces_for_writing(mesh, "write_vtk");
-  detail::check_finite_for_writing(mesh, "write_vtk");
+  check_map(mesh, fields, colors, "write_vtk", {"RGB"});
   // Format 4.2 sizes its cell list with a 32-bit int: 4 ints per triangle.
   if (mesh.F.rows() > std::numeric_limits<int32_t>::max() / 4)
     throw InvalidInput("write_vtk: " + std::to_string(mesh.F.rows()) +
