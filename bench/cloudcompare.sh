@@ -10,6 +10,7 @@
 # 2.11.3). Its time is that of `-O MESH -EXTRACT_VERTICES -ROUGH R -SAVE_CLOUDS` minus that of
 # the same command without -ROUGH (loading and saving are not the roughness); asperity's is
 # the curvature + smoothing + windows time of `asperity roughness --json` (no read or write).
+# The whole runs (read, compute, write) are printed too: that is what a user waits for.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mesh=$(realpath "$1")
@@ -32,20 +33,29 @@ cc_seconds() {  # wall seconds of one CloudCompare run with the given extra argu
   t1=$(date +%s.%N)
   /usr/bin/python3 -c "print($t1 - $t0)"
 }
-base=() rough=() ours=()
+base=() rough=() ours=() whole=()
 for ((i = 0; i < repeat; ++i)); do
   base+=("$(cc_seconds)")
   rough+=("$(cc_seconds -ROUGH "$radius")")
+  t0=$(date +%s.%N)
   "$bin/asperity" roughness "$mesh" -o "$work/map.ply" --json "$work/map.json" --scale "$scale" --quiet
-  ours+=("$(/usr/bin/python3 -c "import json,sys; t=json.load(open(sys.argv[1]))['timings_s']; print(t['curvature'] + t['smoothing'] + t['windows'])" "$work/map.json")")
+  t1=$(date +%s.%N)
+  whole+=("$(/usr/bin/python3 -c "print($t1 - $t0)")")
+  # The stage times are those of the map (maps.roughness.timings_s); the top-level
+  # timings_s holds the run's read and total only.
+  ours+=("$(/usr/bin/python3 -c "import json,sys; t=json.load(open(sys.argv[1]))['maps']['roughness']['timings_s']; print(t['curvature'] + t['smoothing'] + t['windows'])" "$work/map.json")")
 done
 b=$(printf '%s\n' "${base[@]}" | median)
 r=$(printf '%s\n' "${rough[@]}" | median)
 a=$(printf '%s\n' "${ours[@]}" | median)
-/usr/bin/python3 - "$mesh" "$scale" "$radius" "$b" "$r" "$a" "$(nproc)" <<'PY'
+w=$(printf '%s\n' "${whole[@]}" | median)
+/usr/bin/python3 - "$mesh" "$scale" "$radius" "$b" "$r" "$a" "$w" "$(nproc)" <<'PY'
 import sys
-mesh, scale, radius, b, r, a, cores = sys.argv[1:]
-b, r, a = float(b), float(r), float(a)
+mesh, scale, radius, b, r, a, w, cores = sys.argv[1:]
+b, r, a, w = float(b), float(r), float(a), float(w)
 cc = r - b
-print(f"| {mesh.rsplit('/', 1)[-1]} | {scale} | {float(radius):.5g} | {cc:.3f} | {a:.3f} | {a / cc:.2f} | {cores} |")
+print("| mesh | scale | radius | CloudCompare -ROUGH s | asperity compute s | ratio "
+      "| CloudCompare whole run s | asperity whole run s | ratio | cores |")
+print(f"| {mesh.rsplit('/', 1)[-1]} | {scale} | {float(radius):.5g} | {cc:.3f} | {a:.3f} "
+      f"| {a / cc:.2f} | {r:.3f} | {w:.3f} | {w / r:.2f} | {cores} |")
 PY
