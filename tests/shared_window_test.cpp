@@ -426,28 +426,59 @@ TEST(SharedWindow, BitIdenticalAcrossInstructionSets) {
   SharedWindowBuilder shared(adj);
   std::vector<int32_t> c(SharedWindowBuilder::kMaxLanes);
   for (int32_t l = 0; l < SharedWindowBuilder::kMaxLanes; ++l) c[l] = 9 * l;
-  // The fields and one group's edge points (lanes, members, exit parameters) with every
-  // instruction set the CPU has, against those of the best.
+  // The fields and one group's edge points (lanes, members, exit parameters), members, member
+  // sums and curve weights with every instruction set the CPU has, against those of the best
+  // (the SSE2 level also runs the baseline copies of the builder and of the smoothing's
+  // loops, the others their x86-64-v3 copies).
+  std::vector<double> values(static_cast<size_t>(mesh.V.rows()));
+  for (size_t i = 0; i < values.size(); ++i) values[i] = std::sin(0.37 * static_cast<double>(i));
+  struct Group {
+    std::vector<std::vector<PointKey>> points;
+    std::vector<std::vector<int32_t>> members;
+    std::vector<uint64_t> sums;  // the bits of each lane's member sum
+    std::vector<int64_t> counts;
+    std::vector<uint64_t> weights;  // the bits of the curve weights
+  };
+  auto bits = [](double x) {
+    uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+  };
   auto points = [&] {
     shared.build(mesh.V, c, 0.1);
-    std::vector<std::vector<PointKey>> out;
-    for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
-      out.push_back(keys(shared.edge_points(l)));
+    Group out;
+    std::vector<double> sums(SharedWindowBuilder::kMaxLanes);
+    out.counts.resize(SharedWindowBuilder::kMaxLanes);
+    shared.member_sums(values, sums.data(), out.counts.data());
+    for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l) {
+      out.points.push_back(keys(shared.edge_points(l)));
+      shared.members(l, out.members.emplace_back());
+      out.sums.push_back(bits(sums[l]));
+    }
+    std::vector<double> w;
+    detail::shared_curve_weights(shared, mesh.V, mesh.F, adj, 0.1, w);
+    for (const double x : w) out.weights.push_back(bits(x));
     return out;
   };
   const Roughness fast = roughness_with(mesh, true);
-  const std::vector<std::vector<PointKey>> fast_points = points();
+  const Group fast_group = points();
+  ASSERT_FALSE(fast_group.weights.empty());
   for (const WindowIsa isa : {WindowIsa::Sse2, WindowIsa::Avx2}) {
     if (isa >= best) continue;
     SCOPED_TRACE(detail::window_isa_name(isa));
     const WindowIsa before = detail::force_window_isa(isa);
     ASSERT_EQ(detail::window_isa(), isa);
     const Roughness slow = roughness_with(mesh, true);
-    const std::vector<std::vector<PointKey>> slow_points = points();
+    const Group slow_group = points();
     detail::force_window_isa(before);
     EXPECT_EQ(detail::window_isa(), best);
-    for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l)
-      EXPECT_EQ(slow_points[l], fast_points[l]);
+    for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l) {
+      EXPECT_EQ(slow_group.points[l], fast_group.points[l]);
+      EXPECT_EQ(slow_group.members[l], fast_group.members[l]);
+    }
+    EXPECT_EQ(slow_group.sums, fast_group.sums);
+    EXPECT_EQ(slow_group.counts, fast_group.counts);
+    EXPECT_EQ(slow_group.weights, fast_group.weights);
     EXPECT_TRUE(same_bits(fast.roughness, slow.roughness));
     EXPECT_TRUE(same_bits(fast.kav, slow.kav));
     EXPECT_TRUE(same_bits(fast.kav_smoothed, slow.kav_smoothed));

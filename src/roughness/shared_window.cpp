@@ -373,12 +373,14 @@ __attribute__((target("avx512f,avx512bw,avx512vbmi2,popcnt"))) size_t list_point
 
 WindowIsa detect_isa() {
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi2") &&
-      __builtin_cpu_supports("popcnt"))
-    return WindowIsa::Avx512;
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") ? WindowIsa::Avx2
-                                                                            : WindowIsa::Sse2;
+  const bool v3 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+                  __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
+                  __builtin_cpu_supports("lzcnt");
+  if (!v3) return WindowIsa::Sse2;
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                 __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi2")
+             ? WindowIsa::Avx512
+             : WindowIsa::Avx2;
 }
 
 std::atomic<int>& isa_setting() {
@@ -416,6 +418,21 @@ SharedWindowBuilder::SharedWindowBuilder(const Adjacency& adjacency)
 
 void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> centres, double r,
                                 bool lane_lists, bool point_positions) {
+  if (window_isa() >= WindowIsa::Avx2)
+    build_v3(P, centres, r, lane_lists, point_positions);
+  else
+    build_body(P, centres, r, lane_lists, point_positions);
+}
+
+ASPERITY_V3 void SharedWindowBuilder::build_v3(const Positions& P, std::span<const int32_t> centres,
+                                               double r, bool lane_lists, bool point_positions) {
+  build_body(P, centres, r, lane_lists, point_positions);
+}
+
+[[gnu::always_inline]] inline void SharedWindowBuilder::build_body(const Positions& P,
+                                                                   std::span<const int32_t> centres,
+                                                                   double r, bool lane_lists,
+                                                                   bool point_positions) {
   for (size_t i = 0; i < nslots_; ++i) slot_of_[slots_[i].vertex] = 0;  // forget the last group
   nslots_ = njoined_ = ncrossings_ = npoints_ = 0;
   for (auto& e : edges_) e.clear();
@@ -688,12 +705,14 @@ void SharedWindowBuilder::members(int lane, std::vector<int32_t>& out) const {
   }
 }
 
-void SharedWindowBuilder::member_sums(std::span<const double> values, double* sums,
-                                      int64_t* counts) const {
-  std::fill(sums, sums + lanes_, 0.0);
-  std::fill(counts, counts + lanes_, int64_t{0});
-  for (size_t i = 0; i < njoined_; ++i) {
-    const Slot& s = slots_[joined_[i]];
+namespace {
+// The member sums of slots [0, n) of `joined`: one copy for the baseline, one for x86-64-v3
+// (TZCNT and BLSR for the bit iteration).
+[[gnu::always_inline]] inline void sum_members(const SharedWindowSlot* slots, const int32_t* joined,
+                                               size_t n, std::span<const double> values,
+                                               double* sums, int64_t* counts) {
+  for (size_t i = 0; i < n; ++i) {
+    const SharedWindowSlot& s = slots[joined[i]];
     const double value = values[s.vertex];
     for (uint64_t m = s.member; m != 0; m &= m - 1) {
       const int l = __builtin_ctzll(m);
@@ -701,6 +720,22 @@ void SharedWindowBuilder::member_sums(std::span<const double> values, double* su
       ++counts[l];
     }
   }
+}
+}  // namespace
+
+ASPERITY_V3 void SharedWindowBuilder::member_sums_v3(std::span<const double> values, double* sums,
+                                                     int64_t* counts) const {
+  sum_members(slots_.data(), joined_.data(), njoined_, values, sums, counts);
+}
+
+void SharedWindowBuilder::member_sums(std::span<const double> values, double* sums,
+                                      int64_t* counts) const {
+  std::fill(sums, sums + lanes_, 0.0);
+  std::fill(counts, counts + lanes_, int64_t{0});
+  if (window_isa() >= WindowIsa::Avx2)
+    member_sums_v3(values, sums, counts);
+  else
+    sum_members(slots_.data(), joined_.data(), njoined_, values, sums, counts);
 }
 
 Eigen::VectorXd window_means(const Positions& P, const Adjacency& adjacency,

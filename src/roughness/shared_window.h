@@ -28,9 +28,17 @@ namespace asperity::detail {
 /// The instruction set of the 64-lane ball test, the sphere exits, the segment lengths and
 /// the bit counts. Results do not depend on it (IEEE double subtractions, products, sums,
 /// quotients, square roots and comparisons in the same order in every lane, no FMA; integer
-/// bit counts and lane lists). Avx2 includes POPCNT; Avx512 is AVX-512 F, DQ, BW and VBMI2
-/// (eight lanes at a time, byte compression for the lanes of a crossing).
+/// bit counts and lane lists). Avx2 includes POPCNT, BMI1, BMI2 and LZCNT (ASPERITY_V3);
+/// Avx512 is those and AVX-512 F, DQ, BW and VBMI2 (eight lanes at a time, byte compression
+/// for the lanes of a crossing).
 enum class WindowIsa { Sse2, Avx2, Avx512 };
+
+/// The target of the copies of the hot scalar loops that run from the Avx2 level on: x86-64-v3
+/// without its FMA, i.e. AVX2 (three-operand VEX forms of the scalar code), BMI1, BMI2, LZCNT
+/// and POPCNT (shifts by a register without the count in CL, and-not, bit scans). Without FMA
+/// no product and sum can be contracted, whatever -ffp-contract says, so the floating-point
+/// results are those of the baseline copies, bit for bit.
+#define ASPERITY_V3 __attribute__((target("avx2,bmi,bmi2,lzcnt,popcnt")))
 
 /// The instruction set in use: the best the CPU has, unless forced.
 WindowIsa window_isa();
@@ -181,6 +189,14 @@ class SharedWindowBuilder {
   int64_t row_probes() const { return row_probes_; }
 
  private:
+  // build() and member_sums() in two copies of one body: for the baseline x86-64 and, from
+  // the AVX2 level on, for ASPERITY_V3 (the same bits).
+  void build_body(const Positions& P, std::span<const int32_t> centres, double r, bool lane_lists,
+                  bool point_positions);
+  void build_v3(const Positions& P, std::span<const int32_t> centres, double r, bool lane_lists,
+                bool point_positions);
+  void member_sums_v3(std::span<const double> values, double* sums, int64_t* counts) const;
+
   const Adjacency& adjacency_;
   int lanes_ = 0;
   std::array<int32_t, kMaxLanes> centres_{};

@@ -212,26 +212,11 @@ class GroupSteps {
     const std::span<const int32_t> crossing_of = builder.point_crossings();
     const size_t n = lane_of.size();
     links_.resize(2 * crossings.size());
-    const int32_t* const nb = adj.neighbors.data();
-    for (size_t u = 0; u < crossings.size(); ++u) {
-      const SharedCrossing& cr = crossings[u];
-      const uint32_t fan = fans.of[static_cast<size_t>(cr.half_edge)];
-      for (size_t k = 0; k < 2; ++k) {
-        const uint32_t jc = (fan >> (8 * k)) & 15u, jb = (fan >> (8 * k + 4)) & 15u;
-        FaceLink& link = links_[2 * u + k];
-        if (jc == FaceFans::kNoFace) {
-          link = {0, kNoSegment, kNoSegment, -1};
-        } else if (jc == FaceFans::kSearch || jb == FaceFans::kSearch) {
-          const int32_t c = third_vertex(F, adj.edge_faces[cr.edge][k], cr.inside, cr.outside);
-          link = {builder.member_mask(c), builder.crossing_index(c, cr.outside),
-                  builder.crossing_index(cr.inside, c), c};
-        } else {
-          const int32_t c = nb[adj.offsets[cr.inside] + jc];
-          link = {builder.member_mask(c), builder.crossing_at_position(c, jb),
-                  builder.crossing_at(cr.row, jc), c};
-        }
-      }
-    }
+    const bool v3 = detail::window_isa() >= detail::WindowIsa::Avx2;
+    if (v3)
+      face_links_v3(builder, F, adj, fans, links_.data());
+    else
+      face_links(builder, F, adj, fans, links_.data());
     // First the other end of each segment (integer work), then the lengths: each loop's
     // iterations are short and independent, so that the square roots overlap.
     others_.resize(2 * n);
@@ -243,9 +228,7 @@ class GroupSteps {
                            others_.data(),
                            lost_.data(),
                            n};
-    const size_t nlost = detail::window_isa() >= detail::WindowIsa::Avx2
-                             ? segment_ends_popcnt(ends)
-                             : segment_ends<false>(ends);
+    const size_t nlost = v3 ? segment_ends_v3(ends) : segment_ends<false>(ends);
     weights_.resize(n);
     detail::half_segment_sums(pts_, others_.data(), n, weights_.data());
     // The segments whose other end was not found, recomputed as OneCentreWindow does.
@@ -302,21 +285,12 @@ class GroupSteps {
     // The robust variant (the default) in a loop of its own, on plain arrays: with the
     // variant tests inside, GCC 12 reloads the weights and spills in this loop.
     if (curve && !feature && n > 0) {
-      const uint8_t* const lane = lane_of.data();
-      const double* const w = weights_.data();
-      const double* const x = pts_->data();
-      double* const acc = weighted[0].data();
-      double* const sum = total.data();
-      for (size_t p = 0; p < n; ++p) {
-        const size_t l = lane[p];
-        const double weight = w[p];
-        // weighted[l] += weight * x, by components, as Eigen forms it.
-        const double ax = weight * x[3 * p], ay = weight * x[3 * p + 1], az = weight * x[3 * p + 2];
-        acc[3 * l] += ax;
-        acc[3 * l + 1] += ay;
-        acc[3 * l + 2] += az;
-        sum[l] += weight;
-      }
+      if (detail::window_isa() >= detail::WindowIsa::Avx2)
+        robust_sums_v3(lane_of.data(), weights_.data(), pts_->data(), n, weighted[0].data(),
+                       total.data());
+      else
+        robust_sums(lane_of.data(), weights_.data(), pts_->data(), n, weighted[0].data(),
+                    total.data());
     }
     for (size_t p = 0; p < (curve && !feature ? size_t{0} : n); ++p) {
       const int l = lane_of[p];
@@ -426,9 +400,58 @@ class GroupSteps {
     }
     return nlost;
   }
-  // Selected by the AVX2 and AVX-512 settings of window_isa, which include POPCNT.
-  [[gnu::target("popcnt")]] static size_t segment_ends_popcnt(const SegmentEnds& s) {
-    return segment_ends<true>(s);
+  // The weighted sums of the robust smoothing: acc[3 l + i] += w[p] x[3 p + i] and
+  // sum[l] += w[p] for the lane l of each edge point p, in the order of the points.
+  [[gnu::always_inline]] static void robust_sums(const uint8_t* lane, const double* w,
+                                                 const double* x, size_t n, double* acc,
+                                                 double* sum) {
+    for (size_t p = 0; p < n; ++p) {
+      const size_t l = lane[p];
+      const double weight = w[p];
+      // weighted[l] += weight * x, by components, as Eigen forms it.
+      const double ax = weight * x[3 * p], ay = weight * x[3 * p + 1], az = weight * x[3 * p + 2];
+      acc[3 * l] += ax;
+      acc[3 * l + 1] += ay;
+      acc[3 * l + 2] += az;
+      sum[l] += weight;
+    }
+  }
+  ASPERITY_V3 static void robust_sums_v3(const uint8_t* lane, const double* w, const double* x,
+                                         size_t n, double* acc, double* sum) {
+    robust_sums(lane, w, x, n, acc, sum);
+  }
+  // Selected by the AVX2 and AVX-512 settings of window_isa, which include POPCNT and BMI.
+  ASPERITY_V3 static size_t segment_ends_v3(const SegmentEnds& s) { return segment_ends<true>(s); }
+  // The two face links of every crossing of the last build of `builder` (integer work).
+  [[gnu::always_inline]] static void face_links(const detail::SharedWindowBuilder& builder,
+                                                const Triangles& F, const Adjacency& adj,
+                                                const FaceFans& fans, FaceLink* links) {
+    const std::span<const detail::SharedCrossing> crossings = builder.crossings();
+    const int32_t* const nb = adj.neighbors.data();
+    for (size_t u = 0; u < crossings.size(); ++u) {
+      const detail::SharedCrossing& cr = crossings[u];
+      const uint32_t fan = fans.of[static_cast<size_t>(cr.half_edge)];
+      for (size_t k = 0; k < 2; ++k) {
+        const uint32_t jc = (fan >> (8 * k)) & 15u, jb = (fan >> (8 * k + 4)) & 15u;
+        FaceLink& link = links[2 * u + k];
+        if (jc == FaceFans::kNoFace) {
+          link = {0, kNoSegment, kNoSegment, -1};
+        } else if (jc == FaceFans::kSearch || jb == FaceFans::kSearch) {
+          const int32_t c = third_vertex(F, adj.edge_faces[cr.edge][k], cr.inside, cr.outside);
+          link = {builder.member_mask(c), builder.crossing_index(c, cr.outside),
+                  builder.crossing_index(cr.inside, c), c};
+        } else {
+          const int32_t c = nb[adj.offsets[cr.inside] + jc];
+          link = {builder.member_mask(c), builder.crossing_at_position(c, jb),
+                  builder.crossing_at(cr.row, jc), c};
+        }
+      }
+    }
+  }
+  ASPERITY_V3 static void face_links_v3(const detail::SharedWindowBuilder& builder,
+                                        const Triangles& F, const Adjacency& adj,
+                                        const FaceFans& fans, FaceLink* links) {
+    face_links(builder, F, adj, fans, links);
   }
   // The other end of the segment of edge point p in face k, recomputed.
   Eigen::Vector3d other_end(const Positions& P, const detail::SharedWindowBuilder& builder,
