@@ -483,7 +483,7 @@ ASPERITY_V3 void SharedWindowBuilder::build_v3(const Positions& P, std::span<con
     c.x[l] = pos[3 * v];
     c.y[l] = pos[3 * v + 1];
     c.z[l] = pos[3 * v + 2];
-    slots_[nslots] = {0, 0, 0, v, -1, -1};
+    slots_[nslots] = {0, 0, 0, v, -1};
     slot_of_[v] = static_cast<int32_t>(++nslots);
   }
   nslots_ = nslots;
@@ -537,7 +537,7 @@ ASPERITY_V3 void SharedWindowBuilder::build_v3(const Positions& P, std::span<con
       }
       for (size_t i = first; i < nslots; ++i) {
         slots[i].member = slots[i].pending = 0;
-        slots[i].neighbours = slots[i].crossings = -1;
+        slots[i].neighbours = -1;
       }
       nslots_ = nslots;
       test_from(first);
@@ -570,7 +570,11 @@ ASPERITY_V3 void SharedWindowBuilder::build_v3(const Positions& P, std::span<con
   // once for all those windows. Branch-free like the traversal (whether a neighbour is
   // crossed is unpredictable): every candidate is written and the count advances by the
   // outcome. Most candidates are not crossed, so their edge points are listed afterwards.
-  size_t ncandidates = 0, ncrossings = 0;
+  // The crossing index of the neighbours of each member sit at the same offsets as their
+  // slots in neighbour_slots_ (a member has been expanded, so it has them).
+  size_t ncrossings = 0;
+  if (crossing_at_.size() < nlisted) crossing_at_.resize(2 * nlisted);
+  int32_t* const crossing_at = crossing_at_.data();
   const Slot* const slots = slots_.data();
   for (size_t i = 0; i < njoined; ++i) {
     Slot& sa = slots_[joined_[i]];
@@ -580,19 +584,17 @@ ASPERITY_V3 void SharedWindowBuilder::build_v3(const Positions& P, std::span<con
     const auto degree = static_cast<size_t>(end - begin);
     if (crossings_.size() < ncrossings + degree + 1)
       crossings_.resize(2 * (ncrossings + degree + 1));
-    if (crossing_at_.size() < ncandidates + degree) crossing_at_.resize(2 * (ncandidates + degree));
-    const auto row = static_cast<int32_t>(ncandidates);
-    sa.crossings = row;
+    const int32_t row = sa.neighbours;
     SharedCrossing* const out = crossings_.data();
-    int32_t* const at = crossing_at_.data();
-    const int32_t* const listed = neighbour_slots_.data() + sa.neighbours;
+    int32_t* const at = crossing_at + row;
+    const int32_t* const listed = neighbour_slots_.data() + row;
     for (int32_t k = begin; k < end; ++k) {
       const int32_t b = neighbors[k];
       const uint64_t lanes = member & ~slots[listed[k - begin]].inside;
       const auto index = static_cast<int32_t>(ncrossings);
       const int32_t crossed = -static_cast<int32_t>(lanes != 0);  // all ones or 0
       out[ncrossings] = {lanes, a, b, edges[k], 0, k, row};
-      at[ncandidates++] = (index & crossed) | ~crossed;  // or -1
+      at[k - begin] = (index & crossed) | ~crossed;  // or -1
       ncrossings += lanes != 0;
     }
   }

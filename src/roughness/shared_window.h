@@ -60,11 +60,12 @@ constexpr int bit_count(uint64_t x) {
 /// A vertex touched by a SharedWindowBuilder build: the balls it lies in, the windows it
 /// belongs to, the windows it joined since its last expansion (non-zero: it is queued), once
 /// its neighbours have slots (and ball masks) where the slots of its neighbours are listed
-/// (-1 before), and for a member of some window where the crossing indices of its
-/// neighbours start (SharedWindowBuilder::crossing_index).
+/// (-1 before; every member has been expanded, and only members are), which is also where
+/// the crossing indices of its neighbours start (SharedWindowBuilder::crossing_index). 32
+/// bytes, so that no slot straddles two cache lines.
 struct SharedWindowSlot {
   uint64_t inside, member, pending;
-  int32_t vertex, neighbours, crossings;
+  int32_t vertex, neighbours;
 };
 
 /// An edge of the union that some windows of the group cross: `inside` belongs to each of
@@ -128,7 +129,7 @@ class SharedWindowBuilder {
   /// no window crosses it from that side (or they are not neighbours).
   int32_t crossing_index(int32_t inside, int32_t outside) const {
     const int32_t s = slot_of_[inside];
-    const int32_t base = s != 0 ? slots_[s - 1].crossings : -1;
+    const int32_t base = s != 0 ? slots_[s - 1].neighbours : -1;
     if (base < 0) return -1;
     const int32_t* const nb = adjacency_.neighbors.data();
     const int32_t begin = adjacency_.offsets[inside], end = adjacency_.offsets[inside + 1];
@@ -152,7 +153,7 @@ class SharedWindowBuilder {
   /// crossing_index(v, x) for the neighbour x at position j of the row of v.
   int32_t crossing_at_position(int32_t v, int32_t j) const {
     const int32_t s = slot_of_[v];
-    const int32_t base = s != 0 ? slots_[s - 1].crossings : -1;
+    const int32_t base = s != 0 ? slots_[s - 1].neighbours : -1;
     return base < 0 ? -1 : crossing_at_[base + j];
   }
 
@@ -210,7 +211,7 @@ class SharedWindowBuilder {
   size_t njoined_ = 0;
   std::vector<SharedCrossing> crossings_;  // the first ncrossings_ are in use
   size_t ncrossings_ = 0;
-  std::vector<int32_t> crossing_at_;        // per neighbour of each member: its crossing or -1
+  std::vector<int32_t> crossing_at_;        // parallel to neighbour_slots_: its crossing or -1
   std::vector<double> ends_;                // AVX-512: a and b - a of each crossing, by coordinate
   std::vector<Eigen::Vector3d> positions_;  // point_positions(), with room written ahead
   size_t npositions_ = 0;
