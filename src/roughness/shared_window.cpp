@@ -373,12 +373,14 @@ __attribute__((target("avx512f,avx512bw,avx512vbmi2,popcnt"))) size_t list_point
 
 WindowIsa detect_isa() {
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi2") &&
-      __builtin_cpu_supports("popcnt"))
-    return WindowIsa::Avx512;
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") ? WindowIsa::Avx2
-                                                                            : WindowIsa::Sse2;
+  const bool v3 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
+                  __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
+                  __builtin_cpu_supports("lzcnt");
+  if (!v3) return WindowIsa::Sse2;
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                 __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi2")
+             ? WindowIsa::Avx512
+             : WindowIsa::Avx2;
 }
 
 std::atomic<int>& isa_setting() {
@@ -416,6 +418,21 @@ SharedWindowBuilder::SharedWindowBuilder(const Adjacency& adjacency)
 
 void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> centres, double r,
                                 bool lane_lists, bool point_positions) {
+  if (window_isa() >= WindowIsa::Avx2)
+    build_v3(P, centres, r, lane_lists, point_positions);
+  else
+    build_body(P, centres, r, lane_lists, point_positions);
+}
+
+ASPERITY_V3 void SharedWindowBuilder::build_v3(const Positions& P, std::span<const int32_t> centres,
+                                               double r, bool lane_lists, bool point_positions) {
+  build_body(P, centres, r, lane_lists, point_positions);
+}
+
+[[gnu::always_inline]] inline void SharedWindowBuilder::build_body(const Positions& P,
+                                                                   std::span<const int32_t> centres,
+                                                                   double r, bool lane_lists,
+                                                                   bool point_positions) {
   for (size_t i = 0; i < nslots_; ++i) slot_of_[slots_[i].vertex] = 0;  // forget the last group
   nslots_ = njoined_ = ncrossings_ = npoints_ = 0;
   for (auto& e : edges_) e.clear();
@@ -466,7 +483,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     c.x[l] = pos[3 * v];
     c.y[l] = pos[3 * v + 1];
     c.z[l] = pos[3 * v + 2];
-    slots_[nslots] = {0, 0, 0, v, -1, -1};
+    slots_[nslots] = {0, 0, 0, v, -1};
     slot_of_[v] = static_cast<int32_t>(++nslots);
   }
   nslots_ = nslots;
@@ -520,7 +537,7 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
       }
       for (size_t i = first; i < nslots; ++i) {
         slots[i].member = slots[i].pending = 0;
-        slots[i].neighbours = slots[i].crossings = -1;
+        slots[i].neighbours = -1;
       }
       nslots_ = nslots;
       test_from(first);
@@ -553,7 +570,11 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
   // once for all those windows. Branch-free like the traversal (whether a neighbour is
   // crossed is unpredictable): every candidate is written and the count advances by the
   // outcome. Most candidates are not crossed, so their edge points are listed afterwards.
-  size_t ncandidates = 0, ncrossings = 0;
+  // The crossing index of the neighbours of each member sit at the same offsets as their
+  // slots in neighbour_slots_ (a member has been expanded, so it has them).
+  size_t ncrossings = 0;
+  if (crossing_at_.size() < nlisted) crossing_at_.resize(2 * nlisted);
+  int32_t* const crossing_at = crossing_at_.data();
   const Slot* const slots = slots_.data();
   for (size_t i = 0; i < njoined; ++i) {
     Slot& sa = slots_[joined_[i]];
@@ -563,19 +584,17 @@ void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> cen
     const auto degree = static_cast<size_t>(end - begin);
     if (crossings_.size() < ncrossings + degree + 1)
       crossings_.resize(2 * (ncrossings + degree + 1));
-    if (crossing_at_.size() < ncandidates + degree) crossing_at_.resize(2 * (ncandidates + degree));
-    const auto row = static_cast<int32_t>(ncandidates);
-    sa.crossings = row;
+    const int32_t row = sa.neighbours;
     SharedCrossing* const out = crossings_.data();
-    int32_t* const at = crossing_at_.data();
-    const int32_t* const listed = neighbour_slots_.data() + sa.neighbours;
+    int32_t* const at = crossing_at + row;
+    const int32_t* const listed = neighbour_slots_.data() + row;
     for (int32_t k = begin; k < end; ++k) {
       const int32_t b = neighbors[k];
       const uint64_t lanes = member & ~slots[listed[k - begin]].inside;
       const auto index = static_cast<int32_t>(ncrossings);
       const int32_t crossed = -static_cast<int32_t>(lanes != 0);  // all ones or 0
       out[ncrossings] = {lanes, a, b, edges[k], 0, k, row};
-      at[ncandidates++] = (index & crossed) | ~crossed;  // or -1
+      at[k - begin] = (index & crossed) | ~crossed;  // or -1
       ncrossings += lanes != 0;
     }
   }
@@ -688,12 +707,14 @@ void SharedWindowBuilder::members(int lane, std::vector<int32_t>& out) const {
   }
 }
 
-void SharedWindowBuilder::member_sums(std::span<const double> values, double* sums,
-                                      int64_t* counts) const {
-  std::fill(sums, sums + lanes_, 0.0);
-  std::fill(counts, counts + lanes_, int64_t{0});
-  for (size_t i = 0; i < njoined_; ++i) {
-    const Slot& s = slots_[joined_[i]];
+namespace {
+// The member sums of slots [0, n) of `joined`: one copy for the baseline, one for x86-64-v3
+// (TZCNT and BLSR for the bit iteration).
+[[gnu::always_inline]] inline void sum_members(const SharedWindowSlot* slots, const int32_t* joined,
+                                               size_t n, std::span<const double> values,
+                                               double* sums, int64_t* counts) {
+  for (size_t i = 0; i < n; ++i) {
+    const SharedWindowSlot& s = slots[joined[i]];
     const double value = values[s.vertex];
     for (uint64_t m = s.member; m != 0; m &= m - 1) {
       const int l = __builtin_ctzll(m);
@@ -701,6 +722,22 @@ void SharedWindowBuilder::member_sums(std::span<const double> values, double* su
       ++counts[l];
     }
   }
+}
+}  // namespace
+
+ASPERITY_V3 void SharedWindowBuilder::member_sums_v3(std::span<const double> values, double* sums,
+                                                     int64_t* counts) const {
+  sum_members(slots_.data(), joined_.data(), njoined_, values, sums, counts);
+}
+
+void SharedWindowBuilder::member_sums(std::span<const double> values, double* sums,
+                                      int64_t* counts) const {
+  std::fill(sums, sums + lanes_, 0.0);
+  std::fill(counts, counts + lanes_, int64_t{0});
+  if (window_isa() >= WindowIsa::Avx2)
+    member_sums_v3(values, sums, counts);
+  else
+    sum_members(slots_.data(), joined_.data(), njoined_, values, sums, counts);
 }
 
 Eigen::VectorXd window_means(const Positions& P, const Adjacency& adjacency,

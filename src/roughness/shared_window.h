@@ -28,9 +28,17 @@ namespace asperity::detail {
 /// The instruction set of the 64-lane ball test, the sphere exits, the segment lengths and
 /// the bit counts. Results do not depend on it (IEEE double subtractions, products, sums,
 /// quotients, square roots and comparisons in the same order in every lane, no FMA; integer
-/// bit counts and lane lists). Avx2 includes POPCNT; Avx512 is AVX-512 F, DQ, BW and VBMI2
-/// (eight lanes at a time, byte compression for the lanes of a crossing).
+/// bit counts and lane lists). Avx2 includes POPCNT, BMI1, BMI2 and LZCNT (ASPERITY_V3);
+/// Avx512 is those and AVX-512 F, DQ, BW and VBMI2 (eight lanes at a time, byte compression
+/// for the lanes of a crossing).
 enum class WindowIsa { Sse2, Avx2, Avx512 };
+
+/// The target of the copies of the hot scalar loops that run from the Avx2 level on: x86-64-v3
+/// without its FMA, i.e. AVX2 (three-operand VEX forms of the scalar code), BMI1, BMI2, LZCNT
+/// and POPCNT (shifts by a register without the count in CL, and-not, bit scans). Without FMA
+/// no product and sum can be contracted, whatever -ffp-contract says, so the floating-point
+/// results are those of the baseline copies, bit for bit.
+#define ASPERITY_V3 __attribute__((target("avx2,bmi,bmi2,lzcnt,popcnt")))
 
 /// The instruction set in use: the best the CPU has, unless forced.
 WindowIsa window_isa();
@@ -52,11 +60,12 @@ constexpr int bit_count(uint64_t x) {
 /// A vertex touched by a SharedWindowBuilder build: the balls it lies in, the windows it
 /// belongs to, the windows it joined since its last expansion (non-zero: it is queued), once
 /// its neighbours have slots (and ball masks) where the slots of its neighbours are listed
-/// (-1 before), and for a member of some window where the crossing indices of its
-/// neighbours start (SharedWindowBuilder::crossing_index).
+/// (-1 before; every member has been expanded, and only members are), which is also where
+/// the crossing indices of its neighbours start (SharedWindowBuilder::crossing_index). 32
+/// bytes, so that no slot straddles two cache lines.
 struct SharedWindowSlot {
   uint64_t inside, member, pending;
-  int32_t vertex, neighbours, crossings;
+  int32_t vertex, neighbours;
 };
 
 /// An edge of the union that some windows of the group cross: `inside` belongs to each of
@@ -120,7 +129,7 @@ class SharedWindowBuilder {
   /// no window crosses it from that side (or they are not neighbours).
   int32_t crossing_index(int32_t inside, int32_t outside) const {
     const int32_t s = slot_of_[inside];
-    const int32_t base = s != 0 ? slots_[s - 1].crossings : -1;
+    const int32_t base = s != 0 ? slots_[s - 1].neighbours : -1;
     if (base < 0) return -1;
     const int32_t* const nb = adjacency_.neighbors.data();
     const int32_t begin = adjacency_.offsets[inside], end = adjacency_.offsets[inside + 1];
@@ -144,7 +153,7 @@ class SharedWindowBuilder {
   /// crossing_index(v, x) for the neighbour x at position j of the row of v.
   int32_t crossing_at_position(int32_t v, int32_t j) const {
     const int32_t s = slot_of_[v];
-    const int32_t base = s != 0 ? slots_[s - 1].crossings : -1;
+    const int32_t base = s != 0 ? slots_[s - 1].neighbours : -1;
     return base < 0 ? -1 : crossing_at_[base + j];
   }
 
@@ -181,6 +190,14 @@ class SharedWindowBuilder {
   int64_t row_probes() const { return row_probes_; }
 
  private:
+  // build() and member_sums() in two copies of one body: for the baseline x86-64 and, from
+  // the AVX2 level on, for ASPERITY_V3 (the same bits).
+  void build_body(const Positions& P, std::span<const int32_t> centres, double r, bool lane_lists,
+                  bool point_positions);
+  void build_v3(const Positions& P, std::span<const int32_t> centres, double r, bool lane_lists,
+                bool point_positions);
+  void member_sums_v3(std::span<const double> values, double* sums, int64_t* counts) const;
+
   const Adjacency& adjacency_;
   int lanes_ = 0;
   std::array<int32_t, kMaxLanes> centres_{};
@@ -194,7 +211,7 @@ class SharedWindowBuilder {
   size_t njoined_ = 0;
   std::vector<SharedCrossing> crossings_;  // the first ncrossings_ are in use
   size_t ncrossings_ = 0;
-  std::vector<int32_t> crossing_at_;        // per neighbour of each member: its crossing or -1
+  std::vector<int32_t> crossing_at_;        // parallel to neighbour_slots_: its crossing or -1
   std::vector<double> ends_;                // AVX-512: a and b - a of each crossing, by coordinate
   std::vector<Eigen::Vector3d> positions_;  // point_positions(), with room written ahead
   size_t npositions_ = 0;
