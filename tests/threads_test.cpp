@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <limits>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "asperity/codec/codec.h"
@@ -155,6 +158,82 @@ TEST_F(Threads, ParallelForRethrowsTheLowestIndexOnTheCaller) {
                    detail::Threads{2}, 5000, []() -> int { throw InvalidInput("no scratch"); },
                    [](int64_t, int&) {}, 64),
                InvalidInput);
+}
+
+// parallel_sort is std::sort whenever equivalent elements are identical: values with many
+// ties (small ranges), sizes around the piece and part boundaries, odd run counts (3 and 7
+// threads), a comparator on a key with a tie-break; and std::merge's order is kept inside.
+TEST_F(Threads, ParallelSortEqualsStdSort) {
+  std::mt19937_64 rng(22);
+  for (const int64_t n : {int64_t{0}, int64_t{1}, int64_t{5000}, int64_t{1} << 15,
+                          (int64_t{1} << 15) + 1, int64_t{100003}, int64_t{250000}}) {
+    for (const int range : {3, 1000, 1 << 30}) {
+      std::vector<std::pair<int, int>> values(static_cast<size_t>(n));
+      for (auto& [a, b] : values) {
+        a = static_cast<int>(rng() % static_cast<uint64_t>(range));
+        b = static_cast<int>(rng() % 4);
+      }
+      std::vector<std::pair<int, int>> expected = values;
+      std::sort(expected.begin(), expected.end());
+      for (const int threads : {1, 2, 3, 7}) {
+        std::vector<std::pair<int, int>> got = values;
+        detail::parallel_sort(detail::Threads{threads}, got.begin(), got.end());
+        EXPECT_EQ(got, expected) << n << " values in [0, " << range << "), " << threads
+                                 << " threads";
+      }
+      // Indices sorted by a key with the index as tie-break: unique keys, so one order.
+      std::vector<int32_t> order(static_cast<size_t>(n));
+      for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int32_t>(i);
+      std::vector<int32_t> by_key = order;
+      const auto less = [&](int32_t x, int32_t y) {
+        return values[x].first != values[y].first ? values[x].first > values[y].first : x < y;
+      };
+      std::stable_sort(by_key.begin(), by_key.end(),
+                       [&](int32_t x, int32_t y) { return values[x].first > values[y].first; });
+      for (const int threads : {2, 3, 7}) {
+        std::vector<int32_t> got = order;
+        detail::parallel_sort(detail::Threads{threads}, got.begin(), got.end(), less);
+        EXPECT_EQ(got, by_key) << n << " indices, " << threads << " threads";
+      }
+    }
+  }
+}
+
+TEST_F(Threads, MergeSplitCutsWhereStdMergeDoes) {
+  std::mt19937_64 rng(7);
+  for (int round = 0; round < 200; ++round) {
+    std::vector<std::pair<int, int>> a(rng() % 40), b(rng() % 40);
+    for (auto& x : a) x = {static_cast<int>(rng() % 5), 0};  // .second: which input
+    for (auto& x : b) x = {static_cast<int>(rng() % 5), 1};
+    const auto less = [](const std::pair<int, int>& x, const std::pair<int, int>& y) {
+      return x.first < y.first;
+    };
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    std::vector<std::pair<int, int>> merged(a.size() + b.size());
+    std::merge(a.begin(), a.end(), b.begin(), b.end(), merged.begin(), less);
+    for (size_t d = 0; d <= merged.size(); ++d) {
+      const auto from_a = std::count_if(merged.begin(), merged.begin() + static_cast<long>(d),
+                                        [](const auto& x) { return x.second == 0; });
+      EXPECT_EQ(detail::merge_split(a.data(), static_cast<int64_t>(a.size()), b.data(),
+                                    static_cast<int64_t>(b.size()), static_cast<int64_t>(d), less),
+                from_a)
+          << "round " << round << ", d " << d;
+    }
+  }
+}
+
+TEST_F(Threads, ParallelRangesCoverEachIndexOnce) {
+  for (const int threads : {1, 2, 3, 7}) {
+    for (const int64_t n : {int64_t{0}, int64_t{10}, int64_t{4096}, int64_t{100001}}) {
+      std::vector<int> hits(static_cast<size_t>(n), 0);
+      detail::parallel_ranges(detail::Threads{threads}, n, [&](int64_t b, int64_t e) {
+        EXPECT_LT(b, e);
+        for (int64_t i = b; i < e; ++i) ++hits[static_cast<size_t>(i)];
+      });
+      EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), n) << n << ", " << threads;
+    }
+  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/prepared_mesh.h"
 #include "asperity/core/toolkit.h"
+#include "core/parallel.h"
 #include "core/union_find.h"
 
 namespace asperity {
@@ -106,6 +107,9 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   const int64_t used_count = std::count(used.begin(), used.end(), uint8_t{1});
   r.unreferenced_vertices = nv - used_count;
 
+  // The sorts, loops and counts below run on the process's threads: every count is an
+  // integer sum, and every sort has unique keys or compares whole values (parallel_sort).
+  const detail::Threads threads{};
   {  // Exactly repeated positions: sort indices lexicographically by coordinates.
     std::vector<int32_t> order(nv);
     std::iota(order.begin(), order.end(), 0);
@@ -114,9 +118,10 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
         if (mesh.V(a, k) != mesh.V(b, k)) return mesh.V(a, k) < mesh.V(b, k);
       return a < b;
     };
-    std::sort(order.begin(), order.end(), less);
-    for (int32_t i = 1; i < nv; ++i)
-      if (mesh.V.row(order[i]) == mesh.V.row(order[i - 1])) ++r.duplicate_vertices;
+    detail::parallel_sort(threads, order.begin(), order.end(), less);
+    r.duplicate_vertices = detail::parallel_count(threads, nv - 1, [&](int64_t i) {
+      return mesh.V.row(order[i + 1]) == mesh.V.row(order[i]);
+    });
   }
 
   {  // Degenerate faces (repeated index, or area below a tiny fraction of L^2) and duplicates.
@@ -125,7 +130,7 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
     std::vector<std::array<int32_t, 3>> sorted(nf);
     constexpr double kAreaEps = 1e-14;  // fraction of L^2
     const double inv_L = L > 0 && std::isfinite(L) ? 1 / L : 1;
-    for (int32_t f = 0; f < nf; ++f) {
+    r.degenerate_faces = detail::parallel_count(threads, nf, [&](int64_t f) {
       const int32_t a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
       bool degenerate = a == b || b == c || a == c;
       if (!degenerate) {
@@ -133,12 +138,13 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
         const Eigen::Vector3d u = (pb - pa) * inv_L, w = (pc - pa) * inv_L;
         degenerate = !(u.cross(w).norm() > 2 * kAreaEps);
       }
-      r.degenerate_faces += degenerate;
       sorted[f] = {a, b, c};
       std::sort(sorted[f].begin(), sorted[f].end());
-    }
-    std::sort(sorted.begin(), sorted.end());
-    for (int32_t f = 1; f < nf; ++f) r.duplicate_faces += sorted[f] == sorted[f - 1];
+      return degenerate;
+    });
+    detail::parallel_sort(threads, sorted.begin(), sorted.end());
+    r.duplicate_faces = detail::parallel_count(
+        threads, nf - 1, [&](int64_t f) { return sorted[f + 1] == sorted[f]; });
   }
 
   // From here on the counts read `adj`, whose vertex numbering may be another (`rank`):
@@ -170,29 +176,40 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
 
   {  // Non-manifold vertices: the faces around v, linked through the edges at v, form more
      // than one fan. A small union-find over v's faces per vertex.
-    detail::UnionFind fans;
-    std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex of an edge at v, fan)
-    for (int32_t v = 0; v < nv; ++v) {
-      const auto faces = adj.faces_of(v);
-      const auto count = static_cast<int32_t>(faces.size());
-      if (count <= 1) continue;
-      fans.reset(count);
-      spokes.clear();
-      for (int32_t i = 0; i < count; ++i) {
-        const int32_t f = faces[static_cast<size_t>(i)];
-        for (int k = 0; k < 3; ++k) {
-          const int32_t w = rank.empty() ? mesh.F(f, k) : rank[mesh.F(f, k)];
-          if (w != v) spokes.push_back({w, i});
-        }
-      }
-      std::sort(spokes.begin(), spokes.end());
-      for (size_t s = 1; s < spokes.size(); ++s)
-        if (spokes[s].first == spokes[s - 1].first)
-          fans.unite(spokes[s].second, spokes[s - 1].second);
-      int32_t roots = 0;
-      for (int32_t i = 0; i < count; ++i) roots += fans.find(i) == i;
-      r.non_manifold_vertices += roots > 1;
-    }
+    struct Scratch {
+      detail::UnionFind fans;
+      std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex of an edge at v, fan)
+    };
+    std::vector<uint8_t> pinched(static_cast<size_t>(nv), 0);
+    detail::parallel_for(
+        threads, nv,
+        [] {
+          return Scratch{detail::UnionFind(0), {}};
+        },
+        [&](int64_t v, Scratch& s) {
+          const auto faces = adj.faces_of(static_cast<int32_t>(v));
+          const auto count = static_cast<int32_t>(faces.size());
+          if (count <= 1) return;
+          s.fans.reset(count);
+          s.spokes.clear();
+          for (int32_t i = 0; i < count; ++i) {
+            const int32_t f = faces[static_cast<size_t>(i)];
+            for (int k = 0; k < 3; ++k) {
+              const int32_t w = rank.empty() ? mesh.F(f, k) : rank[mesh.F(f, k)];
+              if (w != v) s.spokes.push_back({w, i});
+            }
+          }
+          std::sort(s.spokes.begin(), s.spokes.end());
+          for (size_t k = 1; k < s.spokes.size(); ++k)
+            if (s.spokes[k].first == s.spokes[k - 1].first)
+              s.fans.unite(s.spokes[k].second, s.spokes[k - 1].second);
+          int32_t roots = 0;
+          for (int32_t i = 0; i < count; ++i) roots += s.fans.find(i) == i;
+          pinched[static_cast<size_t>(v)] = roots > 1;
+        },
+        int64_t{4096});
+    r.non_manifold_vertices =
+        detail::parallel_count(threads, nv, [&](int64_t v) { return pinched[v] != 0; });
   }
   r.euler_characteristic = used_count - r.edges + nf;
   return r;

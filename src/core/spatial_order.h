@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "core/parallel.h"
 
 namespace asperity::detail {
 
@@ -30,18 +31,19 @@ inline std::vector<int32_t> spatial_order(const Positions& V, const BoundingBox&
   const auto n = static_cast<int32_t>(V.rows());
   const double L = box.max_side();
   const double scale = L > 0 ? 2097151.0 / L : 0.0;
+  // (code, index) pairs are unique, so the parallel sort's order is std::sort's.
   std::vector<std::pair<uint64_t, int32_t>> keys(n);
-  for (int32_t v = 0; v < n; ++v) {
+  parallel_for(Threads{}, n, [&](int64_t v) {
     uint64_t code = 0;
     for (int k = 0; k < 3; ++k) {
       const double q = std::clamp((V(v, k) - box.min[k]) * scale, 0.0, 2097151.0);
       code |= spread_bits_3(static_cast<uint64_t>(q)) << k;
     }
-    keys[v] = {code, v};
-  }
-  std::sort(keys.begin(), keys.end());
+    keys[v] = {code, static_cast<int32_t>(v)};
+  });
+  parallel_sort(Threads{}, keys.begin(), keys.end());
   std::vector<int32_t> order(n);
-  for (int32_t i = 0; i < n; ++i) order[i] = keys[i].second;
+  parallel_for(Threads{}, n, [&](int64_t i) { order[i] = keys[i].second; });
   return order;
 }
 
