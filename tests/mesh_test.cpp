@@ -2,11 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+#include <random>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/threads.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -38,6 +43,82 @@ TEST(Adjacency, ClosedSphereIsConsistent) {
     }
   }
   for (int32_t e = 0; e < adj.num_edges(); ++e) EXPECT_EQ(adj.edge_face_count[e], 2);
+}
+
+// build_adjacency (parallel, with shared counters) equals an adjacency written out plainly
+// from its definition, on every thread count: a sphere with shuffled faces, a non-manifold
+// fin on one edge (three faces, then four), faces with a repeated index and an unused vertex.
+TEST(Adjacency, EqualsAPlainReferenceOnEveryThreadCount) {
+  TriMesh m = shapes::geodesic_sphere(30);
+  std::vector<std::array<int32_t, 3>> faces;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) faces.push_back({m.F(f, 0), m.F(f, 1), m.F(f, 2)});
+  std::shuffle(faces.begin(), faces.end(), std::mt19937(3));
+  const auto nv0 = static_cast<int32_t>(m.V.rows());
+  m.V.conservativeResize(nv0 + 3, 3);
+  m.V.bottomRows(3).setRandom();
+  const int32_t a = faces[100][0], b = faces[100][1];
+  faces.insert(faces.begin() + 500, {a, b, nv0});    // a third face on edge (a, b)
+  faces.push_back({b, a, nv0 + 1});                  // a fourth
+  faces.insert(faces.begin() + 7, {a, a, nv0 + 1});  // repeated index: edge (a, nv0 + 1)
+  faces.insert(faces.begin() + 9000, {b, b, b});     // a point: no edge
+  // nv0 + 2 is used by no face.
+  m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f)
+    m.F.row(static_cast<Eigen::Index>(f)) << faces[f][0], faces[f][1], faces[f][2];
+
+  std::map<std::pair<int32_t, int32_t>, std::vector<int32_t>> edge_faces;
+  std::vector<std::vector<int32_t>> vertex_faces(static_cast<size_t>(m.V.rows()));
+  for (int32_t f = 0; f < static_cast<int32_t>(faces.size()); ++f) {
+    std::set<std::pair<int32_t, int32_t>> pairs;
+    std::set<int32_t> corners(faces[f].begin(), faces[f].end());
+    for (const int32_t i : faces[f])
+      for (const int32_t j : faces[f])
+        if (i < j) pairs.insert({i, j});
+    for (const auto& e : pairs) edge_faces[e].push_back(f);
+    for (const int32_t v : corners) vertex_faces[static_cast<size_t>(v)].push_back(f);
+  }
+  std::map<std::pair<int32_t, int32_t>, int32_t> edge_id;
+  for (const auto& [e, fs] : edge_faces) edge_id.emplace(e, static_cast<int32_t>(edge_id.size()));
+  std::vector<std::vector<int32_t>> neighbours(static_cast<size_t>(m.V.rows()));
+  for (const auto& [ends, id] : edge_id) {
+    neighbours[static_cast<size_t>(ends.first)].push_back(ends.second);
+    neighbours[static_cast<size_t>(ends.second)].push_back(ends.first);
+  }
+
+  for (const int threads : {1, 2, 3, 7}) {
+    set_thread_count(threads);
+    const Adjacency adj = build_adjacency(m);
+    set_thread_count(0);
+    ASSERT_EQ(adj.num_edges(), static_cast<int32_t>(edge_faces.size())) << threads;
+    int32_t e = 0;
+    for (const auto& [ends, fs] : edge_faces) {
+      EXPECT_EQ(adj.edge_vertices[e], (std::array<int32_t, 2>{ends.first, ends.second}));
+      EXPECT_EQ(adj.edge_faces[e], (std::array<int32_t, 2>{fs[0], fs.size() > 1 ? fs[1] : -1}));
+      EXPECT_EQ(adj.edge_face_count[e], fs.size()) << threads << " threads, edge " << e;
+      ++e;
+    }
+    EXPECT_EQ(adj.edge_face_count[edge_id.at({std::min(a, b), std::max(a, b)})], 4);
+    for (int32_t v = 0; v < static_cast<int32_t>(m.V.rows()); ++v) {
+      std::vector<int32_t> nb = neighbours[static_cast<size_t>(v)], edges;
+      std::sort(nb.begin(), nb.end());
+      for (const int32_t w : nb) edges.push_back(edge_id.at({std::min(v, w), std::max(v, w)}));
+      const auto got_nb = adj.neighbors_of(v), got_edges = adj.edges_of(v);
+      const auto got_faces = adj.faces_of(v);
+      EXPECT_EQ(std::vector<int32_t>(got_nb.begin(), got_nb.end()), nb) << threads << ", " << v;
+      EXPECT_EQ(std::vector<int32_t>(got_edges.begin(), got_edges.end()), edges) << v;
+      EXPECT_EQ(std::vector<int32_t>(got_faces.begin(), got_faces.end()),
+                vertex_faces[static_cast<size_t>(v)])
+          << threads << " threads, vertex " << v;
+    }
+    // And the report's counts, which sort and count on the same threads.
+    set_thread_count(threads);
+    const MeshReport r = analyze(m);
+    set_thread_count(0);
+    EXPECT_EQ(r.non_manifold_edges, 1) << threads;
+    EXPECT_EQ(r.unreferenced_vertices, 1) << threads;
+    EXPECT_EQ(r.degenerate_faces, 2) << threads;
+    EXPECT_EQ(r.edges, static_cast<int64_t>(edge_faces.size())) << threads;
+  }
 }
 
 // The CSR offsets are int32: 3 #F vertex -> face entries must fit. 715,827,882 faces is the
