@@ -8,7 +8,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "asperity/core/timing.h"
 #include "asperity/core/visit_stamp.h"
 #include "core/union_find.h"
+#include "plain_stats.h"
 #include "shapes.h"
 
 namespace asperity {
@@ -150,6 +153,38 @@ TEST(Timing, SecondsCpuAndPeakMemoryInTheirUnits) {
   std::memset(block.get(), 1, n);
   EXPECT_GE(peak_rss_bytes(), static_cast<int64_t>(n));
   EXPECT_EQ(block[n / 2], 1);
+}
+
+// The percentiles by selection are bit for bit those of a sorted copy: values with many
+// ties, +0 and -0 mixed, non-finite values left out, sizes 1 to a few thousand.
+TEST(Stats, PercentilesEqualThoseOfASortedCopy) {
+  std::mt19937_64 rng(22);
+  for (const size_t n : {size_t{1}, size_t{2}, size_t{3}, size_t{10}, size_t{101}, size_t{4000}}) {
+    for (const int kind : {0, 1, 2}) {
+      std::vector<double> values(n), finite;
+      for (double& x : values) {
+        const uint64_t r = rng();
+        x = kind == 0   ? static_cast<double>(r % 5) - 2.0                          // ties
+            : kind == 1 ? ((r & 1) ? 0.0 : -0.0) + static_cast<double>(r % 3 == 0)  // +-0, 1
+                        : static_cast<double>(r >> 11) * 0x1p-53;                   // distinct
+        if (r % 17 == 0) x = std::numeric_limits<double>::quiet_NaN();
+        if (std::isfinite(x)) finite.push_back(x);
+      }
+      const Summary s = summarize(values);
+      EXPECT_EQ(s.count, static_cast<int64_t>(finite.size()));
+      if (finite.empty()) continue;
+      for (const auto& [got, p] : {std::pair{s.median, 50.0}, {s.p90, 90.0}, {s.p99, 99.0}}) {
+        const double want = test_support::plain_percentile(finite, p);
+        EXPECT_EQ(std::signbit(got), std::signbit(want)) << n << " values, p" << p;
+        EXPECT_EQ(got, want) << n << " values, kind " << kind << ", p" << p;
+      }
+      for (const double p : {0.0, 2.0, 33.3, 50.0, 98.0, 100.0}) {
+        const double got = percentile(values, p), want = test_support::plain_percentile(finite, p);
+        EXPECT_EQ(got, want) << n << " values, kind " << kind << ", p" << p;
+        EXPECT_EQ(std::signbit(got), std::signbit(want));
+      }
+    }
+  }
 }
 
 TEST(Stats, PearsonCorrelation) {

@@ -1,45 +1,67 @@
 #include "asperity/core/stats.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
 namespace asperity {
 namespace {
 
-double percentile_of_sorted(const std::vector<double>& sorted, double p) {
-  const double pos = std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(sorted.size() - 1);
-  const auto i = static_cast<size_t>(std::floor(pos));
-  const size_t j = std::min(i + 1, sorted.size() - 1);
-  const double f = pos - static_cast<double>(i);
-  return sorted[i] + f * (sorted[j] - sorted[i]);
+// The finite values, in input order.
+std::vector<double> finite_values(std::span<const double> values) {
+  std::vector<double> finite;
+  finite.reserve(values.size());
+  for (const double v : values)
+    if (std::isfinite(v)) finite.push_back(v);
+  return finite;
 }
 
-// The finite values, sorted.
-std::vector<double> sorted_finite(std::span<const double> values) {
-  std::vector<double> sorted;
-  sorted.reserve(values.size());
-  for (const double v : values)
-    if (std::isfinite(v)) sorted.push_back(v);
-  std::sort(sorted.begin(), sorted.end());
-  return sorted;
+// The percentiles `ps` (increasing) of the non-empty `finite` (reordered), interpolated
+// between the two order statistics around each position as in a sorted copy. Selection
+// (nth_element) finds each statistic in linear time; each one leaves the larger values
+// after it, so the next is selected among those only. A sort would give the same numbers:
+// the k-th smallest value is one number whatever the order of equal values (+0 and -0 may
+// swap, and no interpolation between zeros gives -0 either way).
+template <size_t N>
+std::array<double, N> percentiles_of(std::vector<double>& finite, const std::array<double, N>& ps) {
+  const size_t n = finite.size();
+  size_t placed = 0;  // finite[0, placed) hold the smallest values, in order
+  const auto statistic = [&](size_t k) {
+    if (k >= placed) {
+      std::nth_element(finite.begin() + static_cast<std::ptrdiff_t>(placed),
+                       finite.begin() + static_cast<std::ptrdiff_t>(k), finite.end());
+      placed = k + 1;
+    }
+    return finite[k];
+  };
+  std::array<double, N> out{};
+  for (size_t q = 0; q < N; ++q) {
+    const double pos = std::clamp(ps[q], 0.0, 100.0) / 100.0 * static_cast<double>(n - 1);
+    const auto i = static_cast<size_t>(std::floor(pos));
+    const size_t j = std::min(i + 1, n - 1);
+    const double f = pos - static_cast<double>(i);
+    const double low = statistic(i), high = statistic(j);
+    out[q] = low + f * (high - low);
+  }
+  return out;
 }
 
 }  // namespace
 
 double percentile(std::span<const double> values, double p) {
-  const std::vector<double> sorted = sorted_finite(values);
-  return sorted.empty() ? 0.0 : percentile_of_sorted(sorted, p);
+  std::vector<double> finite = finite_values(values);
+  return finite.empty() ? 0.0 : percentiles_of(finite, std::array{p})[0];
 }
 
 Summary summarize(std::span<const double> values) {
   Summary s;
-  const std::vector<double> sorted = sorted_finite(values);
-  s.non_finite = static_cast<int64_t>(values.size() - sorted.size());
-  if (sorted.empty()) return s;
-  const auto n = static_cast<double>(sorted.size());
-  s.count = static_cast<int64_t>(sorted.size());
-  s.min = s.max = sorted.front();
+  std::vector<double> finite = finite_values(values);
+  s.non_finite = static_cast<int64_t>(values.size() - finite.size());
+  if (finite.empty()) return s;
+  const auto n = static_cast<double>(finite.size());
+  s.count = static_cast<int64_t>(finite.size());
+  s.min = s.max = finite.front();
   double sum = 0;  // in index order
   int64_t zeros = 0;
   for (const double v : values) {
@@ -51,9 +73,10 @@ Summary summarize(std::span<const double> values) {
   }
   s.mean = sum / n;
   s.zero_fraction = static_cast<double>(zeros) / n;
-  s.median = percentile_of_sorted(sorted, 50);
-  s.p90 = percentile_of_sorted(sorted, 90);
-  s.p99 = percentile_of_sorted(sorted, 99);
+  const std::array<double, 3> p = percentiles_of(finite, std::array{50.0, 90.0, 99.0});
+  s.median = p[0];
+  s.p90 = p[1];
+  s.p99 = p[2];
   return s;
 }
 

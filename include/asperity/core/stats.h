@@ -28,7 +28,7 @@ struct Summary {
   double zero_fraction = 0;  ///< fraction of values exactly 0
 };
 
-/// Summary of the finite `values` (all zero when none is); one sort for the three percentiles.
+/// Summary of the finite `values` (all zero when none is); the percentiles by selection.
 Summary summarize(std::span<const double> values);
 
 /// Pearson's correlation coefficient r of two samples of the same length, summed in index
