@@ -25,6 +25,7 @@
 
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
+#include "asperity/core/threads.h"
 #include "asperity/io/mesh_io.h"
 #include "asperity/io/output_files.h"
 #include "io/io_detail.h"
@@ -578,6 +579,68 @@ TEST(IoBinaryPly, FaceIndexOutOfRange) {
     FAIL() << "no exception";
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+  }
+}
+
+// The binary PLY reader's triangle path and the CSV writer run on the process's threads: the
+// same mesh, bytes and first error on 1, 2, 3 and 7 threads. Expected values are the mesh the
+// test wrote, the CSV's rows as the test prints them, and the first bad face it planted.
+TEST(IoThreads, TrianglePlyAndCsvAreTheSameOnEveryThreadCount) {
+  TempDir dir;
+  TriMesh mesh;  // a strip of 30000 triangles (the threaded paths need more than 1024)
+  const int n = 15001;
+  mesh.V.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    mesh.V.row(2 * i) << i * 0.5, 0, std::sin(i * 0.1);
+    mesh.V.row(2 * i + 1) << i * 0.5, 1, std::cos(i * 0.1);
+  }
+  mesh.F.resize(2 * (n - 1), 3);
+  for (int i = 0; i + 1 < n; ++i) {
+    mesh.F.row(2 * i) << 2 * i, 2 * i + 2, 2 * i + 1;
+    mesh.F.row(2 * i + 1) << 2 * i + 1, 2 * i + 2, 2 * i + 3;
+  }
+  write_mesh(dir.file("strip.ply"), mesh);
+  std::string bytes = read_bytes(dir.file("strip.ply"));
+  const size_t faces_at = bytes.size() - 13 * static_cast<size_t>(mesh.F.rows());
+  // Two out-of-range indices, the later one planted in a lower corner: the first in file
+  // order (face 20000, corner 1) is the one reported.
+  std::string bad = bytes;
+  const auto plant = [&](size_t face, int corner, int32_t index) {
+    std::memcpy(&bad[faces_at + 13 * face + 1 + 4 * static_cast<size_t>(corner)], &index, 4);
+  };
+  plant(25000, 0, -7);
+  plant(20000, 1, 2 * n);
+  write_bytes(dir.file("bad.ply"), bad);
+
+  std::vector<double> a(static_cast<size_t>(2 * n)), b(a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    a[i] = std::sqrt(static_cast<double>(i)) / 7;
+    b[i] = -1e-300 * static_cast<double>(i);
+  }
+  std::string csv = "vertex,a,b\n";
+  for (size_t i = 0; i < a.size(); ++i) {
+    char row[96];
+    std::snprintf(row, sizeof row, "%zu,%.9g,%.9g\n", i, a[i], b[i]);
+    csv += row;
+  }
+  const ScalarField columns[] = {{"a", a}, {"b", b}};
+  for (const int threads : {1, 2, 3, 7}) {
+    set_thread_count(threads);
+    const TriMesh back = read_mesh(dir.file("strip.ply"));
+    EXPECT_EQ(back.V, mesh.V) << threads << " threads";
+    EXPECT_EQ(back.F, mesh.F) << threads << " threads";
+    try {
+      read_mesh(dir.file("bad.ply"));
+      ADD_FAILURE() << "no error on " << threads << " threads";
+    } catch (const FormatError& e) {
+      EXPECT_EQ(
+          std::string(e.what()),
+          dir.file("bad.ply") + ": face 20000: vertex index 30002 out of range (30002 vertices)")
+          << threads << " threads";
+    }
+    write_csv(dir.file("out.csv"), columns);
+    EXPECT_EQ(read_bytes(dir.file("out.csv")), csv) << threads << " threads";
+    set_thread_count(0);
   }
 }
 

@@ -27,6 +27,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/io/mesh_io.h"
+#include "core/parallel.h"
 #include "io/temporaries.h"
 
 namespace asperity::detail {
@@ -369,6 +370,13 @@ class RowList {
     row[2] = c;
     ++n_;
   }
+  /// Appends `rows` rows left for the caller to fill (by any thread) and returns the first.
+  Scalar* append(Eigen::Index rows) {
+    if (n_ + rows > m_.rows()) m_.conservativeResize(n_ + rows, 3);
+    Scalar* first = m_.data() + 3 * n_;
+    n_ += rows;
+    return first;
+  }
   Eigen::Index size() const { return n_; }
   const Scalar* row(Eigen::Index i) const { return m_.data() + 3 * i; }
   Matrix take() {
@@ -699,6 +707,35 @@ inline void write_text_rows(AtomicFile& out, const TriMesh& mesh, std::string_vi
       *p++ = c < 2 ? ' ' : '\n';
     }
     out.advance_to(p);
+  }
+}
+
+/// Writes `rows` records to `out` in index order, formatted on the process's threads: rounds
+/// of one block of rows per thread, each block printed into its own buffer by
+/// format(p, row) (which returns the end and writes at most `max_record` bytes; its text may
+/// depend on its row only), then the buffers written one after the other.
+template <class Format>
+void write_records(AtomicFile& out, size_t rows, size_t max_record, Format&& format) {
+  constexpr size_t kBlockRows = 16384;
+  const Threads threads{};
+  const auto t = static_cast<size_t>(threads.resolve());
+  std::vector<std::unique_ptr<char[]>> buffers(t);
+  std::vector<size_t> used(t, 0);
+  for (size_t round = 0; round < rows; round += t * kBlockRows) {
+    const size_t blocks = std::min(t, (rows - round + kBlockRows - 1) / kBlockRows);
+    parallel_for(
+        threads, static_cast<int64_t>(blocks),
+        [&](int64_t b) {
+          const size_t first = round + static_cast<size_t>(b) * kBlockRows;
+          const size_t last = std::min(rows, first + kBlockRows);
+          auto& buffer = buffers[static_cast<size_t>(b)];
+          if (!buffer) buffer = std::make_unique_for_overwrite<char[]>(kBlockRows * max_record);
+          char* p = buffer.get();
+          for (size_t row = first; row < last; ++row) p = format(p, row);
+          used[static_cast<size_t>(b)] = static_cast<size_t>(p - buffer.get());
+        },
+        int64_t{1});
+    for (size_t b = 0; b < blocks; ++b) out.write(buffers[b].get(), used[b]);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/parallel.h"
 #include "io/io_detail.h"
 
 namespace asperity::detail {
@@ -429,11 +430,17 @@ class PlyParser {
   template <class T, bool kSwap>
   static void copy_coordinates(const char* base, size_t stride, const size_t offset[3],
                                uint64_t count, double* out) {
-    for (uint64_t i = 0; i < count; ++i, base += stride, out += 3) {
-      out[0] = static_cast<double>(load_unaligned<T>(base + offset[0], kSwap));
-      out[1] = static_cast<double>(load_unaligned<T>(base + offset[1], kSwap));
-      out[2] = static_cast<double>(load_unaligned<T>(base + offset[2], kSwap));
-    }
+    // Each vertex is read and written on its own, and the first touch of the new positions
+    // is spread over the threads too.
+    parallel_ranges(Threads{}, static_cast<int64_t>(count), [&](int64_t first, int64_t last) {
+      const char* b = base + static_cast<size_t>(first) * stride;
+      double* o = out + 3 * first;
+      for (int64_t i = first; i < last; ++i, b += stride, o += 3) {
+        o[0] = static_cast<double>(load_unaligned<T>(b + offset[0], kSwap));
+        o[1] = static_cast<double>(load_unaligned<T>(b + offset[1], kSwap));
+        o[2] = static_cast<double>(load_unaligned<T>(b + offset[2], kSwap));
+      }
+    });
   }
 
   template <bool kSwap>
@@ -564,6 +571,7 @@ class PlyParser {
   template <bool kSwap>
   const char* read_uchar_int_faces(const char* p, const PlyElement& element) {
     const uint64_t nv = num_vertices_;
+    if (const char* end = read_uchar_int_triangles<kSwap>(p, element)) return end;
     for (uint64_t f = 0; f < element.count; ++f) {
       if (p == end_) fail_truncated(element, f);
       const auto n = static_cast<uint8_t>(*p++);
@@ -584,6 +592,33 @@ class PlyParser {
       }
     }
     return p;
+  }
+
+  /// When every face of the element is a triangle (its 13-byte records all fit and all start
+  /// with 3) reads them on the process's threads and returns the end; else returns nullptr,
+  /// having read nothing, for the face-by-face reader. With triangles only, the one possible
+  /// error is an index out of range, and parallel_for reports the lowest face's (its corners
+  /// in order), as that reader would.
+  template <bool kSwap>
+  const char* read_uchar_int_triangles(const char* p, const PlyElement& element) {
+    constexpr uint64_t kRecord = 13;
+    if (element.count > static_cast<uint64_t>(end_ - p) / kRecord) return nullptr;
+    const auto count = static_cast<int64_t>(element.count);
+    const Threads threads{};
+    if (parallel_count(threads, count, [&](int64_t f) { return p[f * kRecord] != 3; }) > 0)
+      return nullptr;
+    const uint64_t nv = num_vertices_;
+    int32_t* out = faces_.append(count);
+    parallel_for(threads, count, [&](int64_t f) {
+      const char* q = p + f * kRecord + 1;
+      for (int k = 0; k < 3; ++k) {
+        const int32_t index = load_unaligned<int32_t>(q + 4 * k, kSwap);
+        if (index < 0 || static_cast<uint64_t>(index) >= nv)
+          fail_index(static_cast<uint64_t>(f), index);
+        out[3 * f + k] = index;
+      }
+    });
+    return p + element.count * kRecord;
   }
 
   const char* read_binary_faces(const char* p, const PlyElement& element) {

@@ -181,16 +181,15 @@ void write_csv(const std::string& path, std::span<const ScalarField> fields) {
   }
   header += '\n';
   out.write(header);
-  for (size_t i = 0; i < rows; ++i) {
-    char* p = out.reserve(24 + 32 * fields.size());
+  detail::write_records(out, rows, 24 + 32 * fields.size(), [&](char* p, size_t i) {
     p = std::to_chars(p, p + 20, i).ptr;
     for (const ScalarField& field : fields) {
       *p++ = ',';
       p = std::to_chars(p, p + 31, field.values[i], std::chars_format::general, 9).ptr;
     }
     *p++ = '\n';
-    out.advance_to(p);
-  }
+    return p;
+  });
   out.commit();
 }
 
