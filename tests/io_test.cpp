@@ -644,6 +644,24 @@ TEST(IoThreads, TrianglePlyAndCsvAreTheSameOnEveryThreadCount) {
   }
 }
 
+// A file of more than kParallelReadBytes is read in pieces on the threads: the same bytes on
+// 1, 2, 3 and 7 threads, whatever its size modulo the pieces.
+TEST(IoThreads, BigFilesReadInPiecesAreTheirBytes) {
+  TempDir dir;
+  std::mt19937_64 rng(5);
+  for (const size_t size :
+       {detail::FileData::kParallelReadBytes, detail::FileData::kParallelReadBytes * 2 + 12345}) {
+    std::string bytes(size, '\0');
+    for (char& c : bytes) c = static_cast<char>(rng());
+    write_bytes(dir.file("big.bin"), bytes);
+    for (const int threads : {1, 2, 3, 7}) {
+      set_thread_count(threads);
+      EXPECT_TRUE(read_file(dir.file("big.bin")) == bytes) << size << " bytes, " << threads;
+      set_thread_count(0);
+    }
+  }
+}
+
 // ------------------------------------------------------------------------------- truncation
 
 TEST(IoTruncation, EveryPrefixOfBinaryPlyThrows) {

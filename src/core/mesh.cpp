@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <vector>
@@ -111,14 +112,14 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   // integer sum, and every sort has unique keys or compares whole values (parallel_sort).
   const detail::Threads threads{};
   {  // Exactly repeated positions: sort indices lexicographically by coordinates.
-    std::vector<int32_t> order(nv);
-    std::iota(order.begin(), order.end(), 0);
+    const auto order = std::make_unique_for_overwrite<int32_t[]>(static_cast<size_t>(nv));
+    detail::parallel_for(threads, nv, [&](int64_t v) { order[v] = static_cast<int32_t>(v); });
     auto less = [&](int32_t a, int32_t b) {
       for (int k = 0; k < 3; ++k)
         if (mesh.V(a, k) != mesh.V(b, k)) return mesh.V(a, k) < mesh.V(b, k);
       return a < b;
     };
-    detail::parallel_sort(threads, order.begin(), order.end(), less);
+    detail::parallel_sort(threads, order.get(), order.get() + nv, less);
     r.duplicate_vertices = detail::parallel_count(threads, nv - 1, [&](int64_t i) {
       return mesh.V.row(order[i + 1]) == mesh.V.row(order[i]);
     });
@@ -127,7 +128,9 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   {  // Degenerate faces (repeated index, or area below a tiny fraction of L^2) and duplicates.
     // The sides are divided by L first, so the test is the same at every scale (a sphere of
     // radius 1e300 or 1e-300 neither overflows nor underflows).
-    std::vector<std::array<int32_t, 3>> sorted(nf);
+    // Every row is written by the count below: no zero fill.
+    const auto sorted =
+        std::make_unique_for_overwrite<std::array<int32_t, 3>[]>(static_cast<size_t>(nf));
     constexpr double kAreaEps = 1e-14;  // fraction of L^2
     const double inv_L = L > 0 && std::isfinite(L) ? 1 / L : 1;
     r.degenerate_faces = detail::parallel_count(threads, nf, [&](int64_t f) {
@@ -142,7 +145,7 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
       std::sort(sorted[f].begin(), sorted[f].end());
       return degenerate;
     });
-    detail::parallel_sort(threads, sorted.begin(), sorted.end());
+    detail::parallel_sort(threads, sorted.get(), sorted.get() + nf);
     r.duplicate_faces = detail::parallel_count(
         threads, nf - 1, [&](int64_t f) { return sorted[f + 1] == sorted[f]; });
   }

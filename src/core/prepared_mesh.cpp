@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "asperity/core/toolkit.h"
+#include "core/parallel.h"
 #include "core/spatial_order.h"
 
 namespace asperity {
@@ -40,12 +41,20 @@ PassCounts pass_counts() {
 
 namespace {
 // The faces with vertex v renamed rank[v]; rank is the inverse of `order`.
-Triangles faces_renumbered(const Triangles& F, std::span<const int32_t> order) {
+// rank[order[i]] = i, on the process's threads (order is a permutation: one writer a slot).
+std::vector<int32_t> rank_of(std::span<const int32_t> order) {
   std::vector<int32_t> rank(order.size());
-  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int32_t>(i);
+  detail::parallel_for(detail::Threads{}, static_cast<int64_t>(order.size()),
+                       [&](int64_t i) { rank[order[i]] = static_cast<int32_t>(i); });
+  return rank;
+}
+
+Triangles faces_renumbered(const Triangles& F, std::span<const int32_t> order) {
+  const std::vector<int32_t> rank = rank_of(order);
   Triangles out(F.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
+  detail::parallel_for(detail::Threads{}, F.rows(), [&](int64_t f) {
     for (int k = 0; k < 3; ++k) out(f, k) = rank[F(f, k)];
+  });
   return out;
 }
 }  // namespace
@@ -65,8 +74,7 @@ PreparedMesh prepare_mesh(TriMesh mesh) {
     TriMesh renamed{Positions(p.mesh.V.rows(), 3), faces_renumbered(p.mesh.F, p.order)};
     p.adjacency = build_adjacency(renamed);
   }
-  std::vector<int32_t> rank(p.order.size());
-  for (size_t i = 0; i < p.order.size(); ++i) rank[p.order[i]] = static_cast<int32_t>(i);
+  const std::vector<int32_t> rank = rank_of(p.order);
   p.report = analyze(p.mesh, box, p.adjacency, rank);
   // As compute_roughness keeps it: the vertex -> face table only where an edge has more than
   // two faces (the curvature's normals need it there).

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <numeric>
 #include <vector>
 
@@ -32,7 +33,8 @@ inline std::vector<int32_t> spatial_order(const Positions& V, const BoundingBox&
   const double L = box.max_side();
   const double scale = L > 0 ? 2097151.0 / L : 0.0;
   // (code, index) pairs are unique, so the parallel sort's order is std::sort's.
-  std::vector<std::pair<uint64_t, int32_t>> keys(n);
+  // Every key is written below: no zero fill.
+  const auto keys = std::make_unique_for_overwrite<std::pair<uint64_t, int32_t>[]>(n);
   parallel_for(Threads{}, n, [&](int64_t v) {
     uint64_t code = 0;
     for (int k = 0; k < 3; ++k) {
@@ -41,7 +43,7 @@ inline std::vector<int32_t> spatial_order(const Positions& V, const BoundingBox&
     }
     keys[v] = {code, static_cast<int32_t>(v)};
   });
-  parallel_sort(Threads{}, keys.begin(), keys.end());
+  parallel_sort(Threads{}, keys.get(), keys.get() + n);
   std::vector<int32_t> order(n);
   parallel_for(Threads{}, n, [&](int64_t i) { order[i] = keys[i].second; });
   return order;

@@ -11,11 +11,11 @@ Positions unit_box_positions(const Positions& V, const BoundingBox& box,
   const double L = box.max_side();
   const Eigen::RowVector3d centre = box.center().transpose();
   Positions unit(V.rows(), 3);
-  if (order.empty())
-    for (Eigen::Index i = 0; i < V.rows(); ++i) unit.row(i) = (V.row(i) - centre) / L;
-  else
-    for (Eigen::Index i = 0; i < V.rows(); ++i)
-      unit.row(i) = (V.row(order[static_cast<size_t>(i)]) - centre) / L;
+  // Each row on its own: on the process's threads.
+  detail::parallel_for(detail::Threads{}, V.rows(), [&](int64_t i) {
+    const Eigen::Index from = order.empty() ? i : order[static_cast<size_t>(i)];
+    unit.row(i) = (V.row(from) - centre) / L;
+  });
   return unit;
 }
 

@@ -82,6 +82,8 @@ class FileData {
 
   /// Longest input read from a pipe or FIFO (a regular file's size is known up front).
   static constexpr size_t kPipeLimit = size_t{1} << 30;
+  /// Regular files from this size on are read in pieces on the process's threads.
+  static constexpr size_t kParallelReadBytes = size_t{8} << 20;
   /// How long a FIFO may wait for its writer's first bytes.
   static constexpr int kFifoWaitSeconds = 10;
 
@@ -135,6 +137,32 @@ class FileData {
         if (errno != EINTR) throw IoError("cannot read '" + path + "': " + errno_message(errno));
       }
     };
+    if (S_ISREG(st.st_mode) && capacity >= kParallelReadBytes && Threads{}.resolve() > 1) {
+      // A big regular file: pieces read with pread() on the process's threads, which also
+      // spreads the page faults of the new buffer. A piece that meets the end early (the
+      // file shrank) sends the loop below to read everything again from the start.
+      std::atomic<bool> short_read{false};
+      parallel_ranges(
+          Threads{}, static_cast<int64_t>(capacity),
+          [&](int64_t first, int64_t last) {
+            auto at = static_cast<size_t>(first);
+            while (at < static_cast<size_t>(last)) {
+              const ssize_t got = ::pread(fd, out.buf_.get() + at, static_cast<size_t>(last) - at,
+                                          static_cast<off_t>(at));
+              if (got < 0 && errno == EINTR) continue;
+              if (got < 0) throw IoError("cannot read '" + path + "': " + errno_message(errno));
+              if (got == 0) {
+                short_read.store(true);
+                return;
+              }
+              at += static_cast<size_t>(got);
+            }
+          },
+          kParallelReadBytes / 2);
+      // pread() leaves the file offset at 0: move it past what was read for the probe below.
+      if (!short_read.load() && ::lseek(fd, static_cast<off_t>(capacity), SEEK_SET) >= 0)
+        used = capacity;
+    }
     while (used < max_bytes) {
       if (used == capacity) {
         // Usually the end of a regular file: a small probe read confirms it without the
