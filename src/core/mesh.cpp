@@ -39,7 +39,8 @@ BoundingBox bounding_box(const TriMesh& mesh) {
 BoundingBox require_valid(const TriMesh& mesh) {
   const auto nv = mesh.V.rows();
   if (mesh.F.rows() == 0) throw InvalidInput("empty mesh: no faces");
-  for (Eigen::Index v = 0; v < nv; ++v)
+  // On the threads: parallel_for rethrows the error of the lowest vertex, then face.
+  detail::parallel_for(detail::Threads{}, nv, [&](int64_t v) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(mesh.V(v, k))) {
         std::ostringstream msg;
@@ -47,7 +48,8 @@ BoundingBox require_valid(const TriMesh& mesh) {
             << mesh.V(v, 1) << ' ' << mesh.V(v, 2) << ')';
         throw InvalidInput(msg.str());
       }
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+  });
+  detail::parallel_for(detail::Threads{}, mesh.F.rows(), [&](int64_t f) {
     for (int k = 0; k < 3; ++k)
       if (mesh.F(f, k) < 0 || mesh.F(f, k) >= nv) {
         std::ostringstream msg;
@@ -55,6 +57,7 @@ BoundingBox require_valid(const TriMesh& mesh) {
             << ')';
         throw InvalidInput(msg.str());
       }
+  });
   const BoundingBox box = bounding_box(mesh);
   for (int k = 0; k < 3; ++k) {
     if (std::isfinite(box.max[k] - box.min[k])) continue;

@@ -7,6 +7,7 @@
 
 #include "asperity/core/errors.h"
 #include "asperity/core/stats.h"
+#include "core/parallel.h"
 
 namespace asperity {
 namespace {
@@ -140,11 +141,12 @@ std::pair<double, double> colour_range(std::span<const double> values, const Col
 std::vector<Rgb> colorize(std::span<const double> values, const ColorOptions& o) {
   const auto [lo, hi] = colour_range(values, o);
   std::vector<Rgb> out(values.size());
-  for (size_t i = 0; i < values.size(); ++i)
+  detail::parallel_for(detail::Threads{}, static_cast<int64_t>(values.size()), [&](int64_t i) {
     out[i] =
         !std::isfinite(values[i])
             ? kNonFiniteColour
             : map_colour(hi > lo ? std::clamp((values[i] - lo) / (hi - lo), 0.0, 1.0) : 0.0, o.map);
+  });
   return out;
 }
 

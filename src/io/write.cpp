@@ -14,8 +14,9 @@ namespace asperity {
 namespace detail {
 
 void check_faces_for_writing(const TriMesh& mesh, const char* function) {
+  // On the threads: parallel_for rethrows the error of the lowest face, as a plain loop would.
   const Eigen::Index nv = mesh.V.rows();
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+  parallel_for(Threads{}, mesh.F.rows(), [&](int64_t f) {
     for (int c = 0; c < 3; ++c) {
       const int32_t index = mesh.F(f, c);
       if (index < 0 || index >= nv)
@@ -23,18 +24,17 @@ void check_faces_for_writing(const TriMesh& mesh, const char* function) {
                            " has vertex index " + std::to_string(index) + " out of range (" +
                            std::to_string(nv) + " vertices)");
     }
-  }
+  });
 }
 
 void check_finite_for_writing(const TriMesh& mesh, const char* function) {
-  const Eigen::Index nv = mesh.V.rows();
-  for (Eigen::Index v = 0; v < nv; ++v) {
-    if (mesh.V.row(v).allFinite()) continue;
+  parallel_for(Threads{}, mesh.V.rows(), [&](int64_t v) {  // the lowest vertex's error
+    if (mesh.V.row(v).allFinite()) return;
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s: vertex %lld has a non-finite coordinate (%g %g %g)",
                   function, static_cast<long long>(v), mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2));
     throw InvalidInput(buf);
-  }
+  });
 }
 
 }  // namespace detail
@@ -44,14 +44,16 @@ namespace {
 /// Computed values that are not finite are refused, never written.
 void check_finite_fields(std::span<const ScalarField> fields, const char* function) {
   for (const ScalarField& field : fields) {
-    for (size_t i = 0; i < field.values.size(); ++i) {
-      if (std::isfinite(field.values[i])) continue;
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%g", field.values[i]);
-      throw InvalidInput(std::string(function) + ": field '" + field.name + "' is " + buf +
-                         " at vertex " + std::to_string(i) +
-                         " (non-finite values are not written)");
-    }
+    // On the threads; parallel_for rethrows the error of the lowest index.
+    detail::parallel_for(detail::Threads{}, static_cast<int64_t>(field.values.size()),
+                         [&](int64_t i) {
+                           if (std::isfinite(field.values[i])) return;
+                           char buf[64];
+                           std::snprintf(buf, sizeof buf, "%g", field.values[i]);
+                           throw InvalidInput(std::string(function) + ": field '" + field.name +
+                                              "' is " + buf + " at vertex " + std::to_string(i) +
+                                              " (non-finite values are not written)");
+                         });
   }
 }
 
