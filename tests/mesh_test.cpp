@@ -118,6 +118,23 @@ TEST(Adjacency, EqualsAPlainReferenceOnEveryThreadCount) {
     EXPECT_EQ(r.unreferenced_vertices, 1) << threads;
     EXPECT_EQ(r.degenerate_faces, 2) << threads;
     EXPECT_EQ(r.edges, static_cast<int64_t>(edge_faces.size())) << threads;
+    EXPECT_EQ(r.components, 1) << threads;
+  }
+  // Three spheres, the faces of each interleaved with the others': three components.
+  const TriMesh one = shapes::geodesic_sphere(20);
+  const auto nv1 = static_cast<int32_t>(one.V.rows()), nf1 = static_cast<int32_t>(one.F.rows());
+  TriMesh three;
+  three.V.resize(3 * nv1, 3);
+  three.F.resize(3 * nf1, 3);
+  for (int32_t c = 0; c < 3; ++c) {
+    three.V.middleRows(c * nv1, nv1) = one.V.array() + 3.0 * c;
+    for (int32_t f = 0; f < nf1; ++f)
+      for (int k = 0; k < 3; ++k) three.F(3 * f + c, k) = one.F(f, k) + c * nv1;
+  }
+  for (const int threads : {1, 2, 3, 7}) {
+    set_thread_count(threads);
+    EXPECT_EQ(analyze(three).components, 3) << threads << " threads";
+    set_thread_count(0);
   }
 }
 
