@@ -109,7 +109,8 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   const double L = r.bbox.max_side();
 
   const std::vector<uint8_t> used = referenced_mask(mesh);
-  const int64_t used_count = std::count(used.begin(), used.end(), uint8_t{1});
+  const int64_t used_count =
+      detail::parallel_count(detail::Threads{}, nv, [&](int64_t v) { return used[v] != 0; });
   r.unreferenced_vertices = nv - used_count;
 
   // The sorts, loops and counts below run on the process's threads: every count is an
@@ -157,20 +158,22 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   // From here on the counts read `adj`, whose vertex numbering may be another (`rank`):
   // each count is the same under any renumbering.
   r.edges = adj.num_edges();
-  detail::UnionFind boundary_sets(nv);
-  std::vector<char> on_boundary(nv, 0);
-  for (int32_t e = 0; e < adj.num_edges(); ++e) {
-    const int32_t count = adj.edge_face_count[e];
-    if (count == 1) {
-      ++r.boundary_edges;
+  r.non_manifold_edges = detail::parallel_count(
+      threads, adj.num_edges(), [&](int64_t e) { return adj.edge_face_count[e] > 2; });
+  r.boundary_edges = detail::parallel_count(threads, adj.num_edges(),
+                                            [&](int64_t e) { return adj.edge_face_count[e] == 1; });
+  if (r.boundary_edges > 0) {  // loops: the sets of vertices linked by boundary edges
+    detail::UnionFind boundary_sets(nv);
+    std::vector<char> on_boundary(nv, 0);
+    for (int32_t e = 0; e < adj.num_edges(); ++e) {
+      if (adj.edge_face_count[e] != 1) continue;
       const auto [a, b] = adj.edge_vertices[e];
       boundary_sets.unite(a, b);
       on_boundary[a] = on_boundary[b] = 1;
-    } else if (count > 2) {
-      ++r.non_manifold_edges;
     }
+    for (int32_t v = 0; v < nv; ++v)
+      r.boundary_loops += on_boundary[v] && boundary_sets.find(v) == v;
   }
-  for (int32_t v = 0; v < nv; ++v) r.boundary_loops += on_boundary[v] && boundary_sets.find(v) == v;
 
   {  // Components of faces (faces sharing a vertex are connected): disjoint sets united on
      // the threads. A set's root is its smallest vertex whatever the order of the unions,

@@ -1,5 +1,6 @@
 #include "asperity/core/toolkit.h"
 
+#include <atomic>
 #include <cmath>
 
 #include "core/parallel.h"
@@ -39,8 +40,12 @@ double mean_face_side_length(const TriMesh& m) {
 
 std::vector<uint8_t> index_mask(std::span<const int32_t> indices, size_t n) {
   std::vector<uint8_t> mask(n, 0);
-  for (const int32_t i : indices)
-    if (i >= 0 && static_cast<size_t>(i) < n) mask[static_cast<size_t>(i)] = 1;
+  // On the threads: every writer of a slot stores the same 1.
+  detail::parallel_for(detail::Threads{}, static_cast<int64_t>(indices.size()), [&](int64_t k) {
+    const int32_t i = indices[static_cast<size_t>(k)];
+    if (i >= 0 && static_cast<size_t>(i) < n)
+      std::atomic_ref<uint8_t>(mask[static_cast<size_t>(i)]).store(1, std::memory_order_relaxed);
+  });
   return mask;
 }
 
