@@ -846,15 +846,15 @@ void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const Scal
 
   const size_t position_bytes = float_positions ? 12 : 24;
   const size_t record = position_bytes + field_bytes + (colors.empty() ? 0 : 3);
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i) {
-    char* p = out.reserve(record);
+  write_records(out, static_cast<size_t>(mesh.V.rows()), record, [&](char* p, size_t row) {
+    const auto i = static_cast<Eigen::Index>(row);
     if (float_positions) {
       for (int c = 0; c < 3; ++c, p += 4) store_le(p, static_cast<float>(mesh.V(i, c)));
     } else {
       for (int c = 0; c < 3; ++c, p += 8) store_le(p, mesh.V(i, c));
     }
     for (size_t k = 0; k < fields.size(); ++k) {
-      const double x = fields[k].values[static_cast<size_t>(i)];
+      const double x = fields[k].values[row];
       if (double_field[k]) {
         store_le(p, x);
         p += 8;
@@ -864,17 +864,17 @@ void write_ply_binary(AtomicFile& out, const TriMesh& mesh, std::span<const Scal
       }
     }
     if (!colors.empty()) {
-      const Rgb& rgb = colors[static_cast<size_t>(i)];
+      const Rgb& rgb = colors[row];
       for (int c = 0; c < 3; ++c) *p++ = static_cast<char>(rgb[c]);
     }
-    out.advance_to(p);
-  }
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    char* p = out.reserve(13);
+    return p;
+  });
+  write_records(out, static_cast<size_t>(mesh.F.rows()), 13, [&](char* p, size_t row) {
+    const auto f = static_cast<Eigen::Index>(row);
     *p++ = 3;
     for (int c = 0; c < 3; ++c, p += 4) store_le(p, mesh.F(f, c));
-    out.advance_to(p);
-  }
+    return p;
+  });
 }
 
 }  // namespace asperity::detail
