@@ -3,8 +3,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <vector>
@@ -13,6 +15,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/prepared_mesh.h"
 #include "asperity/core/toolkit.h"
+#include "core/parallel.h"
 #include "core/union_find.h"
 
 namespace asperity {
@@ -37,7 +40,8 @@ BoundingBox bounding_box(const TriMesh& mesh) {
 BoundingBox require_valid(const TriMesh& mesh) {
   const auto nv = mesh.V.rows();
   if (mesh.F.rows() == 0) throw InvalidInput("empty mesh: no faces");
-  for (Eigen::Index v = 0; v < nv; ++v)
+  // On the threads: parallel_for rethrows the error of the lowest vertex, then face.
+  detail::parallel_for(detail::Threads{}, nv, [&](int64_t v) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(mesh.V(v, k))) {
         std::ostringstream msg;
@@ -45,7 +49,8 @@ BoundingBox require_valid(const TriMesh& mesh) {
             << mesh.V(v, 1) << ' ' << mesh.V(v, 2) << ')';
         throw InvalidInput(msg.str());
       }
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+  });
+  detail::parallel_for(detail::Threads{}, mesh.F.rows(), [&](int64_t f) {
     for (int k = 0; k < 3; ++k)
       if (mesh.F(f, k) < 0 || mesh.F(f, k) >= nv) {
         std::ostringstream msg;
@@ -53,6 +58,7 @@ BoundingBox require_valid(const TriMesh& mesh) {
             << ')';
         throw InvalidInput(msg.str());
       }
+  });
   const BoundingBox box = bounding_box(mesh);
   for (int k = 0; k < 3; ++k) {
     if (std::isfinite(box.max[k] - box.min[k])) continue;
@@ -103,29 +109,36 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   const double L = r.bbox.max_side();
 
   const std::vector<uint8_t> used = referenced_mask(mesh);
-  const int64_t used_count = std::count(used.begin(), used.end(), uint8_t{1});
+  const int64_t used_count =
+      detail::parallel_count(detail::Threads{}, nv, [&](int64_t v) { return used[v] != 0; });
   r.unreferenced_vertices = nv - used_count;
 
+  // The sorts, loops and counts below run on the process's threads: every count is an
+  // integer sum, and every sort has unique keys or compares whole values (parallel_sort).
+  const detail::Threads threads{};
   {  // Exactly repeated positions: sort indices lexicographically by coordinates.
-    std::vector<int32_t> order(nv);
-    std::iota(order.begin(), order.end(), 0);
+    const auto order = std::make_unique_for_overwrite<int32_t[]>(static_cast<size_t>(nv));
+    detail::parallel_for(threads, nv, [&](int64_t v) { order[v] = static_cast<int32_t>(v); });
     auto less = [&](int32_t a, int32_t b) {
       for (int k = 0; k < 3; ++k)
         if (mesh.V(a, k) != mesh.V(b, k)) return mesh.V(a, k) < mesh.V(b, k);
       return a < b;
     };
-    std::sort(order.begin(), order.end(), less);
-    for (int32_t i = 1; i < nv; ++i)
-      if (mesh.V.row(order[i]) == mesh.V.row(order[i - 1])) ++r.duplicate_vertices;
+    detail::parallel_sort(threads, order.get(), order.get() + nv, less);
+    r.duplicate_vertices = detail::parallel_count(threads, nv - 1, [&](int64_t i) {
+      return mesh.V.row(order[i + 1]) == mesh.V.row(order[i]);
+    });
   }
 
   {  // Degenerate faces (repeated index, or area below a tiny fraction of L^2) and duplicates.
     // The sides are divided by L first, so the test is the same at every scale (a sphere of
     // radius 1e300 or 1e-300 neither overflows nor underflows).
-    std::vector<std::array<int32_t, 3>> sorted(nf);
+    // Every row is written by the count below: no zero fill.
+    const auto sorted =
+        std::make_unique_for_overwrite<std::array<int32_t, 3>[]>(static_cast<size_t>(nf));
     constexpr double kAreaEps = 1e-14;  // fraction of L^2
     const double inv_L = L > 0 && std::isfinite(L) ? 1 / L : 1;
-    for (int32_t f = 0; f < nf; ++f) {
+    r.degenerate_faces = detail::parallel_count(threads, nf, [&](int64_t f) {
       const int32_t a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
       bool degenerate = a == b || b == c || a == c;
       if (!degenerate) {
@@ -133,66 +146,105 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
         const Eigen::Vector3d u = (pb - pa) * inv_L, w = (pc - pa) * inv_L;
         degenerate = !(u.cross(w).norm() > 2 * kAreaEps);
       }
-      r.degenerate_faces += degenerate;
       sorted[f] = {a, b, c};
       std::sort(sorted[f].begin(), sorted[f].end());
-    }
-    std::sort(sorted.begin(), sorted.end());
-    for (int32_t f = 1; f < nf; ++f) r.duplicate_faces += sorted[f] == sorted[f - 1];
+      return degenerate;
+    });
+    detail::parallel_sort(threads, sorted.get(), sorted.get() + nf);
+    r.duplicate_faces = detail::parallel_count(
+        threads, nf - 1, [&](int64_t f) { return sorted[f + 1] == sorted[f]; });
   }
 
   // From here on the counts read `adj`, whose vertex numbering may be another (`rank`):
   // each count is the same under any renumbering.
   r.edges = adj.num_edges();
-  detail::UnionFind boundary_sets(nv);
-  std::vector<char> on_boundary(nv, 0);
-  for (int32_t e = 0; e < adj.num_edges(); ++e) {
-    const int32_t count = adj.edge_face_count[e];
-    if (count == 1) {
-      ++r.boundary_edges;
+  r.non_manifold_edges = detail::parallel_count(
+      threads, adj.num_edges(), [&](int64_t e) { return adj.edge_face_count[e] > 2; });
+  r.boundary_edges = detail::parallel_count(threads, adj.num_edges(),
+                                            [&](int64_t e) { return adj.edge_face_count[e] == 1; });
+  if (r.boundary_edges > 0) {  // loops: the sets of vertices linked by boundary edges
+    detail::UnionFind boundary_sets(nv);
+    std::vector<char> on_boundary(nv, 0);
+    for (int32_t e = 0; e < adj.num_edges(); ++e) {
+      if (adj.edge_face_count[e] != 1) continue;
       const auto [a, b] = adj.edge_vertices[e];
       boundary_sets.unite(a, b);
       on_boundary[a] = on_boundary[b] = 1;
-    } else if (count > 2) {
-      ++r.non_manifold_edges;
     }
+    for (int32_t v = 0; v < nv; ++v)
+      r.boundary_loops += on_boundary[v] && boundary_sets.find(v) == v;
   }
-  for (int32_t v = 0; v < nv; ++v) r.boundary_loops += on_boundary[v] && boundary_sets.find(v) == v;
 
-  {  // Components of faces (faces sharing a vertex are connected).
-    detail::UnionFind sets(nv);
-    for (int32_t f = 0; f < nf; ++f) {
-      sets.unite(mesh.F(f, 0), mesh.F(f, 1));
-      sets.unite(mesh.F(f, 0), mesh.F(f, 2));
-    }
-    for (int32_t v = 0; v < nv; ++v) r.components += used[v] && sets.find(v) == v;
+  {  // Components of faces (faces sharing a vertex are connected): disjoint sets united on
+     // the threads. A set's root is its smallest vertex whatever the order of the unions,
+     // and the count of roots is the count of sets.
+    std::vector<int32_t> parent(static_cast<size_t>(nv));
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto link = [](int32_t& p) { return std::atomic_ref<int32_t>(p); };
+    const auto find = [&](int32_t x) {
+      for (int32_t p = link(parent[x]).load(std::memory_order_relaxed); p != x;
+           p = link(parent[x]).load(std::memory_order_relaxed)) {
+        // Path halving: x's grandparent is still an ancestor of x, whoever moved it.
+        const int32_t g = link(parent[p]).load(std::memory_order_relaxed);
+        if (g != p) link(parent[x]).compare_exchange_weak(p, g, std::memory_order_relaxed);
+        x = g;
+      }
+      return x;
+    };
+    const auto unite = [&](int32_t a, int32_t b) {
+      while (true) {
+        a = find(a);
+        b = find(b);
+        if (a == b) return;
+        if (a < b) std::swap(a, b);  // hang the larger root under the smaller
+        int32_t expected = a;
+        if (link(parent[a]).compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
+      }
+    };
+    detail::parallel_for(threads, nf, [&](int64_t f) {
+      unite(mesh.F(f, 0), mesh.F(f, 1));
+      unite(mesh.F(f, 0), mesh.F(f, 2));
+    });
+    r.components = detail::parallel_count(
+        threads, nv, [&](int64_t v) { return used[v] && link(parent[v]).load() == v; });
   }
 
   {  // Non-manifold vertices: the faces around v, linked through the edges at v, form more
      // than one fan. A small union-find over v's faces per vertex.
-    detail::UnionFind fans;
-    std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex of an edge at v, fan)
-    for (int32_t v = 0; v < nv; ++v) {
-      const auto faces = adj.faces_of(v);
-      const auto count = static_cast<int32_t>(faces.size());
-      if (count <= 1) continue;
-      fans.reset(count);
-      spokes.clear();
-      for (int32_t i = 0; i < count; ++i) {
-        const int32_t f = faces[static_cast<size_t>(i)];
-        for (int k = 0; k < 3; ++k) {
-          const int32_t w = rank.empty() ? mesh.F(f, k) : rank[mesh.F(f, k)];
-          if (w != v) spokes.push_back({w, i});
-        }
-      }
-      std::sort(spokes.begin(), spokes.end());
-      for (size_t s = 1; s < spokes.size(); ++s)
-        if (spokes[s].first == spokes[s - 1].first)
-          fans.unite(spokes[s].second, spokes[s - 1].second);
-      int32_t roots = 0;
-      for (int32_t i = 0; i < count; ++i) roots += fans.find(i) == i;
-      r.non_manifold_vertices += roots > 1;
-    }
+    struct Scratch {
+      detail::UnionFind fans;
+      std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex of an edge at v, fan)
+    };
+    std::vector<uint8_t> pinched(static_cast<size_t>(nv), 0);
+    detail::parallel_for(
+        threads, nv,
+        [] {
+          return Scratch{detail::UnionFind(0), {}};
+        },
+        [&](int64_t v, Scratch& s) {
+          const auto faces = adj.faces_of(static_cast<int32_t>(v));
+          const auto count = static_cast<int32_t>(faces.size());
+          if (count <= 1) return;
+          s.fans.reset(count);
+          s.spokes.clear();
+          for (int32_t i = 0; i < count; ++i) {
+            const int32_t f = faces[static_cast<size_t>(i)];
+            for (int k = 0; k < 3; ++k) {
+              const int32_t w = rank.empty() ? mesh.F(f, k) : rank[mesh.F(f, k)];
+              if (w != v) s.spokes.push_back({w, i});
+            }
+          }
+          std::sort(s.spokes.begin(), s.spokes.end());
+          for (size_t k = 1; k < s.spokes.size(); ++k)
+            if (s.spokes[k].first == s.spokes[k - 1].first)
+              s.fans.unite(s.spokes[k].second, s.spokes[k - 1].second);
+          int32_t roots = 0;
+          for (int32_t i = 0; i < count; ++i) roots += s.fans.find(i) == i;
+          pinched[static_cast<size_t>(v)] = roots > 1;
+        },
+        int64_t{4096});
+    r.non_manifold_vertices =
+        detail::parallel_count(threads, nv, [&](int64_t v) { return pinched[v] != 0; });
   }
   r.euler_characteristic = used_count - r.edges + nf;
   return r;

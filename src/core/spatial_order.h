@@ -8,10 +8,12 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <numeric>
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "core/parallel.h"
 
 namespace asperity::detail {
 
@@ -30,18 +32,20 @@ inline std::vector<int32_t> spatial_order(const Positions& V, const BoundingBox&
   const auto n = static_cast<int32_t>(V.rows());
   const double L = box.max_side();
   const double scale = L > 0 ? 2097151.0 / L : 0.0;
-  std::vector<std::pair<uint64_t, int32_t>> keys(n);
-  for (int32_t v = 0; v < n; ++v) {
+  // (code, index) pairs are unique, so the parallel sort's order is std::sort's.
+  // Every key is written below: no zero fill.
+  const auto keys = std::make_unique_for_overwrite<std::pair<uint64_t, int32_t>[]>(n);
+  parallel_for(Threads{}, n, [&](int64_t v) {
     uint64_t code = 0;
     for (int k = 0; k < 3; ++k) {
       const double q = std::clamp((V(v, k) - box.min[k]) * scale, 0.0, 2097151.0);
       code |= spread_bits_3(static_cast<uint64_t>(q)) << k;
     }
-    keys[v] = {code, v};
-  }
-  std::sort(keys.begin(), keys.end());
+    keys[v] = {code, static_cast<int32_t>(v)};
+  });
+  parallel_sort(Threads{}, keys.get(), keys.get() + n);
   std::vector<int32_t> order(n);
-  for (int32_t i = 0; i < n; ++i) order[i] = keys[i].second;
+  parallel_for(Threads{}, n, [&](int64_t i) { order[i] = keys[i].second; });
   return order;
 }
 

@@ -27,6 +27,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/io/mesh_io.h"
+#include "core/parallel.h"
 #include "io/temporaries.h"
 
 namespace asperity::detail {
@@ -81,6 +82,8 @@ class FileData {
 
   /// Longest input read from a pipe or FIFO (a regular file's size is known up front).
   static constexpr size_t kPipeLimit = size_t{1} << 30;
+  /// Regular files from this size on are read in pieces on the process's threads.
+  static constexpr size_t kParallelReadBytes = size_t{8} << 20;
   /// How long a FIFO may wait for its writer's first bytes.
   static constexpr int kFifoWaitSeconds = 10;
 
@@ -134,6 +137,32 @@ class FileData {
         if (errno != EINTR) throw IoError("cannot read '" + path + "': " + errno_message(errno));
       }
     };
+    if (S_ISREG(st.st_mode) && capacity >= kParallelReadBytes && Threads{}.resolve() > 1) {
+      // A big regular file: pieces read with pread() on the process's threads, which also
+      // spreads the page faults of the new buffer. A piece that meets the end early (the
+      // file shrank) sends the loop below to read everything again from the start.
+      std::atomic<bool> short_read{false};
+      parallel_ranges(
+          Threads{}, static_cast<int64_t>(capacity),
+          [&](int64_t first, int64_t last) {
+            auto at = static_cast<size_t>(first);
+            while (at < static_cast<size_t>(last)) {
+              const ssize_t got = ::pread(fd, out.buf_.get() + at, static_cast<size_t>(last) - at,
+                                          static_cast<off_t>(at));
+              if (got < 0 && errno == EINTR) continue;
+              if (got < 0) throw IoError("cannot read '" + path + "': " + errno_message(errno));
+              if (got == 0) {
+                short_read.store(true);
+                return;
+              }
+              at += static_cast<size_t>(got);
+            }
+          },
+          kParallelReadBytes / 2);
+      // pread() leaves the file offset at 0: move it past what was read for the probe below.
+      if (!short_read.load() && ::lseek(fd, static_cast<off_t>(capacity), SEEK_SET) >= 0)
+        used = capacity;
+    }
     while (used < max_bytes) {
       if (used == capacity) {
         // Usually the end of a regular file: a small probe read confirms it without the
@@ -368,6 +397,13 @@ class RowList {
     row[1] = b;
     row[2] = c;
     ++n_;
+  }
+  /// Appends `rows` rows left for the caller to fill (by any thread) and returns the first.
+  Scalar* append(Eigen::Index rows) {
+    if (n_ + rows > m_.rows()) m_.conservativeResize(n_ + rows, 3);
+    Scalar* first = m_.data() + 3 * n_;
+    n_ += rows;
+    return first;
   }
   Eigen::Index size() const { return n_; }
   const Scalar* row(Eigen::Index i) const { return m_.data() + 3 * i; }
@@ -699,6 +735,35 @@ inline void write_text_rows(AtomicFile& out, const TriMesh& mesh, std::string_vi
       *p++ = c < 2 ? ' ' : '\n';
     }
     out.advance_to(p);
+  }
+}
+
+/// Writes `rows` records to `out` in index order, formatted on the process's threads: rounds
+/// of one block of rows per thread, each block printed into its own buffer by
+/// format(p, row) (which returns the end and writes at most `max_record` bytes; its text may
+/// depend on its row only), then the buffers written one after the other.
+template <class Format>
+void write_records(AtomicFile& out, size_t rows, size_t max_record, Format&& format) {
+  constexpr size_t kBlockRows = 16384;
+  const Threads threads{};
+  const auto t = static_cast<size_t>(threads.resolve());
+  std::vector<std::unique_ptr<char[]>> buffers(t);
+  std::vector<size_t> used(t, 0);
+  for (size_t round = 0; round < rows; round += t * kBlockRows) {
+    const size_t blocks = std::min(t, (rows - round + kBlockRows - 1) / kBlockRows);
+    parallel_for(
+        threads, static_cast<int64_t>(blocks),
+        [&](int64_t b) {
+          const size_t first = round + static_cast<size_t>(b) * kBlockRows;
+          const size_t last = std::min(rows, first + kBlockRows);
+          auto& buffer = buffers[static_cast<size_t>(b)];
+          if (!buffer) buffer = std::make_unique_for_overwrite<char[]>(kBlockRows * max_record);
+          char* p = buffer.get();
+          for (size_t row = first; row < last; ++row) p = format(p, row);
+          used[static_cast<size_t>(b)] = static_cast<size_t>(p - buffer.get());
+        },
+        int64_t{1});
+    for (size_t b = 0; b < blocks; ++b) out.write(buffers[b].get(), used[b]);
   }
 }
 
