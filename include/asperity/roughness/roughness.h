@@ -125,8 +125,10 @@ struct RoughnessOptions {
   SmoothingOptions smoothing = {};
   /// Called with (stage name, fraction done in [0, 1]) between stages; may be empty.
   std::function<void(const char*, double)> progress = {};
-  /// Threads of every per-vertex loop (also those of `smoothing`); 0 (default) = the process
-  /// setting (set_thread_count). Results do not depend on it.
+  /// Threads of every per-vertex loop of the map (also those of `smoothing`); 0 (default) =
+  /// the process setting (set_thread_count), which the preparation (spatial order, adjacency,
+  /// analysis) and the readers and writers always use: every door sets it. Results do not
+  /// depend on either.
   int threads = 0;
   /// Shared traversals for the smoothing and kav windows (also those of `smoothing`;
   /// SmoothingOptions::shared_windows). Default true; false runs the one-window-at-a-time
