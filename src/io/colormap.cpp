@@ -139,7 +139,9 @@ std::pair<double, double> colour_range(std::span<const double> values, const Col
 }
 
 std::vector<Rgb> colorize(std::span<const double> values, const ColorOptions& o) {
-  const auto [lo, hi] = colour_range(values, o);
+  // Named copies, not a structured binding: a lambda capturing one needs Clang 16.
+  const std::pair<double, double> range = colour_range(values, o);
+  const double lo = range.first, hi = range.second;
   std::vector<Rgb> out(values.size());
   detail::parallel_for(detail::Threads{}, static_cast<int64_t>(values.size()), [&](int64_t i) {
     out[i] =

@@ -1,5 +1,6 @@
 #include "roughness/shared_window.h"
 
+#include <cpuid.h>
 #include <emmintrin.h>
 #include <immintrin.h>
 
@@ -371,11 +372,21 @@ __attribute__((target("avx512f,avx512bw,avx512vbmi2,popcnt"))) size_t list_point
   return npoints;
 }
 
+// BMI1 and BMI2 (CPUID leaf 7, EBX bits 3 and 8) and LZCNT (leaf 0x80000001, ECX bit 5), read
+// from CPUID itself: Clang's __builtin_cpu_supports does not know "bmi", "bmi2" or "lzcnt".
+// None of them needs the operating system's support (no new register state).
+bool has_bmi_and_lzcnt() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d)) return false;
+  const bool bmi = ((b >> 3) & 1u) != 0 && ((b >> 8) & 1u) != 0;
+  if (!bmi || !__get_cpuid(0x80000001u, &a, &b, &c, &d)) return false;
+  return ((c >> 5) & 1u) != 0;
+}
+
 WindowIsa detect_isa() {
   __builtin_cpu_init();
-  const bool v3 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") &&
-                  __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
-                  __builtin_cpu_supports("lzcnt");
+  const bool v3 =
+      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt") && has_bmi_and_lzcnt();
   if (!v3) return WindowIsa::Sse2;
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
                  __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi2")
