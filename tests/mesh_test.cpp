@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <numeric>
 #include <random>
 #include <set>
 #include <string>
@@ -135,6 +137,35 @@ TEST(Adjacency, EqualsAPlainReferenceOnEveryThreadCount) {
     set_thread_count(threads);
     EXPECT_EQ(analyze(three).components, 3) << threads << " threads";
     set_thread_count(0);
+  }
+}
+
+// A vertex of high valence whose index is the largest: its whole row comes from edges (i, c)
+// scattered by the threads, and must still be in neighbour order with the right edges.
+TEST(Adjacency, HighValenceRowOnEveryThreadCount) {
+  constexpr int32_t n = 20000;  // ring vertices 0..n-1, centre c = n
+  TriMesh m;
+  m.V.resize(n + 1, 3);
+  for (int32_t i = 0; i < n; ++i)
+    m.V.row(i) << std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n), 0;
+  m.V.row(n) << 0, 0, 0;
+  std::vector<int32_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), std::mt19937(5));
+  m.F.resize(n, 3);
+  for (int32_t f = 0; f < n; ++f) m.F.row(f) << order[f], (order[f] + 1) % n, n;
+  for (const int threads : {1, 2, 3, 7}) {
+    set_thread_count(threads);
+    const Adjacency adj = build_adjacency(m);
+    set_thread_count(0);
+    const auto nb = adj.neighbors_of(n), edges = adj.edges_of(n);
+    ASSERT_EQ(nb.size(), static_cast<size_t>(n)) << threads;
+    for (int32_t i = 0; i < n; ++i) {
+      ASSERT_EQ(nb[static_cast<size_t>(i)], i) << threads << " threads";
+      ASSERT_EQ(adj.edge_vertices[static_cast<size_t>(edges[static_cast<size_t>(i)])],
+                (std::array<int32_t, 2>{i, n}))
+          << threads << " threads";
+    }
   }
 }
 

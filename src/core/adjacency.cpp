@@ -8,7 +8,9 @@
 #include <climits>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 #include "core/parallel.h"
 
@@ -41,9 +43,19 @@ void prefix_sum(std::vector<int32_t>& c) {
   for (size_t v = 1; v < c.size(); ++v) c[v] += c[v - 1];
 }
 
-// Sorts row [first, last) of two parallel arrays by `key`, which is unique in the row: rows
-// are a few entries long, so an insertion sort.
+// Sorts row [first, last) of two parallel arrays by `key`, which is unique in the row. Rows
+// are mostly a few entries long: an insertion sort; a long one (a vertex of high valence,
+// whose entries come in runs from each thread) by std::sort of pairs, not in quadratic time.
 void sort_row(int32_t* key, int32_t* other, int32_t first, int32_t last) {
+  constexpr int32_t kInsertionMax = 32;
+  if (last - first > kInsertionMax) {
+    std::vector<std::pair<int32_t, int32_t>> row(static_cast<size_t>(last - first));
+    for (int32_t i = first; i < last; ++i) row[static_cast<size_t>(i - first)] = {key[i], other[i]};
+    std::sort(row.begin(), row.end());
+    for (int32_t i = first; i < last; ++i)
+      std::tie(key[i], other[i]) = row[static_cast<size_t>(i - first)];
+    return;
+  }
   for (int32_t i = first + 1; i < last; ++i) {
     const int32_t k = key[i], o = other[i];
     int32_t j = i;

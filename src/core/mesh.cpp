@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -176,37 +175,14 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   }
 
   {  // Components of faces (faces sharing a vertex are connected): disjoint sets united on
-     // the threads. A set's root is its smallest vertex whatever the order of the unions,
-     // and the count of roots is the count of sets.
-    std::vector<int32_t> parent(static_cast<size_t>(nv));
-    std::iota(parent.begin(), parent.end(), 0);
-    const auto link = [](int32_t& p) { return std::atomic_ref<int32_t>(p); };
-    const auto find = [&](int32_t x) {
-      for (int32_t p = link(parent[x]).load(std::memory_order_relaxed); p != x;
-           p = link(parent[x]).load(std::memory_order_relaxed)) {
-        // Path halving: x's grandparent is still an ancestor of x, whoever moved it.
-        const int32_t g = link(parent[p]).load(std::memory_order_relaxed);
-        if (g != p) link(parent[x]).compare_exchange_weak(p, g, std::memory_order_relaxed);
-        x = g;
-      }
-      return x;
-    };
-    const auto unite = [&](int32_t a, int32_t b) {
-      while (true) {
-        a = find(a);
-        b = find(b);
-        if (a == b) return;
-        if (a < b) std::swap(a, b);  // hang the larger root under the smaller
-        int32_t expected = a;
-        if (link(parent[a]).compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
-      }
-    };
+     // the threads; the count of roots is the count of sets.
+    detail::ConcurrentUnionFind sets(nv);
     detail::parallel_for(threads, nf, [&](int64_t f) {
-      unite(mesh.F(f, 0), mesh.F(f, 1));
-      unite(mesh.F(f, 0), mesh.F(f, 2));
+      sets.unite(mesh.F(f, 0), mesh.F(f, 1));
+      sets.unite(mesh.F(f, 0), mesh.F(f, 2));
     });
     r.components = detail::parallel_count(
-        threads, nv, [&](int64_t v) { return used[v] && link(parent[v]).load() == v; });
+        threads, nv, [&](int64_t v) { return used[v] && sets.is_root(static_cast<int32_t>(v)); });
   }
 
   {  // Non-manifold vertices: the faces around v, linked through the edges at v, form more
