@@ -460,8 +460,16 @@ TEST(SharedWindow, BitIdenticalAcrossInstructionSets) {
     for (const double x : w) out.weights.push_back(bits(x));
     return out;
   };
+  // The smoothed positions by themselves (the robust sums of the groups, one pass each way).
+  auto smoothed = [&] {
+    SmoothingOptions so;
+    so.scale = 0.05;
+    so.iterations = 1;
+    return smooth_adaptive(mesh, adj, so).V;
+  };
   const Roughness fast = roughness_with(mesh, true);
   const Group fast_group = points();
+  const Positions fast_smoothed = smoothed();
   ASSERT_FALSE(fast_group.weights.empty());
   for (const WindowIsa isa : {WindowIsa::Sse2, WindowIsa::Avx2}) {
     if (isa >= best) continue;
@@ -470,6 +478,7 @@ TEST(SharedWindow, BitIdenticalAcrossInstructionSets) {
     ASSERT_EQ(detail::window_isa(), isa);
     const Roughness slow = roughness_with(mesh, true);
     const Group slow_group = points();
+    const Positions slow_smoothed = smoothed();
     detail::force_window_isa(before);
     EXPECT_EQ(detail::window_isa(), best);
     for (int l = 0; l < SharedWindowBuilder::kMaxLanes; ++l) {
@@ -483,6 +492,10 @@ TEST(SharedWindow, BitIdenticalAcrossInstructionSets) {
     EXPECT_TRUE(same_bits(fast.kav, slow.kav));
     EXPECT_TRUE(same_bits(fast.kav_smoothed, slow.kav_smoothed));
     EXPECT_TRUE(same_bits(fast.k_max_smoothed, slow.k_max_smoothed));
+    ASSERT_EQ(slow_smoothed.size(), fast_smoothed.size());
+    EXPECT_EQ(std::memcmp(slow_smoothed.data(), fast_smoothed.data(),
+                          sizeof(double) * static_cast<size_t>(fast_smoothed.size())),
+              0);
   }
   // Forcing more than the CPU has gives the best it has.
   const WindowIsa before = detail::force_window_isa(WindowIsa::Avx512);

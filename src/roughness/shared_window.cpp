@@ -102,9 +102,9 @@ __attribute__((target("avx512f"))) void inside_masks_avx512(const CentreLanes& c
 }
 
 // t of sphere_exit for n edge points, f = a - o (a the member, o the centre) and d = b - a,
-// four at a time: the same operations as sphere_exit in every lane (both quotients are formed
-// and one is selected, as are the early 1 and the clamp), so the same bits. n is padded to a
-// multiple of 4 by the caller.
+// four at a time: the same operations as sphere_exit in every lane (the operands of one of
+// the two quotients are selected, as are the early 1 and the clamp), so the same bits. n is padded
+// to a multiple of 4 by the caller.
 __attribute__((target("avx2"))) void sphere_exits_avx2(const double* fx, const double* fy,
                                                        const double* fz, const double* dx,
                                                        const double* dy, const double* dz, size_t n,
@@ -128,9 +128,12 @@ __attribute__((target("avx2"))) void sphere_exits_avx2(const double* fx, const d
     // std::max(0.0, v) is v when 0 < v, else 0 (NaN too): MAXPD(v, 0) returns 0 in both.
     const __m256d s = _mm256_sqrt_pd(
         _mm256_max_pd(_mm256_sub_pd(_mm256_mul_pd(q, q), _mm256_mul_pd(dd, c)), zero));
-    const __m256d t_pos = _mm256_div_pd(_mm256_xor_pd(c, sign), _mm256_add_pd(q, s));
-    const __m256d t_neg = _mm256_div_pd(_mm256_sub_pd(s, q), dd);
-    __m256d r = _mm256_blendv_pd(t_neg, t_pos, _mm256_cmp_pd(q, zero, _CMP_GE_OQ));
+    // One division of the selected operands: a quotient is the same bits whether its
+    // operands or the quotients of both pairs are selected.
+    const __m256d pos = _mm256_cmp_pd(q, zero, _CMP_GE_OQ);
+    const __m256d num = _mm256_blendv_pd(_mm256_sub_pd(s, q), _mm256_xor_pd(c, sign), pos);
+    const __m256d den = _mm256_blendv_pd(dd, _mm256_add_pd(q, s), pos);
+    __m256d r = _mm256_div_pd(num, den);
     r = _mm256_blendv_pd(r, one, _mm256_cmp_pd(one, r, _CMP_LT_OQ));    // std::clamp: hi < t
     r = _mm256_blendv_pd(r, lo, _mm256_cmp_pd(r, lo, _CMP_LT_OQ));      // t < lo
     r = _mm256_blendv_pd(one, r, _mm256_cmp_pd(dd, zero, _CMP_GT_OQ));  // !(dd > 0): 1
@@ -216,9 +219,10 @@ __attribute__((target("avx512f,avx512dq"))) void point_exits_avx512(
     const __m512d s = _mm512_maskz_sqrt_pd(
         0xFF,
         _mm512_maskz_max_pd(0xFF, _mm512_sub_pd(_mm512_mul_pd(q, q), _mm512_mul_pd(dd, cc)), zero));
-    const __m512d t_pos = _mm512_div_pd(_mm512_xor_pd(cc, sign), _mm512_add_pd(q, s));
-    const __m512d t_neg = _mm512_div_pd(_mm512_sub_pd(s, q), dd);
-    __m512d r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(q, zero, _CMP_GE_OQ), t_neg, t_pos);
+    const __mmask8 pos = _mm512_cmp_pd_mask(q, zero, _CMP_GE_OQ);  // one division, as above
+    const __m512d num = _mm512_mask_blend_pd(pos, _mm512_sub_pd(s, q), _mm512_xor_pd(cc, sign));
+    const __m512d den = _mm512_mask_blend_pd(pos, dd, _mm512_add_pd(q, s));
+    __m512d r = _mm512_div_pd(num, den);
     r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(one, r, _CMP_LT_OQ), r, one);    // hi < t
     r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(r, lo, _CMP_LT_OQ), r, lo);      // t < lo
     r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(dd, zero, _CMP_GT_OQ), one, r);  // !(dd > 0): 1

@@ -1,5 +1,7 @@
 #include "asperity/roughness/smoothing.h"
 
+#include <immintrin.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -286,7 +288,7 @@ class GroupSteps {
     // variant tests inside, GCC 12 reloads the weights and spills in this loop.
     if (curve && !feature && n > 0) {
       if (detail::window_isa() >= detail::WindowIsa::Avx2)
-        robust_sums_v3(lane_of.data(), weights_.data(), pts_->data(), n, weighted[0].data(),
+        robust_sums_v3(lane_of.data(), weights_.data(), pts_->data(), n, lanes, weighted[0].data(),
                        total.data());
       else
         robust_sums(lane_of.data(), weights_.data(), pts_->data(), n, weighted[0].data(),
@@ -416,9 +418,36 @@ class GroupSteps {
       sum[l] += weight;
     }
   }
+  // The same sums of lanes [0, lanes) with AVX2: each lane's (x, y, z, weight) in one
+  // 4-double accumulator, so that a point is one load, product, sum and store instead of
+  // four (the store and reload of an accumulator is the chain of this loop when consecutive
+  // points share a lane). The products are weight * (x, y, z, 1): weight * 1 is weight, so
+  // every component is the scalar loop's sum of the same terms in the same order.
   ASPERITY_V3 static void robust_sums_v3(const uint8_t* lane, const double* w, const double* x,
-                                         size_t n, double* acc, double* sum) {
-    robust_sums(lane, w, x, n, acc, sum);
+                                         size_t n, int lanes, double* acc, double* sum) {
+    alignas(32) std::array<double, 4 * kLanes> four;
+    for (int l = 0; l < lanes; ++l) {
+      four[4 * l] = acc[3 * l];
+      four[4 * l + 1] = acc[3 * l + 1];
+      four[4 * l + 2] = acc[3 * l + 2];
+      four[4 * l + 3] = sum[l];
+    }
+    const __m256d one = _mm256_setr_pd(0, 0, 0, 1.0);
+    const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
+    for (size_t p = 0; p < n; ++p) {
+      // Four doubles from each point (its x y z and the next point's x), the last one masked.
+      const __m256d point =
+          p + 1 < n ? _mm256_loadu_pd(x + 3 * p) : _mm256_maskload_pd(x + 3 * p, xyz);
+      double* const a = four.data() + 4 * static_cast<size_t>(lane[p]);
+      const __m256d terms = _mm256_mul_pd(_mm256_set1_pd(w[p]), _mm256_blend_pd(point, one, 8));
+      _mm256_store_pd(a, _mm256_add_pd(_mm256_load_pd(a), terms));
+    }
+    for (int l = 0; l < lanes; ++l) {
+      acc[3 * l] = four[4 * l];
+      acc[3 * l + 1] = four[4 * l + 1];
+      acc[3 * l + 2] = four[4 * l + 2];
+      sum[l] = four[4 * l + 3];
+    }
   }
   // Selected by the AVX2 and AVX-512 settings of window_isa, which include POPCNT and BMI.
   ASPERITY_V3 static size_t segment_ends_v3(const SegmentEnds& s) { return segment_ends<true>(s); }
