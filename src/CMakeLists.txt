@@ -34,6 +34,7 @@ asperity_add_layer(
   core
   SOURCES
     adjacency.cpp
+    huge_pages.cpp
     json.cpp
     mesh.cpp
     prepared_mesh.cpp

@@ -21,6 +21,7 @@ add_executable(
   estimators_test.cpp
   experiment_test.cpp
   hostile_input_test.cpp
+  huge_pages_test.cpp
   io_test.cpp
   masking_test.cpp
   mesh_test.cpp

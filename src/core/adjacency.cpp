@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 
 namespace asperity {
@@ -102,6 +103,7 @@ Adjacency build_adjacency(const TriMesh& mesh) {
   };
   // Every slot is written by the scatter: no zero fill.
   const auto bucket = std::make_unique_for_overwrite<Entry[]>(bucket_start[nv]);
+  detail::advise_huge_pages(bucket.get(), static_cast<size_t>(bucket_start[nv]) * sizeof(Entry));
   {
     std::vector<int32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
     detail::parallel_for(threads, nf, [&](int64_t f) {
@@ -133,9 +135,9 @@ Adjacency build_adjacency(const TriMesh& mesh) {
   prefix_sum(edge_start);
   Adjacency adj;
   const auto ne = static_cast<size_t>(edge_start[nv]);
-  adj.edge_vertices.resize(ne);
-  adj.edge_faces.resize(ne);
-  adj.edge_face_count.resize(ne);
+  detail::resize_advised(adj.edge_vertices, ne);
+  detail::resize_advised(adj.edge_faces, ne);
+  detail::resize_advised(adj.edge_face_count, ne);
   detail::parallel_for(
       threads, nv,
       [&](int64_t a) {
@@ -172,13 +174,14 @@ void detail::fill_vertex_rows(Adjacency& adj, int32_t nv) {
     fetch_increment(lower[b + 1]);
     fetch_increment(upper[a + 1]);
   });
-  adj.offsets.assign(nv + 1, 0);
+  adj.offsets.clear();
+  resize_advised(adj.offsets, static_cast<size_t>(nv) + 1, 0);
   for (int32_t v = 0; v < nv; ++v)
     adj.offsets[v + 1] = adj.offsets[v] + lower[v + 1] + upper[v + 1];
   prefix_sum(lower);
   prefix_sum(upper);
-  adj.neighbors.resize(adj.offsets[nv]);
-  adj.edge_of.resize(adj.offsets[nv]);
+  resize_advised(adj.neighbors, static_cast<size_t>(adj.offsets[nv]));
+  resize_advised(adj.edge_of, static_cast<size_t>(adj.offsets[nv]));
   // Row b's lower part: the edges (a, b), in any order here, sorted below.
   std::vector<int32_t> fill(adj.offsets.begin(), adj.offsets.end() - 1);
   parallel_for(threads, ne, [&](int64_t e) {
@@ -210,12 +213,13 @@ void detail::fill_vertex_faces(Adjacency& adj, const Triangles& F, int32_t nv) {
     if (k != i && k != j) g(k);
   };
   const Threads threads{};
-  adj.face_offsets.assign(nv + 1, 0);
+  adj.face_offsets.clear();
+  resize_advised(adj.face_offsets, static_cast<size_t>(nv) + 1, 0);
   parallel_for(threads, nf, [&](int64_t f) {
     for_each_distinct_corner(f, [&](int32_t v) { fetch_increment(adj.face_offsets[v + 1]); });
   });
   prefix_sum(adj.face_offsets);
-  adj.faces.resize(adj.face_offsets[nv]);
+  resize_advised(adj.faces, static_cast<size_t>(adj.face_offsets[nv]));
   std::vector<int32_t> fill(adj.face_offsets.begin(), adj.face_offsets.end() - 1);
   parallel_for(threads, nf, [&](int64_t f) {
     for_each_distinct_corner(

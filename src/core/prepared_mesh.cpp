@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "asperity/core/toolkit.h"
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "core/spatial_order.h"
 
@@ -52,6 +53,7 @@ std::vector<int32_t> rank_of(std::span<const int32_t> order) {
 Triangles faces_renumbered(const Triangles& F, std::span<const int32_t> order) {
   const std::vector<int32_t> rank = rank_of(order);
   Triangles out(F.rows(), 3);
+  detail::advise_huge_pages(out.data(), static_cast<size_t>(out.size()) * sizeof(int32_t));
   detail::parallel_for(detail::Threads{}, F.rows(), [&](int64_t f) {
     for (int k = 0; k < 3; ++k) out(f, k) = rank[F(f, k)];
   });

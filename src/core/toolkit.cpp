@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 
 namespace asperity {
@@ -12,6 +13,7 @@ Positions unit_box_positions(const Positions& V, const BoundingBox& box,
   const double L = box.max_side();
   const Eigen::RowVector3d centre = box.center().transpose();
   Positions unit(V.rows(), 3);
+  detail::advise_huge_pages(unit.data(), static_cast<size_t>(unit.size()) * sizeof(double));
   // Each row on its own: on the process's threads.
   detail::parallel_for(detail::Threads{}, V.rows(), [&](int64_t i) {
     const Eigen::Index from = order.empty() ? i : order[static_cast<size_t>(i)];

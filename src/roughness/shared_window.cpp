@@ -11,6 +11,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/huge_pages.h"
 #include "roughness/window_geometry.h"
 
 namespace asperity::detail {
@@ -424,8 +425,9 @@ void half_segment_sums(const Eigen::Vector3d* points, const int32_t* others, siz
                                pts + 3 * static_cast<size_t>(others[2 * p + 1]));
 }
 
-SharedWindowBuilder::SharedWindowBuilder(const Adjacency& adjacency)
-    : adjacency_(adjacency), slot_of_(static_cast<size_t>(adjacency.num_vertices()), 0) {}
+SharedWindowBuilder::SharedWindowBuilder(const Adjacency& adjacency) : adjacency_(adjacency) {
+  resize_advised(slot_of_, static_cast<size_t>(adjacency.num_vertices()), 0);
+}
 
 void SharedWindowBuilder::build(const Positions& P, std::span<const int32_t> centres, double r,
                                 bool lane_lists, bool point_positions) {

@@ -12,6 +12,7 @@
 #include "asperity/core/threads.h"
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/window.h"
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "roughness/shared_window.h"
 #include "roughness/window_geometry.h"
@@ -101,8 +102,8 @@ struct FaceFans {
   static constexpr uint16_t kSearch = 14;  // a position beyond four bits: searched for instead
   std::vector<uint16_t> of;  // per half-edge, from the low bits: c, b of face 0, c, b of face 1
 
-  FaceFans(const Triangles& F, const Adjacency& adj, detail::Threads threads)
-      : of(adj.neighbors.size()) {
+  FaceFans(const Triangles& F, const Adjacency& adj, detail::Threads threads) {
+    detail::resize_advised(of, adj.neighbors.size());
     const int32_t* const nb = adj.neighbors.data();
     // The position of x in the row of v, or kSearch when it does not fit (or is absent).
     auto position = [&](int32_t v, int32_t x) {
@@ -556,7 +557,11 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
         fixed[adjacency.edge_vertices[e][0]] = fixed[adjacency.edge_vertices[e][1]] = 1;
   const double r2 = eps * eps;
 
-  Positions current = mesh.V, next(nv, 3);
+  // Uninitialised, advised, then filled: the advice must come before the first touch.
+  Positions current(nv, 3), next(nv, 3);
+  detail::advise_huge_pages(current.data(), static_cast<size_t>(current.size()) * sizeof(double));
+  detail::advise_huge_pages(next.data(), static_cast<size_t>(next.size()) * sizeof(double));
+  current = mesh.V;
   std::optional<FaceFans> fans;  // built by the first shared curve-weighted pass
   for (int pass = 0; pass < 2 * o.iterations; ++pass) {
     const double gamma = pass % 2 == 0 ? o.lambda : o.mu;
