@@ -64,6 +64,26 @@ TEST(HugePages, AdvisedBufferTouchedAfterAdviceGetsHugePages) {
   for (size_t i = 0; i < buffer.size(); i += 4096) ASSERT_EQ(buffer[i], 1);
 }
 
+// A block of the heap that was touched and freed before comes back with its small pages:
+// they are dropped before the fill, so that it faults in huge ones.
+TEST(HugePages, ReusedHeapBlockGetsHugePages) {
+  const std::string mode = thp_mode();
+  if (mode.empty() || mode == "never") GTEST_SKIP() << "transparent huge pages unavailable";
+  constexpr size_t kReused = size_t{24} << 20;
+  {
+    // Freeing a mapped 25 MiB block raises glibc's mmap threshold above 24 MiB, so the next
+    // two blocks come from the heap: the second reuses the first one's touched pages.
+    std::vector<char> mapped(kReused + (size_t{1} << 20), char{2});
+  }
+  { std::vector<char> touched(kReused, char{3}); }
+  std::vector<char> buffer;
+  detail::resize_advised(buffer, kReused, char{1});
+  const int64_t kb = anon_huge_kb(buffer.data(), buffer.size());
+  if (kb < 0) GTEST_SKIP() << "/proc/self/smaps unreadable";
+  EXPECT_GE(kb, 2048) << "THP mode " << mode;
+  for (size_t i = 0; i < buffer.size(); i += 4096) ASSERT_EQ(buffer[i], 1);
+}
+
 // The control: in "madvise" mode, the same buffer without the advice has no huge page, so the
 // test above measures the advice (it fails if advise_huge_pages does nothing).
 TEST(HugePages, UnadvisedBufferHasNoneInMadviseMode) {

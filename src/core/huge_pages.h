@@ -6,32 +6,33 @@
 // large mesh nearly every load misses the TLB with 4 KiB pages, and a 2 MiB page covers 512
 // times as much. Where the kernel's THP mode is "madvise" (the common default) nothing gets
 // huge pages unless it asks, so the allocation sites of those arrays ask here, before the
-// first touch: a page already faulted in is only collapsed later, if ever, by khugepaged.
-// This is advice only: it never fails, changes no value, and does nothing when THP is
-// "never", on other systems, or for small ranges.
+// arrays are written. This is advice only: it never fails, changes no result, and does
+// nothing when THP is "never", on other systems, or for small ranges.
 
 #include <cstddef>
 #include <vector>
 
 namespace asperity::detail {
 
-/// Ranges below this are not advised: the 2 MiB-aligned part of a smaller heap block is
-/// at most one page, and a small array is not TLB-bound.
+/// Ranges below this are not advised: the 2 MiB-aligned part of a smaller block is at most
+/// one page, and a small array is not TLB-bound.
 inline constexpr size_t kHugePageAdviceMin = size_t{4} << 20;
 
-/// madvise(MADV_HUGEPAGE) the 2 MiB-aligned pages inside [p, p + bytes), when bytes is at
-/// least kHugePageAdviceMin; otherwise, or where the call does not exist, nothing. Errors
-/// (THP compiled out, an old kernel) are ignored: the pages stay 4 KiB.
-void advise_huge_pages(const void* p, size_t bytes) noexcept;
+/// Asks for 2 MiB pages for the 2 MiB-aligned part of [storage, storage + bytes), storage
+/// that the caller has not written yet (freshly allocated, uninitialised): madvise
+/// MADV_HUGEPAGE, then MADV_DONTNEED of that part, whose pages may have been touched by an
+/// earlier owner of the heap block (a touched page is only collapsed later, if ever, by
+/// khugepaged). Its bytes are unspecified afterwards (they read as zero). Nothing below
+/// kHugePageAdviceMin, when THP is "never" or absent, or off Linux; errors are ignored.
+void advise_huge_pages(void* storage, size_t bytes) noexcept;
 
-/// v.resize(n, value), with the storage advised for huge pages before resize touches it
-/// (reserve, advise, resize). For a vector of fewer than n elements that is allocated or
-/// grown here; an existing prefix is copied as by resize.
+/// v.resize(n, value), with the new storage advised for huge pages before resize writes
+/// it: reserve, advise the part beyond the current size, resize.
 template <class T, class A>
 void resize_advised(std::vector<T, A>& v, size_t n, const T& value = T()) {
   if (v.capacity() < n) {
     v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
+    advise_huge_pages(v.data() + v.size(), (n - v.size()) * sizeof(T));
   }
   v.resize(n, value);
 }

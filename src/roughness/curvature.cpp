@@ -15,6 +15,7 @@
 #include "asperity/core/toolkit.h"
 #include "asperity/roughness/option_fields.h"
 #include "asperity/roughness/window.h"
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "core/spatial_order.h"
 #include "roughness/curvature_order.h"
@@ -104,7 +105,8 @@ Eigen::Vector3d unit_face_normal(const Positions& P, const Triangles& F,
 // roughness pipeline's memory peak; the same arithmetic, so the same bits).
 std::vector<double> dihedral_coefficients(const Positions& P, const Triangles& F,
                                           const Adjacency& adj, detail::Threads threads) {
-  std::vector<double> coef(adj.num_edges(), 0.0);
+  std::vector<double> coef;
+  detail::resize_advised(coef, static_cast<size_t>(adj.num_edges()), 0.0);
   const SliverVertexNormals vertex_normals(P, F, adj, threads);
   detail::parallel_for(threads, adj.num_edges(), [&](int64_t e) {
     if (adj.edge_face_count[e] != 2) return;  // boundary or non-manifold: no dihedral angle
