@@ -254,7 +254,8 @@ Curvature detail::compute_curvature_in_order(const TriMesh& mesh, const Adjacenc
 
   Curvature out;
   out.radius = rho;
-  out.k_max.resize(nv);
+  out.k_max.resize(nv);  // read at random by the windows' means (kav)
+  detail::advise_huge_pages(out.k_max.data(), static_cast<size_t>(nv) * sizeof(double));
   if (options.k_min) out.k_min.resize(nv);
   if (options.directions) {
     out.dir_max.setZero(nv, 3);
