@@ -585,6 +585,112 @@ TEST(IoBinaryPly, FaceIndexOutOfRange) {
 // The binary PLY reader's triangle path and the CSV writer run on the process's threads: the
 // same mesh, bytes and first error on 1, 2, 3 and 7 threads. Expected values are the mesh the
 // test wrote, the CSV's rows as the test prints them, and the first bad face it planted.
+// The OFF records are parsed in pieces split at line starts: every split, on every thread
+// count, gives the mesh written out below by hand, and the error a reader going line by
+// line meets first, with its line number (counted here while the text is built).
+TEST(IoThreads, OffInPiecesIsTheWholeFileParse) {
+  const std::string text =
+      "# header comment\r\nOFF\r\n\r\n# counts next\r\n6 3 0\r\n0 0 0\r\n"
+      "# a comment between vertices\n1 0 0 # trailing comment\n\n\t0 1 0\t\n   \n"
+      "0.5 0.5 1  0.1 0.2 0.3 1\n-1e0 +2 3.25\n#\n2 2 2\n"
+      "4 0 1 2 3 255 0 0\n# c\n3 0 1 4\r\n\n5 0 1 2 3 5\nnot a record, ignored\n";
+  Positions V(6, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.5, 0.5, 1, -1, 2, 3.25, 2, 2, 2;
+  Triangles F(6, 3);
+  F << 0, 1, 2, 0, 2, 3, 0, 1, 4, 0, 1, 2, 0, 2, 3, 0, 3, 5;
+  const std::string last_unterminated = "OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 2 1 0";
+
+  // 200 vertices and 100 faces with comments and blank lines among them; `bad_line` (1-based)
+  // replaced by `bad`, or the text cut after `keep_lines` lines.
+  const auto numbered = [](int bad_line, const std::string& bad, int keep_lines) {
+    std::string out = "OFF\n200 100 0\n";
+    int line = 2;
+    auto add = [&](const std::string& l) {
+      ++line;
+      if (line <= keep_lines) out += line == bad_line ? bad + "\n" : l + "\n";
+    };
+    add("# " + std::string(2000, '-'));  // the size check of the counts passes when cut
+    for (int v = 0; v < 200; ++v) {
+      if (v % 7 == 3) add("# comment " + std::to_string(v));
+      if (v % 11 == 5) add("");
+      add(std::to_string(v) + " " + std::to_string(v % 13) + ".5 -" + std::to_string(v % 5));
+    }
+    for (int f = 0; f < 100; ++f) {
+      if (f % 9 == 4) add("  # face comment");
+      add("3 " + std::to_string(f) + " " + std::to_string(f + 1) + " " + std::to_string(f + 2));
+    }
+    return out;
+  };
+  // Lines of numbered(): the header is 2, a long comment line 3; 29 comments and 18 blank lines
+  // among the 200 vertices (v % 7 == 3, v % 11 == 5), so vertex v is on line 4 + v + (comments and
+  // blanks at or before v); faces follow, 11 comments among them (f % 9 == 4).
+  const auto vertex_line = [](int v) {
+    int line = 4;
+    for (int u = 0; u <= v; ++u) line += (u % 7 == 3) + (u % 11 == 5) + (u < v);
+    return line;
+  };
+  const int first_face_line = vertex_line(199) + 1;
+  const int total_lines = first_face_line + 100 + 11 - 1;
+  struct Bad {
+    std::string text, message;
+  };
+  const std::vector<Bad> bad = {
+      {numbered(vertex_line(150), "150 zero 0", 1 << 30),
+       ":" + std::to_string(vertex_line(150)) + ": malformed number 'zero'"},
+      {numbered(vertex_line(40), "1 2", 1 << 30),
+       ":" + std::to_string(vertex_line(40)) + ": vertex needs 3 coordinates"},
+      {numbered(first_face_line + 60, "3 1 2 200", 1 << 30),
+       ":" + std::to_string(first_face_line + 60) +
+           ": vertex index 200 out of range (200 vertices)"},
+      {numbered(first_face_line + 3, "2 0 1", 1 << 30),
+       ":" + std::to_string(first_face_line + 3) + ": face with 2 vertices (at least 3 needed)"},
+      {numbered(0, "", vertex_line(120)),
+       ":" + std::to_string(vertex_line(120)) + ": truncated (expected 200 vertices, got 121)"},
+      {numbered(0, "", total_lines - 1),
+       ":" + std::to_string(total_lines - 1) + ": truncated (expected 100 faces, got 99)"},
+      {"OFF\n2 0\n0 0 0 # padding\n1 0", ":4: vertex needs 3 coordinates"},
+  };
+  // Two errors, a malformed vertex near the start and a bad last face: the first is reported.
+  std::string two_errors = numbered(vertex_line(10), "1 2 x", 1 << 30);
+  two_errors.replace(two_errors.rfind("3 99 100 101"), 12, "3 99 100 999");
+  const std::string two_errors_message =
+      ":" + std::to_string(vertex_line(10)) + ": malformed number 'x'";
+
+  const int saved = thread_count();
+  for (int threads : {1, 2, 3}) {
+    set_thread_count(threads);
+    for (int pieces : {0, 1, 2, 3, 5, 8, 64, 400, 1000}) {
+      SCOPED_TRACE("threads " + std::to_string(threads) + ", pieces " + std::to_string(pieces));
+      const TriMesh m = detail::parse_off(text, "t.off", pieces);
+      EXPECT_EQ(m.V, V);
+      EXPECT_EQ(m.F, F);
+      const TriMesh u = detail::parse_off(last_unterminated, "t.off", pieces);
+      ASSERT_EQ(u.F.rows(), 1);
+      EXPECT_EQ(u.F.row(0), Eigen::RowVector3i(2, 1, 0));
+      const TriMesh good = detail::parse_off(numbered(0, "", 1 << 30), "t.off", pieces);
+      ASSERT_EQ(good.V.rows(), 200);
+      ASSERT_EQ(good.F.rows(), 100);
+      EXPECT_EQ(good.V.row(137), Eigen::RowVector3d(137, 137 % 13 + 0.5, -(137 % 5)));
+      EXPECT_EQ(good.F.row(99), Eigen::RowVector3i(99, 100, 101));
+      for (const Bad& b : bad) {
+        try {
+          detail::parse_off(b.text, "t.off", pieces);
+          ADD_FAILURE() << "no error, expected" << b.message;
+        } catch (const FormatError& e) {
+          EXPECT_EQ(e.what(), "t.off" + b.message);
+        }
+      }
+      try {
+        detail::parse_off(two_errors, "t.off", pieces);
+        ADD_FAILURE() << "no error";
+      } catch (const FormatError& e) {
+        EXPECT_EQ(e.what(), "t.off" + two_errors_message);
+      }
+    }
+  }
+  set_thread_count(saved);
+}
+
 TEST(IoThreads, TrianglePlyAndCsvAreTheSameOnEveryThreadCount) {
   TempDir dir;
   TriMesh mesh;  // a strip of 30000 triangles (the threaded paths need more than 1024)

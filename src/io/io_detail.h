@@ -670,7 +670,9 @@ std::optional<MeshFormat> format_from_content(std::string_view head, uint64_t si
 bool is_off_keyword(std::string_view word);  ///< OFF, COFF, NOFF, STCNOFF, ... (3-D only)
 bool stl_is_ascii(std::string_view data);    ///< starts with the word "solid"
 
-TriMesh parse_off(std::string_view data, const std::string& path);
+/// `pieces` > 0: the records are parsed in that many pieces (tests); 0: a count by the size
+/// and the threads. The result and the errors are the same for every count.
+TriMesh parse_off(std::string_view data, const std::string& path, int pieces = 0);
 /// `fields`, when given, receives the scalar vertex properties other than x, y, z.
 TriMesh parse_ply(std::string_view data, const std::string& path,
                   std::vector<VertexField>* fields = nullptr);

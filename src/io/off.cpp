@@ -1,4 +1,5 @@
 // OFF (Geomview Object File Format), ASCII only.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -33,14 +34,22 @@ OffKeyword parse_keyword(std::string_view token) {
   return k;
 }
 
+// The vertex and face records: after the header, content line k (neither blank nor a
+// comment) is vertex k for k < nv, face k - nv below nv + nf; each record is one line, the rest
+// of the line (colours, normals) is skipped, content after the last face is ignored.
+// So the record part splits at any line start into pieces parsed independently, once each
+// piece knows its first record number and first line number (a count of content lines and of
+// newlines before it): the pieces are parsed on the threads, each by the code that a single
+// piece runs, and the error of the lowest piece is the one a serial parse meets first.
 class OffParser {
  public:
-  OffParser(std::string_view data, const std::string& path)
-      : begin_(data.data()), p_(data.data()), end_(data.data() + data.size()), path_(path) {
-    p_ = skip_bom(p_, end_);
-  }
+  /// A parser of [p, end) of the file [begin, file_end), whose line `line` starts at p.
+  OffParser(const char* begin, const char* p, const char* end, const char* file_end,
+            const std::string& path, int64_t line)
+      : begin_(begin), p_(p), end_(end), file_end_(file_end), path_(path), line_(line) {}
 
-  TriMesh parse() {
+  TriMesh parse(int pieces) {
+    p_ = skip_bom(p_, end_);
     if (!seek_content()) fail("empty file, expected an OFF header");
     const std::string_view keyword = token();
     const OffKeyword kind = parse_keyword(keyword);
@@ -75,26 +84,112 @@ class OffParser {
                        " bytes cannot hold them)");
     if (nv > std::numeric_limits<int32_t>::max())
       fail("too many vertices (" + std::to_string(nv) + ")");
+    return parse_records(nv, nf, pieces);
+  }
+
+ private:
+  struct Piece {
+    const char* first;
+    const char* last;
+    int64_t records = 0, newlines = 0;  // in the piece; then, by prefix sums, before it
+    TriangleList faces;
+  };
+
+  TriMesh parse_records(int64_t nv, int64_t nf, int pieces) {
+    // Piece boundaries: evenly spaced, each moved to the start of the line holding it.
+    std::vector<Piece> piece;
+    const auto bytes = static_cast<int64_t>(end_ - p_);
+    const char* from = p_;
+    for (int64_t k = 1; k <= pieces && from < end_; ++k) {
+      const char* to = end_;
+      if (k < pieces) {
+        to = p_ + bytes * k / pieces;
+        if (to < from) to = from;
+        to = find_eol(to, end_);
+        if (to < end_) ++to;
+      }
+      if (to > from) piece.push_back({from, to, 0, 0, {}});
+      from = to;
+    }
+    const auto count = static_cast<int64_t>(piece.size());
+    const Threads threads{};
+    // The counts of the last piece are not needed (nothing follows it).
+    parallel_for(
+        threads, count - 1,
+        [&](int64_t k) {
+          Piece& q = piece[static_cast<size_t>(k)];
+          for (const char* at = q.first; at < q.last;) {
+            const char* c = skip_blanks(at, q.last);
+            q.records += c < q.last && *c != '\n' && *c != '#';
+            at = find_eol(c, q.last);
+            if (at < q.last) {
+              ++at;
+              ++q.newlines;
+            }
+          }
+        },
+        int64_t{1});
+    int64_t records = 0, line = line_;
+    for (Piece& q : piece) {
+      const int64_t r = q.records, n = q.newlines;
+      q.records = records, q.newlines = line;
+      records += r, line += n;
+    }
 
     TriMesh mesh;
     mesh.V.resize(nv, 3);
-    for (int64_t i = 0; i < nv; ++i) {
-      if (!seek_content())
-        fail("truncated (expected " + std::to_string(nv) + " vertices, got " + std::to_string(i) +
-             ")");
-      double* row = mesh.V.data() + 3 * i;
+    records = nv + nf;  // unless the last piece ends before the last face
+    parallel_for(
+        threads, count,
+        [&](int64_t k) {
+          Piece& q = piece[static_cast<size_t>(k)];
+          if (q.records >= nv + nf) return;
+          OffParser part(begin_, q.first, q.last, file_end_, path_, q.newlines);
+          const int64_t reached = part.read_records(q.records, nv, nf, mesh.V, q.faces, count == 1);
+          if (k == count - 1) records = reached;
+        },
+        int64_t{1});
+    // Every record present is well formed: their count decides (at the end of the file).
+    p_ = end_;
+    if (records < nv)
+      fail("truncated (expected " + std::to_string(nv) + " vertices, got " +
+           std::to_string(records) + ")");
+    if (records < nv + nf)
+      fail("truncated (expected " + std::to_string(nf) + " faces, got " +
+           std::to_string(records - nv) + ")");
+
+    if (count <= 1) {
+      mesh.F = count == 1 ? piece[0].faces.take() : Triangles(0, 3);
+      return mesh;
+    }
+    std::vector<Eigen::Index> start(piece.size() + 1, 0);
+    for (size_t k = 0; k < piece.size(); ++k) start[k + 1] = start[k] + piece[k].faces.size();
+    mesh.F.resize(start.back(), 3);
+    parallel_for(
+        threads, count,
+        [&](int64_t k) {
+          const TriangleList& faces = piece[static_cast<size_t>(k)].faces;
+          if (faces.size() > 0)
+            std::copy_n(faces.row(0), 3 * faces.size(), mesh.F.data() + 3 * start[k]);
+        },
+        int64_t{1});
+    return mesh;
+  }
+
+  /// Parses the records of this piece, numbered from `record`, up to the last face; returns
+  /// the number after the last one parsed. `only` (the only piece) reserves for triangles.
+  int64_t read_records(int64_t record, int64_t nv, int64_t nf, Positions& V, TriangleList& faces,
+                       bool only) {
+    std::vector<int32_t> polygon;
+    for (; record < nv && seek_content(); ++record) {
+      double* row = V.data() + 3 * record;
       for (int c = 0; c < 3; ++c) row[c] = read_double();
       // Colours, normals or texture coordinates of the C/N/ST variants.
       end_line();
     }
-
-    TriangleList faces;
-    faces.reserve(nf);
-    std::vector<int32_t> polygon;
-    for (int64_t f = 0; f < nf; ++f) {
-      if (!seek_content())
-        fail("truncated (expected " + std::to_string(nf) + " faces, got " + std::to_string(f) +
-             ")");
+    if (record < nv) return record;
+    if (only) faces.reserve(nf);
+    for (; record < nv + nf && seek_content(); ++record) {
       const int64_t n = read_count("face size");
       if (n < 3) fail("face with " + std::to_string(n) + " vertices (at least 3 needed)");
       polygon.clear();
@@ -111,13 +206,11 @@ class OffParser {
       add_fan(faces, polygon.data(), polygon.size());
       end_line();  // optional face colour
     }
-    mesh.F = faces.take();
-    return mesh;
+    return record;
   }
 
- private:
   [[noreturn]] void fail(const std::string& what) const {
-    throw_format(path_, p_ == end_ ? last_line(begin_, end_) : line_, what);
+    throw_format(path_, p_ == file_end_ ? last_line(begin_, file_end_) : line_, what);
   }
 
   /// Moves to the first token of the next line that is neither blank nor a comment.
@@ -184,8 +277,9 @@ class OffParser {
   const char* begin_;
   const char* p_;
   const char* end_;
+  const char* file_end_;
   const std::string& path_;
-  int64_t line_ = 1;
+  int64_t line_;
 };
 
 }  // namespace
@@ -195,8 +289,17 @@ bool is_off_keyword(std::string_view word) {
   return k.valid && !k.four_d && !k.n_dim;
 }
 
-TriMesh parse_off(std::string_view data, const std::string& path) {
-  return OffParser(data, path).parse();
+TriMesh parse_off(std::string_view data, const std::string& path, int pieces) {
+  // Pieces of at least 256 KiB, a few a thread so that the dynamic schedule balances them;
+  // one thread parses the whole in one piece (no counting pass, no copy of the faces).
+  const int threads = Threads{}.resolve();
+  if (pieces <= 0)
+    pieces = threads == 1 ? 1
+                          : static_cast<int>(std::clamp<int64_t>(
+                                static_cast<int64_t>(data.size() >> 18), 1, int64_t{4} * threads));
+  const char* begin = data.data();
+  const char* end = begin + data.size();
+  return OffParser(begin, begin, end, end, path, 1).parse(pieces);
 }
 
 void write_off(AtomicFile& out, const TriMesh& mesh) {
