@@ -3,6 +3,7 @@
 #include "cli.h"
 
 #include <cstdio>
+#include <future>
 #include <span>
 #include <string>
 #include <vector>
@@ -88,6 +89,11 @@ int run_roughness(Context& c) {
   const auto tmp_csv = c.optional("--csv"), tmp_json = c.optional("--json");
   const auto tmp_vtk = c.optional("--vtk");
   opt.progress = [&](const char* stage, double f) { c.progress(stage, f); };
+  // The record's hash of the input reads the file once more on a thread of its own, beside
+  // the reading and preparing, whose serial stretches leave a core idle; its errors (as any
+  // of load's, which come first) are raised where the record is made, as before.
+  std::future<runs::InputFile> described;
+  if (tmp_json) described = std::async(std::launch::async, runs::describe_input, input);
   const PreparedMesh in = c.load(input);
   runs::RunRecord rec;  // the run record (runs/run_record.h), as batch, Dask and Python print it
   std::vector<Roughness> maps;
@@ -99,7 +105,7 @@ int run_roughness(Context& c) {
     for (const Roughness& r : maps) c.warn_below_ring(input, r);
     fields = runs::roughness_fields(maps, c.args.flag("--all-fields"));
     columns = runs::roughness_columns(maps);
-    if (tmp_json) rec = runs::roughness_record(runs::describe_input(input), in.report, maps);
+    if (tmp_json) rec = runs::roughness_record(described.get(), in.report, maps);
     std::snprintf(summary, sizeof summary, several ? "%.0f scales" : "roughness max %.4g (1/L)",
                   several ? static_cast<double>(list.size()) : maps[0].roughness.maxCoeff());
   } else {
@@ -107,7 +113,7 @@ int run_roughness(Context& c) {
     rival = estimate_roughness(in, method);
     fields = {{"roughness", span_of(rival)}, {"quality", span_of(rival)}};
     columns = {fields[0]};
-    if (tmp_json) rec.input = runs::describe_input(input);
+    if (tmp_json) rec.input = described.get();
     rec.method = name;
     rec.mesh = in.report;
     rec.maps.push_back(runs::estimator_map(summarize(span_of(rival)), seconds_since(t0)));

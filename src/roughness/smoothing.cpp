@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -500,16 +501,22 @@ std::span<const std::pair<std::string_view, SmoothingVariant>> smoothing_variant
 }
 
 double flipped_faces_fraction(const Triangles& F, const Positions& before, const Positions& after) {
-  int64_t counted = 0, flipped = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d n0 = (position(before, F(f, 1)) - position(before, F(f, 0)))
-                                   .cross(position(before, F(f, 2)) - position(before, F(f, 0)));
-    const Eigen::Vector3d n1 = (position(after, F(f, 1)) - position(after, F(f, 0)))
-                                   .cross(position(after, F(f, 2)) - position(after, F(f, 0)));
-    if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) continue;
-    ++counted;
-    flipped += n0.dot(n1) < 0;
-  }
+  // On the threads: two integer counts, the same in any order.
+  std::atomic<int64_t> counted{0}, flipped{0};
+  detail::parallel_ranges(detail::Threads{}, F.rows(), [&](int64_t begin, int64_t end) {
+    int64_t c = 0, k = 0;
+    for (int64_t f = begin; f < end; ++f) {
+      const Eigen::Vector3d n0 = (position(before, F(f, 1)) - position(before, F(f, 0)))
+                                     .cross(position(before, F(f, 2)) - position(before, F(f, 0)));
+      const Eigen::Vector3d n1 = (position(after, F(f, 1)) - position(after, F(f, 0)))
+                                     .cross(position(after, F(f, 2)) - position(after, F(f, 0)));
+      if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0) continue;
+      ++c;
+      k += n0.dot(n1) < 0;
+    }
+    counted.fetch_add(c, std::memory_order_relaxed);
+    flipped.fetch_add(k, std::memory_order_relaxed);
+  });
   return counted ? static_cast<double>(flipped) / static_cast<double>(counted) : 0.0;
 }
 
@@ -612,8 +619,18 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
 
   SmoothingResult r;
   r.flipped_faces_fraction = flipped_faces_fraction(mesh.F, mesh.V, current);
-  for (Eigen::Index v = 0; v < nv; ++v)
-    r.max_displacement = std::max(r.max_displacement, (current.row(v) - mesh.V.row(v)).norm());
+  {  // On the threads: a maximum, the same in any order (std::max(m, NaN) keeps m in every
+     // piece as in one loop), of one value a piece (at most one piece a thread).
+    std::vector<double> piece_max(static_cast<size_t>(detail::Threads{}.resolve()), 0.0);
+    std::atomic<int> next_piece{0};
+    detail::parallel_ranges(detail::Threads{}, nv, [&](int64_t begin, int64_t end) {
+      double m = 0;
+      for (int64_t v = begin; v < end; ++v)
+        m = std::max(m, (current.row(v) - mesh.V.row(v)).norm());
+      piece_max[static_cast<size_t>(next_piece.fetch_add(1))] = m;
+    });
+    for (const double m : piece_max) r.max_displacement = std::max(r.max_displacement, m);
+  }
   r.V = std::move(current);
   return r;
 }
