@@ -83,7 +83,7 @@ class FileData {
   /// Longest input read from a pipe or FIFO (a regular file's size is known up front).
   static constexpr size_t kPipeLimit = size_t{1} << 30;
   /// Regular files from this size on are read in pieces on the process's threads.
-  static constexpr size_t kParallelReadBytes = size_t{8} << 20;
+  static constexpr size_t kParallelReadBytes = size_t{1} << 20;
   /// How long a FIFO may wait for its writer's first bytes.
   static constexpr int kFifoWaitSeconds = 10;
 
