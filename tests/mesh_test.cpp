@@ -13,6 +13,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/errors.h"
+#include "asperity/core/prepared_mesh.h"
 #include "asperity/core/threads.h"
 #include "shapes.h"
 
@@ -231,6 +232,57 @@ TEST(MeshReport, BowtieVertexIsNonManifold) {
   EXPECT_EQ(r.non_manifold_vertices, 1);
   EXPECT_EQ(r.non_manifold_edges, 0);
   EXPECT_EQ(r.components, 1);
+}
+
+// The count of non-manifold vertices equals its definition written out plainly: v is
+// pinched when the faces with corner v, two of them linked when they share another corner,
+// form more than one set. Random faces on few vertices (repeated indices, duplicate faces,
+// edges of one to many faces) and on many (edges of at most two faces, so pinches without
+// a non-manifold edge), at 1, 2 and 3 threads, by analyze and by prepare_mesh (whose
+// adjacency numbers the vertices in another order).
+TEST(MeshReport, NonManifoldVerticesEqualAPlainCount) {
+  std::mt19937 rng(11);
+  for (const auto& [nv, nf] : {std::pair{6, 12}, std::pair{10, 30}, std::pair{40, 25},
+                               std::pair{300, 120}, std::pair{2000, 1800}}) {
+    TriMesh m;
+    m.V.resize(nv, 3);
+    for (int v = 0; v < nv; ++v) m.V.row(v) << v % 7, v % 11 * 0.5, v * 0.01;
+    m.F.resize(nf, 3);
+    std::uniform_int_distribution<int32_t> corner(0, nv - 1);
+    for (int f = 0; f < nf; ++f) {
+      m.F.row(f) << corner(rng), corner(rng), corner(rng);
+      if (f % 9 == 4) m.F(f, 2) = m.F(f, 1);                   // a repeated index
+      if (f % 13 == 6) m.F.row(f) = m.F.row(f - 1).reverse();  // a duplicate face
+    }
+    int64_t expected = 0;
+    for (int32_t v = 0; v < nv; ++v) {
+      std::vector<int> at;
+      for (int f = 0; f < nf; ++f)
+        if (m.F(f, 0) == v || m.F(f, 1) == v || m.F(f, 2) == v) at.push_back(f);
+      std::vector<int> set(at.size());
+      std::iota(set.begin(), set.end(), 0);
+      const auto root = [&](int i) {
+        while (set[i] != i) i = set[i];
+        return i;
+      };
+      for (size_t i = 0; i < at.size(); ++i)
+        for (size_t j = 0; j < i; ++j)
+          for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b)
+              if (m.F(at[i], a) != v && m.F(at[i], a) == m.F(at[j], b))
+                set[root(static_cast<int>(i))] = root(static_cast<int>(j));
+      int roots = 0;
+      for (size_t i = 0; i < at.size(); ++i) roots += root(static_cast<int>(i)) == int(i);
+      expected += roots > 1;
+    }
+    EXPECT_GT(expected, 0) << nv;
+    for (int threads : {1, 2, 3}) {
+      set_thread_count(threads);
+      EXPECT_EQ(analyze(m).non_manifold_vertices, expected) << nv << ", " << threads;
+      EXPECT_EQ(prepare_mesh(m).report.non_manifold_vertices, expected) << nv << ", " << threads;
+    }
+    set_thread_count(0);
+  }
 }
 
 TEST(RequireManifold, NamesTheCountsOrPasses) {

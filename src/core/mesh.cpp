@@ -186,7 +186,10 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   }
 
   {  // Non-manifold vertices: the faces around v, linked through the edges at v, form more
-     // than one fan. A small union-find over v's faces per vertex.
+     // than one fan. A small union-find over v's faces per vertex. The faces on edge (v, w)
+     // are those with corners v and w (each once, build_adjacency's for_each_face_edge), so
+     // where no edge at v has more than two, its edge_faces link them, as a sort of the
+     // spokes (other corners) would; otherwise the spokes are sorted.
     struct Scratch {
       detail::UnionFind fans;
       std::vector<std::pair<int32_t, int32_t>> spokes;  // (other vertex of an edge at v, fan)
@@ -202,6 +205,25 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
           const auto count = static_cast<int32_t>(faces.size());
           if (count <= 1) return;
           s.fans.reset(count);
+          const int32_t row = adj.offsets[v], row_end = adj.offsets[v + 1];
+          bool at_most_two = true;
+          for (int32_t k = row; k < row_end && at_most_two; ++k)
+            at_most_two = adj.edge_face_count[adj.edge_of[k]] <= 2;
+          if (at_most_two) {
+            const auto local = [&](int32_t f) {
+              return static_cast<int32_t>(std::lower_bound(faces.begin(), faces.end(), f) -
+                                          faces.begin());
+            };
+            for (int32_t k = row; k < row_end; ++k) {
+              const int32_t e = adj.edge_of[k];
+              if (adj.edge_face_count[e] == 2)
+                s.fans.unite(local(adj.edge_faces[e][0]), local(adj.edge_faces[e][1]));
+            }
+            int32_t roots = 0;
+            for (int32_t i = 0; i < count; ++i) roots += s.fans.find(i) == i;
+            pinched[static_cast<size_t>(v)] = roots > 1;
+            return;
+          }
           s.spokes.clear();
           for (int32_t i = 0; i < count; ++i) {
             const int32_t f = faces[static_cast<size_t>(i)];
