@@ -234,16 +234,17 @@ TEST(MeshReport, BowtieVertexIsNonManifold) {
   EXPECT_EQ(r.components, 1);
 }
 
-// The count of non-manifold vertices equals its definition written out plainly: v is
-// pinched when the faces with corner v, two of them linked when they share another corner,
-// form more than one set. Random faces on few vertices (repeated indices, duplicate faces,
-// edges of one to many faces) and on many (edges of at most two faces, so pinches without
-// a non-manifold edge), at 1, 2 and 3 threads, by analyze and by prepare_mesh (whose
-// adjacency numbers the vertices in another order).
-TEST(MeshReport, NonManifoldVerticesEqualAPlainCount) {
+// The counts of non-manifold vertices and duplicate faces equal their definitions written
+// out plainly: v is pinched when the faces with corner v, two of them linked when they share
+// another corner, form more than one set; a face is a duplicate when an earlier face has the
+// same corners in any order. Random faces on 3 vertices (hundreds of faces a vertex), on few
+// (repeated indices, duplicate faces, edges of one to many faces) and on many (edges of at
+// most two faces, so pinches without a non-manifold edge), at 1, 2 and 3 threads, by analyze
+// and by prepare_mesh (whose adjacency numbers the vertices in another order).
+TEST(MeshReport, NonManifoldVerticesAndDuplicateFacesEqualPlainCounts) {
   std::mt19937 rng(11);
-  for (const auto& [nv, nf] : {std::pair{6, 12}, std::pair{10, 30}, std::pair{40, 25},
-                               std::pair{300, 120}, std::pair{2000, 1800}}) {
+  for (const auto& [nv, nf] : {std::pair{3, 200}, std::pair{6, 12}, std::pair{10, 30},
+                               std::pair{40, 25}, std::pair{300, 120}, std::pair{2000, 1800}}) {
     TriMesh m;
     m.V.resize(nv, 3);
     for (int v = 0; v < nv; ++v) m.V.row(v) << v % 7, v % 11 * 0.5, v * 0.01;
@@ -275,11 +276,27 @@ TEST(MeshReport, NonManifoldVerticesEqualAPlainCount) {
       for (size_t i = 0; i < at.size(); ++i) roots += root(static_cast<int>(i)) == int(i);
       expected += roots > 1;
     }
-    EXPECT_GT(expected, 0) << nv;
+    if (nv > 3) {
+      EXPECT_GT(expected, 0) << nv;
+    }
+    int64_t duplicates = 0;
+    for (int f = 0; f < nf; ++f) {
+      bool earlier = false;
+      for (int g = 0; g < f && !earlier; ++g) {
+        std::multiset<int32_t> a, b;
+        for (int k = 0; k < 3; ++k) a.insert(m.F(f, k)), b.insert(m.F(g, k));
+        earlier = a == b;
+      }
+      duplicates += earlier;
+    }
+    EXPECT_GT(duplicates, 0) << nv;
     for (int threads : {1, 2, 3}) {
       set_thread_count(threads);
-      EXPECT_EQ(analyze(m).non_manifold_vertices, expected) << nv << ", " << threads;
-      EXPECT_EQ(prepare_mesh(m).report.non_manifold_vertices, expected) << nv << ", " << threads;
+      const MeshReport r = analyze(m), p = prepare_mesh(m).report;
+      EXPECT_EQ(r.non_manifold_vertices, expected) << nv << ", " << threads;
+      EXPECT_EQ(p.non_manifold_vertices, expected) << nv << ", " << threads;
+      EXPECT_EQ(r.duplicate_faces, duplicates) << nv << ", " << threads;
+      EXPECT_EQ(p.duplicate_faces, duplicates) << nv << ", " << threads;
     }
     set_thread_count(0);
   }
