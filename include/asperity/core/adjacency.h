@@ -4,12 +4,42 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <span>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "asperity/core/mesh.h"
 
 namespace asperity {
+
+/// std::allocator whose resize(n) leaves the new elements default-initialised (for ints: not
+/// written): build_adjacency writes every slot of its arrays on the threads, and a zero fill
+/// first would be a serial pass, taking all the page faults of the new memory on one thread.
+/// assign(n, value) and the other value-taking calls initialise as usual.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+/// A std::vector whose resize(n) does not zero the new elements (DefaultInitAllocator).
+template <class T>
+using UninitVector = std::vector<T, DefaultInitAllocator<T>>;
 
 /// Read-only connectivity shared by every per-vertex algorithm.
 ///
@@ -24,14 +54,14 @@ namespace asperity {
 /// vertex -> face table is optional (28 bytes per vertex): drop_vertex_faces() frees it, and
 /// has_vertex_faces() tells whether it is there.
 struct Adjacency {
-  std::vector<int32_t> offsets;                       ///< #V+1
-  std::vector<int32_t> neighbors;                     ///< 2 #E
-  std::vector<int32_t> edge_of;                       ///< 2 #E, parallel to neighbors
-  std::vector<std::array<int32_t, 2>> edge_vertices;  ///< #E
-  std::vector<std::array<int32_t, 2>> edge_faces;     ///< #E
-  std::vector<uint8_t> edge_face_count;               ///< #E, min(count, 255)
-  std::vector<int32_t> face_offsets;                  ///< #V+1
-  std::vector<int32_t> faces;                         ///< vertex -> face, <= 3 #F
+  std::vector<int32_t> offsets;                        ///< #V+1
+  UninitVector<int32_t> neighbors;                     ///< 2 #E
+  UninitVector<int32_t> edge_of;                       ///< 2 #E, parallel to neighbors
+  UninitVector<std::array<int32_t, 2>> edge_vertices;  ///< #E
+  UninitVector<std::array<int32_t, 2>> edge_faces;     ///< #E
+  UninitVector<uint8_t> edge_face_count;               ///< #E, min(count, 255)
+  std::vector<int32_t> face_offsets;                   ///< #V+1
+  UninitVector<int32_t> faces;                         ///< vertex -> face, <= 3 #F
 
   int32_t num_vertices() const { return static_cast<int32_t>(offsets.size()) - 1; }
   int32_t num_edges() const { return static_cast<int32_t>(edge_vertices.size()); }
@@ -49,7 +79,7 @@ struct Adjacency {
   /// Frees the vertex -> face table (for algorithms that do not need it).
   void drop_vertex_faces() {
     std::vector<int32_t>().swap(face_offsets);
-    std::vector<int32_t>().swap(faces);
+    UninitVector<int32_t>().swap(faces);
   }
   /// Whether some edge has more than two faces.
   bool has_non_manifold_edges() const;
