@@ -89,11 +89,14 @@ int run_roughness(Context& c) {
   const auto tmp_csv = c.optional("--csv"), tmp_json = c.optional("--json");
   const auto tmp_vtk = c.optional("--vtk");
   opt.progress = [&](const char* stage, double f) { c.progress(stage, f); };
-  // The record's hash of the input reads the file once more on a thread of its own, beside
-  // the reading and preparing, whose serial stretches leave a core idle; its errors (as any
-  // of load's, which come first) are raised where the record is made, as before.
+  // The record's hash of the input reads the file once more, on more than one thread on a
+  // thread of its own beside the reading and preparing, whose serial stretches leave a core
+  // idle (on one thread, at the end as before); its errors (as any of load's, which come
+  // first) are raised where the record is made.
   std::future<runs::InputFile> described;
-  if (tmp_json) described = std::async(std::launch::async, runs::describe_input, input);
+  if (tmp_json)
+    described = std::async(thread_count() > 1 ? std::launch::async : std::launch::deferred,
+                           runs::describe_input, input);
   const PreparedMesh in = c.load(input);
   runs::RunRecord rec;  // the run record (runs/run_record.h), as batch, Dask and Python print it
   std::vector<Roughness> maps;
