@@ -138,7 +138,9 @@ class OffParser {
 
     TriMesh mesh;
     mesh.V.resize(nv, 3);
-    records = nv + nf;  // unless the last piece ends before the last face
+    // All records unless the last piece ends before the last face (or nothing follows the
+    // header, which its size check lets pass only for 0 vertices and 0 faces).
+    records = count == 0 ? 0 : nv + nf;
     parallel_for(
         threads, count,
         [&](int64_t k) {
