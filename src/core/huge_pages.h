@@ -26,15 +26,29 @@ inline constexpr size_t kHugePageAdviceMin = size_t{4} << 20;
 /// kHugePageAdviceMin, when THP is "never" or absent, or off Linux; errors are ignored.
 void advise_huge_pages(void* storage, size_t bytes) noexcept;
 
-/// v.resize(n, value), with the new storage advised for huge pages before resize writes
-/// it: reserve, advise the part beyond the current size, resize.
+/// Reserves room for n elements of v, the new storage advised for huge pages before anything
+/// writes it.
 template <class T, class A>
-void resize_advised(std::vector<T, A>& v, size_t n, const T& value = T()) {
-  if (v.capacity() < n) {
-    v.reserve(n);
-    advise_huge_pages(v.data() + v.size(), (n - v.size()) * sizeof(T));
-  }
+void reserve_advised(std::vector<T, A>& v, size_t n) {
+  if (v.capacity() >= n) return;
+  v.reserve(n);
+  advise_huge_pages(v.data() + v.size(), (n - v.size()) * sizeof(T));
+}
+
+/// v.resize(n, value) on advised storage.
+template <class T, class A>
+void resize_advised(std::vector<T, A>& v, size_t n, const T& value) {
+  reserve_advised(v, n);
   v.resize(n, value);
+}
+
+/// v.resize(n) on advised storage: the new elements as resize makes them (zero for a
+/// std::allocator, left unwritten for Adjacency's UninitVector, whose arrays the builder
+/// fills in full on the threads).
+template <class T, class A>
+void resize_advised(std::vector<T, A>& v, size_t n) {
+  reserve_advised(v, n);
+  v.resize(n);
 }
 
 }  // namespace asperity::detail
