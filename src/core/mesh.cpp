@@ -14,6 +14,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/prepared_mesh.h"
 #include "asperity/core/toolkit.h"
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "core/union_find.h"
 
@@ -117,6 +118,7 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
   const detail::Threads threads{};
   {  // Exactly repeated positions: sort indices lexicographically by coordinates.
     const auto order = std::make_unique_for_overwrite<int32_t[]>(static_cast<size_t>(nv));
+    detail::advise_huge_pages(order.get(), static_cast<size_t>(nv) * sizeof(int32_t));
     detail::parallel_for(threads, nv, [&](int64_t v) { order[v] = static_cast<int32_t>(v); });
     auto less = [&](int32_t a, int32_t b) {
       for (int k = 0; k < 3; ++k)
@@ -135,6 +137,7 @@ MeshReport analyze(const TriMesh& mesh, const BoundingBox& box, const Adjacency&
     // Every row is written by the count below: no zero fill.
     const auto sorted =
         std::make_unique_for_overwrite<std::array<int32_t, 3>[]>(static_cast<size_t>(nf));
+    detail::advise_huge_pages(sorted.get(), static_cast<size_t>(nf) * sizeof(sorted[0]));
     constexpr double kAreaEps = 1e-14;  // fraction of L^2
     const double inv_L = L > 0 && std::isfinite(L) ? 1 / L : 1;
     r.degenerate_faces = detail::parallel_count(threads, nf, [&](int64_t f) {

@@ -44,7 +44,8 @@ namespace {
 // The faces with vertex v renamed rank[v]; rank is the inverse of `order`.
 // rank[order[i]] = i, on the process's threads (order is a permutation: one writer a slot).
 std::vector<int32_t> rank_of(std::span<const int32_t> order) {
-  std::vector<int32_t> rank(order.size());
+  std::vector<int32_t> rank;
+  detail::resize_advised(rank, order.size());
   detail::parallel_for(detail::Threads{}, static_cast<int64_t>(order.size()),
                        [&](int64_t i) { rank[order[i]] = static_cast<int32_t>(i); });
   return rank;

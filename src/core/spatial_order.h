@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "asperity/core/mesh.h"
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 
 namespace asperity::detail {
@@ -35,6 +36,7 @@ inline std::vector<int32_t> spatial_order(const Positions& V, const BoundingBox&
   // (code, index) pairs are unique, so the parallel sort's order is std::sort's.
   // Every key is written below: no zero fill.
   const auto keys = std::make_unique_for_overwrite<std::pair<uint64_t, int32_t>[]>(n);
+  advise_huge_pages(keys.get(), static_cast<size_t>(n) * sizeof(keys[0]));
   parallel_for(Threads{}, n, [&](int64_t v) {
     uint64_t code = 0;
     for (int k = 0; k < 3; ++k) {
@@ -44,7 +46,8 @@ inline std::vector<int32_t> spatial_order(const Positions& V, const BoundingBox&
     keys[v] = {code, static_cast<int32_t>(v)};
   });
   parallel_sort(Threads{}, keys.get(), keys.get() + n);
-  std::vector<int32_t> order(n);
+  std::vector<int32_t> order;
+  resize_advised(order, static_cast<size_t>(n));
   parallel_for(Threads{}, n, [&](int64_t i) { order[i] = keys[i].second; });
   return order;
 }

@@ -27,6 +27,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/core/mesh.h"
 #include "asperity/io/mesh_io.h"
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "io/temporaries.h"
 
@@ -129,6 +130,7 @@ class FileData {
     size_t capacity = S_ISREG(st.st_mode) ? static_cast<size_t>(st.st_size) : size_t{1} << 16;
     capacity = std::min(capacity, max_bytes);
     out.buf_ = std::make_unique_for_overwrite<char[]>(capacity + 1);
+    advise_huge_pages(out.buf_.get(), capacity + 1);
     size_t used = 0;
     auto read_some = [&](char* into, size_t n) {
       while (true) {
@@ -388,7 +390,10 @@ class RowList {
  public:
   using Scalar = typename Matrix::Scalar;
   void reserve(Eigen::Index rows) {
-    if (rows > m_.rows()) m_.conservativeResize(rows, 3);
+    if (rows <= m_.rows()) return;
+    m_.conservativeResize(rows, 3);
+    // The rows beyond n_ are not written yet: advised before the parse faults them in.
+    advise_huge_pages(m_.data() + 3 * n_, static_cast<size_t>(rows - n_) * 3 * sizeof(Scalar));
   }
   void add(Scalar a, Scalar b, Scalar c) {
     if (n_ == m_.rows()) m_.conservativeResize(std::max<Eigen::Index>(64, 2 * m_.rows()), 3);

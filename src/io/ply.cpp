@@ -161,7 +161,10 @@ class PlyParser {
     TriMesh mesh;
     // ASCII values have no fixed size, so their counts only bound the reservations and the
     // parse itself finds (and locates) a truncation.
-    if (!ascii) mesh.V.resize(static_cast<Eigen::Index>(num_vertices_), 3);
+    if (!ascii) {
+      mesh.V.resize(static_cast<Eigen::Index>(num_vertices_), 3);
+      advise_huge_pages(mesh.V.data(), static_cast<size_t>(mesh.V.size()) * sizeof(double));
+    }
     if (face_ >= 0) faces_.reserve(reservation(elements_[face_], body));
     if (ascii && vertex_ >= 0) ascii_vertices_.reserve(reservation(elements_[vertex_], body));
 
