@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "asperity/core/adjacency.h"
@@ -166,6 +167,84 @@ TEST(Adjacency, HighValenceRowOnEveryThreadCount) {
       ASSERT_EQ(adj.edge_vertices[static_cast<size_t>(edges[static_cast<size_t>(i)])],
                 (std::array<int32_t, 2>{i, n}))
           << threads << " threads";
+    }
+  }
+}
+
+// Every array of build_adjacency equals a plain serial construction from the definitions, on
+// every thread count and for faces in row order (the threads' pieces touch narrow vertex
+// windows), in row order with a few faces joining far vertices (wide windows), and shuffled.
+TEST(Adjacency, EveryArrayEqualsASerialConstruction) {
+  const TriMesh base = shapes::grid(120);
+  std::vector<std::array<int32_t, 3>> in_order;
+  for (Eigen::Index f = 0; f < base.F.rows(); ++f)
+    in_order.push_back({base.F(f, 0), base.F(f, 1), base.F(f, 2)});
+  const auto nv = static_cast<int32_t>(base.V.rows());
+  std::vector<std::array<int32_t, 3>> far = in_order;
+  far.insert(far.begin() + 10, {0, nv - 1, nv / 2});
+  far.push_back({nv - 2, 1, 1});
+  far.push_back({3, 3, 3});
+  std::vector<std::array<int32_t, 3>> shuffled = far;
+  std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(11));
+  for (const auto* faces : {&in_order, &far, &shuffled}) {
+    TriMesh m{base.V, Triangles(static_cast<Eigen::Index>(faces->size()), 3)};
+    for (size_t f = 0; f < faces->size(); ++f)
+      for (int k = 0; k < 3; ++k) m.F(static_cast<Eigen::Index>(f), k) = (*faces)[f][k];
+    // Edges in (a, b) order with their faces in increasing order; rows by increasing
+    // neighbour; each vertex's faces in increasing order, a face once however often it
+    // names the vertex.
+    std::map<std::pair<int32_t, int32_t>, std::vector<int32_t>> edges;
+    std::vector<std::vector<int32_t>> vertex_faces(static_cast<size_t>(nv));
+    for (int32_t f = 0; f < static_cast<int32_t>(faces->size()); ++f) {
+      const auto& t = (*faces)[static_cast<size_t>(f)];
+      std::set<std::pair<int32_t, int32_t>> pairs;
+      for (const int32_t i : t)
+        for (const int32_t j : t)
+          if (i < j) pairs.insert({i, j});
+      for (const auto& e : pairs) edges[e].push_back(f);
+      for (const int32_t v : std::set<int32_t>(t.begin(), t.end()))
+        vertex_faces[static_cast<size_t>(v)].push_back(f);
+    }
+    std::vector<std::array<int32_t, 2>> edge_vertices, edge_faces;
+    std::vector<uint8_t> edge_face_count;
+    std::vector<std::map<int32_t, int32_t>> rows(static_cast<size_t>(nv));  // neighbour -> edge
+    for (const auto& [ends, fs] : edges) {
+      const auto e = static_cast<int32_t>(edge_vertices.size());
+      edge_vertices.push_back({ends.first, ends.second});
+      edge_faces.push_back({fs[0], fs.size() > 1 ? fs[1] : -1});
+      edge_face_count.push_back(static_cast<uint8_t>(fs.size()));
+      rows[static_cast<size_t>(ends.first)][ends.second] = e;
+      rows[static_cast<size_t>(ends.second)][ends.first] = e;
+    }
+    std::vector<int32_t> offsets{0}, neighbors, edge_of, face_offsets{0}, vfaces;
+    for (int32_t v = 0; v < nv; ++v) {
+      for (const auto& [w, e] : rows[static_cast<size_t>(v)]) {
+        neighbors.push_back(w);
+        edge_of.push_back(e);
+      }
+      offsets.push_back(static_cast<int32_t>(neighbors.size()));
+      for (const int32_t f : vertex_faces[static_cast<size_t>(v)]) vfaces.push_back(f);
+      face_offsets.push_back(static_cast<int32_t>(vfaces.size()));
+    }
+    const auto as_vector = [](const auto& a) {
+      return std::vector<typename std::decay_t<decltype(a)>::value_type>(a.begin(), a.end());
+    };
+    for (const int threads : {1, 2, 3, 7}) {
+      set_thread_count(threads);
+      const Adjacency adj = build_adjacency(m);
+      set_thread_count(0);
+      const auto which = std::to_string(threads) + " threads, faces " +
+                         (faces == &in_order ? "in order"
+                          : faces == &far    ? "far"
+                                             : "shuffled");
+      EXPECT_EQ(as_vector(adj.edge_vertices), edge_vertices) << which;
+      EXPECT_EQ(as_vector(adj.edge_faces), edge_faces) << which;
+      EXPECT_EQ(as_vector(adj.edge_face_count), edge_face_count) << which;
+      EXPECT_EQ(adj.offsets, offsets) << which;
+      EXPECT_EQ(as_vector(adj.neighbors), neighbors) << which;
+      EXPECT_EQ(as_vector(adj.edge_of), edge_of) << which;
+      EXPECT_EQ(adj.face_offsets, face_offsets) << which;
+      EXPECT_EQ(as_vector(adj.faces), vfaces) << which;
     }
   }
 }

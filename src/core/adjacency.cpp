@@ -8,7 +8,6 @@
 #include <climits>
 #include <memory>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -44,30 +43,95 @@ void prefix_sum(std::vector<int32_t>& c) {
   for (size_t v = 1; v < c.size(); ++v) c[v] += c[v - 1];
 }
 
-// Sorts row [first, last) of two parallel arrays by `key`, which is unique in the row. Rows
-// are mostly a few entries long: an insertion sort; a long one (a vertex of high valence,
-// whose entries come in runs from each thread) by std::sort of pairs, not in quadratic time.
-void sort_row(int32_t* key, int32_t* other, int32_t first, int32_t last) {
-  constexpr int32_t kInsertionMax = 32;
-  if (last - first > kInsertionMax) {
-    std::vector<std::pair<int32_t, int32_t>> row(static_cast<size_t>(last - first));
-    for (int32_t i = first; i < last; ++i) row[static_cast<size_t>(i - first)] = {key[i], other[i]};
-    std::sort(row.begin(), row.end());
-    for (int32_t i = first; i < last; ++i)
-      std::tie(key[i], other[i]) = row[static_cast<size_t>(i - first)];
-    return;
-  }
-  for (int32_t i = first + 1; i < last; ++i) {
-    const int32_t k = key[i], o = other[i];
-    int32_t j = i;
-    for (; j > first && key[j - 1] > k; --j) {
-      key[j] = key[j - 1];
-      other[j] = other[j - 1];
+// Scatters items [0, n) into CSR rows so that every row lists its items in increasing order,
+// without atomics and without sorting rows: the items are cut into contiguous pieces, one per
+// thread, each counting the keys it emits in its own array over the window [lo, hi] of keys it
+// touches; a prefix over the pieces then gives each (piece, key) its first slot. After
+// prepare, the faces and the edges are in spatial order, so the windows are narrow; when they
+// are not (their widths add up to more than 2 #V), one piece does it all, so the counts take at
+// most 2 #V ints whatever the thread count. keys(i, g) calls g(v) for each key v of item i.
+template <class Keys>
+class InOrderScatter {
+ public:
+  InOrderScatter(int64_t n, int32_t nv, const Keys& keys) : keys_(keys) {
+    const int64_t wanted = n > 0 ? std::clamp<int64_t>(n / 4096, 1, threads_.resolve()) : 0;
+    pieces_.resize(static_cast<size_t>(wanted));
+    for (int64_t p = 0; p < wanted; ++p)
+      pieces_[p].begin = n * p / wanted, pieces_[p].end = n * (p + 1) / wanted;
+    detail::parallel_for(
+        threads_, wanted,
+        [&](int64_t p) {
+          Piece& piece = pieces_[p];
+          for (int64_t i = piece.begin; i < piece.end; ++i)
+            keys_(i, [&](int32_t v) {
+              piece.lo = std::min(piece.lo, v);
+              piece.hi = std::max(piece.hi, v);
+            });
+        },
+        int64_t{1});
+    int64_t width = 0;
+    for (const Piece& piece : pieces_) width += std::max<int64_t>(piece.hi - piece.lo + 1, 0);
+    if (wanted > 1 && width > 2 * int64_t{nv}) {
+      Piece all{0, n, INT32_MAX, INT32_MIN, {}};
+      for (const Piece& piece : pieces_)
+        all.lo = std::min(all.lo, piece.lo), all.hi = std::max(all.hi, piece.hi);
+      pieces_.assign(1, std::move(all));
     }
-    key[j] = k;
-    other[j] = o;
   }
-}
+
+  // Writes the number of keys v over all items to counts[v + 1] (counts: #V + 1, zero).
+  void count(std::vector<int32_t>& counts, int32_t nv) {
+    detail::parallel_for(
+        threads_, static_cast<int64_t>(pieces_.size()),
+        [&](int64_t p) {
+          Piece& piece = pieces_[p];
+          if (piece.lo > piece.hi) return;
+          piece.count.assign(static_cast<size_t>(piece.hi - piece.lo + 1), 0);
+          for (int64_t i = piece.begin; i < piece.end; ++i)
+            keys_(i, [&](int32_t v) { ++piece.count[v - piece.lo]; });
+        },
+        int64_t{1});
+    // Each piece's count becomes the number of keys v in the pieces before it.
+    detail::parallel_for(
+        threads_, nv,
+        [&](int64_t v) {
+          int32_t sum = 0;
+          for (Piece& piece : pieces_) {
+            if (v < piece.lo || v > piece.hi) continue;
+            int32_t& c = piece.count[v - piece.lo];
+            const int32_t here = c;
+            c = sum;
+            sum += here;
+          }
+          counts[v + 1] = sum;
+        },
+        int64_t{4096});
+  }
+
+  // After count(): calls write(slot, i) for each key v of each item i, with the slots of key v
+  // running up from start[v] in increasing i.
+  template <class Write>
+  void fill(const int32_t* start, Write&& write) {
+    detail::parallel_for(
+        threads_, static_cast<int64_t>(pieces_.size()),
+        [&](int64_t p) {
+          Piece& piece = pieces_[p];
+          for (int64_t i = piece.begin; i < piece.end; ++i)
+            keys_(i, [&](int32_t v) { write(start[v] + piece.count[v - piece.lo]++, i); });
+        },
+        int64_t{1});
+  }
+
+ private:
+  struct Piece {
+    int64_t begin = 0, end = 0;
+    int32_t lo = INT32_MAX, hi = INT32_MIN;
+    std::vector<int32_t> count;  // over [lo, hi]
+  };
+  const detail::Threads threads_{};
+  const Keys& keys_;
+  std::vector<Piece> pieces_;
+};
 
 }  // namespace
 
@@ -165,37 +229,36 @@ void detail::fill_vertex_rows(Adjacency& adj, int32_t nv) {
   // Vertex -> (neighbour, edge) CSR, every row sorted by neighbour: for row v the neighbours
   // below v (from edges (u, v)) come first, then those above (from edges (v, w)). The edges
   // are in increasing (a, b) order with a < b, so the edges (v, w) are one contiguous run
-  // in increasing w, and in row v the edge numbers increase with the neighbour.
+  // in increasing w, the edges (u, v) in increasing edge number have increasing u, and in
+  // row v the edge numbers increase with the neighbour.
   const Threads threads{};
   const auto ne = static_cast<int64_t>(adj.edge_vertices.size());
-  std::vector<int32_t> lower(nv + 1, 0), upper(nv + 1, 0);  // counts, then prefix sums
-  parallel_for(threads, ne, [&](int64_t e) {
-    const auto [a, b] = adj.edge_vertices[static_cast<size_t>(e)];
-    fetch_increment(lower[b + 1]);
-    fetch_increment(upper[a + 1]);
+  // upper_start[v]: the first edge (a, b) with a >= v (the edges are sorted by a).
+  std::vector<int32_t> upper_start(static_cast<size_t>(nv) + 1);
+  parallel_for(threads, ne + 1, [&](int64_t e) {
+    const int32_t prev = e == 0 ? -1 : adj.edge_vertices[static_cast<size_t>(e - 1)][0];
+    const int32_t cur = e == ne ? nv : adj.edge_vertices[static_cast<size_t>(e)][0];
+    for (int32_t v = prev + 1; v <= cur; ++v) upper_start[v] = static_cast<int32_t>(e);
   });
+  const auto higher_end = [&](int64_t e, auto&& g) { g(adj.edge_vertices[e][1]); };
+  InOrderScatter lower_rows(ne, nv, higher_end);
+  std::vector<int32_t> lower(static_cast<size_t>(nv) + 1, 0);  // lower[v + 1]: edges (u, v)
+  lower_rows.count(lower, nv);
   adj.offsets.clear();
   resize_advised(adj.offsets, static_cast<size_t>(nv) + 1, 0);
   for (int32_t v = 0; v < nv; ++v)
-    adj.offsets[v + 1] = adj.offsets[v] + lower[v + 1] + upper[v + 1];
-  prefix_sum(lower);
-  prefix_sum(upper);
+    adj.offsets[v + 1] = adj.offsets[v] + lower[v + 1] + (upper_start[v + 1] - upper_start[v]);
   resize_advised(adj.neighbors, static_cast<size_t>(adj.offsets[nv]));
   resize_advised(adj.edge_of, static_cast<size_t>(adj.offsets[nv]));
-  // Row b's lower part: the edges (a, b), in any order here, sorted below.
-  std::vector<int32_t> fill(adj.offsets.begin(), adj.offsets.end() - 1);
-  parallel_for(threads, ne, [&](int64_t e) {
-    const auto [a, b] = adj.edge_vertices[static_cast<size_t>(e)];
-    const int32_t slot = fetch_increment(fill[b]);
-    adj.neighbors[slot] = a;
+  lower_rows.fill(adj.offsets.data(), [&](int32_t slot, int64_t e) {
+    adj.neighbors[slot] = adj.edge_vertices[e][0];
     adj.edge_of[slot] = static_cast<int32_t>(e);
   });
   parallel_for(
       threads, nv,
       [&](int64_t v) {
-        const int32_t row = adj.offsets[v], below = lower[v + 1] - lower[v];
-        sort_row(adj.neighbors.data(), adj.edge_of.data(), row, row + below);
-        for (int32_t e = upper[v], k = row + below; e < upper[v + 1]; ++e, ++k) {
+        for (int32_t e = upper_start[v], k = adj.offsets[v] + lower[v + 1]; e < upper_start[v + 1];
+             ++e, ++k) {
           adj.neighbors[k] = adj.edge_vertices[e][1];
           adj.edge_of[k] = e;
         }
@@ -206,32 +269,20 @@ void detail::fill_vertex_rows(Adjacency& adj, int32_t nv) {
 void detail::fill_vertex_faces(Adjacency& adj, const Triangles& F, int32_t nv) {
   const auto nf = static_cast<int64_t>(F.rows());
   // Vertex -> face CSR, faces in increasing order; a repeated index counts once per face.
-  auto for_each_distinct_corner = [&](int64_t f, auto&& g) {
+  const auto distinct_corners = [&](int64_t f, auto&& g) {
     const int32_t i = F(f, 0), j = F(f, 1), k = F(f, 2);
     g(i);
     if (j != i) g(j);
     if (k != i && k != j) g(k);
   };
-  const Threads threads{};
+  InOrderScatter rows(nf, nv, distinct_corners);
   adj.face_offsets.clear();
   resize_advised(adj.face_offsets, static_cast<size_t>(nv) + 1, 0);
-  parallel_for(threads, nf, [&](int64_t f) {
-    for_each_distinct_corner(f, [&](int32_t v) { fetch_increment(adj.face_offsets[v + 1]); });
-  });
+  rows.count(adj.face_offsets, nv);
   prefix_sum(adj.face_offsets);
   resize_advised(adj.faces, static_cast<size_t>(adj.face_offsets[nv]));
-  std::vector<int32_t> fill(adj.face_offsets.begin(), adj.face_offsets.end() - 1);
-  parallel_for(threads, nf, [&](int64_t f) {
-    for_each_distinct_corner(
-        f, [&](int32_t v) { adj.faces[fetch_increment(fill[v])] = static_cast<int32_t>(f); });
-  });
-  parallel_for(
-      threads, nv,
-      [&](int64_t v) {
-        std::sort(adj.faces.begin() + adj.face_offsets[v],
-                  adj.faces.begin() + adj.face_offsets[v + 1]);
-      },
-      int64_t{4096});
+  rows.fill(adj.face_offsets.data(),
+            [&](int32_t slot, int64_t f) { adj.faces[slot] = static_cast<int32_t>(f); });
 }
 
 bool Adjacency::has_non_manifold_edges() const {
