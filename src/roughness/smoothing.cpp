@@ -530,10 +530,11 @@ std::span<const std::pair<std::string_view, SmoothingVariant>> smoothing_variant
   return names;
 }
 
-double flipped_faces_fraction(const Triangles& F, const Positions& before, const Positions& after) {
+double flipped_faces_fraction(const Triangles& F, const Positions& before, const Positions& after,
+                              int threads) {
   // On the threads: two integer counts, the same in any order.
   std::atomic<int64_t> counted{0}, flipped{0};
-  detail::parallel_ranges(detail::Threads{}, F.rows(), [&](int64_t begin, int64_t end) {
+  detail::parallel_ranges(detail::Threads{threads}, F.rows(), [&](int64_t begin, int64_t end) {
     int64_t c = 0, k = 0;
     for (int64_t f = begin; f < end; ++f) {
       const Eigen::Vector3d n0 = (position(before, F(f, 1)) - position(before, F(f, 0)))
@@ -652,17 +653,21 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
   }
 
   SmoothingResult r;
-  r.flipped_faces_fraction = flipped_faces_fraction(mesh.F, mesh.V, current);
+  r.flipped_faces_fraction = flipped_faces_fraction(mesh.F, mesh.V, current, o.threads);
   {  // On the threads: a maximum, the same in any order (std::max(m, NaN) keeps m in every
-     // piece as in one loop), of one value a piece (at most one piece a thread).
-    std::vector<double> piece_max(static_cast<size_t>(detail::Threads{}.resolve()), 0.0);
-    std::atomic<int> next_piece{0};
-    detail::parallel_ranges(detail::Threads{}, nv, [&](int64_t begin, int64_t end) {
-      double m = 0;
-      for (int64_t v = begin; v < end; ++v)
-        m = std::max(m, (current.row(v) - mesh.V.row(v)).norm());
-      piece_max[static_cast<size_t>(next_piece.fetch_add(1))] = m;
-    });
+     // piece as in one loop), one value per piece of a fixed split of the vertices.
+    const detail::Threads threads{o.threads};
+    const int64_t pieces = std::clamp<int64_t>(nv / 4096, 1, threads.resolve());
+    std::vector<double> piece_max(static_cast<size_t>(pieces), 0.0);
+    detail::parallel_for(
+        threads, pieces,
+        [&](int64_t p) {
+          double m = 0;
+          for (int64_t v = nv * p / pieces; v < nv * (p + 1) / pieces; ++v)
+            m = std::max(m, (current.row(v) - mesh.V.row(v)).norm());
+          piece_max[static_cast<size_t>(p)] = m;
+        },
+        int64_t{1});
     for (const double m : piece_max) r.max_displacement = std::max(r.max_displacement, m);
   }
   r.V = std::move(current);

@@ -101,7 +101,9 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
                                 const SmoothingOptions& options = {});
 
 /// Fraction of faces of `F` non-degenerate in both position sets whose normal turns by more
-/// than 90 degrees from `before` to `after`.
-double flipped_faces_fraction(const Triangles& F, const Positions& before, const Positions& after);
+/// than 90 degrees from `before` to `after`, counted on `threads` threads (0: the process
+/// setting; the counts are integers, so the same for any thread count).
+double flipped_faces_fraction(const Triangles& F, const Positions& before, const Positions& after,
+                              int threads = 0);
 
 }  // namespace asperity
