@@ -55,9 +55,13 @@ struct SliverVertexNormals {
   std::vector<Eigen::Vector3d> normals;  // parallel to vertices
   SliverVertexNormals(const Positions& P, const Triangles& F, const Adjacency& adj,
                       detail::Threads threads) {
-    for (Eigen::Index f = 0; f < F.rows(); ++f)
-      if (is_sliver(P, F, static_cast<int32_t>(f)))
-        for (int c = 0; c < 3; ++c) vertices.push_back(F(f, c));
+    // Most meshes have no sliver: the faces are tested on the threads, and listed (in face
+    // order, on one thread) only when some are.
+    auto sliver = [&](int64_t f) { return is_sliver(P, F, static_cast<int32_t>(f)); };
+    if (detail::parallel_count(threads, F.rows(), sliver) > 0)
+      for (Eigen::Index f = 0; f < F.rows(); ++f)
+        if (sliver(f))
+          for (int c = 0; c < 3; ++c) vertices.push_back(F(f, c));
     std::sort(vertices.begin(), vertices.end());
     vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
     normals.resize(vertices.size());

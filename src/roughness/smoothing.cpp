@@ -108,11 +108,21 @@ struct FaceFans {
   FaceFans(const Triangles& F, const Adjacency& adj, detail::Threads threads) {
     detail::resize_advised(of, adj.neighbors.size());
     const int32_t* const nb = adj.neighbors.data();
-    // The position of x in the row of v, or kSearch when it does not fit (or is absent).
+    // The position of x in the row of v, or kSearch when it does not fit (or is absent). A
+    // row is sorted and holds each neighbour once, so the position is the count of smaller
+    // entries: counted without branches in a short row (a bisection's branches there are
+    // unpredictable), bisected in a long one.
     auto position = [&](int32_t v, int32_t x) {
       const int32_t* const begin = nb + adj.offsets[v];
       const int32_t* const end = nb + adj.offsets[v + 1];
-      const int32_t* const it = std::lower_bound(begin, end, x);
+      const int32_t* it = begin;
+      if (end - begin <= detail::SharedWindowBuilder::kScanRow) {
+        int32_t smaller = 0;
+        for (const int32_t* q = begin; q != end; ++q) smaller += *q < x;
+        it += smaller;
+      } else {
+        it = std::lower_bound(begin, end, x);
+      }
       return it != end && *it == x && it - begin < kSearch ? static_cast<uint16_t>(it - begin)
                                                            : kSearch;
     };
