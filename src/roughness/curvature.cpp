@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 #include <span>
 #include <string>
@@ -55,13 +56,18 @@ struct SliverVertexNormals {
   std::vector<Eigen::Vector3d> normals;  // parallel to vertices
   SliverVertexNormals(const Positions& P, const Triangles& F, const Adjacency& adj,
                       detail::Threads threads) {
-    // Most meshes have no sliver: the faces are tested on the threads, and listed (in face
-    // order, on one thread) only when some are.
-    auto sliver = [&](int64_t f) { return is_sliver(P, F, static_cast<int32_t>(f)); };
-    if (detail::parallel_count(threads, F.rows(), sliver) > 0)
-      for (Eigen::Index f = 0; f < F.rows(); ++f)
-        if (sliver(f))
-          for (int c = 0; c < 3; ++c) vertices.push_back(F(f, c));
+    // The corners of the slivers, listed on the threads (a scan of every face, where real
+    // meshes have a few slivers: 42 of the Lion's 77K faces); the order in which the pieces
+    // add theirs does not matter, as the list is then sorted and deduplicated.
+    std::mutex listing;
+    detail::parallel_ranges(threads, F.rows(), [&](int64_t begin, int64_t end) {
+      std::vector<int32_t> corners;
+      for (int64_t f = begin; f < end; ++f)
+        if (is_sliver(P, F, static_cast<int32_t>(f)))
+          for (int c = 0; c < 3; ++c) corners.push_back(F(f, c));
+      const std::lock_guard lock(listing);
+      vertices.insert(vertices.end(), corners.begin(), corners.end());
+    });
     std::sort(vertices.begin(), vertices.end());
     vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
     normals.resize(vertices.size());
