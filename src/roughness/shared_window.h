@@ -83,8 +83,20 @@ struct SharedCrossing {
 class SharedWindowBuilder {
  public:
   static constexpr int kMaxLanes = 64;
-  /// Rows up to this length are scanned rather than bisected (crossing_index).
+  /// Rows up to this length are scanned rather than bisected (row_rank).
   static constexpr int32_t kScanRow = 32;
+
+  /// The number of entries of the sorted row [begin, end) below x (its lower bound): counted
+  /// without branches in a row of up to kScanRow entries (a bisection's branches there are
+  /// unpredictable), bisected in a longer one (a vertex of high valence would make a scan
+  /// quadratic in the valence).
+  static int32_t row_rank(const int32_t* begin, const int32_t* end, int32_t x) {
+    if (end - begin > kScanRow)
+      return static_cast<int32_t>(std::lower_bound(begin, end, x) - begin);
+    int32_t j = 0;
+    for (const int32_t* q = begin; q != end; ++q) j += *q < x;
+    return j;
+  }
 
   explicit SharedWindowBuilder(const Adjacency& adjacency);
 
@@ -133,17 +145,11 @@ class SharedWindowBuilder {
     if (base < 0) return -1;
     const int32_t* const nb = adjacency_.neighbors.data();
     const int32_t begin = adjacency_.offsets[inside], end = adjacency_.offsets[inside + 1];
-    // The position of `outside` among the (sorted) neighbours: without branches in a short
-    // row, by bisection in a long one (a vertex of high valence is asked once per crossing
-    // of its window, so a scan would make it quadratic in the valence).
-    int32_t j = 0;
-    if (end - begin <= kScanRow) {
-      for (int32_t k = begin; k < end; ++k) j += nb[k] < outside;
-      row_probes_ += end - begin;
-    } else {
-      j = static_cast<int32_t>(std::lower_bound(nb + begin, nb + end, outside) - (nb + begin));
-      row_probes_ += std::bit_width(static_cast<uint32_t>(end - begin));
-    }
+    // The position of `outside` among the (sorted) neighbours (a vertex of high valence is
+    // asked once per crossing of its window).
+    const int32_t j = row_rank(nb + begin, nb + end, outside);
+    row_probes_ +=
+        end - begin <= kScanRow ? end - begin : std::bit_width(static_cast<uint32_t>(end - begin));
     return begin + j < end && nb[begin + j] == outside ? crossing_at_[base + j] : -1;
   }
 

@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -108,21 +109,11 @@ struct FaceFans {
   FaceFans(const Triangles& F, const Adjacency& adj, detail::Threads threads) {
     detail::resize_advised(of, adj.neighbors.size());
     const int32_t* const nb = adj.neighbors.data();
-    // The position of x in the row of v, or kSearch when it does not fit (or is absent). A
-    // row is sorted and holds each neighbour once, so the position is the count of smaller
-    // entries: counted without branches in a short row (a bisection's branches there are
-    // unpredictable), bisected in a long one.
+    // The position of x in the row of v, or kSearch when it does not fit (or is absent).
     auto position = [&](int32_t v, int32_t x) {
       const int32_t* const begin = nb + adj.offsets[v];
       const int32_t* const end = nb + adj.offsets[v + 1];
-      const int32_t* it = begin;
-      if (end - begin <= detail::SharedWindowBuilder::kScanRow) {
-        int32_t smaller = 0;
-        for (const int32_t* q = begin; q != end; ++q) smaller += *q < x;
-        it += smaller;
-      } else {
-        it = std::lower_bound(begin, end, x);
-      }
+      const int32_t* const it = begin + detail::SharedWindowBuilder::row_rank(begin, end, x);
       return it != end && *it == x && it - begin < kSearch ? static_cast<uint16_t>(it - begin)
                                                            : kSearch;
     };
@@ -664,21 +655,16 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
 
   SmoothingResult r;
   r.flipped_faces_fraction = flipped_faces_fraction(mesh.F, mesh.V, current, o.threads);
-  {  // On the threads: a maximum, the same in any order (std::max(m, NaN) keeps m in every
-     // piece as in one loop), one value per piece of a fixed split of the vertices.
-    const detail::Threads threads{o.threads};
-    const int64_t pieces = std::clamp<int64_t>(nv / 4096, 1, threads.resolve());
-    std::vector<double> piece_max(static_cast<size_t>(pieces), 0.0);
-    detail::parallel_for(
-        threads, pieces,
-        [&](int64_t p) {
-          double m = 0;
-          for (int64_t v = nv * p / pieces; v < nv * (p + 1) / pieces; ++v)
-            m = std::max(m, (current.row(v) - mesh.V.row(v)).norm());
-          piece_max[static_cast<size_t>(p)] = m;
-        },
-        int64_t{1});
-    for (const double m : piece_max) r.max_displacement = std::max(r.max_displacement, m);
+  {  // On the threads: a maximum of lengths (never -0; std::max(m, NaN) keeps m), so the same
+     // whichever piece is folded in first.
+    std::mutex folding;
+    detail::parallel_ranges(detail::Threads{o.threads}, nv, [&](int64_t begin, int64_t end) {
+      double m = 0;
+      for (int64_t v = begin; v < end; ++v)
+        m = std::max(m, (current.row(v) - mesh.V.row(v)).norm());
+      const std::lock_guard lock(folding);
+      r.max_displacement = std::max(r.max_displacement, m);
+    });
   }
   r.V = std::move(current);
   return r;
