@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "asperity/core/process_heap.h"
 #include "core/huge_pages.h"
 
 namespace asperity {
@@ -92,6 +94,30 @@ TEST(HugePages, UnadvisedBufferHasNoneInMadviseMode) {
   const int64_t kb = anon_huge_kb(buffer.data(), buffer.size());
   if (kb < 0) GTEST_SKIP() << "/proc/self/smaps unreadable";
   EXPECT_EQ(kb, 0);
+}
+
+// tune_process_heap, in a process of its own (it sets the whole process's malloc): a block
+// below the mmap threshold then comes from the advised heap and gets huge pages; without it
+// the same block gets none in "madvise" mode (the control: the test measures the tuning).
+// Exit code 0 when the block's huge pages are as expected.
+[[noreturn]] void touch_small_block(bool tuned) {
+  if (tuned) tune_process_heap();
+  std::vector<char> block(size_t{3} << 20, char{1});  // 3 MiB, below detail::kHugePageAdviceMin
+  const int64_t kb = anon_huge_kb(block.data(), block.size());
+  std::exit((tuned ? kb >= 2048 : kb == 0) ? 0 : 1);
+}
+
+TEST(HugePages, TunedProcessHeapGivesSmallBlocksHugePages) {
+#if defined(__SANITIZE_ADDRESS__) || !defined(__GLIBC__)
+  GTEST_SKIP() << "not glibc's malloc";
+#else
+  if (thp_mode() != "madvise") GTEST_SKIP() << "THP mode is not madvise";
+  const char probe = 0;
+  if (anon_huge_kb(&probe, 1) < 0) GTEST_SKIP() << "/proc/self/smaps unreadable";
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // a fresh process, not a fork of this one
+  EXPECT_EXIT(touch_small_block(true), ::testing::ExitedWithCode(0), "");
+  EXPECT_EXIT(touch_small_block(false), ::testing::ExitedWithCode(0), "");
+#endif
 }
 
 TEST(HugePages, ResizeAdvisedIsResize) {

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "asperity/core/errors.h"
+#include "asperity/core/process_heap.h"
 #include "cli.h"
 
 namespace {
@@ -34,6 +35,7 @@ std::pair<const Command*, int> find_command(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   using namespace asperity;
+  tune_process_heap();  // before anything allocates: see its header
   if (argc < 2) return std::fputs(kUsage.c_str(), stderr), 2;
   const std::string command = argv[1];
   try {
