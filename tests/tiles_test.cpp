@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -111,6 +112,64 @@ TEST(Tiles, ANarrowHaloChangesTheCores) {
   EXPECT_GT(differing(tiled.roughness, one.roughness), 0);
 }
 
+// A tile's stages compute only the traversal groups their core reads (Tile::depth): the run
+// with the depths gives the core the bytes of the run over the whole tile, and it does skip
+// work: the windows' means outside the core's groups, the curvatures outside the groups of
+// depth 1 and the moves of the groups no pass reads are placeholders (zero), where the run
+// over the whole tile computes them. (Which stage may skip what is the halo rule's proof;
+// the tests above compare the cores with one run of the whole mesh.)
+TEST(Tiles, EachStageComputesOnlyTheGroupsTheCoreReads) {
+  const TriMesh m = strip();
+  TileOptions to;
+  to.tiles = 7;
+  to.displacement = kMove;
+  const TilePlan plan = plan_tiles(m, options(), to);
+  const Tile t = extract_tile(m, plan, 3);
+  std::vector<double> moved_all, moved;
+  const Roughness all = compute_roughness_with_displacement(t.mesh, plan.options, &moved_all);
+  const Roughness part = compute_roughness_with_displacement(t.mesh, plan.options, &moved, t.depth);
+  const int passes = 2 * plan.options.smoothing.iterations;
+  constexpr size_t kLanes = 64;
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  int64_t core = 0, means_skipped = 0, curvatures_skipped = 0, moves_skipped = 0;
+  for (size_t g = 0; g * kLanes < t.depth.size(); ++g) {
+    const size_t end = std::min(t.depth.size(), (g + 1) * kLanes);
+    uint8_t group_depth = kUnneeded;
+    for (size_t i = g * kLanes; i < end; ++i) group_depth = std::min(group_depth, t.depth[i]);
+    for (size_t i = g * kLanes; i < end; ++i) {
+      const auto v = static_cast<Eigen::Index>(i);
+      if (t.core(i)) {
+        ++core;
+        ASSERT_TRUE(
+            same(part.roughness[v], all.roughness[v]) && same(part.kav[v], all.kav[v]) &&
+            same(part.kav_smoothed[v], all.kav_smoothed[v]) && same(part.k_max[v], all.k_max[v]) &&
+            same(part.k_max_smoothed[v], all.k_max_smoothed[v]) && same(moved[i], moved_all[i]))
+            << "core row " << i;
+      }
+      if (group_depth > 0) {
+        ASSERT_EQ(part.kav[v], 0.0);
+        ASSERT_EQ(part.kav_smoothed[v], 0.0);
+        means_skipped += all.kav_smoothed[v] != 0;
+      }
+      if (group_depth > 1) {
+        ASSERT_EQ(part.k_max[v], 0.0);
+        ASSERT_EQ(part.k_max_smoothed[v], 0.0);
+        curvatures_skipped += all.k_max[v] != 0;
+      }
+      if (group_depth > passes + 1) {
+        ASSERT_EQ(moved[i], 0.0);
+        moves_skipped += moved_all[i] != 0;
+      }
+    }
+  }
+  EXPECT_EQ(core, plan.core_begin[4] - plan.core_begin[3]);
+  // Each kind of placeholder replaced real work on a good part of the tile.
+  const auto rows = static_cast<int64_t>(t.depth.size());
+  EXPECT_GT(means_skipped, rows / 2);
+  EXPECT_GT(curvatures_skipped, rows / 4);
+  EXPECT_GT(moves_skipped, rows / 50);
+}
+
 // The strip and, 0.4 L beside it, a row of 50 small triangles 0.02 L apart: the row's few
 // vertices fill traversal groups of their own whose windows link along the row (centres
 // closer than 2 (2 eps + l + 2D) ≈ 0.036 L may share a window vertex), as groups that
@@ -189,7 +248,7 @@ std::string tile_bytes(const Tile& t) {
   put(t.mesh.V.data(), sizeof(double) * static_cast<size_t>(t.mesh.V.size()));
   put(t.mesh.F.data(), sizeof(int32_t) * static_cast<size_t>(t.mesh.F.size()));
   put(t.global_id.data(), sizeof(int64_t) * t.global_id.size());
-  put(t.core.data(), t.core.size());
+  put(t.depth.data(), t.depth.size());
   return out;
 }
 

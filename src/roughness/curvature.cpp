@@ -233,7 +233,8 @@ Curvature compute_curvature(const PreparedMesh& p, const CurvatureOptions& optio
 
 Curvature detail::compute_curvature_in_order(const TriMesh& mesh, const Adjacency& adjacency,
                                              const CurvatureOptions& options,
-                                             std::span<const int32_t> order, double max_side) {
+                                             std::span<const int32_t> order, double max_side,
+                                             GroupMask mask) {
   validate(options);
   {
     // The tensor sums squared lengths, which overflow beyond about 1e154 and lose precision
@@ -248,7 +249,7 @@ Curvature detail::compute_curvature_in_order(const TriMesh& mesh, const Adjacenc
       scaled.F = mesh.F;
       CurvatureOptions o = options;
       o.radius_absolute = std::ldexp(o.radius_absolute, -e);
-      Curvature c = compute_curvature_in_order(scaled, adjacency, o, order);
+      Curvature c = compute_curvature_in_order(scaled, adjacency, o, order, 0, mask);
       c.k_max *= std::ldexp(1.0, -e);
       c.k_min *= std::ldexp(1.0, -e);
       c.radius = std::ldexp(c.radius, e);
@@ -297,6 +298,13 @@ Curvature detail::compute_curvature_in_order(const TriMesh& mesh, const Adjacenc
         detail::SharedWindowBuilder& builder = scratch.builder;
         const int64_t begin = g * kLanes, lanes = std::min<int64_t>(kLanes, nv - begin);
         std::array<int32_t, kLanes> lane_centres{};
+        if (!mask.computes(g)) {
+          for (const int32_t v : centres(begin, lanes, lane_centres)) {
+            out.k_max[v] = 0;
+            if (options.k_min) out.k_min[v] = 0;
+          }
+          return;  // the directions are zero already
+        }
         builder.build(P, centres(begin, lanes, lane_centres), rho, false);
         alignas(32) std::array<std::array<double, 6>, kLanes> t{};
         builder.for_each_member([&](int32_t a, uint64_t windows) {

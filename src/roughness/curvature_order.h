@@ -5,6 +5,7 @@
 #include <span>
 
 #include "asperity/roughness/curvature.h"
+#include "roughness/shared_window.h"
 
 namespace asperity::detail {
 
@@ -13,9 +14,11 @@ namespace asperity::detail {
 /// already in spatial order (compute_roughness), which saves the 20 bytes per vertex of
 /// computing one at the pipeline's memory peak. Any order gives the same result up to the
 /// order of summation, and the same bits for any thread count. max_side: the largest side of
-/// the mesh's bounding box when the caller has it (a PreparedMesh's), 0 to compute it.
+/// the mesh's bounding box when the caller has it (a PreparedMesh's), 0 to compute it. The
+/// groups `mask` leaves out (shared_window.h) get zero curvatures.
 Curvature compute_curvature_in_order(const TriMesh& mesh, const Adjacency& adjacency,
                                      const CurvatureOptions& options,
-                                     std::span<const int32_t> order, double max_side = 0);
+                                     std::span<const int32_t> order, double max_side = 0,
+                                     GroupMask mask = {});
 
 }  // namespace asperity::detail

@@ -31,9 +31,9 @@ using Clock = std::chrono::steady_clock;
 // kav(v): mean of k_max over W_r(v) built on positions P (eq. 3 with eq. 2 edge values).
 Eigen::VectorXd window_average(const Positions& P, const Adjacency& adj,
                                const Eigen::VectorXd& kmax, double r, detail::Threads threads,
-                               bool shared) {
+                               bool shared, detail::GroupMask mask) {
   const std::span<const double> values = span_of(kmax);
-  return detail::window_means(P, adj, values, r, threads, shared);
+  return detail::window_means(P, adj, values, r, threads, shared, mask);
 }
 
 /// x > 0 rounded up to 3 significant digits: the smallest number of the form d.dd e n that
@@ -175,8 +175,13 @@ void prepare(Prepared& p, const PreparedMesh& mesh) {
 // The map at one eps. `last`: no other scale follows, so the unsmoothed positions may be
 // dropped as soon as they are no longer needed (a peak-memory saving of 24 B/vertex).
 // `displacement`: when given, receives |p_s - p| of every vertex (spatial order here).
+// `group_depth`: a tile's stages (detail::GroupMask), by group of the spatial order; the
+// stages are numbered from the outputs: 0 the kav windows, 1 the curvatures, 2 to n + 1 the
+// n smoothing passes, the last first.
 Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool last,
-                       std::vector<double>* displacement = nullptr) {
+                       std::vector<double>* displacement = nullptr,
+                       std::span<const uint8_t> group_depth = {}) {
+  const detail::GroupMask windows_mask{group_depth, 0}, curvature_mask{group_depth, 1};
   const detail::Threads threads{o.threads};
   const auto t_start = Clock::now();
   auto report = [&](const char* stage, double f) {
@@ -225,7 +230,8 @@ Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool 
   if (known != p.k_max.end()) {
     r.k_max = known->second;
   } else {
-    r.k_max = detail::compute_curvature_in_order(unit, adjacency, copt, {}).k_max;
+    r.k_max =
+        detail::compute_curvature_in_order(unit, adjacency, copt, {}, 0, curvature_mask).k_max;
     if (!last) p.k_max.emplace_back(copt.radius_absolute, r.k_max);
   }
   r.timings.curvature += seconds_since(t0);
@@ -241,7 +247,7 @@ Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool 
     sopt.threads = o.threads;
     sopt.shared_windows = o.shared_windows;
     if (o.progress) sopt.progress = [&](double f) { report("smoothing", 0.15 + 0.45 * f); };
-    SmoothingResult smoothed = smooth_adaptive(unit, adjacency, sopt);
+    SmoothingResult smoothed = detail::smooth_groups(unit, adjacency, sopt, group_depth);
     r.timings.smoothing = seconds_since(t0);
     r.flipped_faces_fraction = smoothed.flipped_faces_fraction;
     r.max_displacement = smoothed.max_displacement;
@@ -253,20 +259,22 @@ Roughness roughness_at(Prepared& p, double eps, const RoughnessOptions& o, bool 
 
     t0 = Clock::now();
     report("windows", 0.6);
-    r.kav = window_average(unit.V, adjacency, r.k_max, 2 * eps, threads, o.shared_windows);
+    r.kav = window_average(unit.V, adjacency, r.k_max, 2 * eps, threads, o.shared_windows,
+                           windows_mask);
     r.timings.windows += seconds_since(t0);
 
     unit.V.swap(smoothed.V);                 // from here on `unit` is the smoothed mesh
     if (last) Positions().swap(smoothed.V);  // memory: the unsmoothed positions are not needed
     t0 = Clock::now();
     report("curvature (smoothed)", 0.75);
-    r.k_max_smoothed = detail::compute_curvature_in_order(unit, adjacency, copt, {}).k_max;
+    r.k_max_smoothed =
+        detail::compute_curvature_in_order(unit, adjacency, copt, {}, 0, curvature_mask).k_max;
     r.timings.curvature += seconds_since(t0);
 
     t0 = Clock::now();
     report("windows (smoothed)", 0.85);
-    r.kav_smoothed =
-        window_average(unit.V, adjacency, r.k_max_smoothed, 2 * eps, threads, o.shared_windows);
+    r.kav_smoothed = window_average(unit.V, adjacency, r.k_max_smoothed, 2 * eps, threads,
+                                    o.shared_windows, windows_mask);
     r.timings.windows += seconds_since(t0);
     if (!last) unit.V.swap(smoothed.V);  // the original positions back for the next scale
   }
@@ -310,13 +318,26 @@ void validate(const RoughnessOptions& o) {
 namespace {
 
 template <class Mesh>
-Roughness one_scale(const Mesh& mesh, const RoughnessOptions& o,
-                    std::vector<double>* displacement) {
+Roughness one_scale(const Mesh& mesh, const RoughnessOptions& o, std::vector<double>* displacement,
+                    std::span<const uint8_t> depth = {}) {
   validate(o);
   const auto t_start = Clock::now();
   Prepared p;
   prepare(p, mesh);
-  Roughness r = roughness_at(p, o.auto_scale ? p.suggestion.scale : o.scale, o, true, displacement);
+  // A tile's depths by vertex, as the smallest of each group of the spatial order.
+  std::vector<uint8_t> group_depth;
+  if (!depth.empty()) {
+    constexpr size_t kLanes = detail::SharedWindowBuilder::kMaxLanes;
+    if (depth.size() != p.order.size())
+      throw InvalidInput("roughness: one depth per vertex is needed");
+    group_depth.assign((p.order.size() + kLanes - 1) / kLanes, UINT8_MAX);
+    for (size_t i = 0; i < p.order.size(); ++i) {
+      uint8_t& d = group_depth[i / kLanes];
+      d = std::min(d, depth[static_cast<size_t>(p.order[i])]);
+    }
+  }
+  Roughness r = roughness_at(p, o.auto_scale ? p.suggestion.scale : o.scale, o, true, displacement,
+                             group_depth);
   r.timings.total = seconds_since(t_start);
   return r;
 }
@@ -352,8 +373,9 @@ Roughness compute_roughness(const PreparedMesh& mesh, const RoughnessOptions& o)
 }
 
 Roughness compute_roughness_with_displacement(const TriMesh& mesh, const RoughnessOptions& o,
-                                              std::vector<double>* displacement) {
-  return one_scale(mesh, o, displacement);
+                                              std::vector<double>* displacement,
+                                              std::span<const uint8_t> depth) {
+  return one_scale(mesh, o, displacement, depth);
 }
 
 std::vector<Roughness> compute_roughness(const TriMesh& mesh, const RoughnessOptions& o,

@@ -758,24 +758,30 @@ void SharedWindowBuilder::member_sums(std::span<const double> values, double* su
 }
 
 Eigen::VectorXd window_means(const Positions& P, const Adjacency& adjacency,
-                             std::span<const double> values, double r, Threads threads,
-                             bool shared) {
+                             std::span<const double> values, double r, Threads threads, bool shared,
+                             GroupMask mask) {
   const int64_t nv = P.rows();
   Eigen::VectorXd out(nv);
+  constexpr int64_t kLanes = SharedWindowBuilder::kMaxLanes;
   if (!shared) {
     parallel_for(
         threads, nv, [&] { return WindowBuilder(adjacency); },
         [&](int64_t v, WindowBuilder& builder) {
-          out[v] = window_mean(builder.build(P, static_cast<int32_t>(v), r), values);
+          out[v] = mask.computes(v / kLanes)
+                       ? window_mean(builder.build(P, static_cast<int32_t>(v), r), values)
+                       : 0.0;
         },
         64);
     return out;
   }
-  constexpr int64_t kLanes = SharedWindowBuilder::kMaxLanes;
   parallel_for(
       threads, (nv + kLanes - 1) / kLanes, [&] { return SharedWindowBuilder(adjacency); },
       [&](int64_t g, SharedWindowBuilder& builder) {
         const int64_t begin = g * kLanes, n = std::min(kLanes, nv - begin);
+        if (!mask.computes(g)) {
+          out.segment(begin, n).setZero();
+          return;
+        }
         std::array<int32_t, kLanes> centres{};
         for (int64_t l = 0; l < n; ++l) centres[l] = static_cast<int32_t>(begin + l);
         builder.build(P, std::span<const int32_t>(centres.data(), static_cast<size_t>(n)), r,

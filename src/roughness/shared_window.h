@@ -20,6 +20,7 @@
 
 #include "asperity/core/adjacency.h"
 #include "asperity/core/mesh.h"
+#include "asperity/roughness/smoothing.h"
 #include "asperity/roughness/window.h"
 #include "core/parallel.h"
 
@@ -248,12 +249,30 @@ void shared_curve_weights(const SharedWindowBuilder& builder, const Positions& P
                           const Triangles& F, const Adjacency& adjacency, double r,
                           std::vector<double>& out);
 
+/// Which traversal groups (64 consecutive vertices) a stage of the pipeline computes. A tile
+/// (src/tiles/) needs each stage's values only near its core: `depth[g]` is the smallest of
+/// group g's members' depths (the first stage, counted from the outputs, whose value at the
+/// vertex a core vertex reads; docs/algorithms.md §10), and the stage numbered `stage`
+/// computes the groups of depth at most `stage`. The others get placeholders (no move, a zero
+/// field) that nothing computed exactly reads. Empty `depth`: every group, as one run.
+struct GroupMask {
+  std::span<const uint8_t> depth;
+  int stage = 0;
+  bool computes(int64_t g) const { return depth.empty() || depth[static_cast<size_t>(g)] <= stage; }
+};
+
+/// smooth_adaptive() whose pass p (from 0) computes the groups of depth at most
+/// 2 iterations + 1 - p (the passes are the stages 2 to 2 iterations + 1, the last pass
+/// first; GroupMask), the others' vertices staying where they are for that pass.
+SmoothingResult smooth_groups(const TriMesh& mesh, const Adjacency& adjacency,
+                              const SmoothingOptions& options, std::span<const uint8_t> depth);
+
 /// kav-style means of `values` over W_r(v) for every vertex v: the centre, each member once
 /// and each edge point once (window_mean). `shared`: groups of 64 consecutive vertices
 /// share one traversal (SharedWindowBuilder); otherwise one WindowBuilder window per vertex.
-/// The two differ only in summation order.
+/// The two differ only in summation order. The groups `mask` leaves out get 0.
 Eigen::VectorXd window_means(const Positions& P, const Adjacency& adjacency,
-                             std::span<const double> values, double r, Threads threads,
-                             bool shared);
+                             std::span<const double> values, double r, Threads threads, bool shared,
+                             GroupMask mask = {});
 
 }  // namespace asperity::detail

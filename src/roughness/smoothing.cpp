@@ -581,6 +581,11 @@ void validate(const SmoothingOptions& o) {
 
 SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
                                 const SmoothingOptions& o) {
+  return detail::smooth_groups(mesh, adjacency, o, {});
+}
+
+SmoothingResult detail::smooth_groups(const TriMesh& mesh, const Adjacency& adjacency,
+                                      const SmoothingOptions& o, std::span<const uint8_t> depth) {
   validate(o);
   const double eps =
       o.scale_absolute != 0 ? o.scale_absolute : o.scale * bounding_box(mesh).max_side();
@@ -603,6 +608,8 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
   std::optional<FaceFans> fans;  // built by the first shared curve-weighted pass
   for (int pass = 0; pass < 2 * o.iterations; ++pass) {
     const double gamma = pass % 2 == 0 ? o.lambda : o.mu;
+    constexpr int64_t kLanes = detail::SharedWindowBuilder::kMaxLanes;
+    const detail::GroupMask mask{depth, 2 * o.iterations + 1 - pass};
     if (!o.shared_windows) {
       detail::parallel_for(
           detail::Threads{o.threads}, nv, [&] { return WindowBuilder(adjacency); },
@@ -610,7 +617,7 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
             const auto v = static_cast<int32_t>(i);
             const Eigen::Vector3d p = position(current, v);
             Eigen::Vector3d step = Eigen::Vector3d::Zero();
-            if (!fixed[v])
+            if (!fixed[v] && mask.computes(v / kLanes))
               step = window_step(OneCentreWindow{builder.build(current, v, eps), builder, current,
                                                  mesh.F, adjacency, p, r2},
                                  current, mesh.F, adjacency, p, curve, sigma);
@@ -620,7 +627,6 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
     } else {
       // Groups of 64 consecutive vertices (neighbours in the Morton order of
       // compute_roughness) share one traversal; each vertex's step uses the same terms.
-      constexpr int64_t kLanes = detail::SharedWindowBuilder::kMaxLanes;
       if (curve && !fans) fans.emplace(mesh.F, adjacency, detail::Threads{o.threads});
       detail::parallel_for(
           detail::Threads{o.threads}, (nv + kLanes - 1) / kLanes,
@@ -630,6 +636,10 @@ SmoothingResult smooth_adaptive(const TriMesh& mesh, const Adjacency& adjacency,
           [&](int64_t g, SharedScratch& scratch) {
             detail::SharedWindowBuilder& builder = scratch.builder;
             const int64_t begin = g * kLanes, end = std::min(nv, begin + kLanes);
+            if (!mask.computes(g)) {
+              next.middleRows(begin, end - begin) = current.middleRows(begin, end - begin);
+              return;
+            }
             std::array<int32_t, kLanes> centres{};
             size_t lanes = 0;
             for (int64_t v = begin; v < end; ++v)

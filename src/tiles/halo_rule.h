@@ -35,16 +35,29 @@ inline double rule_cell_side(const Halo& h, double L, double edge_sum, int64_t f
   return std::max({smallest * L / 2, 3 * mean_edge, 1e-9 * L});
 }
 
-/// The ranks tile [begin, end) must hold at their true positions, increasing. Stage by stage
-/// from the core outward: every vertex whose value the stage must produce exactly brings in its
-/// linked cluster (its summation order follows their windows); the stage reads the ball around
-/// each of those centres and the face rings around the ball's vertices. A centre cell against
+/// A rank the rule needs, with its depth: the number of the stage (from 0, outputs first) at
+/// which the rule reached it, plus one; 0 for the core. The stage numbered s computes its values
+/// for the vertices of depth at most s (GroupMask, compute_roughness_with_displacement()).
+inline constexpr uint8_t kDeepest = kUnneeded - 1;
+struct Needed {  // in 8 bytes, as many as a tile has rows: the rank above, the depth below
+  uint64_t bits;
+  Needed(int64_t rank, uint8_t depth) : bits(static_cast<uint64_t>(rank) << 8 | depth) {}
+  int64_t rank() const { return static_cast<int64_t>(bits >> 8); }
+  uint8_t depth() const { return static_cast<uint8_t>(bits); }
+  bool operator<(const Needed& o) const { return bits < o.bits; }  // by rank: ranks differ
+};
+
+/// The ranks tile [begin, end) must hold at their true positions, increasing, with their
+/// depths. Stage by stage from the core outward: every vertex whose value the stage must
+/// produce exactly brings in its linked cluster (its summation order follows their windows);
+/// the stage reads the ball around each of those centres and the face rings around the ball's
+/// vertices. A centre cell against
 /// a cell entirely within the ball takes that cell whole, a cell partly within it is tested
 /// vertex by vertex; a centre is visited again only for a larger ball, a vertex expanded again
 /// only for more rings.
 template <class Source>
-std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& box, double side,
-                                 int64_t n, int64_t begin, int64_t end) {
+std::vector<Needed> rule_needed(Source& src, const Halo& h, const BoundingBox& box, double side,
+                                int64_t n, int64_t begin, int64_t end) {
   const double L = box.max_side();
   struct State {
     int8_t rings = -1;  // rings expanded around it, -1: none
@@ -59,13 +72,17 @@ std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& 
     return it == groups.end() ? nullptr : &it->second[r % kGroup];
   };
   std::unordered_map<uint64_t, int8_t> whole;  // by cell: the rings it was taken whole with
-  std::vector<int64_t> fresh, centres, queue, needed;
+  std::vector<int64_t> fresh, centres, queue;
+  std::vector<Needed> needed;
+  // Of the vertices reached now: the stage being read, plus one; held at kDeepest beyond it
+  // (more than 126 smoothing iterations), which only computes such a vertex at more stages.
+  int depth = 0;
   auto reach = [&](int64_t v, int k) {  // v is read with k rings around it
     State& s = state_of(v);
     if (!s.need) {
       s.need = true;
       fresh.push_back(v);
-      needed.push_back(v);
+      needed.emplace_back(v, static_cast<uint8_t>(std::min(depth, int{kDeepest})));
     }
     if (k <= s.rings) return;
     s.rings = static_cast<int8_t>(k);
@@ -74,6 +91,7 @@ std::vector<int64_t> rule_needed(Source& src, const Halo& h, const BoundingBox& 
   auto cell = [&](const Point& p) { return cell_of(p.data(), box, side); };
   for (int64_t r = begin; r < end; ++r) reach(r, 0);
   for (const Stage& st : stages(h)) {
+    ++depth;
     for (const int64_t v : fresh) {
       const int64_t c = src.cluster(v);
       State& cs = state_of(c);

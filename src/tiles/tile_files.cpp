@@ -82,15 +82,15 @@ bool run_tile_file(const std::string& dir, int k) {
     get(in, t.mesh.V.data(), static_cast<size_t>(t.mesh.V.size()), path);
     get(in, t.mesh.F.data(), static_cast<size_t>(t.mesh.F.size()), path);
     t.global_id.resize(static_cast<size_t>(head[0]));
-    t.core.resize(static_cast<size_t>(head[0]));
+    t.depth.resize(static_cast<size_t>(head[0]));
     get(in, t.global_id.data(), t.global_id.size(), path);
-    get(in, t.core.data(), t.core.size(), path);
+    get(in, t.depth.data(), t.depth.size(), path);
   }
   const TileResult r = compute_tile(t, plan);
   std::vector<int64_t> local(t.global_id.size());  // core vertex -> its row in the tile
   std::vector<std::pair<int64_t, int64_t>> ids;
   for (size_t i = 0; i < t.global_id.size(); ++i)
-    if (t.core[i]) ids.emplace_back(t.global_id[i], static_cast<int64_t>(i));
+    if (t.core(i)) ids.emplace_back(t.global_id[i], static_cast<int64_t>(i));
   std::sort(ids.begin(), ids.end());
   write_atomically(result_path(dir, k), [&](std::ofstream& out) {
     const auto count = static_cast<int64_t>(r.global_id.size());

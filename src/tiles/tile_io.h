@@ -55,13 +55,23 @@ inline bool exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
-// The manifest: "key value" lines (also read by python/asperity/tiles.py).
+// The layout of the tile files, the manifest's `tile_format`: 2 since the rows carry their
+// depth (Tile::depth); format 1 had a core flag there, which reads as a wrong depth.
+inline constexpr const char* kTileFormat = "2";
+
+// The manifest: "key value" lines (also read by python/asperity/tiles.py). \throws
+// InvalidInput for the files of another tile format.
 inline std::map<std::string, std::string> read_manifest(const std::string& dir) {
   std::ifstream in(dir + "/manifest.txt");
   if (!in) throw IoError("tiles: no manifest in " + dir + " (run `asperity tile split` first)");
   std::map<std::string, std::string> m;
   std::string key, value;
   while (in >> key && std::getline(in >> std::ws, value)) m[key] = value;
+  const auto format = m.find("tile_format");
+  const std::string found = format == m.end() ? "1" : format->second;
+  if (found != kTileFormat)
+    throw InvalidInput("tiles: " + dir + " holds tiles of format " + found + ", this asperity " +
+                       "reads format " + kTileFormat + "; split the mesh again");
   return m;
 }
 

@@ -436,8 +436,8 @@ struct Ranked {  // a vertex in the global order
 };
 struct TileVertex {  // a record of a tile's vertex file
   Point p;
-  int64_t id;    // -1: padding of a group, outside the tile
-  int64_t core;  // 1: in the tile's core
+  int64_t id;     // -1: padding of a group, outside the tile
+  int64_t depth;  // Tile::depth: 0 in the core, kUnneeded for the padding
 };
 using Tri = std::array<int32_t, 3>;
 
@@ -509,7 +509,7 @@ void for_each_group(const std::string& sorted, Fn fn) {
 
 // The tile files, in the layout of extract_tile(): 64 vertices at the box's min corner, the
 // groups' records, the max corner; the faces (tile vertices) and the thin face; the ids; the
-// core flags.
+// depths (Tile::depth).
 struct TileWriter {
   std::string dir;
   BoundingBox box;
@@ -538,11 +538,11 @@ struct TileWriter {
       detail::put(out, pad.data(), pad.size());
       for (const TileVertex& v : vs) detail::put(out, &v.id, 1);
       detail::put(out, pad.data(), 1);
-      const std::vector<uint8_t> no(detail::kGroup, 0);
+      const std::vector<uint8_t> no(detail::kGroup, kUnneeded);
       detail::put(out, no.data(), no.size());
       for (const TileVertex& v : vs) {
-        const auto c = static_cast<uint8_t>(v.core);
-        detail::put(out, &c, 1);
+        const auto d = static_cast<uint8_t>(v.depth);
+        detail::put(out, &d, 1);
       }
       detail::put(out, no.data(), 1);
     });
@@ -848,16 +848,20 @@ void split_per_group(const std::string& dir, const std::string& sorted,
     const int64_t begin = plan.core_begin[static_cast<size_t>(k)];
     const int64_t end = plan.core_begin[static_cast<size_t>(k) + 1];
     FileSource src(ix, dir, sorted, plan.vertices, detail::group_link(h));
-    const std::vector<int64_t> need =
+    const std::vector<detail::Needed> need =
         detail::rule_needed(src, h, plan.box, side, plan.vertices, begin, end);
-    auto needed = [&](int64_t r) { return std::binary_search(need.begin(), need.end(), r); };
+    auto depth_of = [&](int64_t r) {  // kUnneeded when not needed
+      const auto it = std::lower_bound(need.begin(), need.end(), detail::Needed(r, 0));
+      return it != need.end() && it->rank() == r ? it->depth() : kUnneeded;
+    };
+    auto needed = [&](int64_t r) { return depth_of(r) != kUnneeded; };
     // Every face of a needed vertex is in the cell of that vertex: read them all.
-    for (const int64_t r : need) src.faces(r, [](const int32_t*) {});
+    for (const detail::Needed& r : need) src.faces(r.rank(), [](const int32_t*) {});
     src.drop_cells();
     std::vector<int64_t> groups;
-    for (const int64_t r : need)
-      if (groups.empty() || groups.back() != r / detail::kGroup)
-        groups.push_back(r / detail::kGroup);
+    for (const detail::Needed& r : need)
+      if (groups.empty() || groups.back() != r.rank() / detail::kGroup)
+        groups.push_back(r.rank() / detail::kGroup);
     auto local = [&](int64_t r) {  // groups of 64 after the 64 corner vertices
       const auto gi =
           std::lower_bound(groups.begin(), groups.end(), r / detail::kGroup) - groups.begin();
@@ -882,9 +886,9 @@ void split_per_group(const std::string& dir, const std::string& sorted,
       const FileSource::Group& group = src.group(g);
       for (int i = 0; i < group.m; ++i) {
         const int64_t r = g * detail::kGroup + i;
+        const uint8_t depth = depth_of(r);
         vs.push_back({group.p[static_cast<size_t>(i)],
-                      needed(r) ? group.id[static_cast<size_t>(i)] : -1,
-                      r >= begin && r < end ? 1 : 0});
+                      depth != kUnneeded ? group.id[static_cast<size_t>(i)] : -1, depth});
       }
     }
     out.write(k, vs, faces.size(), [&](size_t i) -> const Tri& { return faces[i].second; });
@@ -1078,7 +1082,8 @@ int split_to_directory(const std::string& input, const std::string& dir,
             const bool in = std::binary_search(near[i]->begin(), near[i]->end(), t);
             const bool core = r >= plan.core_begin[static_cast<size_t>(t)] &&
                               r < plan.core_begin[static_cast<size_t>(t) + 1];
-            const TileVertex tv{g[i].p, in ? g[i].id : -1, core ? 1 : 0};
+            // A given width: depth 1 outside the core (extract_tile()'s).
+            const TileVertex tv{g[i].p, in ? g[i].id : -1, !in ? kUnneeded : core ? 0 : 1};
             out[static_cast<size_t>(t)].write(&tv, 1);
           }
       });
@@ -1133,6 +1138,7 @@ int split_to_directory(const std::string& input, const std::string& dir,
       std::snprintf(buf, sizeof buf, "%.17g", v);
       out << key << ' ' << buf << '\n';
     };
+    out << "tile_format " << detail::kTileFormat << '\n';
     out << "input " << input << '\n';
     for (const auto& [key, value] : request) out << key << ' ' << value << '\n';
     line("vertices", static_cast<double>(n));

@@ -185,7 +185,8 @@ class MeshSource {
   std::vector<int32_t> members_, corner_, faces_;
 };
 
-// By rank: the vertices tile [begin, end) must hold at their true positions (halo_rule.h).
+// By rank: the depth of each vertex tile [begin, end) must hold at its true position
+// (halo_rule.h), kUnneeded for the others.
 std::vector<uint8_t> needed_ranks(const TriMesh& mesh, const TilePlan& plan, int64_t begin,
                                   int64_t end) {
   double edges = 0;  // in face order, as the streaming splitter sums them
@@ -194,10 +195,10 @@ std::vector<uint8_t> needed_ranks(const TriMesh& mesh, const TilePlan& plan, int
       edges += detail::distance(at(mesh, mesh.F(f, j)), at(mesh, mesh.F(f, (j + 1) % 3)));
   const double side = detail::rule_cell_side(plan.halo, plan.box.max_side(), edges, mesh.F.rows());
   MeshSource src(mesh, plan, side);
-  std::vector<uint8_t> need(static_cast<size_t>(plan.vertices), 0);
-  for (const int64_t r :
+  std::vector<uint8_t> need(static_cast<size_t>(plan.vertices), kUnneeded);
+  for (const detail::Needed& r :
        detail::rule_needed(src, plan.halo, plan.box, side, plan.vertices, begin, end))
-    need[static_cast<size_t>(r)] = 1;
+    need[static_cast<size_t>(r.rank())] = r.depth();
   return need;
 }
 
@@ -244,7 +245,7 @@ Tile extract_tile(const TriMesh& mesh, const TilePlan& plan, int k) {
   const int64_t end = plan.core_begin[static_cast<size_t>(k) + 1];
   const int64_t n = plan.vertices;
   const double L = plan.box.max_side();
-  std::vector<uint8_t> in;  // by rank
+  std::vector<uint8_t> in;  // by rank: the depth, kUnneeded outside the tile
   if (plan.per_group) {
     in = needed_ranks(mesh, plan, begin, end);
   } else {
@@ -262,15 +263,16 @@ Tile extract_tile(const TriMesh& mesh, const TilePlan& plan, int k) {
           for (int64_t dz = -kReach; dz <= kReach; ++dz)
             near.insert(cell_key(c[0] + dx, c[1] + dy, c[2] + dz));
     }
-    in.assign(static_cast<size_t>(n), 0);
+    in.assign(static_cast<size_t>(n), kUnneeded);
     for (int64_t r = 0; r < n; ++r) {
       const auto c = cell(plan.order[static_cast<size_t>(r)]);
-      in[static_cast<size_t>(r)] = near.count(cell_key(c[0], c[1], c[2])) != 0;
+      if (near.count(cell_key(c[0], c[1], c[2])) != 0)
+        in[static_cast<size_t>(r)] = r >= begin && r < end ? 0 : 1;
     }
   }
   std::vector<int64_t> groups;
   for (int64_t r = 0; r < n; ++r)
-    if (in[static_cast<size_t>(r)] && (groups.empty() || groups.back() != r / kGroup))
+    if (in[static_cast<size_t>(r)] != kUnneeded && (groups.empty() || groups.back() != r / kGroup))
       groups.push_back(r / kGroup);
 
   // The layout: 64 vertices at the box's min corner (a group of their own, first in the
@@ -284,22 +286,22 @@ Tile extract_tile(const TriMesh& mesh, const TilePlan& plan, int k) {
     pos.push_back(plan.box.min.transpose());
     if (i == 1) pos.back()[0] += 1e-9 * L;
     t.global_id.push_back(-1);
-    t.core.push_back(0);
+    t.depth.push_back(kUnneeded);
   }
   for (const int64_t g : groups)
     for (int64_t r = g * kGroup; r < std::min(n, (g + 1) * kGroup); ++r) {
       const int32_t v = plan.order[static_cast<size_t>(r)];
       pos.push_back(mesh.V.row(v));
-      const bool real = in[static_cast<size_t>(r)] != 0;
+      const uint8_t depth = in[static_cast<size_t>(r)];
+      const bool real = depth != kUnneeded;
       if (real) local[static_cast<size_t>(v)] = static_cast<int32_t>(t.global_id.size());
       t.global_id.push_back(real ? v : -1);
-      const bool is_core = r >= begin && r < end;
-      t.core.push_back(is_core ? 1 : 0);
-      t.halo_vertices += real && !is_core;
+      t.depth.push_back(depth);
+      t.halo_vertices += real && depth != 0;
     }
   pos.push_back(plan.box.max.transpose());
   t.global_id.push_back(-1);
-  t.core.push_back(0);
+  t.depth.push_back(kUnneeded);
   t.mesh.V.resize(static_cast<Eigen::Index>(pos.size()), 3);
   for (size_t i = 0; i < pos.size(); ++i) t.mesh.V.row(static_cast<Eigen::Index>(i)) = pos[i];
   std::vector<std::array<int32_t, 3>> faces;
@@ -320,12 +322,12 @@ TileResult compute_tile(const Tile& tile, const TilePlan& plan) {
   RoughnessOptions o = plan.options;
   o.progress = {};
   std::vector<double> moved;
-  const Roughness r = compute_roughness_with_displacement(tile.mesh, o, &moved);
+  const Roughness r = compute_roughness_with_displacement(tile.mesh, o, &moved, tile.depth);
   // The cores' moves are exact (one run's bits), and the cores cover the mesh: together the
   // tiles check the largest move of the whole mesh against the allowance.
   TileResult out;
-  for (size_t i = 0; i < tile.core.size(); ++i)
-    if (tile.core[i] && i < moved.size())
+  for (size_t i = 0; i < tile.depth.size(); ++i)
+    if (tile.core(i) && i < moved.size())
       out.max_displacement = std::max(out.max_displacement, moved[i]);
   if (out.max_displacement > plan.halo.displacement)
     throw InvalidInput("tiles: the smoothing moved a vertex by " +
@@ -336,7 +338,7 @@ TileResult compute_tile(const Tile& tile, const TilePlan& plan) {
   out.curvature_radius = r.curvature_radius;
   std::vector<std::pair<int64_t, int64_t>> ids;  // (input vertex, tile vertex)
   for (size_t i = 0; i < tile.global_id.size(); ++i)
-    if (tile.core[i]) ids.emplace_back(tile.global_id[i], static_cast<int64_t>(i));
+    if (tile.core(i)) ids.emplace_back(tile.global_id[i], static_cast<int64_t>(i));
   std::sort(ids.begin(), ids.end());
   for (const auto& [g, i] : ids) {
     out.global_id.push_back(g);

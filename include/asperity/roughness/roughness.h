@@ -9,6 +9,7 @@
 /// permute the axes keep L.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <span>
@@ -225,8 +226,17 @@ Roughness compute_roughness(const PreparedMesh& mesh, const RoughnessOptions& op
 /// compute_roughness() that also gives the smoothing move |p_s - p| of every vertex (fraction
 /// of L, input order) in `*displacement` when it is not null (the exact path; the tiles check
 /// their halo's displacement allowance with it, tiles.h). The same map.
+///
+/// `depth`, for a tile (tiles.h), one per vertex when given: the first stage of the pipeline,
+/// counted from the outputs (0: the kav windows, 1: the curvatures, 2 to 2 iterations + 1: the
+/// smoothing passes, the last first), whose value at the vertex the tile's core reads; 0 for
+/// the core, UINT8_MAX for none. A stage then computes only the traversal groups of 64 with a
+/// member at most its number deep; elsewhere it leaves placeholders (a vertex unmoved, zero
+/// curvatures and means). The fields are those of one run wherever depth is 0, and where the
+/// depths follow the halo rule (docs/algorithms.md §10); elsewhere they are not meaningful.
 Roughness compute_roughness_with_displacement(const TriMesh& mesh, const RoughnessOptions& options,
-                                              std::vector<double>* displacement);
+                                              std::vector<double>* displacement,
+                                              std::span<const uint8_t> depth = {});
 
 /// The maps at several scales eps (fractions of L, each by validate_scale(); `options.scale` is
 /// ignored), element k bit-identical to compute_roughness() with scale = scales[k]. What does

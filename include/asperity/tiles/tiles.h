@@ -78,13 +78,21 @@ struct TilePlan {
 TilePlan plan_tiles(const TriMesh& mesh, const RoughnessOptions& options,
                     const TileOptions& tile_options = {});
 
+/// Tile::depth of a row that no stage reads: the corner vertices and the padding.
+inline constexpr uint8_t kUnneeded = 255;
+
 /// One tile: its sub-mesh (original coordinates) and, per vertex of it, the input vertex it
-/// is (-1 for the two corner vertices and the padding) and whether it belongs to the core.
+/// is (-1 for the corner vertices and the padding) and its depth: 0 in the core, else the
+/// first stage of the pipeline (counted from the outputs) whose value there the core reads
+/// (compute_roughness_with_displacement(); docs/algorithms.md §10), kUnneeded for none. With a
+/// given width (TileOptions::width) every real vertex outside the core has depth 1: every
+/// stage but the kav windows computes it.
 struct Tile {
   TriMesh mesh;
   std::vector<int64_t> global_id;
-  std::vector<uint8_t> core;
+  std::vector<uint8_t> depth;
   int64_t halo_vertices = 0;  ///< real vertices outside the core
+  bool core(size_t row) const { return depth[row] == 0; }
 };
 
 /// Tile k of `plan`: every vertex the core's fields read (stage by stage, the reach of each
