@@ -20,6 +20,7 @@
 #include "asperity/core/errors.h"
 #include "asperity/io/mesh_io.h"
 #include "shapes.h"
+#include "tiles/tiles_detail.h"
 
 namespace asperity::tiles {
 namespace {
@@ -129,7 +130,7 @@ TEST(Tiles, EachStageComputesOnlyTheGroupsTheCoreReads) {
   const Roughness all = compute_roughness_with_displacement(t.mesh, plan.options, &moved_all);
   const Roughness part = compute_roughness_with_displacement(t.mesh, plan.options, &moved, t.depth);
   const int passes = 2 * plan.options.smoothing.iterations;
-  constexpr size_t kLanes = 64;
+  constexpr auto kLanes = static_cast<size_t>(detail::kGroup);
   auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
   int64_t core = 0, means_skipped = 0, curvatures_skipped = 0, moves_skipped = 0;
   for (size_t g = 0; g * kLanes < t.depth.size(); ++g) {

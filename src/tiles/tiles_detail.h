@@ -9,10 +9,11 @@
 #include <vector>
 
 #include "asperity/tiles/tiles.h"
+#include "roughness/shared_window.h"
 
 namespace asperity::tiles::detail {
 
-constexpr int64_t kGroup = 64;  // the lanes of the shared window traversal (shared_window.h)
+constexpr int64_t kGroup = asperity::detail::SharedWindowBuilder::kMaxLanes;  // its lanes
 // Cells of side H/4: a vertex within H of a core vertex lies in a cell at most 5 cells away
 // from the core vertex's cell along each axis.
 constexpr int kReach = 5;
